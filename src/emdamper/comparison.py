@@ -1,0 +1,184 @@
+"""Side-by-side comparison of devices by their dynamic features.
+
+A :class:`Comparison` holds one :class:`~emdamper.features.Features` per
+device and renders them as a terminal table, Markdown, CSV or JSON. The JSON
+form maps each device's name to its features: that is the contract of
+``emdamper features --format json``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Literal, get_args
+
+from emdamper.device import Device
+from emdamper.errors import InputError
+from emdamper.features import FEATURE_UNITS, Features, features
+from emdamper.network import Closure
+
+__all__ = ["FORMATS", "Comparison", "Format", "compare"]
+
+Format = Literal["table", "markdown", "csv", "json"]
+FORMATS: tuple[str, ...] = get_args(Format)
+
+#: Rows shown in text tables, in order, with their labels.
+_ROWS: tuple[tuple[str, str], ...] = (
+    ("resonance_frequency_hz", "resonance frequency"),
+    ("static_force_gain", "static force gain"),
+    ("resonant_force_gain", "resonant force gain"),
+    ("static_impedance_gain", "static impedance gain"),
+    ("resonant_impedance_gain", "resonant impedance gain"),
+    ("phase_at_resonance_deg", "phase at resonance"),
+    ("bandwidth_hz", "-3 dB bandwidth of H_a"),
+    ("natural_frequency_hz", "natural frequency"),
+    ("damping_ratio", "damping ratio"),
+    ("high_frequency_impedance", "high-frequency impedance"),
+    ("active_band_start_hz", "active band from"),
+    ("active_band_end_hz", "active band to"),
+    ("active_band_min_real_part", "most negative Re c_t"),
+)
+
+
+def _format_number(value: Any) -> str:
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "none"
+        if math.isinf(value):
+            return "inf"
+        return f"{value:.6g}"
+    return str(value)
+
+
+def _json_number(value: Any) -> Any:
+    # JSON has no NaN or infinity: absent features are null, an unbounded
+    # band end is the string "inf".
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    if isinstance(value, float) and math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    return value
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Features of several named devices, under one damping law.
+
+    Attributes
+    ----------
+    features : Mapping[str, Features]
+        Device name -> its features (one device each), in display order.
+
+    """
+
+    features: Mapping[str, Features]
+
+    def rows(self) -> list[tuple[str, str, list[Any]]]:
+        """``(label, unit, values per device)`` for the text renderings."""
+        return [
+            (
+                label,
+                FEATURE_UNITS[key],
+                [getattr(f, key) for f in self.features.values()],
+            )
+            for key, label in _ROWS
+        ]
+
+    def to_table(self) -> str:
+        """A plain-text table for the terminal."""
+        header = ["feature", "unit", *self.features]
+        body = [
+            [label, unit, *map(_format_number, values)]
+            for label, unit, values in self.rows()
+        ]
+        widths = [max(len(r[i]) for r in [header, *body]) for i in range(len(header))]
+        lines = [
+            "  ".join(
+                c.ljust(w) if i < 2 else c.rjust(w)
+                for i, (c, w) in enumerate(zip(r, widths, strict=True))
+            )
+            for r in [header, *body]
+        ]
+        lines.insert(1, "  ".join("-" * w for w in widths))
+        return "\n".join(lines) + "\n"
+
+    def to_markdown(self) -> str:
+        """A GitHub-flavoured Markdown table."""
+        header = ["feature", "unit", *self.features]
+        lines = [
+            "| " + " | ".join(header) + " |",
+            "|" + "---|" * 2 + "---:|" * len(self.features),
+        ]
+        for label, unit, values in self.rows():
+            lines.append(
+                "| " + " | ".join([label, unit, *map(_format_number, values)]) + " |"
+            )
+        return "\n".join(lines) + "\n"
+
+    def to_csv(self) -> str:
+        """CSV: one row per device, one column per feature (full precision)."""
+        buffer = io.StringIO()
+        keys = list(FEATURE_UNITS)
+        writer = csv.writer(buffer, lineterminator="\n")
+        writer.writerow(["device", *keys, "closure"])
+        for name, f in self.features.items():
+            values = f.as_dict()
+            writer.writerow(
+                [
+                    name,
+                    *(
+                        repr(values[k]) if isinstance(values[k], float) else values[k]
+                        for k in keys
+                    ),
+                    f.closure,
+                ]
+            )
+        return buffer.getvalue()
+
+    def to_json(self) -> str:
+        """JSON: device name -> feature name -> value (null when absent)."""
+        data = {
+            name: {k: _json_number(v) for k, v in f.as_dict().items()}
+            for name, f in self.features.items()
+        }
+        return json.dumps(data, indent=2) + "\n"
+
+    def render(self, fmt: Format) -> str:
+        """Render in one of :data:`FORMATS`."""
+        renderers = {
+            "table": self.to_table,
+            "markdown": self.to_markdown,
+            "csv": self.to_csv,
+            "json": self.to_json,
+        }
+        if fmt not in renderers:
+            raise InputError(
+                f"format = {fmt!r} is not allowed: format must be one of {', '.join(FORMATS)}"
+            )
+        return renderers[fmt]()
+
+
+def compare(
+    devices: Sequence[Device], c_a: float = 0.0, closure: Closure = "free-end"
+) -> Comparison:
+    """Compute the features of each device for one damping law.
+
+    Raises
+    ------
+    InputError
+        If two devices share a name (their columns would be confused).
+
+    """
+    names = [d.name for d in devices]
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        raise InputError(
+            f"device names must be unique: {', '.join(duplicates)} given twice"
+        )
+    return Comparison({d.name: features(d.parameters, c_a, closure) for d in devices})

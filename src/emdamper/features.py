@@ -1,0 +1,311 @@
+"""The dynamic features that compare technologies (``MODEL.md``, last table).
+
+Every feature is found at an exact stationary point: on ``s = j omega`` the
+squared magnitudes, real parts and phase conditions of the model's rational
+functions are polynomials of degree <= 3 in ``u = omega**2``
+(:mod:`emdamper.rational`), so peaks, crossings and band edges are polynomial
+roots, computed in closed form (or from a 3x3 companion matrix) and polished
+by Newton steps. No frequency grid is involved.
+
+When a feature does not exist (``|H_a|`` decreasing from DC, so no interior
+peak; no active band), the value is NaN and a boolean field says so: a grid
+edge is never passed off as a peak.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from emdamper.network import Closure, check_closure, check_gain, transfer_function
+from emdamper.parameters import Parameters
+from emdamper.rational import (
+    Rational,
+    level_crossing,
+    phase_stationary,
+    polyder,
+    polyval,
+    quotient_stationary,
+    real_roots,
+)
+
+__all__ = ["FEATURE_UNITS", "Features", "features"]
+
+Array = NDArray[np.float64]
+TWO_PI = 2.0 * math.pi
+
+#: Unit of every field of :class:`Features`, for tables and plots.
+FEATURE_UNITS: dict[str, str] = {
+    "resonance_frequency_hz": "Hz",
+    "static_force_gain": "N/N",
+    "resonant_force_gain": "N/N",
+    "static_impedance_gain": "N s/m",
+    "resonant_impedance_gain": "N s/m",
+    "phase_at_resonance_deg": "deg",
+    "has_force_resonance": "-",
+    "impedance_resonance_frequency_hz": "Hz",
+    "phase_peak_frequency_hz": "Hz",
+    "bandwidth_hz": "Hz",
+    "natural_frequency_hz": "Hz",
+    "damping_ratio": "-",
+    "high_frequency_impedance": "N s/m",
+    "c_a": "N s/m",
+    "active_band_start_hz": "Hz",
+    "active_band_end_hz": "Hz",
+    "active_band_min_real_part": "N s/m",
+    "active_band_min_frequency_hz": "Hz",
+    "has_active_band": "-",
+}
+
+
+@dataclass(frozen=True)
+class Features:
+    """Dynamic features of one device or of an array of devices.
+
+    The first six are ``MODEL.md``'s (at ``c_a = 0``); the rest go beyond the
+    paper. Each attribute is a float (one device) or an array (many).
+
+    Attributes
+    ----------
+    resonance_frequency_hz : float or ndarray
+        Frequency of the interior maximum of ``|H_a(j 2 pi f)|`` [Hz]; NaN when
+        ``|H_a|`` has none (it then decreases monotonically from DC).
+    static_force_gain : float or ndarray
+        ``|H_a(0)| = 1 / (1 + c_eq/c_1)`` [N/N].
+    resonant_force_gain : float or ndarray
+        The interior maximum of ``|H_a|`` [N/N]; NaN when there is none.
+    static_impedance_gain : float or ndarray
+        ``|H_v(0)| = c_eq / (1 + c_eq/c_1)`` [N s/m].
+    resonant_impedance_gain : float or ndarray
+        The largest interior maximum of ``|H_v|`` [N s/m]; NaN when none.
+    phase_at_resonance_deg : float or ndarray
+        The largest interior maximum of the phase of ``F/v = -H_v`` on the
+        branch that is -180 deg at 0 Hz [deg]; NaN when the phase has no
+        interior maximum.
+    has_force_resonance : bool or ndarray
+        Whether ``|H_a|`` has an interior maximum.
+    impedance_resonance_frequency_hz, phase_peak_frequency_hz : float or ndarray
+        Where those two maxima are [Hz].
+    bandwidth_hz : float or ndarray
+        The -3 dB bandwidth of ``H_a``: the frequency above which ``|H_a|``
+        stays below ``|H_a(0)|/sqrt(2)`` [Hz] (that crossing is unique).
+    natural_frequency_hz, damping_ratio : float or ndarray
+        Undamped natural frequency [Hz] and damping ratio [-] of the
+        closed-loop poles for ``c_a`` and ``closure``.
+    high_frequency_impedance : float or ndarray
+        ``lim |H_v(j omega)|`` as ``omega -> inf``: ``c_m c_1 / (c_1 + c_m)``,
+        ``c_m`` and ``c_1`` in series [N s/m] (0 when ``c_m = 0``).
+    c_a : float or ndarray
+        The damping-law gain the active-band fields are for [N s/m].
+    closure : str
+        The damping-law closure the active-band fields are for.
+    active_band_start_hz, active_band_end_hz : float or ndarray
+        The band where ``Re c_t(j omega) < 0`` (the law pushes energy into the
+        suspension) [Hz]; ``Re c_t |D|^2`` is a quadratic in ``omega^2``, so
+        there is at most one band. NaN when there is none; the end is ``inf``
+        when the band is unbounded.
+    active_band_min_real_part, active_band_min_frequency_hz : float or ndarray
+        The most negative ``Re c_t`` in the band [N s/m] and where [Hz].
+    has_active_band : bool or ndarray
+        Whether the band exists.
+
+    """
+
+    resonance_frequency_hz: Any
+    static_force_gain: Any
+    resonant_force_gain: Any
+    static_impedance_gain: Any
+    resonant_impedance_gain: Any
+    phase_at_resonance_deg: Any
+    has_force_resonance: Any
+    impedance_resonance_frequency_hz: Any
+    phase_peak_frequency_hz: Any
+    bandwidth_hz: Any
+    natural_frequency_hz: Any
+    damping_ratio: Any
+    high_frequency_impedance: Any
+    c_a: Any
+    closure: str
+    active_band_start_hz: Any
+    active_band_end_hz: Any
+    active_band_min_real_part: Any
+    active_band_min_frequency_hz: Any
+    has_active_band: Any
+
+    def as_dict(self) -> dict[str, Any]:
+        """Field name -> value; NumPy scalars become Python floats and bools."""
+        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        return value.item()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _hz(u: Array) -> Array:
+    return np.sqrt(u) / TWO_PI
+
+
+def _best_maximum(
+    derivative: Array, value_at: Any, positive_only: bool = True
+) -> tuple[Array, Array]:
+    """Among the roots of ``derivative`` (a polynomial in ``u``) where it falls
+    from + to -, the one with the largest value; NaN where none exists.
+    """
+    roots = real_roots(derivative)
+    slope = polyval(polyder(derivative)[..., None, :], roots)
+    valid = np.isfinite(roots) & (slope < 0)
+    if positive_only:
+        valid &= roots > 0
+    u = np.where(valid, roots, 1.0)
+    values = np.where(valid, value_at(u), -np.inf)
+    best = np.argmax(values, axis=-1)[..., None]
+    best_value = np.take_along_axis(values, best, -1)[..., 0]
+    best_u = np.take_along_axis(np.where(valid, roots, np.nan), best, -1)[..., 0]
+    found = np.isfinite(best_value)
+    return np.where(found, best_u, np.nan), np.where(found, best_value, np.nan)
+
+
+def _magnitude_at(tf: Rational) -> Any:
+    num, den = tf.squared_magnitude()
+    return lambda u: np.sqrt(
+        polyval(num[..., None, :], u) / polyval(den[..., None, :], u)
+    )
+
+
+def _squeeze(value: Any) -> Any:
+    array = np.asarray(value)
+    return array.item() if array.ndim == 0 else array
+
+
+def features(
+    params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-end"
+) -> Features:
+    """Compute every dynamic feature of one device or an array of devices.
+
+    Parameters
+    ----------
+    params : Parameters
+        The device(s); array fields give array features of the same shape.
+    c_a : float or array_like
+        Damping-law gain [N s/m] for the natural frequency, damping ratio and
+        active band (the six paper features are at ``c_a = 0`` by
+        definition).
+    closure : {"free-end", "machine"}
+        The damping law's closure (:mod:`emdamper.network`).
+
+    Returns
+    -------
+    Features
+
+    Examples
+    --------
+    >>> from emdamper.presets import ROT
+    >>> f = features(ROT.parameters)
+    >>> round(f.resonance_frequency_hz, 3), round(f.static_force_gain, 12)
+    (29.468, 1.0)
+
+    """
+    closure = check_closure(closure)
+    gain = check_gain(c_a)
+    h_a = transfer_function(params, "H_a")
+    h_v = transfer_function(params, "H_v")
+    c_t = transfer_function(params, "c_t", gain, closure)
+
+    # |H_a|: peak where d|H_a|^2/du changes sign + to -.
+    num_a, den_a = h_a.squared_magnitude()
+    u_a, peak_a = _best_maximum(quotient_stationary(num_a, den_a), _magnitude_at(h_a))
+    static_force = np.abs(h_a.numerator[..., 2] / h_a.denominator[..., 2])
+
+    num_v, den_v = h_v.squared_magnitude()
+    u_v, peak_v = _best_maximum(quotient_stationary(num_v, den_v), _magnitude_at(h_v))
+    static_impedance = np.abs(h_v.numerator[..., 2] / h_v.denominator[..., 2])
+
+    # Phase of F/v = -H_v on its -180 deg branch is arg(H_v) - 180; Re H_v >= 0
+    # (passivity), so arg(H_v) is the principal angle.
+    def phase_at(u: Array) -> Array:
+        omega = np.sqrt(u)
+        value = h_v.numerator[..., None, :], h_v.denominator[..., None, :]
+        return np.degrees(np.angle(Rational(*value)(1j * omega))) - 180.0
+
+    u_p, phase_peak = _best_maximum(
+        phase_stationary(h_v.real_part(), h_v.imaginary_part()), phase_at
+    )
+
+    # -3 dB: |H_a|^2 = |H_a(0)|^2 / 2, i.e. N(u) D(0) - N(0) D(u) / 2 = 0.
+    crossing = level_crossing(num_a * den_a[..., 2:3], den_a, 0.5 * num_a[..., 2])
+    crossing_roots = real_roots(crossing)
+    bandwidth_u = np.nanmax(
+        np.where(crossing_roots > 0, crossing_roots, np.nan), axis=-1
+    )
+
+    d2, d1, d0 = (c_t.denominator[..., i] for i in range(3))
+    omega_n = np.sqrt(d0 / d2)
+    zeta = d1 / (2.0 * np.sqrt(d2 * d0))
+
+    n2, d2_v = h_v.numerator[..., 0], h_v.denominator[..., 0]
+    high_frequency = np.abs(n2 / d2_v)
+
+    band = _active_band(c_t)
+    shape = params.shape
+    result = {
+        "resonance_frequency_hz": _hz(u_a),
+        "static_force_gain": static_force,
+        "resonant_force_gain": peak_a,
+        "static_impedance_gain": static_impedance,
+        "resonant_impedance_gain": peak_v,
+        "phase_at_resonance_deg": phase_peak,
+        "has_force_resonance": np.isfinite(u_a),
+        "impedance_resonance_frequency_hz": _hz(u_v),
+        "phase_peak_frequency_hz": _hz(u_p),
+        "bandwidth_hz": _hz(bandwidth_u),
+        "natural_frequency_hz": omega_n / TWO_PI,
+        "damping_ratio": zeta,
+        "high_frequency_impedance": high_frequency,
+        "c_a": gain,
+        **band,
+    }
+    shape = np.broadcast_shapes(shape, np.shape(gain))
+    return Features(
+        closure=closure,
+        **{k: _squeeze(np.broadcast_to(v, shape)) for k, v in result.items()},
+    )
+
+
+def _active_band(c_t: Rational) -> dict[str, Array]:
+    """The interval of ``omega`` where ``Re c_t(j omega) < 0`` and its minimum."""
+    real = c_t.real_part()  # Re(N conj D) = P(u), same sign as Re c_t
+    roots = np.sort(np.where(real_roots(real) > 0, real_roots(real), np.nan), axis=-1)
+    p2, p1, p0 = (real[..., i] for i in range(3))
+    low, high = roots[..., 0], roots[..., 1]
+    two_roots = np.isfinite(high)
+    # P(u) has leading coefficient n2 d2 >= 0. Two positive roots: negative
+    # between them. One positive root with P(0) > 0 and a falling line
+    # (n2 = 0): negative beyond it, the band is unbounded.
+    unbounded = ~two_roots & np.isfinite(low) & (p2 == 0) & (p1 < 0)
+    start = np.where(two_roots | unbounded, low, np.nan)
+    end = np.where(two_roots, high, np.where(unbounded, np.inf, np.nan))
+    exists = np.isfinite(start)
+    _, den = c_t.squared_magnitude()
+    stationary = quotient_stationary(real, den)
+
+    def negated_value(u: Array) -> Array:
+        return -polyval(real[..., None, :], u) / polyval(den[..., None, :], u)
+
+    # The minimum of Re c_t is a maximum of -Re c_t: the same search.
+    u_min, negative_min = _best_maximum(-stationary, negated_value)
+    inside = exists & np.isfinite(u_min) & (negative_min > 0)
+    return {
+        "active_band_start_hz": _hz(start),
+        "active_band_end_hz": np.where(np.isinf(end), np.inf, _hz(end)),
+        "active_band_min_real_part": np.where(inside, -negative_min, np.nan),
+        "active_band_min_frequency_hz": np.where(inside, _hz(u_min), np.nan),
+        "has_active_band": exists,
+    }

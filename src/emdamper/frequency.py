@@ -1,0 +1,201 @@
+"""Frequency responses as records: frequency [Hz], complex response, magnitude, phase.
+
+Frequencies are stored in hertz and converted to ``omega = 2 pi f`` [rad/s]
+only to evaluate the model.
+
+The phase-branch rule, written once (:func:`phase_deg`): each quantity's
+phase is reported on the branch that contains its zero-frequency value. For
+``H_a``, ``H_v`` and ``c_t`` that value is 0 deg (their DC values are
+positive) and the phase provably stays within (-180, 180) deg of it, so the
+principal angle is the continuous phase, independent of any grid. For
+``F/v = -H_v`` the branch is the one at -180 deg at 0 Hz (``MODEL.md``): the
+phase is ``arg H_v - 180`` and lies in [-270, -90] deg because
+``Re H_v >= 0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, get_args
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from emdamper.errors import InputError
+from emdamper.network import Closure, Quantity, evaluate
+from emdamper.parameters import Parameters, validate_value
+
+__all__ = [
+    "PLOT_QUANTITIES",
+    "UNITS",
+    "FrequencyResponse",
+    "PlotQuantity",
+    "frequency_grid",
+    "phase_deg",
+    "response",
+]
+
+#: The three model quantities plus ``F/v = -H_v``, which the paper plots.
+PlotQuantity = Literal["H_a", "H_v", "c_t", "F/v"]
+PLOT_QUANTITIES: tuple[str, ...] = get_args(PlotQuantity)
+
+#: Unit of each quantity.
+UNITS: dict[str, str] = {"H_a": "N/N", "H_v": "N s/m", "c_t": "N s/m", "F/v": "N s/m"}
+
+#: Phase [deg] at zero frequency, which fixes the branch of each quantity.
+_DC_PHASE_DEG: dict[str, float] = {"H_a": 0.0, "H_v": 0.0, "c_t": 0.0, "F/v": -180.0}
+
+
+def phase_deg(response: ArrayLike, dc_phase_deg: float = 0.0) -> NDArray[np.float64]:
+    """Phase [deg] on the branch within 180 deg of ``dc_phase_deg``.
+
+    Parameters
+    ----------
+    response : array_like of complex
+        Values of a transfer function.
+    dc_phase_deg : float
+        Its phase at zero frequency [deg], which selects the branch.
+
+    Examples
+    --------
+    A slightly positive imaginary part moves ``-1`` below -180 deg:
+
+    >>> round(float(phase_deg(-1.0 + 0.1j, dc_phase_deg=-180.0)), 4)
+    -185.7106
+
+    """
+    turn = np.exp(-1j * np.radians(dc_phase_deg))
+    return np.degrees(np.angle(np.asarray(response) * turn)) + dc_phase_deg
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """A frequency response of one device (or a family).
+
+    Attributes
+    ----------
+    frequency_hz : numpy.ndarray
+        Frequencies [Hz], shape ``(M,)``.
+    response : numpy.ndarray
+        Complex values, shape ``device_shape + (M,)`` [``unit``].
+    quantity : str
+        ``"H_a"``, ``"H_v"``, ``"c_t"`` or ``"F/v"``.
+    unit : str
+        Unit of ``response``.
+    c_a : float
+        Damping-law gain [N s/m] (``c_t`` only).
+    closure : str
+        Damping-law closure (``c_t`` only).
+
+    """
+
+    frequency_hz: NDArray[np.float64]
+    response: NDArray[np.complex128]
+    quantity: str
+    unit: str
+    c_a: float = 0.0
+    closure: str = "free-end"
+
+    @property
+    def magnitude(self) -> NDArray[np.float64]:
+        """``|response|`` [``unit``]."""
+        return np.abs(self.response)
+
+    @property
+    def phase_deg(self) -> NDArray[np.float64]:
+        """Phase [deg] on the quantity's branch (module docstring)."""
+        return phase_deg(self.response, _DC_PHASE_DEG[self.quantity])
+
+    def as_dict(self) -> dict[str, list[float] | str | float]:
+        """The record as plain lists, the layout of ``emdamper response --format json``."""
+        return {
+            "quantity": self.quantity,
+            "unit": self.unit,
+            "c_a": self.c_a,
+            "closure": self.closure,
+            "frequency_hz": self.frequency_hz.tolist(),
+            "real": self.response.real.tolist(),
+            "imag": self.response.imag.tolist(),
+            "magnitude": self.magnitude.tolist(),
+            "phase_deg": self.phase_deg.tolist(),
+        }
+
+
+def frequency_grid(
+    f_min: float = 0.1, f_max: float = 1000.0, points: int = 500
+) -> NDArray[np.float64]:
+    """Logarithmically spaced frequencies [Hz] from ``f_min`` to ``f_max``.
+
+    Raises
+    ------
+    InputError
+        Unless ``0 < f_min < f_max`` (finite) and ``points >= 2``.
+
+    """
+    f_min = float(validate_value("f_min", f_min, "Hz", "finite and > 0", 0.0, False))
+    f_max = float(validate_value("f_max", f_max, "Hz", "finite and > 0", 0.0, False))
+    if f_max <= f_min:
+        raise InputError(
+            f"f_max = {f_max!r} Hz is not allowed: f_max must exceed f_min = {f_min!r} Hz"
+        )
+    if (
+        isinstance(points, bool)
+        or not isinstance(points, int | np.integer)
+        or points < 2
+    ):
+        raise InputError(
+            f"points = {points!r} is not allowed: points must be an integer >= 2"
+        )
+    return np.logspace(np.log10(f_min), np.log10(f_max), int(points))
+
+
+def response(
+    params: Parameters,
+    quantity: PlotQuantity,
+    frequency_hz: ArrayLike,
+    c_a: float = 0.0,
+    closure: Closure = "free-end",
+) -> FrequencyResponse:
+    """The frequency response of a device at the given frequencies.
+
+    Parameters
+    ----------
+    params : Parameters
+        The device(s).
+    quantity : {"H_a", "H_v", "c_t", "F/v"}
+        What to evaluate; ``"F/v"`` is ``-H_v`` (force per free-end speed).
+    frequency_hz : array_like
+        Frequencies [Hz], each finite and >= 0.
+    c_a : float
+        Damping-law gain [N s/m] for ``c_t``.
+    closure : {"free-end", "machine"}
+        Damping-law closure for ``c_t``.
+
+    Examples
+    --------
+    >>> from emdamper.presets import EHA
+    >>> r = response(EHA.parameters, "F/v", [0.0])
+    >>> float(r.magnitude[0]), float(r.phase_deg[0])
+    (944.4444444444445, -180.0)
+
+    """
+    if quantity not in PLOT_QUANTITIES:
+        raise InputError(
+            f"quantity = {quantity!r} is not allowed: quantity must be one of "
+            f"{', '.join(PLOT_QUANTITIES)}"
+        )
+    f = np.atleast_1d(
+        validate_value("frequency_hz", frequency_hz, "Hz", "finite and >= 0", 0.0, True)
+    )
+    model_quantity: Quantity = "H_v" if quantity == "F/v" else quantity
+    values = evaluate(params, model_quantity, 2j * np.pi * f, c_a, closure)
+    if quantity == "F/v":
+        values = -values
+    return FrequencyResponse(
+        frequency_hz=np.asarray(f, dtype=np.float64),
+        response=values,
+        quantity=quantity,
+        unit=UNITS[quantity],
+        c_a=float(c_a),
+        closure=closure,
+    )

@@ -1,0 +1,222 @@
+"""The five lumped parameters of the generalized absorber model.
+
+``MODEL.md``, section "The network": an equivalent mass ``m_eq`` and damping
+``c_eq`` to the reference, a leakage damping ``c_1`` (infinite for a
+mechanical transmission), and the transmission compliance ``k_m`` with its
+viscous loss ``c_m``.
+
+A :class:`Parameters` holds either one device (Python floats) or a family of
+devices (NumPy arrays that broadcast against each other and, in the analyses,
+against a frequency array). Operating choices such as the control gain
+``c_a`` are arguments of the analyses, never fields of the device.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, fields
+from typing import Any, TypeAlias
+
+import numpy as np
+from numpy.typing import NDArray
+
+from emdamper.errors import InputError
+
+__all__ = ["FIELDS", "Parameters", "Value", "validate_value"]
+
+#: A parameter value: one device (float) or many (array of floats).
+Value: TypeAlias = float | NDArray[np.float64]
+
+#: Field name -> (unit, allowed range as text, lower bound, bound inclusive,
+#: infinity allowed). The single table every validation message comes from.
+FIELDS: dict[str, tuple[str, str, float, bool, bool]] = {
+    "m_eq": ("kg", "finite and > 0", 0.0, False, False),
+    "c_eq": ("N s/m", "finite and >= 0", 0.0, True, False),
+    "c_1": (
+        "N s/m",
+        "> 0, or inf for a rigid (leak-free) transmission",
+        0.0,
+        False,
+        True,
+    ),
+    "c_m": ("N s/m", "finite and >= 0", 0.0, True, False),
+    "k_m": ("N/m", "finite and > 0", 0.0, False, False),
+}
+
+
+def validate_value(
+    name: str,
+    value: Any,
+    unit: str,
+    allowed: str,
+    lower: float = 0.0,
+    inclusive: bool = True,
+    allow_inf: bool = False,
+) -> Value:
+    """Check one physical value (scalar or array) and return it as float(s).
+
+    Parameters
+    ----------
+    name : str
+        Name used in the error message.
+    value : float or array_like
+        The value [in ``unit``]. Booleans, strings, complex numbers, NaN and
+        objects that are not real numbers are refused.
+    unit : str
+        SI unit, for the message only.
+    allowed : str
+        Human description of the allowed range, for the message.
+    lower : float
+        Lower bound [in ``unit``].
+    inclusive : bool
+        Whether ``lower`` itself is allowed.
+    allow_inf : bool
+        Whether ``+inf`` is allowed.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        A Python float for a scalar, a read-only float64 array otherwise.
+
+    Raises
+    ------
+    InputError
+        With the name, the offending value, the unit and the allowed range.
+
+    """
+
+    def fail(bad: Any) -> InputError:
+        return InputError(
+            f"{name} = {bad!r} {unit} is not allowed: {name} must be {allowed}"
+        )
+
+    if isinstance(value, bool | np.bool_ | str | bytes | complex | np.complexfloating):
+        raise fail(value)
+    if isinstance(value, numbers.Real):
+        scalar = float(value)
+        if math.isnan(scalar) or (
+            math.isinf(scalar) and not (allow_inf and scalar > 0)
+        ):
+            raise fail(value)
+        if scalar < lower or (scalar == lower and not inclusive):
+            raise fail(value)
+        return scalar
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError):
+        raise fail(value) from None
+    if array.dtype.kind not in "iuf" or array.dtype == np.bool_:
+        raise fail(value)
+    array = np.array(array, dtype=np.float64)
+    bad_mask = np.isnan(array) | (array < lower) | ((array == lower) & (not inclusive))
+    bad_mask |= np.isinf(array) & ~((array > 0) & allow_inf)
+    if bad_mask.any():
+        raise fail(array[bad_mask].flat[0].item())
+    if array.ndim == 0:
+        return float(array)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Parameters:
+    """Lumped parameters of one absorber, or of a family of absorbers.
+
+    Parameters
+    ----------
+    m_eq : float or array_like
+        Equivalent mass: every rotating inertia reflected to linear motion
+        [kg], > 0.
+    c_eq : float or array_like
+        Equivalent viscous damping of all internal friction [N s/m], >= 0.
+    c_1 : float or array_like
+        Leakage (hydraulic bypass) damping [N s/m], > 0; ``math.inf`` for a
+        transmission without leakage, treated exactly (never as a large
+        number).
+    c_m : float or array_like
+        Viscous loss parallel to the compliance [N s/m], >= 0.
+    k_m : float or array_like
+        Transmission compliance stiffness [N/m], > 0.
+
+    Raises
+    ------
+    InputError
+        If a value is of the wrong type or out of range; the message names
+        the field, the value, its unit and the allowed range.
+
+    Examples
+    --------
+    >>> p = Parameters(m_eq=5.6, c_eq=250.0, c_1=float("inf"), c_m=50.0, k_m=2e5)
+    >>> p.is_rigid
+    True
+    >>> Parameters(m_eq=-1.0, c_eq=0.0, c_1=1e4, c_m=0.0, k_m=1e5)
+    Traceback (most recent call last):
+    ...
+    emdamper.errors.InputError: m_eq = -1.0 kg is not allowed: m_eq must be finite and > 0
+
+    """
+
+    m_eq: Value
+    c_eq: Value
+    c_1: Value
+    c_m: Value
+    k_m: Value
+
+    def __post_init__(self) -> None:
+        for name, (unit, allowed, lower, inclusive, allow_inf) in FIELDS.items():
+            checked = validate_value(
+                name, getattr(self, name), unit, allowed, lower, inclusive, allow_inf
+            )
+            object.__setattr__(self, name, checked)
+
+    @property
+    def inverse_c_1(self) -> Value:
+        """``1/c_1`` [m/(N s)]: exactly 0 for a rigid transmission.
+
+        Every formula of :mod:`emdamper.network` is written in this variable,
+        so that the ``c_1 = inf`` limit is taken analytically in one place.
+        """
+        return (
+            np.divide(1.0, self.c_1)
+            if isinstance(self.c_1, np.ndarray)
+            else 1.0 / self.c_1
+        )
+
+    @property
+    def is_rigid(self) -> bool | NDArray[np.bool_]:
+        """Whether ``c_1`` is infinite (no leakage), per device."""
+        return (
+            np.isinf(self.c_1)
+            if isinstance(self.c_1, np.ndarray)
+            else math.isinf(self.c_1)
+        )
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Broadcast shape of the fields; ``()`` for a single device."""
+        return np.broadcast_shapes(
+            *(np.shape(getattr(self, f.name)) for f in fields(self))
+        )
+
+    def as_dict(self) -> dict[str, Value]:
+        """The five fields by name, in SI units."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def __getitem__(self, index: Any) -> Parameters:
+        """One device (or a sub-family) of a family, by NumPy index."""
+        broadcast = np.broadcast_arrays(
+            *(np.asarray(v) for v in self.as_dict().values())
+        )
+        return Parameters(
+            **{k: b[index] for k, b in zip(self.as_dict(), broadcast, strict=True)}
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Parameters):
+            return NotImplemented
+        return all(
+            np.array_equal(getattr(self, name), getattr(other, name)) for name in FIELDS
+        )
+
+    __hash__ = None  # type: ignore[assignment]
