@@ -44,7 +44,7 @@ _ROWS: tuple[tuple[str, str], ...] = (
 )
 
 
-def _format_number(value: Any) -> str:
+def format_number(value: Any) -> str:
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, float):
@@ -93,10 +93,7 @@ class Comparison:
     def to_table(self) -> str:
         """A plain-text table for the terminal."""
         header = ["feature", "unit", *self.features]
-        body = [
-            [label, unit, *map(_format_number, values)]
-            for label, unit, values in self.rows()
-        ]
+        body = [[label, unit, *map(format_number, values)] for label, unit, values in self.rows()]
         widths = [max(len(r[i]) for r in [header, *body]) for i in range(len(header))]
         lines = [
             "  ".join(
@@ -116,9 +113,7 @@ class Comparison:
             "|" + "---|" * 2 + "---:|" * len(self.features),
         ]
         for label, unit, values in self.rows():
-            lines.append(
-                "| " + " | ".join([label, unit, *map(_format_number, values)]) + " |"
-            )
+            lines.append("| " + " | ".join([label, unit, *map(format_number, values)]) + " |")
         return "\n".join(lines) + "\n"
 
     def to_csv(self) -> str:
@@ -132,10 +127,7 @@ class Comparison:
             writer.writerow(
                 [
                     name,
-                    *(
-                        repr(values[k]) if isinstance(values[k], float) else values[k]
-                        for k in keys
-                    ),
+                    *(repr(values[k]) if isinstance(values[k], float) else values[k] for k in keys),
                     f.closure,
                 ]
             )
@@ -178,7 +170,5 @@ def compare(
     names = [d.name for d in devices]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
-        raise InputError(
-            f"device names must be unique: {', '.join(duplicates)} given twice"
-        )
+        raise InputError(f"device names must be unique: {', '.join(duplicates)} given twice")
     return Comparison({d.name: features(d.parameters, c_a, closure) for d in devices})

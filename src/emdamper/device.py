@@ -33,9 +33,7 @@ class Device:
     rotary: RotaryDesign | None = None
 
     @classmethod
-    def from_rotary(
-        cls, name: str, rotary: RotaryDesign, description: str = ""
-    ) -> Device:
+    def from_rotary(cls, name: str, rotary: RotaryDesign, description: str = "") -> Device:
         """A device whose lumped parameters are reduced from ``rotary``."""
         return cls(
             name=name,

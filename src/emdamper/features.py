@@ -175,9 +175,7 @@ def _best_maximum(
 
 def _magnitude_at(tf: Rational) -> Any:
     num, den = tf.squared_magnitude()
-    return lambda u: np.sqrt(
-        polyval(num[..., None, :], u) / polyval(den[..., None, :], u)
-    )
+    return lambda u: np.sqrt(polyval(num[..., None, :], u) / polyval(den[..., None, :], u))
 
 
 def _squeeze(value: Any) -> Any:
@@ -185,9 +183,7 @@ def _squeeze(value: Any) -> Any:
     return array.item() if array.ndim == 0 else array
 
 
-def features(
-    params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-end"
-) -> Features:
+def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-end") -> Features:
     """Compute every dynamic feature of one device or an array of devices.
 
     Parameters
@@ -242,9 +238,7 @@ def features(
     # -3 dB: |H_a|^2 = |H_a(0)|^2 / 2, i.e. N(u) D(0) - N(0) D(u) / 2 = 0.
     crossing = level_crossing(num_a * den_a[..., 2:3], den_a, 0.5 * num_a[..., 2])
     crossing_roots = real_roots(crossing)
-    bandwidth_u = np.nanmax(
-        np.where(crossing_roots > 0, crossing_roots, np.nan), axis=-1
-    )
+    bandwidth_u = np.nanmax(np.where(crossing_roots > 0, crossing_roots, np.nan), axis=-1)
 
     d2, d1, d0 = (c_t.denominator[..., i] for i in range(3))
     omega_n = np.sqrt(d0 / d2)

@@ -138,14 +138,8 @@ def frequency_grid(
         raise InputError(
             f"f_max = {f_max!r} Hz is not allowed: f_max must exceed f_min = {f_min!r} Hz"
         )
-    if (
-        isinstance(points, bool)
-        or not isinstance(points, int | np.integer)
-        or points < 2
-    ):
-        raise InputError(
-            f"points = {points!r} is not allowed: points must be an integer >= 2"
-        )
+    if isinstance(points, bool) or not isinstance(points, int | np.integer) or points < 2:
+        raise InputError(f"points = {points!r} is not allowed: points must be an integer >= 2")
     return np.logspace(np.log10(f_min), np.log10(f_max), int(points))
 
 

@@ -178,9 +178,7 @@ def transfer_function(
             denominator(params),
         )
     damping = np.add(params.c_eq, gain)
-    return Rational(
-        _times_mass_branch(compliance, params.m_eq, damping), denominator(params, gain)
-    )
+    return Rational(_times_mass_branch(compliance, params.m_eq, damping), denominator(params, gain))
 
 
 def evaluate(
@@ -305,6 +303,4 @@ def state_space(
         return StateSpace(A, B[..., :1], C, D[..., :1], inputs=("v",))
     gain = np.asarray(check_gain(c_a))[..., None]
     # F_a = -c_a v: the v column absorbs -c_a times the F_a column.
-    return StateSpace(
-        A, (B[..., 0] - gain * B[..., 1])[..., None], C, D[..., :1], inputs=("v",)
-    )
+    return StateSpace(A, (B[..., 0] - gain * B[..., 1])[..., None], C, D[..., :1], inputs=("v",))

@@ -87,17 +87,13 @@ def validate_value(
     """
 
     def fail(bad: Any) -> InputError:
-        return InputError(
-            f"{name} = {bad!r} {unit} is not allowed: {name} must be {allowed}"
-        )
+        return InputError(f"{name} = {bad!r} {unit} is not allowed: {name} must be {allowed}")
 
     if isinstance(value, bool | np.bool_ | str | bytes | complex | np.complexfloating):
         raise fail(value)
     if isinstance(value, numbers.Real):
         scalar = float(value)
-        if math.isnan(scalar) or (
-            math.isinf(scalar) and not (allow_inf and scalar > 0)
-        ):
+        if math.isnan(scalar) or (math.isinf(scalar) and not (allow_inf and scalar > 0)):
             raise fail(value)
         if scalar < lower or (scalar == lower and not inclusive):
             raise fail(value)
@@ -177,27 +173,17 @@ class Parameters:
         Every formula of :mod:`emdamper.network` is written in this variable,
         so that the ``c_1 = inf`` limit is taken analytically in one place.
         """
-        return (
-            np.divide(1.0, self.c_1)
-            if isinstance(self.c_1, np.ndarray)
-            else 1.0 / self.c_1
-        )
+        return np.divide(1.0, self.c_1) if isinstance(self.c_1, np.ndarray) else 1.0 / self.c_1
 
     @property
     def is_rigid(self) -> bool | NDArray[np.bool_]:
         """Whether ``c_1`` is infinite (no leakage), per device."""
-        return (
-            np.isinf(self.c_1)
-            if isinstance(self.c_1, np.ndarray)
-            else math.isinf(self.c_1)
-        )
+        return np.isinf(self.c_1) if isinstance(self.c_1, np.ndarray) else math.isinf(self.c_1)
 
     @property
     def shape(self) -> tuple[int, ...]:
         """Broadcast shape of the fields; ``()`` for a single device."""
-        return np.broadcast_shapes(
-            *(np.shape(getattr(self, f.name)) for f in fields(self))
-        )
+        return np.broadcast_shapes(*(np.shape(getattr(self, f.name)) for f in fields(self)))
 
     def as_dict(self) -> dict[str, Value]:
         """The five fields by name, in SI units."""
@@ -205,18 +191,12 @@ class Parameters:
 
     def __getitem__(self, index: Any) -> Parameters:
         """One device (or a sub-family) of a family, by NumPy index."""
-        broadcast = np.broadcast_arrays(
-            *(np.asarray(v) for v in self.as_dict().values())
-        )
-        return Parameters(
-            **{k: b[index] for k, b in zip(self.as_dict(), broadcast, strict=True)}
-        )
+        broadcast = np.broadcast_arrays(*(np.asarray(v) for v in self.as_dict().values()))
+        return Parameters(**{k: b[index] for k, b in zip(self.as_dict(), broadcast, strict=True)})
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Parameters):
             return NotImplemented
-        return all(
-            np.array_equal(getattr(self, name), getattr(other, name)) for name in FIELDS
-        )
+        return all(np.array_equal(getattr(self, name), getattr(other, name)) for name in FIELDS)
 
     __hash__ = None  # type: ignore[assignment]

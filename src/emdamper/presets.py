@@ -21,15 +21,12 @@ from emdamper.parameters import Parameters
 
 __all__ = ["EHA", "PRESETS", "ROT", "preset"]
 
-_SOURCE = (
-    "lumped parameters identified on the prototype (MODEL.md, the two case studies)"
-)
+_SOURCE = "lumped parameters identified on the prototype (MODEL.md, the two case studies)"
 
 EHA = Device(
     name="EHA",
     parameters=Parameters(m_eq=100.0, c_eq=1000.0, c_1=1.7e4, c_m=50.0, k_m=3.2e4),
-    description="Electro-hydrostatic absorber: PMSM, gerotor pump, monotube cylinder; "
-    + _SOURCE,
+    description="Electro-hydrostatic absorber: PMSM, gerotor pump, monotube cylinder; " + _SOURCE,
 )
 
 ROT = Device(
@@ -66,6 +63,4 @@ def preset(name: str) -> Device:
         return PRESETS[name.upper()]
     except KeyError:
         valid = ", ".join(PRESETS)
-        raise InputError(
-            f"unknown preset {name!r}: valid presets are {valid}"
-        ) from None
+        raise InputError(f"unknown preset {name!r}: valid presets are {valid}") from None

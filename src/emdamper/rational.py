@@ -48,9 +48,7 @@ class Rational:
     @property
     def shape(self) -> tuple[int, ...]:
         """Device shape (without the coefficient axis)."""
-        return np.broadcast_shapes(
-            self.numerator.shape[:-1], self.denominator.shape[:-1]
-        )
+        return np.broadcast_shapes(self.numerator.shape[:-1], self.denominator.shape[:-1])
 
     def __call__(self, s: ArrayLike) -> NDArray[np.complex128]:
         """Evaluate at complex frequencies ``s`` [rad/s] (broadcast against the devices).
@@ -72,9 +70,7 @@ class Rational:
         """``Re(N(j w) conj(D(j w)))`` as a quadratic in ``u``; ``Re H = it / |D|**2``."""
         n2, n1, n0 = _split(self.numerator)
         d2, d1, d0 = _split(self.denominator)
-        return np.stack(
-            np.broadcast_arrays(n2 * d2, n1 * d1 - n0 * d2 - n2 * d0, n0 * d0), axis=-1
-        )
+        return np.stack(np.broadcast_arrays(n2 * d2, n1 * d1 - n0 * d2 - n2 * d0, n0 * d0), axis=-1)
 
     def imaginary_part(self) -> Array:
         """``Im(N(j w) conj(D(j w))) / w`` as a linear polynomial in ``u`` (padded to 3)."""
@@ -197,9 +193,7 @@ def quotient_stationary(numerator: Array, denominator: Array) -> Array:
     n2, n1, n0 = _split(numerator)
     d2, d1, d0 = _split(denominator)
     return np.stack(
-        np.broadcast_arrays(
-            n2 * d1 - n1 * d2, 2.0 * (n2 * d0 - n0 * d2), n1 * d0 - n0 * d1
-        ),
+        np.broadcast_arrays(n2 * d1 - n1 * d2, 2.0 * (n2 * d0 - n0 * d2), n1 * d0 - n0 * d1),
         axis=-1,
     )
 
@@ -214,9 +208,7 @@ def phase_stationary(real_part: Array, imaginary_part: Array) -> Array:
     p2, p1, p0 = _split(real_part)
     q1, q0 = imaginary_part[..., 1], imaginary_part[..., 2]
     return np.stack(
-        np.broadcast_arrays(
-            -q1 * p2, q1 * p1 - 3.0 * q0 * p2, 3.0 * q1 * p0 - q0 * p1, q0 * p0
-        ),
+        np.broadcast_arrays(-q1 * p2, q1 * p1 - 3.0 * q0 * p2, 3.0 * q1 * p0 - q0 * p1, q0 * p0),
         axis=-1,
     )
 

@@ -151,15 +151,9 @@ class Stage:
     speed_ratio: float = 1.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "inertia", _non_negative("inertia", self.inertia, "kg m^2")
-        )
-        object.__setattr__(
-            self, "friction", _non_negative("friction", self.friction, "N m s/rad")
-        )
-        object.__setattr__(
-            self, "speed_ratio", _positive("speed_ratio", self.speed_ratio, "-")
-        )
+        object.__setattr__(self, "inertia", _non_negative("inertia", self.inertia, "kg m^2"))
+        object.__setattr__(self, "friction", _non_negative("friction", self.friction, "N m s/rad"))
+        object.__setattr__(self, "speed_ratio", _positive("speed_ratio", self.speed_ratio, "-"))
 
 
 def reflect_stages(stages: Sequence[Stage]) -> tuple[float, float]:
@@ -246,9 +240,7 @@ class RotaryDesign:
             "c_linear": "N s/m",
         }
         for name, unit in checks.items():
-            object.__setattr__(
-                self, name, _non_negative(name, getattr(self, name), unit)
-            )
+            object.__setattr__(self, name, _non_negative(name, getattr(self, name), unit))
         object.__setattr__(self, "tau", _positive("tau", self.tau, "m/rad"))
         # c_1, c_m, k_m are checked by Parameters, with the same messages.
         self.parameters()

@@ -1,0 +1,143 @@
+"""Conversion to scipy.signal and python-control objects.
+
+The state-space form (:func:`emdamper.network.state_space`) converts to
+:class:`scipy.signal.StateSpace` (MISO) and, with the ``control`` extra, to a
+named python-control ``StateSpace``; a single transfer function converts to
+:class:`scipy.signal.TransferFunction` or python-control's
+``TransferFunction``; the MISO pair ``F = H_a F_a - H_v v`` converts to a
+python-control ``TransferFunction`` with inputs ``v``, ``F_a`` and output
+``F``. python-control is imported only when one of its converters is called.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from emdamper.errors import InputError
+from emdamper.network import Closure, Quantity, StateSpace, state_space, transfer_function
+from emdamper.parameters import Parameters
+from emdamper.rational import Rational
+
+__all__ = [
+    "proper_coefficients",
+    "to_control_miso",
+    "to_control_state_space",
+    "to_control_transfer_function",
+    "to_scipy_state_space",
+    "to_scipy_transfer_function",
+]
+
+
+def _single(params: Parameters) -> None:
+    if params.shape != ():
+        raise InputError(
+            f"conversion needs one device, got parameters of shape {params.shape}; "
+            "index the family first (params[i])"
+        )
+
+
+def proper_coefficients(rational: Rational) -> tuple[list[float], list[float]]:
+    """Numerator and denominator with leading zeros removed, checked to be proper.
+
+    Raises
+    ------
+    InputError
+        If the numerator's degree exceeds the denominator's (an improper
+        transfer function has no state-space realisation), or the
+        denominator is zero.
+
+    """
+    num = np.trim_zeros(np.asarray(rational.numerator, dtype=float), "f")
+    den = np.trim_zeros(np.asarray(rational.denominator, dtype=float), "f")
+    if num.ndim != 1 or den.ndim != 1:
+        raise InputError("conversion needs the coefficients of one device")
+    if den.size == 0:
+        raise InputError("the transfer function's denominator is zero")
+    if num.size == 0:
+        num = np.zeros(1)
+    if num.size > den.size:
+        raise InputError(
+            f"the transfer function is improper (numerator degree {num.size - 1} > "
+            f"denominator degree {den.size - 1}); it has no state-space realisation"
+        )
+    return num.tolist(), den.tolist()
+
+
+def to_scipy_state_space(
+    params: Parameters, c_a: float | None = None, closure: Closure = "free-end"
+) -> Any:
+    """:class:`scipy.signal.StateSpace` of one device (inputs ``v``, ``F_a``; output ``F``)."""
+    from scipy import signal
+
+    _single(params)
+    ss = state_space(params, c_a, closure)
+    return signal.StateSpace(ss.A, ss.B, ss.C, ss.D)
+
+
+def to_scipy_transfer_function(
+    params: Parameters, quantity: Quantity, c_a: float = 0.0, closure: Closure = "free-end"
+) -> Any:
+    """:class:`scipy.signal.TransferFunction` of ``H_a``, ``H_v`` or ``c_t``."""
+    from scipy import signal
+
+    _single(params)
+    num, den = proper_coefficients(transfer_function(params, quantity, c_a, closure))
+    return signal.TransferFunction(num, den)
+
+
+def _control() -> Any:
+    try:
+        import control
+    except ImportError:
+        raise InputError(
+            "python-control is not installed; install the extra: pip install 'emdamper[control]'"
+        ) from None
+    return control
+
+
+def to_control_state_space(
+    params: Parameters,
+    c_a: float | None = None,
+    closure: Closure = "free-end",
+    name: str = "absorber",
+) -> Any:
+    """python-control ``StateSpace`` with named states, inputs and output."""
+    control = _control()
+    _single(params)
+    ss: StateSpace = state_space(params, c_a, closure)
+    return control.ss(
+        ss.A,
+        ss.B,
+        ss.C,
+        ss.D,
+        states=list(ss.states),
+        inputs=list(ss.inputs),
+        outputs=list(ss.outputs),
+        name=name,
+    )
+
+
+def to_control_transfer_function(
+    rational: Rational, input_name: str, output_name: str, name: str | None = None
+) -> Any:
+    """python-control SISO ``TransferFunction`` of a :class:`~emdamper.rational.Rational`."""
+    control = _control()
+    num, den = proper_coefficients(rational)
+    return control.tf(num, den, inputs=[input_name], outputs=[output_name], name=name)
+
+
+def to_control_miso(params: Parameters, name: str = "absorber") -> Any:
+    """python-control MISO ``TransferFunction`` ``F = [-H_v, H_a] [v, F_a]^T``."""
+    control = _control()
+    _single(params)
+    h_v = proper_coefficients(transfer_function(params, "H_v"))
+    h_a = proper_coefficients(transfer_function(params, "H_a"))
+    return control.tf(
+        [[[-c for c in h_v[0]], h_a[0]]],
+        [[h_v[1], h_a[1]]],
+        inputs=["v", "F_a"],
+        outputs=["F"],
+        name=name,
+    )

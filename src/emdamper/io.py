@@ -1,0 +1,357 @@
+"""Every file emdamper reads or writes: device TOML files and atomic outputs.
+
+Device files
+------------
+Two layouts, both with an optional top-level ``name`` and ``description``.
+Values are numbers in SI units or strings with a unit (:mod:`emdamper.units`);
+``c_1 = inf`` is valid TOML for a leak-free transmission.
+
+Lumped::
+
+    name = "ROT"
+    [parameters]
+    m_eq = "5.6 kg"
+    c_eq = "250 N s/m"
+    c_1 = inf
+    c_m = 50.0
+    k_m = "200 kN/m"
+
+Rotary (:class:`~emdamper.transmission.RotaryDesign`): ``J_out``
+[kg m^2], ``Gamma_out`` [N m s/rad, default 0], optional ``m_linear`` [kg] and
+``c_linear`` [N s/m], ``c_1``, ``c_m``, ``k_m``, and the transmission as
+exactly one of ``tau`` [m/rad], ``lead`` [m/rev] (a ball screw),
+``displacement`` [m^3/rev] with ``piston_area`` [m^2] (a pump and cylinder), or
+``lever_arm`` [m]::
+
+    [rotary]
+    J_out = "2e-3 kg m^2"
+    lead = "20 mm"
+    c_1 = inf
+    c_m = 50
+    k_m = "200 kN/m"
+
+Writing a device produces a file that reads back to an identical device: the
+lumped layout for a lumped device; for a rotary one, the rotary layout with
+the resolved ``tau``. Floats are written with ``repr``, which round-trips.
+
+Outputs
+-------
+Every output is written to a temporary name in the target directory and then
+renamed, so a reader never sees a half-written file; an existing file or a
+non-empty directory is replaced only when ``force`` is given.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+from emdamper.device import Device
+from emdamper.errors import InputError
+from emdamper.parameters import FIELDS, Parameters
+from emdamper.presets import PRESETS, preset
+from emdamper.transmission import (
+    RotaryDesign,
+    tau_from_ball_screw,
+    tau_from_lever,
+    tau_from_pump,
+)
+from emdamper.units import Unit, to_si
+
+__all__ = [
+    "device_from_toml",
+    "device_to_toml",
+    "load_device",
+    "read_device",
+    "write_bytes",
+    "write_files",
+    "write_text",
+]
+
+_LUMPED_UNITS = {name: Unit(unit, unit.replace(" ", "*")) for name, (unit, *_) in FIELDS.items()}
+
+_ROTARY_UNITS: dict[str, Unit] = {
+    "J_out": Unit("kg m^2", "kg*m**2"),
+    "Gamma_out": Unit("N m s/rad", "N*m*s/rad"),
+    "m_linear": Unit("kg", "kg"),
+    "c_linear": Unit("N s/m", "N*s/m"),
+    "tau": Unit("m/rad", "m/rad"),
+    "lead": Unit("m/rev", "m", per_revolution=True),
+    "displacement": Unit("m^3/rev", "m**3", per_revolution=True),
+    "piston_area": Unit("m^2", "m**2"),
+    "lever_arm": Unit("m", "m"),
+    **{k: _LUMPED_UNITS[k] for k in ("c_1", "c_m", "k_m")},
+}
+
+#: The ways of giving the transmission, each a set of keys.
+_TRANSMISSIONS: dict[tuple[str, ...], Any] = {
+    ("tau",): lambda v: v["tau"],
+    ("lead",): lambda v: tau_from_ball_screw(v["lead"]),
+    ("displacement", "piston_area"): lambda v: tau_from_pump(v["displacement"], v["piston_area"]),
+    ("lever_arm",): lambda v: tau_from_lever(v["lever_arm"]),
+}
+
+
+def _convert(
+    table: Mapping[str, Any], units: Mapping[str, Unit], section: str, source: str
+) -> dict[str, float]:
+    unknown = sorted(set(table) - set(units))
+    if unknown:
+        raise InputError(
+            f"{source}: unknown key {section}.{unknown[0]}; allowed keys are {', '.join(units)}"
+        )
+    converted = {}
+    for key, value in table.items():
+        try:
+            converted[key] = to_si(f"{section}.{key}", value, units[key])
+        except InputError as error:
+            raise InputError(f"{source}: {error}") from None
+    return converted
+
+
+def _require(values: Mapping[str, float], keys: tuple[str, ...], section: str, source: str) -> None:
+    missing = [k for k in keys if k not in values]
+    if missing:
+        raise InputError(f"{source}: missing key {section}.{missing[0]}")
+
+
+def _checked(build: Any, section: str, source: str) -> Any:
+    try:
+        return build()
+    except InputError as error:
+        raise InputError(f"{source}: {section}.{error}") from None
+
+
+def _rotary(table: Mapping[str, Any], source: str) -> RotaryDesign:
+    values = _convert(table, _ROTARY_UNITS, "rotary", source)
+    _require(values, ("J_out", "c_1", "c_m", "k_m"), "rotary", source)
+    given = [keys for keys in _TRANSMISSIONS if any(k in values for k in keys)]
+    if len(given) != 1:
+        choices = " | ".join("+".join(keys) for keys in _TRANSMISSIONS)
+        found = ", ".join("+".join(keys) for keys in given) or "none"
+        raise InputError(
+            f"{source}: the [rotary] transmission must be given by exactly one of "
+            f"{choices} (found: {found})"
+        )
+    _require(values, given[0], "rotary", source)
+    tau = _checked(lambda: _TRANSMISSIONS[given[0]](values), "rotary", source)
+    return _checked(
+        lambda: RotaryDesign(
+            J_out=values["J_out"],
+            Gamma_out=values.get("Gamma_out", 0.0),
+            tau=tau,
+            c_1=values["c_1"],
+            c_m=values["c_m"],
+            k_m=values["k_m"],
+            m_linear=values.get("m_linear", 0.0),
+            c_linear=values.get("c_linear", 0.0),
+        ),
+        "rotary",
+        source,
+    )
+
+
+def device_from_toml(text: str, default_name: str, source: str = "<string>") -> Device:
+    """Parse a device file's text.
+
+    Parameters
+    ----------
+    text : str
+        TOML text in one of the two layouts (module docstring).
+    default_name : str
+        Name used when the file has no ``name`` (the file's stem).
+    source : str
+        Where the text came from, prefixed to error messages.
+
+    Raises
+    ------
+    InputError
+        For invalid TOML, unknown or missing keys, wrong units and bad values;
+        the message names the key.
+
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(f"{source}: not valid TOML: {error}") from None
+    allowed = {"name", "description", "parameters", "rotary"}
+    unknown = sorted(set(data) - allowed)
+    if unknown:
+        raise InputError(
+            f"{source}: unknown key {unknown[0]}; allowed keys are {', '.join(sorted(allowed))}"
+        )
+    for key in ("name", "description"):
+        if key in data and not isinstance(data[key], str):
+            raise InputError(f"{source}: {key} = {data[key]!r} must be a string")
+    name = data.get("name", default_name)
+    description = data.get("description", "")
+    layouts = [k for k in ("parameters", "rotary") if k in data]
+    if len(layouts) != 1:
+        raise InputError(
+            f"{source}: a device file needs exactly one of the tables [parameters] or [rotary]"
+        )
+    table = data[layouts[0]]
+    if not isinstance(table, dict):
+        raise InputError(f"{source}: {layouts[0]} must be a table")
+    if layouts[0] == "rotary":
+        return Device.from_rotary(name, _rotary(table, source), description)
+    values = _convert(table, _LUMPED_UNITS, "parameters", source)
+    _require(values, tuple(FIELDS), "parameters", source)
+    parameters = _checked(lambda: Parameters(**values), "parameters", source)
+    return Device(name=name, parameters=parameters, description=description)
+
+
+def device_to_toml(device: Device) -> str:
+    """TOML text that :func:`device_from_toml` reads back to ``device``."""
+    data: dict[str, Any] = {"name": device.name}
+    if device.description:
+        data["description"] = device.description
+    if device.rotary is not None:
+        r = device.rotary
+        data["rotary"] = {
+            "J_out": r.J_out,
+            "Gamma_out": r.Gamma_out,
+            "tau": r.tau,
+            "m_linear": r.m_linear,
+            "c_linear": r.c_linear,
+            "c_1": r.c_1,
+            "c_m": r.c_m,
+            "k_m": r.k_m,
+        }
+    else:
+        data["parameters"] = {k: float(v) for k, v in device.parameters.as_dict().items()}
+    return tomli_w.dumps(data)
+
+
+def read_device(path: str | os.PathLike[str]) -> Device:
+    """Read a device file; its name defaults to the file's stem."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise InputError(f"cannot read device file {str(path)!r}: {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"device file {str(path)!r} is not UTF-8 text") from None
+    return device_from_toml(text, default_name=path.stem, source=str(path))
+
+
+def load_device(spec: str) -> Device:
+    """A preset name (any case) or the path of a TOML device file.
+
+    Raises
+    ------
+    InputError
+        If ``spec`` is neither; the message lists the presets.
+
+    """
+    if spec.upper() in PRESETS:
+        return preset(spec)
+    path = Path(spec)
+    if path.suffix.lower() == ".toml" or path.exists():
+        return read_device(path)
+    raise InputError(
+        f"device {spec!r} is neither a preset ({', '.join(PRESETS)}) nor an existing TOML file"
+    )
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _replace_atomically(path: Path, data: bytes) -> None:
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+        # mkstemp creates 0600; give the file the permissions open() would.
+        os.chmod(temporary, 0o666 & ~_umask())
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def write_text(path: str | os.PathLike[str], text: str, force: bool = False) -> Path:
+    """Write one UTF-8 text file atomically, with the rules of :func:`write_bytes`."""
+    return write_bytes(path, text.encode("utf-8"), force)
+
+
+def write_bytes(path: str | os.PathLike[str], data: bytes, force: bool = False) -> Path:
+    """Write one file atomically.
+
+    Raises
+    ------
+    InputError
+        If the file exists and ``force`` is false, or its directory does not
+        exist. Nothing is written then.
+
+    """
+    path = Path(path)
+    if path.exists() and not force:
+        raise InputError(f"{str(path)!r} exists; use --force to overwrite it")
+    if not path.parent.is_dir():
+        raise InputError(f"directory {str(path.parent)!r} of {str(path)!r} does not exist")
+    _replace_atomically(path, data)
+    return path
+
+
+def write_files(
+    directory: str | os.PathLike[str], files: Mapping[str, bytes], force: bool = False
+) -> Path:
+    """Write a set of files into ``directory``, all or nothing.
+
+    A new directory is filled under a temporary name and renamed into place,
+    so it appears complete or not at all. An existing directory must be empty
+    unless ``force`` is given; each file is then replaced atomically.
+
+    Parameters
+    ----------
+    directory : path
+        The output directory.
+    files : Mapping[str, bytes]
+        Relative file name -> content (everything is rendered before any
+        file is written).
+    force : bool
+        Allow writing into a non-empty directory, replacing files of the same
+        names.
+
+    Raises
+    ------
+    InputError
+        If the directory is not empty (without ``force``), is a file, or its
+        parent does not exist.
+
+    """
+    directory = Path(directory)
+    if directory.exists() and not directory.is_dir():
+        raise InputError(f"output {str(directory)!r} exists and is not a directory")
+    if directory.is_dir():
+        if any(directory.iterdir()) and not force:
+            raise InputError(
+                f"output directory {str(directory)!r} is not empty; use --force to write into it"
+            )
+        for name, data in files.items():
+            _replace_atomically(directory / name, data)
+        return directory
+    parent = directory.parent
+    if not parent.is_dir():
+        raise InputError(f"parent directory {str(parent)!r} of {str(directory)!r} does not exist")
+    staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{directory.name}.", suffix=".tmp"))
+    try:
+        for name, data in files.items():
+            (staging / name).write_bytes(data)
+        os.chmod(staging, 0o777 & ~_umask())
+        staging.rename(directory)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return directory

@@ -1,0 +1,114 @@
+"""Bode plots of frequency responses; the only module that imports matplotlib.
+
+Figures are built with :class:`matplotlib.figure.Figure` directly, not
+through pyplot, so nothing here touches global state, opens a window or calls
+``show()``. Pass ``axes`` to draw into a figure of your own.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from emdamper.frequency import FrequencyResponse
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+__all__ = ["BodePlot", "bode", "figure_bytes"]
+
+_TITLES = {
+    "H_a": "H_a = F / F_a",
+    "H_v": "H_v",
+    "F/v": "F / v = -H_v",
+    "c_t": "c_t = -F / v",
+}
+
+
+@dataclass(frozen=True)
+class BodePlot:
+    """Handles of a Bode plot.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+    magnitude_axes, phase_axes : matplotlib.axes.Axes
+    lines : list
+        One ``(magnitude_line, phase_line)`` pair per response.
+
+    """
+
+    figure: Figure
+    magnitude_axes: Axes
+    phase_axes: Axes
+    lines: list[tuple[Any, Any]]
+
+
+def bode(
+    responses: Sequence[FrequencyResponse],
+    labels: Sequence[str],
+    title: str | None = None,
+    axes: tuple[Axes, Axes] | None = None,
+) -> BodePlot:
+    """Plot magnitude (log-log) and phase [deg] against frequency [Hz].
+
+    Parameters
+    ----------
+    responses : sequence of FrequencyResponse
+        Curves of one quantity (one device each).
+    labels : sequence of str
+        Legend entry per curve.
+    title : str, optional
+        Figure title; by default the quantity's definition.
+    axes : (Axes, Axes), optional
+        Magnitude and phase axes to draw into; a new figure otherwise.
+
+    Returns
+    -------
+    BodePlot
+
+    """
+    if len(responses) == 0 or len(responses) != len(labels):
+        raise ValueError("give one label per response, and at least one response")
+    quantity, unit = responses[0].quantity, responses[0].unit
+    if axes is None:
+        from matplotlib.figure import Figure
+
+        figure = Figure(figsize=(7.0, 6.0), layout="constrained")
+        magnitude_axes, phase_axes = figure.subplots(2, 1, sharex=True)
+    else:
+        magnitude_axes, phase_axes = axes
+        figure = magnitude_axes.get_figure()
+    lines = []
+    for r, label in zip(responses, labels, strict=True):
+        (m,) = magnitude_axes.loglog(r.frequency_hz, r.magnitude, label=label)
+        (p,) = phase_axes.semilogx(r.frequency_hz, r.phase_deg, label=label, color=m.get_color())
+        lines.append((m, p))
+    symbol = _TITLES.get(quantity, quantity)
+    magnitude_axes.set_ylabel(f"|{quantity}|  [{unit}]")
+    phase_axes.set_ylabel("phase  [deg]")
+    phase_axes.set_xlabel("frequency  [Hz]")
+    for ax in (magnitude_axes, phase_axes):
+        ax.grid(True, which="both", linewidth=0.4, alpha=0.6)
+        ax.set_xlim(responses[0].frequency_hz[0], responses[0].frequency_hz[-1])
+    phase_axes.yaxis.set_major_locator(_phase_locator())
+    magnitude_axes.legend(loc="best", fontsize="small")
+    magnitude_axes.set_title(title if title is not None else symbol)
+    return BodePlot(figure, magnitude_axes, phase_axes, lines)
+
+
+def _phase_locator() -> Any:
+    from matplotlib.ticker import MultipleLocator
+
+    return MultipleLocator(45.0)
+
+
+def figure_bytes(figure: Figure, fmt: str, dpi: int = 150) -> bytes:
+    """Render a figure to PNG or SVG bytes (``fmt`` is ``"png"`` or ``"svg"``)."""
+    buffer = io.BytesIO()
+    metadata = {"Software": None} if fmt == "png" else {"Date": None}
+    figure.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata)
+    return buffer.getvalue()
