@@ -165,7 +165,10 @@ def _best_maximum(
     if positive_only:
         valid &= roots > 0
     u = np.where(valid, roots, 1.0)
-    values = np.where(valid, value_at(u), -np.inf)
+    # An undamped device (c_eq = c_m = 0, rigid) has an infinite peak: inf is
+    # the right value, so the division by zero is not worth a warning.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        values = np.where(valid, value_at(u), -np.inf)
     best = np.argmax(values, axis=-1)[..., None]
     best_value = np.take_along_axis(values, best, -1)[..., 0]
     best_u = np.take_along_axis(np.where(valid, roots, np.nan), best, -1)[..., 0]
@@ -174,8 +177,10 @@ def _best_maximum(
 
 
 def _magnitude_at(tf: Rational) -> Any:
-    num, den = tf.squared_magnitude()
-    return lambda u: np.sqrt(polyval(num[..., None, :], u) / polyval(den[..., None, :], u))
+    # Evaluate in complex form, not from the expanded |N|^2/|D|^2: near a
+    # lightly damped resonance the expanded form cancels catastrophically.
+    at = Rational(tf.numerator[..., None, :], tf.denominator[..., None, :])
+    return lambda u: np.abs(at(1j * np.sqrt(u)))
 
 
 def _squeeze(value: Any) -> Any:
@@ -231,9 +236,15 @@ def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-
         value = h_v.numerator[..., None, :], h_v.denominator[..., None, :]
         return np.degrees(np.angle(Rational(*value)(1j * omega))) - 180.0
 
-    u_p, phase_peak = _best_maximum(
-        phase_stationary(h_v.real_part(), h_v.imaginary_part()), phase_at
+    # The phase slope at DC, Im(N conj D)/omega at u = 0, is n1 d0 - n0 d1,
+    # which equals k_m (m_eq k_m - c_eq^2) exactly (the 1/c_1 terms cancel).
+    # The generic form cancels catastrophically when m_eq k_m ~ c_eq^2 and
+    # would put a spurious stationary point near 0 Hz.
+    imaginary = h_v.imaginary_part().copy()
+    imaginary[..., 2] = params.k_m * (
+        np.multiply(params.m_eq, params.k_m) - np.square(params.c_eq)
     )
+    u_p, phase_peak = _best_maximum(phase_stationary(h_v.real_part(), imaginary), phase_at)
 
     # -3 dB: |H_a|^2 = |H_a(0)|^2 / 2, i.e. N(u) D(0) - N(0) D(u) / 2 = 0.
     crossing = level_crossing(num_a * den_a[..., 2:3], den_a, 0.5 * num_a[..., 2])

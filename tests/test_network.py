@@ -1,0 +1,144 @@
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+import reference as ref
+from emdamper import EHA, ROT, InputError, Parameters, evaluate, state_space, transfer_function
+from strategies import log_uniform, parameters
+from tolerances import ALGEBRAIC, NUMERIC
+
+F_HZ = np.logspace(-3, 5, 401)
+PRESETS = [EHA.parameters, ROT.parameters]
+
+
+def state_space_response(ss, s):
+    """C (sI - A)^-1 B + D at each s, by solving the 2x2 system."""
+    eye = np.eye(ss.A.shape[-1])
+    return np.array([ss.C @ np.linalg.solve(si * eye - ss.A, ss.B) + ss.D for si in s])
+
+
+@pytest.mark.parametrize("p", PRESETS, ids=["EHA", "ROT"])
+def test_closed_forms_match_model_formulas(p):
+    s = ref.jw(F_HZ)
+    assert_allclose(evaluate(p, "H_a", s), ref.H_a(s, *ref.values(p)), **ALGEBRAIC)
+    assert_allclose(evaluate(p, "H_v", s), ref.H_v(s, *ref.values(p)), **ALGEBRAIC)
+    assert_allclose(evaluate(p, "c_t", s, 2000.0), ref.c_t(s, 2000.0, *ref.values(p)), **ALGEBRAIC)
+
+
+@given(parameters(), log_uniform(1e-3, 1e5))
+def test_series_impedance_route(p, f_hz):
+    s = ref.jw(f_hz)
+    assert_allclose(evaluate(p, "H_v", s), ref.series_impedance(s, *ref.values(p)), rtol=1e-10)
+
+
+@given(parameters(), log_uniform(1e-3, 1e5), st.one_of(st.just(0.0), log_uniform(1.0, 1e5)))
+def test_state_space_route(p, f_hz, c_a):
+    s = ref.jw([f_hz])
+    G = state_space_response(state_space(p), s)
+    # F = H_a F_a - H_v v: the v column is -H_v, the F_a column H_a.
+    assert_allclose(G[:, 0, 0], -evaluate(p, "H_v", s), rtol=1e-9)
+    assert_allclose(G[:, 0, 1], evaluate(p, "H_a", s), rtol=1e-9)
+    for closure in ("free-end", "machine"):
+        closed = state_space_response(state_space(p, c_a, closure), s)
+        assert_allclose(closed[:, 0, 0], -evaluate(p, "c_t", s, c_a, closure), rtol=1e-9)
+
+
+@given(parameters())
+def test_dc_gains(p):
+    # H_a(0) = 1/(1 + c_eq/c_1), H_v(0) = c_eq H_a(0): MODEL.md at s = 0.
+    g = 0.0 if math.isinf(p.c_1) else 1.0 / p.c_1
+    assert_allclose(evaluate(p, "H_a", 0.0), 1.0 / (1.0 + p.c_eq * g), **ALGEBRAIC)
+    assert_allclose(evaluate(p, "H_v", 0.0), p.c_eq / (1.0 + p.c_eq * g), **ALGEBRAIC)
+
+
+@given(parameters())
+def test_high_frequency_limits(p):
+    # H_a ~ (c_m s) / (m_eq (1 + c_m/c_1) s^2) -> 0; H_v -> c_m c_1/(c_1 + c_m).
+    tf = transfer_function(p, "H_v")
+    g = 0.0 if math.isinf(p.c_1) else 1.0 / p.c_1
+    assert_allclose(tf.numerator[0] / tf.denominator[0], p.c_m / (1.0 + p.c_m * g), **ALGEBRAIC)
+    assert transfer_function(p, "H_a").numerator[0] == 0.0
+
+
+@given(parameters(), log_uniform(1e-3, 1e5))
+def test_passivity_of_the_uncontrolled_impedance(p, f_hz):
+    value = evaluate(p, "H_v", ref.jw(f_hz))
+    # Re H_v >= 0 up to rounding of the imaginary part.
+    assert value.real >= -1e-12 * abs(value)
+
+
+@given(parameters(rigid=False), log_uniform(1e-2, 1e4), log_uniform(0.1, 1e4))
+def test_machine_closure_stays_passive(p, f_hz, c_a):
+    value = evaluate(p, "c_t", ref.jw(f_hz), c_a, "machine")
+    assert value.real >= -1e-12 * abs(value)
+
+
+@given(parameters(rigid=True), log_uniform(1e-2, 1e4))
+def test_continuity_as_c_1_grows(p, f_hz):
+    s = ref.jw(f_hz)
+    rigid = evaluate(p, "H_v", s)
+    for c_1 in (1e10, 1e13):
+        leaky = Parameters(m_eq=p.m_eq, c_eq=p.c_eq, c_1=c_1, c_m=p.c_m, k_m=p.k_m)
+        # The difference is O(c/c_1) relative, c the largest damping or impedance scale.
+        scale = (p.c_eq + p.c_m + abs(s) * p.m_eq + p.k_m / abs(s)) / c_1
+        assert abs(evaluate(leaky, "H_v", s) - rigid) <= 10 * scale * abs(rigid) + 1e-15 * abs(rigid)
+
+
+def test_rigid_coefficients_are_exact_not_a_stand_in():
+    tf = transfer_function(ROT.parameters, "H_a")
+    assert tf.denominator.tolist() == [5.6, 300.0, 200000.0]
+    assert tf.numerator.tolist() == [0.0, 50.0, 200000.0]
+    assert np.all(np.isfinite(transfer_function(ROT.parameters, "H_v").numerator))
+
+
+def test_machine_closure_equals_extra_equivalent_damping():
+    p = EHA.parameters
+    s = ref.jw(F_HZ)
+    stiffer = Parameters(m_eq=p.m_eq, c_eq=p.c_eq + 1500.0, c_1=p.c_1, c_m=p.c_m, k_m=p.k_m)
+    assert_allclose(evaluate(p, "c_t", s, 1500.0, "machine"), evaluate(stiffer, "H_v", s), **ALGEBRAIC)
+
+
+def test_free_end_closure_at_zero_gain_is_H_v():
+    s = ref.jw(F_HZ)
+    for p in PRESETS:
+        assert_allclose(evaluate(p, "c_t", s, 0.0), evaluate(p, "H_v", s), **ALGEBRAIC)
+
+
+def test_broadcasting_a_design_sweep():
+    m = np.logspace(0, 2, 7)[:, None]
+    p = Parameters(m_eq=m, c_eq=250.0, c_1=math.inf, c_m=50.0, k_m=2e5)
+    s = ref.jw(np.logspace(-1, 3, 11))
+    grid = evaluate(p, "H_a", s)
+    assert grid.shape == (7, 11)
+    for i in range(7):
+        single = Parameters(m_eq=float(m[i, 0]), c_eq=250.0, c_1=math.inf, c_m=50.0, k_m=2e5)
+        assert_allclose(grid[i], evaluate(single, "H_a", s), **ALGEBRAIC)
+
+
+def test_poles_natural_frequency_and_damping_ratio():
+    for p in PRESETS:
+        ss = state_space(p)
+        d2, d1, d0 = transfer_function(p, "H_a").denominator
+        assert_allclose(np.sort_complex(ss.poles()), np.sort_complex(np.roots([d2, d1, d0])), **NUMERIC)
+        assert_allclose(ss.natural_frequency(), math.sqrt(d0 / d2), **ALGEBRAIC)
+        assert_allclose(ss.damping_ratio(), d1 / (2 * math.sqrt(d0 * d2)), **ALGEBRAIC)
+    assert state_space(EHA.parameters, 100.0).inputs == ("v",)
+    assert state_space(EHA.parameters).states == ("delta", "v_eq")
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda: transfer_function(EHA.parameters, "H_x"), "quantity = 'H_x'"),
+        (lambda: transfer_function(EHA.parameters, "c_t", -1.0), "c_a = -1.0 N s/m"),
+        (lambda: transfer_function(EHA.parameters, "c_t", 1.0, "wheel"), "closure = 'wheel'"),
+        (lambda: state_space(EHA.parameters, math.nan), "c_a = nan"),
+    ],
+)
+def test_bad_arguments(call, match):
+    with pytest.raises(InputError, match=match):
+        call()

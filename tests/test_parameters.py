@@ -1,0 +1,85 @@
+import math
+
+import numpy as np
+import pytest
+
+from emdamper import InputError, Parameters
+
+GOOD = {"m_eq": 5.6, "c_eq": 250.0, "c_1": math.inf, "c_m": 50.0, "k_m": 2e5}
+UNITS = {"m_eq": "kg", "c_eq": "N s/m", "c_1": "N s/m", "c_m": "N s/m", "k_m": "N/m"}
+
+
+def with_value(name, value):
+    return {**GOOD, name: value}
+
+
+def test_valid_device_keeps_floats():
+    p = Parameters(**GOOD)
+    assert p.as_dict() == GOOD
+    assert all(type(v) is float for v in p.as_dict().values())
+    assert p.is_rigid and p.inverse_c_1 == 0.0 and p.shape == ()
+
+
+def test_keyword_only_and_frozen():
+    with pytest.raises(TypeError):
+        Parameters(5.6, 250.0, math.inf, 50.0, 2e5)  # type: ignore[misc]
+    p = Parameters(**GOOD)
+    with pytest.raises(AttributeError):
+        p.m_eq = 1.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [
+        ("m_eq", 0.0), ("m_eq", -1.0), ("m_eq", math.inf),
+        ("k_m", 0.0), ("k_m", -3.0), ("k_m", math.inf),
+        ("c_eq", -1e-9), ("c_eq", math.inf),
+        ("c_m", -1.0), ("c_m", math.inf),
+        ("c_1", 0.0), ("c_1", -5.0), ("c_1", -math.inf),
+    ]
+    + [(n, math.nan) for n in GOOD]
+    + [(n, True) for n in GOOD]
+    + [(n, "5") for n in GOOD]
+    + [(n, None) for n in GOOD]
+    + [(n, 1 + 2j) for n in GOOD]
+    + [(n, [1.0, "a"]) for n in GOOD],
+)
+def test_each_rule_names_field_value_unit_and_range(name, value):
+    with pytest.raises(InputError) as info:
+        Parameters(**with_value(name, value))
+    message = str(info.value)
+    assert message.startswith(f"{name} = ")
+    assert UNITS[name] in message
+    assert "must be" in message
+
+
+def test_zero_is_allowed_for_the_dampings():
+    p = Parameters(**with_value("c_eq", 0.0) | {"c_m": 0.0})
+    assert p.c_eq == 0.0 and p.c_m == 0.0
+
+
+def test_integers_and_numpy_scalars_are_accepted():
+    p = Parameters(m_eq=np.float32(2.0), c_eq=np.int64(3), c_1=10, c_m=0, k_m=100)
+    assert p.m_eq == 2.0 and type(p.c_eq) is float
+
+
+def test_arrays_are_validated_elementwise_and_read_only():
+    p = Parameters(m_eq=np.array([1.0, 2.0]), c_eq=0.0, c_1=np.array([np.inf, 1e4]), c_m=1.0, k_m=1e5)
+    assert p.shape == (2,)
+    assert p.is_rigid.tolist() == [True, False]
+    with pytest.raises(ValueError):
+        p.m_eq[0] = 5.0
+    with pytest.raises(InputError, match=r"m_eq = -2.0 kg"):
+        Parameters(m_eq=np.array([1.0, -2.0]), c_eq=0.0, c_1=1.0, c_m=0.0, k_m=1.0)
+    with pytest.raises(InputError, match="c_eq"):
+        Parameters(**with_value("c_eq", np.array([True, False])))
+
+
+def test_indexing_a_family_gives_one_device():
+    p = Parameters(m_eq=np.array([1.0, 2.0]), c_eq=3.0, c_1=math.inf, c_m=1.0, k_m=1e5)
+    assert p[1] == Parameters(m_eq=2.0, c_eq=3.0, c_1=math.inf, c_m=1.0, k_m=1e5)
+
+
+def test_equality_is_by_value():
+    assert Parameters(**GOOD) == Parameters(**GOOD)
+    assert Parameters(**GOOD) != Parameters(**with_value("k_m", 1.0))
