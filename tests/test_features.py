@@ -30,7 +30,7 @@ def mp_peak(p, what):
     """High-precision stationary point of |H_a|, |H_v| or arg H_v (MODEL.md formulas, mpmath).
 
     Independent of emdamper: 40-digit arithmetic on the printed formulas and
-    a secant root-finder on the numerical derivative, started at ``guess``.
+    a bracketing root-finder on the numerical derivative.
     """
     m, c_eq, c_m, k = (mp.mpf(x) for x in (p.m_eq, p.c_eq, p.c_m, p.k_m))
     c_1 = None if math.isinf(p.c_1) else mp.mpf(p.c_1)
@@ -47,7 +47,16 @@ def mp_peak(p, what):
         "phase": lambda w: mp.arg(h_a(w) * (1j * w * m + c_eq)),
     }
     function = functions[what]
-    return function, lambda guess: mp.findroot(lambda w: mp.diff(function, w), mp.mpf(guess))
+
+    def root(guess):
+        # A bracketing solver on [guess (1 - 1e-6), guess (1 + 1e-6)]: the
+        # derivative must change sign there, or our value is not the peak.
+        derivative = lambda w: mp.diff(function, w)  # noqa: E731
+        low, high = mp.mpf(guess) * (1 - mp.mpf("1e-6")), mp.mpf(guess) * (1 + mp.mpf("1e-6"))
+        assert derivative(low) > 0 > derivative(high), f"{what}: no maximum near {guess}"
+        return mp.findroot(derivative, (low, high), solver="anderson")
+
+    return function, root
 
 
 def magnitude(quantity, p):

@@ -79,13 +79,13 @@ def test_machine_closure_stays_passive(p, f_hz, c_a):
 
 @given(parameters(rigid=True), log_uniform(1e-2, 1e4))
 def test_continuity_as_c_1_grows(p, f_hz):
+    # c_1 is in series: the admittance 1/H_v gains exactly 1/c_1, so the
+    # leaky device tends to the rigid one at rate 1/c_1 (and never jumps).
     s = ref.jw(f_hz)
-    rigid = evaluate(p, "H_v", s)
-    for c_1 in (1e10, 1e13):
-        leaky = Parameters(m_eq=p.m_eq, c_eq=p.c_eq, c_1=c_1, c_m=p.c_m, k_m=p.k_m)
-        # The difference is O(c/c_1) relative, c the largest damping or impedance scale.
-        scale = (p.c_eq + p.c_m + abs(s) * p.m_eq + p.k_m / abs(s)) / c_1
-        assert abs(evaluate(leaky, "H_v", s) - rigid) <= 10 * scale * abs(rigid) + 1e-15 * abs(rigid)
+    rigid = 1.0 / evaluate(p, "H_v", s)
+    for c_1 in (1e4, 1e8, 1e12):
+        leaky = 1.0 / evaluate(Parameters(m_eq=p.m_eq, c_eq=p.c_eq, c_1=c_1, c_m=p.c_m, k_m=p.k_m), "H_v", s)
+        assert abs(leaky - rigid - 1.0 / c_1) <= 1e-12 * (abs(rigid) + abs(leaky))
 
 
 def test_rigid_coefficients_are_exact_not_a_stand_in():

@@ -236,13 +236,19 @@ def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-
         value = h_v.numerator[..., None, :], h_v.denominator[..., None, :]
         return np.degrees(np.angle(Rational(*value)(1j * omega))) - 180.0
 
-    # The phase slope at DC, Im(N conj D)/omega at u = 0, is n1 d0 - n0 d1,
-    # which equals k_m (m_eq k_m - c_eq^2) exactly (the 1/c_1 terms cancel).
-    # The generic form cancels catastrophically when m_eq k_m ~ c_eq^2 and
-    # would put a spurious stationary point near 0 Hz.
-    imaginary = h_v.imaginary_part().copy()
-    imaginary[..., 2] = params.k_m * (
-        np.multiply(params.m_eq, params.k_m) - np.square(params.c_eq)
+    # Im(H_v num * conj D)/omega is linear in u; the generic coefficients
+    # n2 d1 - n1 d2 and n1 d0 - n0 d1 cancel catastrophically when
+    # c_m^2 ~ m_eq k_m or m_eq k_m ~ c_eq^2 and would create spurious
+    # stationary points. Expanded by hand, the 1/c_1 terms cancel exactly:
+    #   Q(u) = m_eq (c_m^2 - m_eq k_m) u + k_m (m_eq k_m - c_eq^2)
+    mk = np.multiply(params.m_eq, params.k_m)
+    imaginary = np.stack(
+        np.broadcast_arrays(
+            np.zeros_like(mk),
+            params.m_eq * (np.square(params.c_m) - mk),
+            params.k_m * (mk - np.square(params.c_eq)),
+        ),
+        axis=-1,
     )
     u_p, phase_peak = _best_maximum(phase_stationary(h_v.real_part(), imaginary), phase_at)
 

@@ -196,8 +196,8 @@ def evaluate(
     Examples
     --------
     >>> from emdamper.presets import EHA
-    >>> complex(evaluate(EHA.parameters, "H_a", 0.0))  # 1 / (1 + c_eq / c_1)
-    (0.9444444444444444+0j)
+    >>> round(complex(evaluate(EHA.parameters, "H_a", 0.0)).real, 12)  # 1 / (1 + c_eq / c_1)
+    0.944444444444
 
     """
     return transfer_function(params, quantity, c_a, closure)(s)
@@ -269,34 +269,33 @@ def state_space(
     --------
     >>> from emdamper.presets import ROT
     >>> ss = state_space(ROT.parameters)
-    >>> ss.A.tolist()
-    [[-0.0, -1.0], [35714.28571428571, -53.57142857142857]]
+    >>> ss.A.round(6).tolist()
+    [[0.0, -1.0], [35714.285714, -53.571429]]
 
     """
     check_closure(closure)
     g = params.inverse_c_1
     a = 1.0 / (1.0 + np.multiply(g, params.c_m))
     b = np.multiply(g, params.k_m) * a
-    m, k, c_m, c_eq = params.m_eq, params.k_m, params.c_m, params.c_eq
-    zero = np.zeros(np.broadcast_shapes(*(np.shape(x) for x in (a, m, k, c_m, c_eq))))
+    m, k, c_m = params.m_eq, params.k_m, params.c_m
+    c_eq = params.c_eq
     if c_a is not None and closure == "machine":
-        c_eq = c_eq + check_gain(c_a)
-    A = np.stack(
-        [
-            np.stack([zero - b, zero - a], -1),
-            np.stack([zero + a * k / m, zero - (a * c_m + c_eq) / m], -1),
-        ],
-        -2,
-    )
-    B = np.stack(
-        [
-            np.stack([zero + a, zero], -1),
-            np.stack([zero + a * c_m / m, zero + 1.0 / m], -1),
-        ],
-        -2,
-    )
-    C = np.stack([zero - a * k, zero + a * c_m], -1)[..., None, :]
-    D = np.stack([zero - a * c_m, zero], -1)[..., None, :]
+        c_eq = np.add(c_eq, check_gain(c_a))
+    shape = np.broadcast_shapes(*(np.shape(x) for x in (a, b, m, k, c_m, c_eq)))
+    A = np.zeros((*shape, 2, 2))
+    B = np.zeros((*shape, 2, 2))
+    C = np.zeros((*shape, 1, 2))
+    D = np.zeros((*shape, 1, 2))
+    A[..., 0, 0] = 0.0 - b  # +0.0, not -0.0, for a rigid device
+    A[..., 0, 1] = -a
+    A[..., 1, 0] = a * k / m
+    A[..., 1, 1] = -(a * c_m + c_eq) / m
+    B[..., 0, 0] = a
+    B[..., 1, 0] = a * c_m / m
+    B[..., 1, 1] = 1.0 / m
+    C[..., 0, 0] = -a * k
+    C[..., 0, 1] = a * c_m
+    D[..., 0, 0] = -a * c_m
     if c_a is None:
         return StateSpace(A, B, C, D)
     if closure == "machine":

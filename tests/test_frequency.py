@@ -1,0 +1,63 @@
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from numpy.testing import assert_allclose
+
+import reference as ref
+from emdamper import EHA, ROT, InputError, frequency_grid, phase_deg, response
+from strategies import parameters
+from tolerances import ALGEBRAIC
+
+
+def test_record_fields_and_units():
+    f = frequency_grid(0.1, 1000.0, 50)
+    r = response(EHA.parameters, "H_v", f)
+    assert r.frequency_hz.shape == (50,) and r.unit == "N s/m"
+    assert_allclose(r.response, ref.H_v(ref.jw(f), *ref.values(EHA.parameters)), **ALGEBRAIC)
+    assert_allclose(r.magnitude, np.abs(r.response), **ALGEBRAIC)
+    data = r.as_dict()
+    assert set(data) >= {"frequency_hz", "real", "imag", "magnitude", "phase_deg"}
+
+
+@given(parameters())
+def test_force_per_speed_phase_is_on_the_minus_180_branch(p):
+    f = np.logspace(-3, 5, 300)
+    phase = response(p, "F/v", f).phase_deg
+    # Passivity puts the phase of -H_v in [-270, -90]; at DC it is -180 when c_eq > 0.
+    assert np.all(phase >= -270 - 1e-9) and np.all(phase <= -90 + 1e-9)
+    if p.c_eq > 0:
+        assert_allclose(response(p, "F/v", [0.0]).phase_deg, -180.0, atol=1e-12)
+    h_v_phase = response(p, "H_v", f).phase_deg
+    assert_allclose(phase, h_v_phase - 180.0, atol=1e-9)
+
+
+def test_phase_is_continuous_on_a_dense_grid():
+    f = np.logspace(-3, 5, 20000)
+    for device in (EHA, ROT):
+        for quantity in ("H_a", "F/v", "c_t"):
+            phase = response(device.parameters, quantity, f, 3000.0).phase_deg
+            assert np.max(np.abs(np.diff(phase))) < 5.0, (device.name, quantity)
+
+
+def test_phase_rule():
+    assert phase_deg(-1.0 + 0j, -180.0) == -180.0
+    assert_allclose(phase_deg(1j, 0.0), 90.0, **ALGEBRAIC)
+    assert_allclose(phase_deg(-1j, -180.0), -90.0, **ALGEBRAIC)
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda: frequency_grid(0.0, 10.0, 5), "f_min = 0.0 Hz"),
+        (lambda: frequency_grid(10.0, 1.0, 5), "f_max = 1.0 Hz"),
+        (lambda: frequency_grid(1.0, 10.0, 1), "points = 1"),
+        (lambda: frequency_grid(1.0, math.inf, 5), "f_max = inf"),
+        (lambda: response(EHA.parameters, "H_a", [-1.0]), "frequency_hz = -1.0 Hz"),
+        (lambda: response(EHA.parameters, "G", [1.0]), "quantity = 'G'"),
+    ],
+)
+def test_bad_frequency_inputs(call, match):
+    with pytest.raises(InputError, match=match):
+        call()

@@ -1,0 +1,158 @@
+import math
+import os
+import stat
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+from emdamper import EHA, ROT, Device, InputError, RotaryDesign, tau_from_ball_screw, tau_from_pump
+from emdamper.io import device_from_toml, device_to_toml, load_device, read_device, write_files, write_text
+from strategies import log_uniform, parameters
+from tolerances import ALGEBRAIC
+
+LUMPED = """
+name = "ROT"
+description = "the rotary prototype"
+[parameters]
+m_eq = "5.6 kg"
+c_eq = "250 N s/m"
+c_1 = inf
+c_m = 50
+k_m = "200 kN/m"
+"""
+
+ROTARY = """
+name = "screw"
+[rotary]
+J_out = "2e-3 kg m^2"
+Gamma_out = "0.01 N m s/rad"
+lead = "20 mm"
+m_linear = "500 g"
+c_1 = inf
+c_m = 50
+k_m = "2e5 N/m"
+"""
+
+
+def test_lumped_file_with_unit_strings():
+    device = device_from_toml(LUMPED, "stem")
+    assert device.name == "ROT" and device.description == "the rotary prototype"
+    assert device.parameters == ROT.parameters
+
+
+def test_rotary_file_reduces_to_lumped_parameters():
+    device = device_from_toml(ROTARY, "stem")
+    tau = 0.02 / (2 * math.pi)
+    assert_allclose(device.parameters.m_eq, 2e-3 / tau**2 + 0.5, **ALGEBRAIC)
+    assert_allclose(device.parameters.c_eq, 0.01 / tau**2, **ALGEBRAIC)
+    assert device.rotary is not None and device.rotary.tau == tau_from_ball_screw(0.02)
+
+
+@pytest.mark.parametrize(
+    ("transmission", "tau"),
+    [
+        ('tau = "3 mm/rad"', 0.003),
+        ('tau = "3 mm/rev"', 0.003 / (2 * math.pi)),
+        ('lead = "20 mm/rev"', 0.02 / (2 * math.pi)),
+        ('lever_arm = "15 cm"', 0.15),
+        ('displacement = "10 cm^3"\npiston_area = "10 cm^2"', tau_from_pump(1e-5, 1e-3)),
+    ],
+)
+def test_every_transmission_form(transmission, tau):
+    text = f'[rotary]\nJ_out = 1e-3\n{transmission}\nc_1 = 1e4\nc_m = 1\nk_m = 1e5\n'
+    assert_allclose(device_from_toml(text, "x").rotary.tau, tau, **ALGEBRAIC)
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        (LUMPED.replace("k_m", "k_x"), r"unknown key parameters\.k_x"),
+        (LUMPED.replace('k_m = "200 kN/m"', ""), r"missing key parameters\.k_m"),
+        (LUMPED.replace('"5.6 kg"', '"5.6 N/m"'), r"parameters\.m_eq = '5.6 N/m' has the wrong unit: parameters\.m_eq is in kg"),
+        (LUMPED.replace('"5.6 kg"', '"-5.6 kg"'), r"m_eq = -5.6 kg is not allowed"),
+        (LUMPED.replace('"5.6 kg"', "nan"), r"m_eq = nan"),
+        (LUMPED.replace('"5.6 kg"', "true"), r"parameters\.m_eq = True"),
+        (LUMPED.replace('"5.6 kg"', '"five kg"'), r"parameters\.m_eq = 'five kg' is not a quantity"),
+        (LUMPED.replace("c_m = 50", "c_m = inf"), r"c_m = inf N s/m is not allowed"),
+        (LUMPED + "\n[rotary]\nJ_out = 1\n", r"exactly one of the tables"),
+        ('name = "x"\n', r"exactly one of the tables"),
+        ("name = 3\n[parameters]\n", r"name = 3 must be a string"),
+        ("colour = 'red'\n" + LUMPED, r"unknown key colour"),
+        ("[parameters\n", r"not valid TOML"),
+        (ROTARY.replace('lead = "20 mm"', ""), r"exactly one of tau \| lead"),
+        (ROTARY.replace('lead = "20 mm"', 'lead = "20 mm"\ntau = 0.1'), r"found: tau, lead"),
+        (ROTARY.replace('lead = "20 mm"', 'displacement = "1 cm^3"'), r"missing key rotary\.piston_area"),
+        (ROTARY.replace('"2e-3 kg m^2"', '"2e-3 kg"'), r"rotary\.J_out = '2e-3 kg' has the wrong unit"),
+        (ROTARY.replace('lead = "20 mm"', 'lead = "0 mm"'), r"lead = 0.0 m"),
+    ],
+)
+def test_bad_files_name_the_key(text, match):
+    with pytest.raises(InputError, match=match):
+        device_from_toml(text, "x", "dev.toml")
+
+
+@given(parameters(), st.text(min_size=1, max_size=20), st.text(max_size=40))
+def test_lumped_round_trip_is_exact(p, name, description):
+    device = Device(name=name, parameters=p, description=description)
+    assert device_from_toml(device_to_toml(device), "other") == device
+
+
+@given(log_uniform(1e-6, 1.0), log_uniform(1e-4, 1.0), st.one_of(st.just(math.inf), log_uniform(1.0, 1e6)))
+def test_rotary_round_trip_is_exact(j_out, tau, c_1):
+    rotary = RotaryDesign(J_out=j_out, Gamma_out=1e-3, tau=tau, c_1=c_1, c_m=3.0, k_m=1e5, m_linear=0.25)
+    device = Device.from_rotary("r", rotary, "d")
+    again = device_from_toml(device_to_toml(device), "x")
+    assert again == device and again.rotary == rotary
+
+
+def test_read_and_load(tmp_path):
+    path = tmp_path / "my_device.toml"
+    path.write_text(LUMPED.replace('name = "ROT"\n', ""))
+    assert read_device(path).name == "my_device"
+    assert load_device(str(path)).parameters == ROT.parameters
+    assert load_device("eHa") is EHA
+    with pytest.raises(InputError, match="neither a preset"):
+        load_device("nothing-here")
+    with pytest.raises(InputError, match="cannot read device file"):
+        load_device(str(tmp_path / "missing.toml"))
+
+
+def test_write_text_refuses_to_overwrite_and_is_atomic(tmp_path):
+    path = tmp_path / "out.txt"
+    write_text(path, "one")
+    with pytest.raises(InputError, match="use --force"):
+        write_text(path, "two")
+    assert path.read_text() == "one"
+    write_text(path, "three", force=True)
+    assert path.read_text() == "three"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]
+    mode = stat.S_IMODE(os.stat(path).st_mode)
+    assert mode == 0o666 & ~_umask()
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def test_write_files_all_or_nothing(tmp_path):
+    target = tmp_path / "report"
+    write_files(target, {"a.txt": b"a", "b.txt": b"b"})
+    assert sorted(p.name for p in target.iterdir()) == ["a.txt", "b.txt"]
+    with pytest.raises(InputError, match="not empty"):
+        write_files(target, {"a.txt": b"new"})
+    assert (target / "a.txt").read_bytes() == b"a"
+    write_files(target, {"a.txt": b"new"}, force=True)
+    assert (target / "a.txt").read_bytes() == b"new"
+    with pytest.raises(InputError, match="parent directory"):
+        write_files(tmp_path / "no" / "such", {"a": b""})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
+
+
+def test_failure_while_writing_leaves_no_directory(tmp_path):
+    with pytest.raises(TypeError):
+        write_files(tmp_path / "r", {"a.txt": b"a", "b.txt": "not bytes"})  # type: ignore[dict-item]
+    assert list(tmp_path.iterdir()) == []

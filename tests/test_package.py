@@ -1,0 +1,35 @@
+import doctest
+import importlib
+import pkgutil
+import subprocess
+import sys
+
+import pytest
+
+import emdamper
+
+MODULES = sorted(m.name for m in pkgutil.iter_modules(emdamper.__path__, "emdamper.") if m.name != "emdamper.__main__")
+
+
+def test_import_loads_no_heavy_optional_library():
+    code = (
+        "import sys, emdamper, emdamper.io, emdamper.cli, emdamper.features\n"
+        "heavy = [m for m in ('matplotlib', 'pint', 'sympy', 'control') if m in sys.modules]\n"
+        "print(','.join(heavy))"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == ""
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples_run(name):
+    module = importlib.import_module(name)
+    failures, _ = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE | doctest.ELLIPSIS)
+    assert failures == 0
+
+
+def test_public_names_are_documented():
+    for name in emdamper.__all__:
+        obj = getattr(emdamper, name)
+        if callable(obj):
+            assert obj.__doc__, name
