@@ -14,7 +14,9 @@ def log_uniform(low: float, high: float) -> st.SearchStrategy[float]:
     return st.floats(math.log10(low), math.log10(high)).map(lambda e: 10.0**e)
 
 
-def parameters(rigid: bool | None = None, zero_damping: bool = True) -> st.SearchStrategy[Parameters]:
+def parameters(
+    rigid: bool | None = None, zero_damping: bool = True
+) -> st.SearchStrategy[Parameters]:
     """Devices spanning many decades; ``rigid`` forces (True) or forbids (False) c_1 = inf."""
     if rigid is True:
         c_1 = st.just(math.inf)

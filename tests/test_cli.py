@@ -13,8 +13,12 @@ from emdamper.cli import main
 from tolerances import ALGEBRAIC
 
 CONTRACT = {
-    "resonance_frequency_hz", "static_force_gain", "resonant_force_gain",
-    "static_impedance_gain", "resonant_impedance_gain", "phase_at_resonance_deg",
+    "resonance_frequency_hz",
+    "static_force_gain",
+    "resonant_force_gain",
+    "static_impedance_gain",
+    "resonant_impedance_gain",
+    "phase_at_resonance_deg",
 }
 
 
@@ -38,7 +42,9 @@ def test_features_json_contract(capsys):
 
 def test_features_names_come_from_the_file_or_its_stem(capsys, tmp_path):
     named = tmp_path / "a.toml"
-    named.write_text('name = "Prototype 7"\n[parameters]\nm_eq=1\nc_eq=1\nc_1=inf\nc_m=1\nk_m=1e5\n')
+    named.write_text(
+        'name = "Prototype 7"\n[parameters]\nm_eq=1\nc_eq=1\nc_1=inf\nc_m=1\nk_m=1e5\n'
+    )
     stem = tmp_path / "my_stem.toml"
     stem.write_text("[parameters]\nm_eq=1\nc_eq=1\nc_1=inf\nc_m=1\nk_m=1e5\n")
     code, out, _ = run(capsys, "features", str(named), str(stem), "--format", "json")
@@ -57,7 +63,19 @@ def test_features_active_band_absent_is_null(capsys):
 
 
 def test_response_json_contract_is_H_v_itself(capsys):
-    code, out, _ = run(capsys, "response", "eha", "--quantity", "H_v", "--frequencies", "0", "1", "10", "--format", "json")
+    code, out, _ = run(
+        capsys,
+        "response",
+        "eha",
+        "--quantity",
+        "H_v",
+        "--frequencies",
+        "0",
+        "1",
+        "10",
+        "--format",
+        "json",
+    )
     assert code == 0
     data = json.loads(out)
     f = np.array(data["frequency_hz"])
@@ -69,7 +87,23 @@ def test_response_json_contract_is_H_v_itself(capsys):
 
 def test_response_csv_with_range_and_file_output(capsys, tmp_path):
     out_file = tmp_path / "r.csv"
-    code, out, _ = run(capsys, "response", "rot", "--quantity", "c_t", "--c-a", "1000", "--f-min", "1", "--f-max", "100", "--points", "5", "--output", str(out_file))
+    code, out, _ = run(
+        capsys,
+        "response",
+        "rot",
+        "--quantity",
+        "c_t",
+        "--c-a",
+        "1000",
+        "--f-min",
+        "1",
+        "--f-max",
+        "100",
+        "--points",
+        "5",
+        "--output",
+        str(out_file),
+    )
     assert code == 0 and out == ""
     lines = out_file.read_text().splitlines()
     assert lines[0] == "frequency_hz,real,imag,magnitude,phase_deg" and len(lines) == 6
@@ -78,24 +112,45 @@ def test_response_csv_with_range_and_file_output(capsys, tmp_path):
     assert_allclose(first[1] + 1j * first[2], expected, **ALGEBRAIC)
     code, _, err = run(capsys, "response", "rot", "--quantity", "H_a", "--output", str(out_file))
     assert code == 2 and "--force" in err
-    assert out_file.read_text().splitlines()[0] == lines[0] and len(out_file.read_text().splitlines()) == 6
+    assert (
+        out_file.read_text().splitlines()[0] == lines[0]
+        and len(out_file.read_text().splitlines()) == 6
+    )
 
 
 def test_show_lumped_and_rotary(capsys, tmp_path):
     code, out, _ = run(capsys, "show", "rot")
     assert code == 0 and "k_m" in out and "N/m" in out and "inf" in out
     path = tmp_path / "screw.toml"
-    path.write_text('[rotary]\nJ_out="2e-3 kg m^2"\nlead="20 mm"\nc_1=inf\nc_m=50\nk_m="200 kN/m"\n')
+    path.write_text(
+        '[rotary]\nJ_out="2e-3 kg m^2"\nlead="20 mm"\nc_1=inf\nc_m=50\nk_m="200 kN/m"\n'
+    )
     code, out, _ = run(capsys, "show", str(path))
-    assert code == 0 and "rotary inputs" in out and "derived lumped parameters" in out and "tau" in out
+    assert (
+        code == 0 and "rotary inputs" in out and "derived lumped parameters" in out and "tau" in out
+    )
     code, out, _ = run(capsys, "show", str(path), "--format", "json")
     data = json.loads(out)
-    assert data["parameters"]["c_1"] == "inf" and math.isclose(data["rotary"]["tau"], 0.02 / (2 * math.pi))
+    assert data["parameters"]["c_1"] == "inf" and math.isclose(
+        data["rotary"]["tau"], 0.02 / (2 * math.pi)
+    )
 
 
 def test_bode_writes_an_image(capsys, tmp_path):
     target = tmp_path / "b.png"
-    code, _, err = run(capsys, "bode", "eha", "rot", "--quantity", "c_t", "--c-a", "0", "1000", "--output", str(target))
+    code, _, err = run(
+        capsys,
+        "bode",
+        "eha",
+        "rot",
+        "--quantity",
+        "c_t",
+        "--c-a",
+        "0",
+        "1000",
+        "--output",
+        str(target),
+    )
     assert code == 0 and err == ""
     assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -117,7 +172,9 @@ def test_bode_writes_an_image(capsys, tmp_path):
         ([], "required"),
     ],
 )
-def test_bad_input_exits_2_with_one_line_and_writes_nothing(capsys, tmp_path, monkeypatch, argv, fragment):
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(
+    capsys, tmp_path, monkeypatch, argv, fragment
+):
     monkeypatch.chdir(tmp_path)
     code, out, err = run(capsys, *argv)
     assert code == 2
@@ -134,7 +191,17 @@ def test_bad_device_file_reports_the_key(capsys, tmp_path):
 
 
 def test_module_and_console_script_entry_points(tmp_path):
-    result = subprocess.run([sys.executable, "-m", "emdamper", "features", "rot", "--format", "json"], capture_output=True, text=True, check=False)
+    result = subprocess.run(
+        [sys.executable, "-m", "emdamper", "features", "rot", "--format", "json"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert result.returncode == 0 and "ROT" in json.loads(result.stdout)
-    bad = subprocess.run([sys.executable, "-m", "emdamper", "features", "nope"], capture_output=True, text=True, check=False)
+    bad = subprocess.run(
+        [sys.executable, "-m", "emdamper", "features", "nope"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1

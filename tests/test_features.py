@@ -1,8 +1,8 @@
 import math
 
+import mpmath as mp
 import numpy as np
 import pytest
-import mpmath as mp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
@@ -22,7 +22,12 @@ def dense_maximum(function, f_low=1e-4, f_high=1e6, points=20001):
     if i in (0, points - 1):
         return math.nan, math.nan
     lo, hi = math.log10(f[i - 1]), math.log10(f[i + 1])
-    best = minimize_scalar(lambda e: -function(np.array([10.0**e]))[0], bounds=(lo, hi), method="bounded", options={"xatol": 1e-13})
+    best = minimize_scalar(
+        lambda e: -function(np.array([10.0**e]))[0],
+        bounds=(lo, hi),
+        method="bounded",
+        options={"xatol": 1e-13},
+    )
     return 10.0**best.x, -best.fun
 
 
@@ -147,7 +152,11 @@ def test_natural_frequency_damping_ratio_and_high_frequency_impedance():
     assert feat.high_frequency_impedance == 50.0
     eha = features(EHA.parameters)
     assert_allclose(eha.high_frequency_impedance, 50.0 * 1.7e4 / (1.7e4 + 50.0), **ALGEBRAIC)
-    assert_allclose(eha.high_frequency_impedance, abs(ref.H_v(ref.jw(1e9), *ref.values(EHA.parameters))), rtol=1e-6)
+    assert_allclose(
+        eha.high_frequency_impedance,
+        abs(ref.H_v(ref.jw(1e9), *ref.values(EHA.parameters))),
+        rtol=1e-6,
+    )
 
 
 @pytest.mark.parametrize("device", [EHA, ROT], ids=["EHA", "ROT"])
@@ -186,18 +195,25 @@ def test_unbounded_band_without_compliance_loss():
 
 @given(st.lists(parameters(), min_size=1, max_size=5), log_uniform(1.0, 1e4))
 def test_arrays_of_devices_match_single_devices(devices, c_a):
-    family = Parameters(**{k: np.array([getattr(d, k) for d in devices]) for k in ("m_eq", "c_eq", "c_1", "c_m", "k_m")})
+    family = Parameters(
+        **{
+            k: np.array([getattr(d, k) for d in devices])
+            for k in ("m_eq", "c_eq", "c_1", "c_m", "k_m")
+        }
+    )
     batch = features(family, c_a).as_dict()
     for i, d in enumerate(devices):
         single = features(d, c_a).as_dict()
         for key, value in single.items():
             if key == "closure":
                 continue
-            assert_allclose(np.asarray(batch[key])[i], value, **ALGEBRAIC, equal_nan=True, err_msg=key)
+            assert_allclose(
+                np.asarray(batch[key])[i], value, **ALGEBRAIC, equal_nan=True, err_msg=key
+            )
 
 
 def test_bad_gain_and_closure():
-    with pytest.raises(InputError, match="c_a = -1.0"):
+    with pytest.raises(InputError, match=r"c_a = -1\.0"):
         features(EHA.parameters, -1.0)
     with pytest.raises(InputError, match="closure = 'x'"):
         features(EHA.parameters, 0.0, "x")

@@ -30,16 +30,28 @@ def test_python_control_state_space_and_miso(device):
     assert_allclose(response[0, 1], ref.H_a(1j * OMEGA, *ref.values(p)), rtol=1e-10)
     miso = to_control_miso(p)
     assert miso.input_labels == ["v", "F_a"]
-    assert_allclose(miso.frequency_response(OMEGA).complex[0, 1], ref.H_a(1j * OMEGA, *ref.values(p)), rtol=1e-10)
+    assert_allclose(
+        miso.frequency_response(OMEGA).complex[0, 1],
+        ref.H_a(1j * OMEGA, *ref.values(p)),
+        rtol=1e-10,
+    )
 
 
 def test_closed_loop_and_siso_conversions():
     p = EHA.parameters
     closed = to_control_state_space(p, 2000.0)
     assert closed.input_labels == ["v"]
-    assert_allclose(closed.frequency_response(OMEGA).complex.ravel(), -ref.c_t(1j * OMEGA, 2000.0, *ref.values(p)), rtol=1e-10)
+    assert_allclose(
+        closed.frequency_response(OMEGA).complex.ravel(),
+        -ref.c_t(1j * OMEGA, 2000.0, *ref.values(p)),
+        rtol=1e-10,
+    )
     tf = to_control_transfer_function(transfer_function(p, "c_t", 2000.0), "v", "F")
-    assert_allclose(tf.frequency_response(OMEGA).complex.ravel(), ref.c_t(1j * OMEGA, 2000.0, *ref.values(p)), rtol=1e-10)
+    assert_allclose(
+        tf.frequency_response(OMEGA).complex.ravel(),
+        ref.c_t(1j * OMEGA, 2000.0, *ref.values(p)),
+        rtol=1e-10,
+    )
     scipy_tf = to_scipy_transfer_function(ROT.parameters, "H_a")
     _, h = signal.freqresp(scipy_tf, OMEGA)
     assert_allclose(h, ref.H_a(1j * OMEGA, *ref.values(ROT.parameters)), rtol=1e-10)

@@ -8,7 +8,14 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from emdamper import EHA, ROT, Device, InputError, RotaryDesign, tau_from_ball_screw, tau_from_pump
-from emdamper.io import device_from_toml, device_to_toml, load_device, read_device, write_files, write_text
+from emdamper.io import (
+    device_from_toml,
+    device_to_toml,
+    load_device,
+    read_device,
+    write_files,
+    write_text,
+)
 from strategies import log_uniform, parameters
 from tolerances import ALGEBRAIC
 
@@ -61,7 +68,7 @@ def test_rotary_file_reduces_to_lumped_parameters():
     ],
 )
 def test_every_transmission_form(transmission, tau):
-    text = f'[rotary]\nJ_out = 1e-3\n{transmission}\nc_1 = 1e4\nc_m = 1\nk_m = 1e5\n'
+    text = f"[rotary]\nJ_out = 1e-3\n{transmission}\nc_1 = 1e4\nc_m = 1\nk_m = 1e5\n"
     assert_allclose(device_from_toml(text, "x").rotary.tau, tau, **ALGEBRAIC)
 
 
@@ -70,11 +77,17 @@ def test_every_transmission_form(transmission, tau):
     [
         (LUMPED.replace("k_m", "k_x"), r"unknown key parameters\.k_x"),
         (LUMPED.replace('k_m = "200 kN/m"', ""), r"missing key parameters\.k_m"),
-        (LUMPED.replace('"5.6 kg"', '"5.6 N/m"'), r"parameters\.m_eq = '5.6 N/m' has the wrong unit: parameters\.m_eq is in kg"),
+        (
+            LUMPED.replace('"5.6 kg"', '"5.6 N/m"'),
+            r"parameters\.m_eq = '5.6 N/m' has the wrong unit: parameters\.m_eq is in kg",
+        ),
         (LUMPED.replace('"5.6 kg"', '"-5.6 kg"'), r"m_eq = -5.6 kg is not allowed"),
         (LUMPED.replace('"5.6 kg"', "nan"), r"m_eq = nan"),
         (LUMPED.replace('"5.6 kg"', "true"), r"parameters\.m_eq = True"),
-        (LUMPED.replace('"5.6 kg"', '"five kg"'), r"parameters\.m_eq = 'five kg' is not a quantity"),
+        (
+            LUMPED.replace('"5.6 kg"', '"five kg"'),
+            r"parameters\.m_eq = 'five kg' is not a quantity",
+        ),
         (LUMPED.replace("c_m = 50", "c_m = inf"), r"c_m = inf N s/m is not allowed"),
         (LUMPED + "\n[rotary]\nJ_out = 1\n", r"exactly one of the tables"),
         ('name = "x"\n', r"exactly one of the tables"),
@@ -83,8 +96,14 @@ def test_every_transmission_form(transmission, tau):
         ("[parameters\n", r"not valid TOML"),
         (ROTARY.replace('lead = "20 mm"', ""), r"exactly one of tau \| lead"),
         (ROTARY.replace('lead = "20 mm"', 'lead = "20 mm"\ntau = 0.1'), r"found: tau, lead"),
-        (ROTARY.replace('lead = "20 mm"', 'displacement = "1 cm^3"'), r"missing key rotary\.piston_area"),
-        (ROTARY.replace('"2e-3 kg m^2"', '"2e-3 kg"'), r"rotary\.J_out = '2e-3 kg' has the wrong unit"),
+        (
+            ROTARY.replace('lead = "20 mm"', 'displacement = "1 cm^3"'),
+            r"missing key rotary\.piston_area",
+        ),
+        (
+            ROTARY.replace('"2e-3 kg m^2"', '"2e-3 kg"'),
+            r"rotary\.J_out = '2e-3 kg' has the wrong unit",
+        ),
         (ROTARY.replace('lead = "20 mm"', 'lead = "0 mm"'), r"lead = 0.0 m"),
     ],
 )
@@ -99,9 +118,15 @@ def test_lumped_round_trip_is_exact(p, name, description):
     assert device_from_toml(device_to_toml(device), "other") == device
 
 
-@given(log_uniform(1e-6, 1.0), log_uniform(1e-4, 1.0), st.one_of(st.just(math.inf), log_uniform(1.0, 1e6)))
+@given(
+    log_uniform(1e-6, 1.0),
+    log_uniform(1e-4, 1.0),
+    st.one_of(st.just(math.inf), log_uniform(1.0, 1e6)),
+)
 def test_rotary_round_trip_is_exact(j_out, tau, c_1):
-    rotary = RotaryDesign(J_out=j_out, Gamma_out=1e-3, tau=tau, c_1=c_1, c_m=3.0, k_m=1e5, m_linear=0.25)
+    rotary = RotaryDesign(
+        J_out=j_out, Gamma_out=1e-3, tau=tau, c_1=c_1, c_m=3.0, k_m=1e5, m_linear=0.25
+    )
     device = Device.from_rotary("r", rotary, "d")
     again = device_from_toml(device_to_toml(device), "x")
     assert again == device and again.rotary == rotary

@@ -84,7 +84,9 @@ def test_continuity_as_c_1_grows(p, f_hz):
     s = ref.jw(f_hz)
     rigid = 1.0 / evaluate(p, "H_v", s)
     for c_1 in (1e4, 1e8, 1e12):
-        leaky = 1.0 / evaluate(Parameters(m_eq=p.m_eq, c_eq=p.c_eq, c_1=c_1, c_m=p.c_m, k_m=p.k_m), "H_v", s)
+        leaky = 1.0 / evaluate(
+            Parameters(m_eq=p.m_eq, c_eq=p.c_eq, c_1=c_1, c_m=p.c_m, k_m=p.k_m), "H_v", s
+        )
         assert abs(leaky - rigid - 1.0 / c_1) <= 1e-12 * (abs(rigid) + abs(leaky))
 
 
@@ -99,7 +101,9 @@ def test_machine_closure_equals_extra_equivalent_damping():
     p = EHA.parameters
     s = ref.jw(F_HZ)
     stiffer = Parameters(m_eq=p.m_eq, c_eq=p.c_eq + 1500.0, c_1=p.c_1, c_m=p.c_m, k_m=p.k_m)
-    assert_allclose(evaluate(p, "c_t", s, 1500.0, "machine"), evaluate(stiffer, "H_v", s), **ALGEBRAIC)
+    assert_allclose(
+        evaluate(p, "c_t", s, 1500.0, "machine"), evaluate(stiffer, "H_v", s), **ALGEBRAIC
+    )
 
 
 def test_free_end_closure_at_zero_gain_is_H_v():
@@ -123,7 +127,9 @@ def test_poles_natural_frequency_and_damping_ratio():
     for p in PRESETS:
         ss = state_space(p)
         d2, d1, d0 = transfer_function(p, "H_a").denominator
-        assert_allclose(np.sort_complex(ss.poles()), np.sort_complex(np.roots([d2, d1, d0])), **NUMERIC)
+        assert_allclose(
+            np.sort_complex(ss.poles()), np.sort_complex(np.roots([d2, d1, d0])), **NUMERIC
+        )
         assert_allclose(ss.natural_frequency(), math.sqrt(d0 / d2), **ALGEBRAIC)
         assert_allclose(ss.damping_ratio(), d1 / (2 * math.sqrt(d0 * d2)), **ALGEBRAIC)
     assert state_space(EHA.parameters, 100.0).inputs == ("v",)

@@ -8,7 +8,11 @@ import pytest
 
 import emdamper
 
-MODULES = sorted(m.name for m in pkgutil.iter_modules(emdamper.__path__, "emdamper.") if m.name != "emdamper.__main__")
+MODULES = sorted(
+    m.name
+    for m in pkgutil.iter_modules(emdamper.__path__, "emdamper.")
+    if m.name != "emdamper.__main__"
+)
 
 
 def test_import_loads_no_heavy_optional_library():
@@ -17,14 +21,18 @@ def test_import_loads_no_heavy_optional_library():
         "heavy = [m for m in ('matplotlib', 'pint', 'sympy', 'control') if m in sys.modules]\n"
         "print(','.join(heavy))"
     )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
     assert result.stdout.strip() == ""
 
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples_run(name):
     module = importlib.import_module(name)
-    failures, _ = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE | doctest.ELLIPSIS)
+    failures, _ = doctest.testmod(
+        module, optionflags=doctest.NORMALIZE_WHITESPACE | doctest.ELLIPSIS
+    )
     assert failures == 0
 
 

@@ -31,11 +31,19 @@ def test_keyword_only_and_frozen():
 @pytest.mark.parametrize(
     ("name", "value"),
     [
-        ("m_eq", 0.0), ("m_eq", -1.0), ("m_eq", math.inf),
-        ("k_m", 0.0), ("k_m", -3.0), ("k_m", math.inf),
-        ("c_eq", -1e-9), ("c_eq", math.inf),
-        ("c_m", -1.0), ("c_m", math.inf),
-        ("c_1", 0.0), ("c_1", -5.0), ("c_1", -math.inf),
+        ("m_eq", 0.0),
+        ("m_eq", -1.0),
+        ("m_eq", math.inf),
+        ("k_m", 0.0),
+        ("k_m", -3.0),
+        ("k_m", math.inf),
+        ("c_eq", -1e-9),
+        ("c_eq", math.inf),
+        ("c_m", -1.0),
+        ("c_m", math.inf),
+        ("c_1", 0.0),
+        ("c_1", -5.0),
+        ("c_1", -math.inf),
     ]
     + [(n, math.nan) for n in GOOD]
     + [(n, True) for n in GOOD]
@@ -64,7 +72,9 @@ def test_integers_and_numpy_scalars_are_accepted():
 
 
 def test_arrays_are_validated_elementwise_and_read_only():
-    p = Parameters(m_eq=np.array([1.0, 2.0]), c_eq=0.0, c_1=np.array([np.inf, 1e4]), c_m=1.0, k_m=1e5)
+    p = Parameters(
+        m_eq=np.array([1.0, 2.0]), c_eq=0.0, c_1=np.array([np.inf, 1e4]), c_m=1.0, k_m=1e5
+    )
     assert p.shape == (2,)
     assert p.is_rigid.tolist() == [True, False]
     with pytest.raises(ValueError):

@@ -7,8 +7,20 @@ from emdamper import EHA, PRESETS, ROT, InputError, preset
 
 def test_preset_values_are_the_model_table():
     # MODEL.md, "The two case studies".
-    assert EHA.parameters.as_dict() == {"m_eq": 100.0, "c_eq": 1000.0, "c_1": 1.7e4, "c_m": 50.0, "k_m": 3.2e4}
-    assert ROT.parameters.as_dict() == {"m_eq": 5.6, "c_eq": 250.0, "c_1": math.inf, "c_m": 50.0, "k_m": 2e5}
+    assert EHA.parameters.as_dict() == {
+        "m_eq": 100.0,
+        "c_eq": 1000.0,
+        "c_1": 1.7e4,
+        "c_m": 50.0,
+        "k_m": 3.2e4,
+    }
+    assert ROT.parameters.as_dict() == {
+        "m_eq": 5.6,
+        "c_eq": 250.0,
+        "c_1": math.inf,
+        "c_m": 50.0,
+        "k_m": 2e5,
+    }
     assert "identified" in EHA.description and "identified" in ROT.description
 
 

@@ -58,7 +58,11 @@ def test_bad_inputs_name_the_parameter(call, name):
 
 def test_reflection_preserves_kinetic_energy():
     # A motor at 9x the output speed (two planetary stages of 3) and a rocker.
-    stages = [Stage(inertia=2e-4, friction=1e-4, speed_ratio=9.0), Stage(inertia=3e-3, friction=0.01, speed_ratio=3.0), Stage(inertia=0.02)]
+    stages = [
+        Stage(inertia=2e-4, friction=1e-4, speed_ratio=9.0),
+        Stage(inertia=3e-3, friction=0.01, speed_ratio=3.0),
+        Stage(inertia=0.02),
+    ]
     j_out, gamma_out = reflect_stages(stages)
     omega_out = 7.0
     kinetic = sum(0.5 * s.inertia * (s.speed_ratio * omega_out) ** 2 for s in stages)
@@ -69,9 +73,17 @@ def test_reflection_preserves_kinetic_energy():
 
 def test_rotary_reduction_adds_linear_mass_and_damping():
     tau = tau_from_ball_screw(0.01)
-    design = RotaryDesign(J_out=1e-3, Gamma_out=2e-3, tau=tau, c_1=1e4, c_m=10.0, k_m=1e6, m_linear=0.7, c_linear=30.0)
-    expected = Parameters(m_eq=1e-3 / tau**2 + 0.7, c_eq=2e-3 / tau**2 + 30.0, c_1=1e4, c_m=10.0, k_m=1e6)
+    design = RotaryDesign(
+        J_out=1e-3, Gamma_out=2e-3, tau=tau, c_1=1e4, c_m=10.0, k_m=1e6, m_linear=0.7, c_linear=30.0
+    )
+    expected = Parameters(
+        m_eq=1e-3 / tau**2 + 0.7, c_eq=2e-3 / tau**2 + 30.0, c_1=1e4, c_m=10.0, k_m=1e6
+    )
     assert design.parameters() == expected
     # Energy check independent of the formula: 1/2 J w^2 = 1/2 (m_eq - m_lin) v^2 with v = tau w.
     omega = 3.0
-    assert_allclose(0.5 * 1e-3 * omega**2, 0.5 * (design.parameters().m_eq - 0.7) * (tau * omega) ** 2, **ALGEBRAIC)
+    assert_allclose(
+        0.5 * 1e-3 * omega**2,
+        0.5 * (design.parameters().m_eq - 0.7) * (tau * omega) ** 2,
+        **ALGEBRAIC,
+    )

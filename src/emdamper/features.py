@@ -156,8 +156,9 @@ def _hz(u: Array) -> Array:
 def _best_maximum(
     derivative: Array, value_at: Any, positive_only: bool = True
 ) -> tuple[Array, Array]:
-    """Among the roots of ``derivative`` (a polynomial in ``u``) where it falls
-    from + to -, the one with the largest value; NaN where none exists.
+    """The best maximum among the roots of ``derivative`` (a polynomial in ``u``).
+
+    Only roots where the derivative falls from + to - count; NaN where none.
     """
     roots = real_roots(derivative)
     slope = polyval(polyder(derivative)[..., None, :], roots)
@@ -294,7 +295,7 @@ def _active_band(c_t: Rational) -> dict[str, Array]:
     """The interval of ``omega`` where ``Re c_t(j omega) < 0`` and its minimum."""
     real = c_t.real_part()  # Re(N conj D) = P(u), same sign as Re c_t
     roots = np.sort(np.where(real_roots(real) > 0, real_roots(real), np.nan), axis=-1)
-    p2, p1, p0 = (real[..., i] for i in range(3))
+    p2, p1 = real[..., 0], real[..., 1]
     low, high = roots[..., 0], roots[..., 1]
     two_roots = np.isfinite(high)
     # P(u) has leading coefficient n2 d2 >= 0. Two positive roots: negative

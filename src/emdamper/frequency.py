@@ -65,7 +65,7 @@ def phase_deg(response: ArrayLike, dc_phase_deg: float = 0.0) -> NDArray[np.floa
 
     """
     turn = np.exp(-1j * np.radians(dc_phase_deg))
-    return np.degrees(np.angle(np.asarray(response) * turn)) + dc_phase_deg
+    return np.asarray(np.degrees(np.angle(np.asarray(response) * turn)) + dc_phase_deg)
 
 
 @dataclass(frozen=True)

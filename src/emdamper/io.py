@@ -142,7 +142,7 @@ def _rotary(table: Mapping[str, Any], source: str) -> RotaryDesign:
         )
     _require(values, given[0], "rotary", source)
     tau = _checked(lambda: _TRANSMISSIONS[given[0]](values), "rotary", source)
-    return _checked(
+    rotary: RotaryDesign = _checked(
         lambda: RotaryDesign(
             J_out=values["J_out"],
             Gamma_out=values.get("Gamma_out", 0.0),
@@ -156,6 +156,7 @@ def _rotary(table: Mapping[str, Any], source: str) -> RotaryDesign:
         "rotary",
         source,
     )
+    return rotary
 
 
 def device_from_toml(text: str, default_name: str, source: str = "<string>") -> Device:

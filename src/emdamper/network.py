@@ -119,6 +119,7 @@ def _compliance(params: Parameters) -> Array:
 def _times_mass_branch(poly: Array, m_eq: ArrayLike, damping: ArrayLike) -> Array:
     # (p1 s + p0) (m s + c) for a degree-1 polynomial p stored as [0, p1, p0].
     p1, p0 = poly[..., 1], poly[..., 2]
+    m_eq, damping = np.asarray(m_eq, dtype=np.float64), np.asarray(damping, dtype=np.float64)
     return _stack(p1 * m_eq, p1 * damping + p0 * m_eq, p0 * damping)
 
 
@@ -235,11 +236,12 @@ class StateSpace:
 
     def natural_frequency(self) -> Array:
         """Undamped natural frequency ``sqrt(det A)`` [rad/s]."""
-        return np.sqrt(np.linalg.det(self.A))
+        return np.asarray(np.sqrt(np.linalg.det(self.A)), dtype=np.float64)
 
     def damping_ratio(self) -> Array:
         """Damping ratio ``-trace(A) / (2 sqrt(det A))`` [-]."""
-        return -np.trace(self.A, axis1=-2, axis2=-1) / (2.0 * self.natural_frequency())
+        trace = np.asarray(np.trace(self.A, axis1=-2, axis2=-1), dtype=np.float64)
+        return -trace / (2.0 * self.natural_frequency())
 
 
 def state_space(

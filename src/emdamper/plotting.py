@@ -81,7 +81,10 @@ def bode(
         magnitude_axes, phase_axes = figure.subplots(2, 1, sharex=True)
     else:
         magnitude_axes, phase_axes = axes
-        figure = magnitude_axes.get_figure()
+        root = magnitude_axes.get_figure(root=True)
+        if root is None:
+            raise ValueError("the axes given must belong to a figure")
+        figure = root
     lines = []
     for r, label in zip(responses, labels, strict=True):
         (m,) = magnitude_axes.loglog(r.frequency_hz, r.magnitude, label=label)

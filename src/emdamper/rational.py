@@ -154,7 +154,7 @@ def _quadratic_roots(a: Array, b: Array, c: Array) -> Array:
 def _cubic_roots(c: Array) -> Array:
     leading = c[..., 0]
     cubic = leading != 0
-    out = np.full(c.shape[:-1] + (3,), np.nan)
+    out = np.full((*c.shape[:-1], 3), np.nan)
     out[..., :2] = _quadratic_roots(c[..., 1], c[..., 2], c[..., 3])
     if np.any(cubic):
         rows = c[cubic]

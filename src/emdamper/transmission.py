@@ -246,7 +246,10 @@ class RotaryDesign:
         self.parameters()
 
     def parameters(self) -> Parameters:
-        """The lumped parameters: ``m_eq = J_out/tau^2 + m_linear``, ``c_eq = Gamma_out/tau^2 + c_linear``."""
+        """The lumped parameters of ``MODEL.md``'s reduction.
+
+        ``m_eq = J_out/tau^2 + m_linear`` and ``c_eq = Gamma_out/tau^2 + c_linear``.
+        """
         return Parameters(
             m_eq=self.J_out / self.tau**2 + self.m_linear,
             c_eq=self.Gamma_out / self.tau**2 + self.c_linear,

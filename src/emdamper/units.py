@@ -51,7 +51,7 @@ class Unit:
 def _registry() -> Any:
     import pint
 
-    registry = pint.UnitRegistry()
+    registry: Any = pint.UnitRegistry()
     registry.define("rev = revolution")
     return registry
 
