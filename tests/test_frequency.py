@@ -3,10 +3,20 @@ import math
 import numpy as np
 import pytest
 from hypothesis import given
+from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 import reference as ref
-from emdamper import EHA, ROT, InputError, frequency_grid, phase_deg, response
+from emdamper import (
+    EHA,
+    ROT,
+    InputError,
+    Parameters,
+    frequency_grid,
+    phase_deg,
+    response,
+    transfer_function,
+)
 from strategies import parameters
 from tolerances import ALGEBRAIC
 
@@ -61,3 +71,20 @@ def test_phase_rule():
 def test_bad_frequency_inputs(call, match):
     with pytest.raises(InputError, match=match):
         call()
+
+
+@given(parameters(), st.floats(0.0, 1e6))
+def test_compiled_imaginary_axis_matches_general_evaluation(p, f_hz):
+    tf = transfer_function(p, "c_t", 1500.0)
+    omega = np.array([2 * np.pi * f_hz])
+    fused = tf.on_imaginary_axis(omega)
+    general = tf(1j * omega)
+    assert_allclose(fused, general, rtol=1e-13, atol=0, equal_nan=True)
+
+
+def test_outer_layout_of_devices_and_frequencies():
+    p = Parameters(m_eq=np.ones((3, 1)), c_eq=1.0, c_1=np.inf, c_m=1.0, k_m=np.array([1e4, 2e4]))
+    f = np.array([0.5, 1.0, 2.0, 4.0])
+    r = response(p, "H_a", f)
+    assert r.response.shape == (3, 2, 4)
+    assert_allclose(r.response[2, 1], ref.H_a(ref.jw(f), 1.0, 1.0, np.inf, 1.0, 2e4), **ALGEBRAIC)

@@ -3,7 +3,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
-from emdamper.rational import polyval, real_roots
+from emdamper.rational import real_roots
 
 coefficient = st.floats(-1e3, 1e3).filter(lambda c: abs(c) > 1e-3)
 
@@ -32,7 +32,17 @@ def test_complex_roots_are_nan_and_batches_work():
     assert_allclose(sorted_real(roots[2]), [2.0], rtol=1e-14)
 
 
-def test_polyval_matches_numpy():
-    c = np.array([[1.0, -2.0, 3.0], [0.5, 0.0, -1.0]])
-    u = np.array([0.3, -2.0])
-    assert_allclose(polyval(c, u), [np.polyval(c[0], 0.3), np.polyval(c[1], -2.0)], rtol=1e-15)
+@given(
+    st.lists(st.floats(-12, 12), min_size=3, max_size=3),
+    st.lists(st.sampled_from([-1.0, 1.0]), min_size=3, max_size=3),
+    coefficient,
+)
+def test_cubic_roots_many_decades_apart_keep_relative_accuracy(exponents, signs, scale):
+    roots = np.array([s * 10.0**e for s, e in zip(signs, exponents, strict=True)])
+    ratios = np.abs(roots[:, None] / roots[None, :])
+    if np.any((ratios > 1 / 1.5) & (ratios < 1.5) & ~np.eye(3, dtype=bool)):
+        return  # near-multiple roots are ill-conditioned for any method
+    coefficients = scale * np.poly(roots)
+    found = sorted_real(real_roots(coefficients))
+    assert found.size == 3
+    assert_allclose(found, np.sort(roots), rtol=1e-10, atol=0)

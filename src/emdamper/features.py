@@ -24,11 +24,12 @@ from numpy.typing import ArrayLike, NDArray
 from emdamper.network import Closure, check_closure, check_gain, transfer_function
 from emdamper.parameters import Parameters
 from emdamper.rational import (
+    MAGNITUDE,
+    NEGATIVE_REAL_PART,
+    PHASE_DEG,
     Rational,
     level_crossing,
     phase_stationary,
-    polyder,
-    polyval,
     quotient_stationary,
     real_roots,
 )
@@ -153,35 +154,30 @@ def _hz(u: Array) -> Array:
     return np.sqrt(u) / TWO_PI
 
 
-def _best_maximum(
-    derivative: Array, value_at: Any, positive_only: bool = True
-) -> tuple[Array, Array]:
-    """The best maximum among the roots of ``derivative`` (a polynomial in ``u``).
+def _best_maximum(derivative: Array, kind: int, tf: Rational) -> tuple[Array, Array]:
+    """Per device, the largest interior maximum of a function of ``u = omega^2``.
 
-    Only roots where the derivative falls from + to - count; NaN where none.
+    ``derivative`` (a quadratic or cubic in ``u``) has the sign of the
+    function's derivative; the function (``kind``: magnitude, phase [deg] or
+    minus the real part of ``tf`` at ``s = j omega``) is evaluated at its
+    positive roots where it falls from + to -. Returns ``(u, value)``, NaN
+    where no such root exists.
     """
-    roots = real_roots(derivative)
-    slope = polyval(polyder(derivative)[..., None, :], roots)
-    valid = np.isfinite(roots) & (slope < 0)
-    if positive_only:
-        valid &= roots > 0
-    u = np.where(valid, roots, 1.0)
-    # An undamped device (c_eq = c_m = 0, rigid) has an infinite peak: inf is
-    # the right value, so the division by zero is not worth a warning.
-    with np.errstate(divide="ignore", invalid="ignore"):
-        values = np.where(valid, value_at(u), -np.inf)
-    best = np.argmax(values, axis=-1)[..., None]
-    best_value = np.take_along_axis(values, best, -1)[..., 0]
-    best_u = np.take_along_axis(np.where(valid, roots, np.nan), best, -1)[..., 0]
-    found = np.isfinite(best_value)
-    return np.where(found, best_u, np.nan), np.where(found, best_value, np.nan)
+    from emdamper._compiled import best_maximum
 
+    shape = np.broadcast_shapes(derivative.shape[:-1], tf.shape)
+    padded = np.zeros((*shape, 4))
+    padded[..., 4 - derivative.shape[-1] :] = derivative
 
-def _magnitude_at(tf: Rational) -> Any:
-    # Evaluate in complex form, not from the expanded |N|^2/|D|^2: near a
-    # lightly damped resonance the expanded form cancels catastrophically.
-    at = Rational(tf.numerator[..., None, :], tf.denominator[..., None, :])
-    return lambda u: np.abs(at(1j * np.sqrt(u)))
+    def rows(c: Array) -> Array:
+        return np.ascontiguousarray(
+            np.broadcast_to(c, (*shape, c.shape[-1])).reshape(-1, c.shape[-1])
+        )
+
+    u = np.empty(padded[..., 0].size)
+    value = np.empty_like(u)
+    best_maximum(rows(padded), kind, rows(tf.numerator), rows(tf.denominator), u, value)
+    return u.reshape(shape), value.reshape(shape)
 
 
 def _squeeze(value: Any) -> Any:
@@ -223,19 +219,12 @@ def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-
 
     # |H_a|: peak where d|H_a|^2/du changes sign + to -.
     num_a, den_a = h_a.squared_magnitude()
-    u_a, peak_a = _best_maximum(quotient_stationary(num_a, den_a), _magnitude_at(h_a))
+    u_a, peak_a = _best_maximum(quotient_stationary(num_a, den_a), MAGNITUDE, h_a)
     static_force = np.abs(h_a.numerator[..., 2] / h_a.denominator[..., 2])
 
     num_v, den_v = h_v.squared_magnitude()
-    u_v, peak_v = _best_maximum(quotient_stationary(num_v, den_v), _magnitude_at(h_v))
+    u_v, peak_v = _best_maximum(quotient_stationary(num_v, den_v), MAGNITUDE, h_v)
     static_impedance = np.abs(h_v.numerator[..., 2] / h_v.denominator[..., 2])
-
-    # Phase of F/v = -H_v on its -180 deg branch is arg(H_v) - 180; Re H_v >= 0
-    # (passivity), so arg(H_v) is the principal angle.
-    def phase_at(u: Array) -> Array:
-        omega = np.sqrt(u)
-        value = h_v.numerator[..., None, :], h_v.denominator[..., None, :]
-        return np.degrees(np.angle(Rational(*value)(1j * omega))) - 180.0
 
     # Im(H_v num * conj D)/omega is linear in u; the generic coefficients
     # n2 d1 - n1 d2 and n1 d0 - n0 d1 cancel catastrophically when
@@ -251,7 +240,10 @@ def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-
         ),
         axis=-1,
     )
-    u_p, phase_peak = _best_maximum(phase_stationary(h_v.real_part(), imaginary), phase_at)
+    # The phase of F/v = -H_v on its -180 deg branch is arg(H_v) - 180, and
+    # arg(H_v) is the principal angle because Re H_v >= 0 (passivity).
+    u_p, phase_peak = _best_maximum(phase_stationary(h_v.real_part(), imaginary), PHASE_DEG, h_v)
+    phase_peak = phase_peak - 180.0
 
     # -3 dB: |H_a|^2 = |H_a(0)|^2 / 2, i.e. N(u) D(0) - N(0) D(u) / 2 = 0.
     crossing = level_crossing(num_a * den_a[..., 2:3], den_a, 0.5 * num_a[..., 2])
@@ -294,7 +286,8 @@ def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-
 def _active_band(c_t: Rational) -> dict[str, Array]:
     """The interval of ``omega`` where ``Re c_t(j omega) < 0`` and its minimum."""
     real = c_t.real_part()  # Re(N conj D) = P(u), same sign as Re c_t
-    roots = np.sort(np.where(real_roots(real) > 0, real_roots(real), np.nan), axis=-1)
+    roots = real_roots(real)
+    roots = np.sort(np.where(roots > 0, roots, np.nan), axis=-1)
     p2, p1 = real[..., 0], real[..., 1]
     low, high = roots[..., 0], roots[..., 1]
     two_roots = np.isfinite(high)
@@ -308,11 +301,8 @@ def _active_band(c_t: Rational) -> dict[str, Array]:
     _, den = c_t.squared_magnitude()
     stationary = quotient_stationary(real, den)
 
-    def negated_value(u: Array) -> Array:
-        return -polyval(real[..., None, :], u) / polyval(den[..., None, :], u)
-
-    # The minimum of Re c_t is a maximum of -Re c_t: the same search.
-    u_min, negative_min = _best_maximum(-stationary, negated_value)
+    # The minimum of Re c_t is the maximum of -Re c_t: the same search.
+    u_min, negative_min = _best_maximum(-stationary, NEGATIVE_REAL_PART, c_t)
     inside = exists & np.isfinite(u_min) & (negative_min > 0)
     return {
         "active_band_start_hz": _hz(start),

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from emdamper.errors import InputError
-from emdamper.network import Closure, Quantity, evaluate
+from emdamper.network import Closure, Quantity, transfer_function
 from emdamper.parameters import Parameters, validate_value
 
 __all__ = [
@@ -169,8 +169,8 @@ def response(
     --------
     >>> from emdamper.presets import EHA
     >>> r = response(EHA.parameters, "F/v", [0.0])
-    >>> float(r.magnitude[0]), float(r.phase_deg[0])
-    (944.4444444444445, -180.0)
+    >>> round(float(r.magnitude[0]), 9), float(r.phase_deg[0])
+    (944.444444444, -180.0)
 
     """
     if quantity not in PLOT_QUANTITIES:
@@ -182,7 +182,9 @@ def response(
         validate_value("frequency_hz", frequency_hz, "Hz", "finite and >= 0", 0.0, True)
     )
     model_quantity: Quantity = "H_v" if quantity == "F/v" else quantity
-    values = evaluate(params, model_quantity, 2j * np.pi * f, c_a, closure)
+    values = transfer_function(params, model_quantity, c_a, closure).on_imaginary_axis(
+        2.0 * np.pi * f
+    )
     if quantity == "F/v":
         values = -values
     return FrequencyResponse(

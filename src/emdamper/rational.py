@@ -19,6 +19,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "MAGNITUDE",
+    "NEGATIVE_REAL_PART",
+    "PHASE_DEG",
     "Rational",
     "level_crossing",
     "phase_stationary",
@@ -27,6 +30,9 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+
+#: What a peak search evaluates at ``s = j omega`` (see ``features``).
+MAGNITUDE, PHASE_DEG, NEGATIVE_REAL_PART = 0, 1, 2
 
 
 @dataclass(frozen=True)
@@ -62,6 +68,36 @@ class Rational:
         den = (d[..., 0] * s + d[..., 1]) * s + d[..., 2]
         return np.asarray(num / den, dtype=np.complex128)
 
+    def on_imaginary_axis(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """Evaluate at ``s = j omega`` for every device and every ``omega`` [rad/s].
+
+        Parameters
+        ----------
+        omega : array_like
+            Real angular frequencies, a 1-D array (or a scalar).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``self.shape + omega.shape``: the outer product of devices
+            and frequencies, computed in one fused compiled pass (the layout
+            of a design sweep, and of a single response).
+
+        """
+        from emdamper._compiled import rational_on_imaginary_axis
+
+        w = np.asarray(omega, dtype=np.float64)
+        if w.ndim > 1:
+            raise ValueError(f"omega must be 1-D, got shape {w.shape}")
+        shape = self.shape
+        num = np.broadcast_to(self.numerator, (*shape, 3)).reshape(-1, 3)
+        den = np.broadcast_to(self.denominator, (*shape, 3)).reshape(-1, 3)
+        coefficients = np.ascontiguousarray(np.concatenate([num, den], axis=1))
+        flat = np.atleast_1d(w)
+        out = np.empty((coefficients.shape[0], flat.size), dtype=np.complex128)
+        rational_on_imaginary_axis(coefficients, np.ascontiguousarray(flat), out)
+        return out.reshape(*shape, *w.shape)
+
     def squared_magnitude(self) -> tuple[Array, Array]:
         """``|N(j w)|**2`` and ``|D(j w)|**2`` as quadratics in ``u = w**2``."""
         return _squared_modulus(self.numerator), _squared_modulus(self.denominator)
@@ -91,28 +127,12 @@ def _squared_modulus(c: Array) -> Array:
     return np.stack((c2 * c2, c1 * c1 - 2.0 * c0 * c2, c0 * c0), axis=-1)
 
 
-def polyval(c: Array, u: ArrayLike) -> Array:
-    """Evaluate polynomials (last axis, highest first) at ``u``, element by element."""
-    u = np.asarray(u, dtype=np.float64)
-    out = np.zeros(np.broadcast_shapes(c.shape[:-1], u.shape))
-    for k in range(c.shape[-1]):
-        out = out * u + c[..., k]
-    return out
-
-
-def polyder(c: Array) -> Array:
-    """Derivative of polynomials along the last axis (degree drops by one)."""
-    degree = c.shape[-1] - 1
-    powers = np.arange(degree, 0, -1, dtype=np.float64)
-    return c[..., :-1] * powers
-
-
-def real_roots(c: Array) -> Array:
+def real_roots(c: ArrayLike) -> Array:
     """Real roots of polynomials of degree <= 3, NaN where a root is not real.
 
     Parameters
     ----------
-    c : numpy.ndarray
+    c : array_like
         Coefficients along the last axis (2, 3 or 4 of them, highest first).
         Leading zeros lower the degree.
 
@@ -120,68 +140,22 @@ def real_roots(c: Array) -> Array:
     -------
     numpy.ndarray
         Shape ``c.shape[:-1] + (c.shape[-1] - 1,)``: the real roots, NaN in the
-        slots of complex or absent roots. Each root is polished by Newton
-        steps on the original polynomial, so it is accurate to a few ulps
-        unless it is (nearly) multiple.
+        slots of complex or absent roots. Closed forms, cancellation-free
+        deflation and Newton polishing keep each root's relative accuracy to
+        a few ulps unless it is (nearly) multiple, even for roots many
+        decades apart (compiled, one device at a time).
 
     """
-    c = np.asarray(c, dtype=np.float64)
-    size = c.shape[-1]
-    if size == 4:
-        roots = _cubic_roots(c)
-    elif size == 3:
-        roots = _quadratic_roots(c[..., 0], c[..., 1], c[..., 2])
-    elif size == 2:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            roots = np.where(c[..., :1] != 0, -c[..., 1:] / c[..., :1], np.nan)
-    else:
-        raise ValueError(f"degree {size - 1} polynomials are not supported (at most 3)")
-    return _polish(c, roots)
+    from emdamper._compiled import real_roots as kernel
 
-
-def _quadratic_roots(a: Array, b: Array, c: Array) -> Array:
-    # Cancellation-free form: q = -(b + sign(b) sqrt(b^2 - 4ac)) / 2,
-    # roots q/a and c/q; a == 0 falls back to the linear root.
-    with np.errstate(divide="ignore", invalid="ignore"):
-        disc = b * b - 4.0 * a * c
-        sqrt_disc = np.sqrt(np.where(disc >= 0, disc, np.nan))
-        q = -0.5 * (b + np.copysign(sqrt_disc, b))
-        r1 = np.where(a != 0, q / a, np.where(b != 0, -c / b, np.nan))
-        r2 = np.where(a != 0, np.where(q != 0, c / q, 0.0), np.nan)
-    return np.stack(np.broadcast_arrays(r1, r2), axis=-1)
-
-
-def _cubic_roots(c: Array) -> Array:
-    leading = c[..., 0]
-    cubic = leading != 0
-    out = np.full((*c.shape[:-1], 3), np.nan)
-    out[..., :2] = _quadratic_roots(c[..., 1], c[..., 2], c[..., 3])
-    if np.any(cubic):
-        rows = c[cubic]
-        monic = rows[:, 1:] / rows[:, :1]
-        companion = np.zeros((rows.shape[0], 3, 3))
-        companion[:, 0, :] = -monic
-        companion[:, 1, 0] = 1.0
-        companion[:, 2, 1] = 1.0
-        eig = np.linalg.eigvals(companion)
-        scale = np.maximum(np.abs(eig), np.finfo(float).tiny)
-        real = np.abs(eig.imag) <= 1e-7 * scale
-        out[cubic] = np.where(real, eig.real, np.nan)
-    return out
-
-
-def _polish(c: Array, roots: Array, steps: int = 3) -> Array:
-    coefficients = c[..., None, :]
-    derivative = polyder(c)[..., None, :]
-    x = roots
-    for _ in range(steps):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            slope = polyval(derivative, x)
-            step = np.where(slope != 0, polyval(coefficients, x) / slope, 0.0)
-        # A Newton step larger than the root itself means a (near) multiple
-        # root: keep the closed-form value there.
-        x = np.where(np.abs(step) < 0.5 * np.abs(x) + 1e-300, x - step, x)
-    return x
+    coefficients = np.asarray(c, dtype=np.float64)
+    size = coefficients.shape[-1]
+    if size not in (2, 3, 4):
+        raise ValueError(f"degree {size - 1} polynomials are not supported (1 to 3)")
+    rows = np.ascontiguousarray(coefficients.reshape(-1, size))
+    out = np.empty((rows.shape[0], size - 1))
+    kernel(rows, out)
+    return out.reshape(*coefficients.shape[:-1], size - 1)
 
 
 def quotient_stationary(numerator: Array, denominator: Array) -> Array:
