@@ -192,15 +192,12 @@ def main() -> None:
         sweep = bench_sweep(10**5, 500, 200)
         feats = bench_features(10**5, 40)
     print("\ntargets (issue 2, section 8):")
-    print(
-        f"  (b) >= 50x faster than looping python-control: {sweep[0]:.0f}x  -> {'met' if sweep[0] >= 50 else 'MISSED'}"
-    )
-    print(
-        f"  (b) within 3x of the floor: {sweep[1]:.2f}x  -> {'met' if sweep[1] <= 3 else 'MISSED'}"
-    )
-    print(
-        f"  (c) >= 1000x faster than grid + optimiser: {feats:.0f}x  -> {'met' if feats >= 1000 else 'MISSED'}"
-    )
+    verdict = {True: "met", False: "MISSED"}
+    control_ratio, floor_ratio = sweep
+    print(f"  (b) >= 50x faster than looping python-control: {control_ratio:.0f}x")
+    print(f"      -> {verdict[control_ratio >= 50]}")
+    print(f"  (b) within 3x of the floor: {floor_ratio:.2f}x -> {verdict[floor_ratio <= 3]}")
+    print(f"  (c) >= 1000x faster than grid + optimiser: {feats:.0f}x -> {verdict[feats >= 1000]}")
 
 
 if __name__ == "__main__":

@@ -170,11 +170,11 @@ def _value(
     re_n, im_n = num[2] - num[0] * u, num[1] * w
     re_d, im_d = den[2] - den[0] * u, den[1] * w
     if kind == MAGNITUDE:
-        return np.hypot(re_n, im_n) / np.hypot(re_d, im_d)
+        return float(np.hypot(re_n, im_n) / np.hypot(re_d, im_d))
     re = re_n * re_d + im_n * im_d
     im = im_n * re_d - re_n * im_d
     if kind == PHASE_DEG:
-        return np.degrees(np.arctan2(im, re))
+        return float(np.degrees(np.arctan2(im, re)))
     return -re / (re_d * re_d + im_d * im_d)
 
 

@@ -104,11 +104,13 @@ def validate_value(
         raise fail(value) from None
     if array.dtype.kind not in "iuf" or array.dtype == np.bool_:
         raise fail(value)
-    array = np.array(array, dtype=np.float64)
-    bad_mask = np.isnan(array) | (array < lower) | ((array == lower) & (not inclusive))
-    bad_mask |= np.isinf(array) & ~((array > 0) & allow_inf)
-    if bad_mask.any():
-        raise fail(array[bad_mask].flat[0].item())
+    array = np.array(array, dtype=np.float64)  # a private copy, made read-only below
+    # One comparison pass (NaN fails every comparison), a second for +inf.
+    ok = array >= lower if inclusive else array > lower
+    if not allow_inf:
+        ok &= array < np.inf
+    if not ok.all():
+        raise fail(array[~ok].flat[0].item())
     if array.ndim == 0:
         return float(array)
     array.setflags(write=False)

@@ -1,0 +1,55 @@
+import subprocess
+import sys
+
+import pytest
+from numpy.testing import assert_allclose
+
+from emdamper import EHA, ROT, frequency_grid, response
+
+plotting = pytest.importorskip("emdamper.plotting")
+
+
+def curves(quantity="F/v"):
+    f = frequency_grid(0.1, 1000.0, 200)
+    return [response(d.parameters, quantity, f) for d in (EHA, ROT)]
+
+
+def test_bode_returns_handles_with_units_and_data():
+    plot = plotting.bode(curves(), ["EHA", "ROT"])
+    assert len(plot.lines) == 2
+    magnitude, phase = plot.lines[1]
+    assert_allclose(magnitude.get_ydata(), curves()[1].magnitude)
+    assert_allclose(phase.get_ydata(), curves()[1].phase_deg)
+    assert "[N s/m]" in plot.magnitude_axes.get_ylabel()
+    assert "[deg]" in plot.phase_axes.get_ylabel() and "[Hz]" in plot.phase_axes.get_xlabel()
+    assert plot.magnitude_axes.get_xscale() == "log" and plot.magnitude_axes.get_yscale() == "log"
+    assert [t.get_text() for t in plot.magnitude_axes.get_legend().get_texts()] == ["EHA", "ROT"]
+
+
+def test_bode_draws_into_given_axes():
+    from matplotlib.figure import Figure
+
+    figure = Figure()
+    axes = figure.subplots(2, 1)
+    plot = plotting.bode(curves("H_a"), ["a", "b"], title="mine", axes=tuple(axes))
+    assert plot.figure is figure and plot.magnitude_axes.get_title() == "mine"
+
+
+def test_rendering_and_argument_checks():
+    plot = plotting.bode(curves(), ["EHA", "ROT"])
+    assert plotting.figure_bytes(plot.figure, "png")[:4] == b"\x89PNG"
+    assert b"<svg" in plotting.figure_bytes(plot.figure, "svg")[:400]
+    with pytest.raises(ValueError, match="one label per response"):
+        plotting.bode(curves(), ["only one"])
+
+
+def test_plotting_never_touches_pyplot():
+    code = (
+        "import sys; from emdamper import EHA, response; from emdamper.plotting import bode\n"
+        "bode([response(EHA.parameters, 'H_a', [1.0, 2.0])], ['x'])\n"
+        "print('matplotlib.pyplot' in sys.modules)"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
+    assert result.stdout.strip() == "False"

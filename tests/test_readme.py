@@ -1,0 +1,44 @@
+"""The README's examples run, and its set-up block is what CI extracts."""
+
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+
+from emdamper.cli import main
+
+README = (Path(__file__).parent.parent / "README.md").read_text()
+
+
+def blocks(language):
+    return re.findall(rf"```{language}\n(.*?)```", README, flags=re.S)
+
+
+@pytest.mark.parametrize("index", range(len(blocks("python"))))
+def test_python_examples_run(index):
+    exec(compile(blocks("python")[index], f"README example {index}", "exec"), {})
+
+
+def test_setup_block_has_the_two_commands():
+    after = README.split("<!-- setup-commands -->", 1)[1]
+    commands = re.search(r"```\n(.*?)```", after, flags=re.S).group(1).strip().splitlines()
+    assert len(commands) == 2
+    assert commands[0].endswith("emdamper report")
+    assert "[test]" in commands[1] and commands[1].endswith("pytest")
+
+
+def test_cli_examples_run(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "my_damper.toml").write_text(
+        "[parameters]\nm_eq=10\nc_eq=500\nc_1=1e4\nc_m=20\nk_m=1e5\n"
+    )
+    example = README.split("```\nemdamper report --output paper-figures", 1)[1].split("```", 1)[0]
+    lines = ["emdamper report --output paper-figures", *example.strip().splitlines()]
+    for line in lines:
+        argv = shlex.split(line.split("#")[0])
+        if argv[:3] == ["python3", "-m", "emdamper"]:
+            argv = argv[2:]
+        assert argv[0] == "emdamper"
+        assert main(argv[1:]) == 0, line
+    capsys.readouterr()
