@@ -175,7 +175,7 @@ def _value(
     im = im_n * re_d - re_n * im_d
     if kind == PHASE_DEG:
         return float(np.degrees(np.arctan2(im, re)))
-    return -re / (re_d * re_d + im_d * im_d)
+    return float(-re / (re_d * re_d + im_d * im_d))
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
