@@ -217,3 +217,18 @@ def test_bad_gain_and_closure():
         features(EHA.parameters, -1.0)
     with pytest.raises(InputError, match="closure = 'x'"):
         features(EHA.parameters, 0.0, "x")
+
+
+@pytest.mark.parametrize("device", [EHA, ROT], ids=["EHA", "ROT"])
+def test_grid_maxima_converge_to_the_exact_peak(device):
+    # Grid independence: a log grid's best point approaches the exact peak
+    # from below and never passes it.
+    p = device.parameters
+    exact = features(p).resonant_force_gain
+    errors = []
+    for points in (100, 1000, 10000):
+        f = np.logspace(-1, 3, points)
+        errors.append(exact - np.abs(ref.H_a(ref.jw(f), *ref.values(p))).max())
+    assert all(e >= -1e-12 * exact for e in errors)
+    assert errors[2] < errors[1] < errors[0]
+    assert errors[2] < 1e-5 * exact

@@ -1,5 +1,7 @@
 import json
 
+import numpy as np
+
 import pytest
 
 from emdamper import EHA, ROT
@@ -48,3 +50,16 @@ def test_report_force_rewrites(report_dir, capsys):
     assert main(["report", "--output", str(report_dir), "--force"]) == 0
     out = capsys.readouterr().out
     assert "resonance frequency" in out and "report written" in out
+
+
+def test_progress_callback_reports_every_figure():
+    from emdamper.report import build_report
+
+    messages = []
+    build_report(frequency_hz=np.logspace(-1, 3, 50), progress=messages.append)
+    assert [m.split(":")[0] for m in messages] == [f"rendering figure {i}/4" for i in range(1, 5)]
+
+
+def test_no_progress_output_when_not_a_terminal(tmp_path, capsys):
+    assert main(["report", "--output", str(tmp_path / "r")]) == 0
+    assert capsys.readouterr().err == ""

@@ -240,6 +240,11 @@ def _bode(devices: list[Device], args: argparse.Namespace) -> None:
     write_bytes(output, figure_bytes(bode(curves, labels).figure, fmt), args.force)
 
 
+def _progress(message: str) -> None:
+    sys.stderr.write(f"\r\033[K{message}")
+    sys.stderr.flush()
+
+
 def _run(args: argparse.Namespace) -> int:
     if args.command == "report":
         from emdamper.report import build_report
@@ -250,7 +255,11 @@ def _run(args: argparse.Namespace) -> int:
             raise InputError(
                 f"output directory {args.output!r} is not empty; use --force to write into it"
             )
-        rendered = build_report(devices, closure=args.closure)
+        # Progress goes to stderr, and only on a terminal: scripts see none.
+        progress = _progress if sys.stderr.isatty() else None
+        rendered = build_report(devices, closure=args.closure, progress=progress)
+        if progress is not None:
+            sys.stderr.write("\r\033[K")
         write_files(output, rendered.files, args.force)
         sys.stdout.write(rendered.comparison.to_table())
         sys.stdout.write(

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import base64
 import html
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,6 +74,7 @@ def build_report(
     gains: Sequence[float] = DEFAULT_GAINS,
     closure: Closure = "free-end",
     frequency_hz: np.ndarray | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> Report:
     """Render the report in memory.
 
@@ -89,7 +90,9 @@ def build_report(
     frequency_hz : numpy.ndarray, optional
         Frequencies of the curves [Hz]; 0.1 Hz to 1 kHz, 800 points by
         default.
-
+    progress : callable, optional
+        Called with a short message as each figure is rendered (rendering
+        takes a few seconds).
     """
     from emdamper.plotting import figure_bytes
 
@@ -99,7 +102,10 @@ def build_report(
     comparison = compare(devices, 0.0, closure)
     files: dict[str, bytes] = {}
     sections = []
-    for stem, title, figure in _figures(devices, gains, closure, f):
+    figures = _figures(devices, gains, closure, f)
+    for number, (stem, title, figure) in enumerate(figures, start=1):
+        if progress is not None:
+            progress(f"rendering figure {number}/{len(figures)}: {stem}")
         png = figure_bytes(figure, "png")  # type: ignore[arg-type]
         files[f"{stem}.png"] = png
         files[f"{stem}.svg"] = figure_bytes(figure, "svg")  # type: ignore[arg-type]
