@@ -93,6 +93,7 @@ def build_report(
     progress : callable, optional
         Called with a short message as each figure is rendered (rendering
         takes a few seconds).
+
     """
     from emdamper.plotting import figure_bytes
 
