@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -17,12 +16,13 @@ from pathlib import Path
 import numpy as np
 
 from emdamper import __version__
-from emdamper.comparison import FORMATS, compare
+from emdamper.comparison import FORMATS, compare, json_number
 from emdamper.device import Device
 from emdamper.errors import InputError
 from emdamper.frequency import frequency_grid, response
-from emdamper.io import load_device, write_bytes, write_files, write_text
+from emdamper.io import device_to_toml, load_device, write_bytes, write_files, write_text
 from emdamper.network import CLOSURES, QUANTITIES
+from emdamper.parameters import FIELDS
 
 __all__ = ["main"]
 
@@ -164,14 +164,7 @@ def _emit(text: str, args: argparse.Namespace) -> None:
         sys.stdout.write(text)
 
 
-def _json_value(value: float) -> float | str:
-    return value if math.isfinite(value) else ("inf" if value > 0 else str(value))
-
-
 def _show(device: Device, fmt: str) -> str:
-    from emdamper.io import device_to_toml
-    from emdamper.parameters import FIELDS
-
     if fmt == "toml":
         return device_to_toml(device)
     lumped = device.parameters.as_dict()
@@ -180,10 +173,10 @@ def _show(device: Device, fmt: str) -> str:
         data: dict[str, object] = {
             "name": device.name,
             "description": device.description,
-            "parameters": {k: _json_value(float(v)) for k, v in lumped.items()},
+            "parameters": {k: json_number(float(v)) for k, v in lumped.items()},
         }
         if rotary is not None:
-            data["rotary"] = {k: _json_value(float(v)) for k, v in vars(rotary).items()}
+            data["rotary"] = {k: json_number(float(v)) for k, v in vars(rotary).items()}
         return json.dumps(data, indent=2) + "\n"
     lines = [device.name, *([device.description] if device.description else [])]
     if rotary is not None:

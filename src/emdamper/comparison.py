@@ -21,7 +21,7 @@ from emdamper.errors import InputError
 from emdamper.features import FEATURE_UNITS, Features, features
 from emdamper.network import Closure
 
-__all__ = ["FORMATS", "Comparison", "Format", "compare"]
+__all__ = ["FORMATS", "Comparison", "Format", "compare", "format_number", "json_number"]
 
 Format = Literal["table", "markdown", "csv", "json"]
 FORMATS: tuple[str, ...] = get_args(Format)
@@ -45,6 +45,7 @@ _ROWS: tuple[tuple[str, str], ...] = (
 
 
 def format_number(value: Any) -> str:
+    """A value as a table shows it: 6 significant digits, "none" for NaN, yes/no for booleans."""
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, float):
@@ -56,9 +57,8 @@ def format_number(value: Any) -> str:
     return str(value)
 
 
-def _json_number(value: Any) -> Any:
-    # JSON has no NaN or infinity: absent features are null, an unbounded
-    # band end is the string "inf".
+def json_number(value: Any) -> Any:
+    """A float as JSON allows: NaN (an absent feature) is null, infinity the string "inf"."""
     if isinstance(value, float) and math.isnan(value):
         return None
     if isinstance(value, float) and math.isinf(value):
@@ -136,7 +136,7 @@ class Comparison:
     def to_json(self) -> str:
         """JSON: device name -> feature name -> value (null when absent)."""
         data = {
-            name: {k: _json_number(v) for k, v in f.as_dict().items()}
+            name: {k: json_number(v) for k, v in f.as_dict().items()}
             for name, f in self.features.items()
         }
         return json.dumps(data, indent=2) + "\n"

@@ -108,14 +108,6 @@ class Rational:
         d2, d1, d0 = _split(self.denominator)
         return np.stack(np.broadcast_arrays(n2 * d2, n1 * d1 - n0 * d2 - n2 * d0, n0 * d0), axis=-1)
 
-    def imaginary_part(self) -> Array:
-        """``Im(N(j w) conj(D(j w))) / w`` as a linear polynomial in ``u`` (padded to 3)."""
-        n2, n1, n0 = _split(self.numerator)
-        d2, d1, d0 = _split(self.denominator)
-        q1 = n2 * d1 - n1 * d2
-        q0 = n1 * d0 - n0 * d1
-        return np.stack(np.broadcast_arrays(np.zeros_like(q1), q1, q0), axis=-1)
-
 
 def _split(c: Array) -> tuple[Array, Array, Array]:
     return c[..., 0], c[..., 1], c[..., 2]

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from emdamper.comparison import Comparison, compare
+from emdamper.comparison import Comparison, compare, format_number
 from emdamper.device import Device
 from emdamper.frequency import PlotQuantity, frequency_grid, response
 from emdamper.io import device_to_toml
@@ -158,6 +158,4 @@ def _page(comparison: Comparison, figures: list[str], parameters: list[str]) -> 
 
 
 def _cells(values: list[object]) -> list[str]:
-    from emdamper.comparison import format_number
-
     return [format_number(v) for v in values]
