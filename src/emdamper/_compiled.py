@@ -209,3 +209,54 @@ def best_maximum(
                 best_u, best = r, value
         u_out[i] = best_u
         value_out[i] = best if best_u == best_u else _NAN
+
+
+# --- time stepping ------------------------------------------------------------
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def linear_states(
+    Phi: NDArray[np.float64],
+    G_u: NDArray[np.float64],
+    G_d: NDArray[np.float64],
+    U: NDArray[np.float64],
+    foh: bool,
+    x0: NDArray[np.float64],
+    device: NDArray[np.int64],
+    record: NDArray[np.int64],
+    X: NDArray[np.float64],
+) -> None:  # pragma: no cover - compiled
+    """``X[b, k] = x_k`` of ``x_{k+1} = Phi x_k + G_u u_k + G_d d_k`` for each batch row.
+
+    Batch row ``b`` pairs device ``device[b]`` (``Phi``, ``G_u``, ``G_d``)
+    with input record ``record[b]`` (``U[r]``, shape ``(K, m)``) and starts
+    from ``x0[b]``; ``d_k = u_{k+1} - u_k`` under a first-order hold, 0 under
+    a zero-order hold. ``X[b, 0] = x0[b]``.
+    """
+    n = Phi.shape[1]
+    m = U.shape[2]
+    steps = U.shape[1]
+    x = np.empty(n)
+    new = np.empty(n)
+    for b in range(X.shape[0]):
+        d = device[b]
+        r = record[b]
+        for i in range(n):
+            x[i] = x0[b, i]
+        for k in range(steps):
+            for i in range(n):
+                X[b, k, i] = x[i]
+            if k == steps - 1:
+                break
+            for i in range(n):
+                acc = 0.0
+                for j in range(n):
+                    acc += Phi[d, i, j] * x[j]
+                for j in range(m):
+                    u = U[r, k, j]
+                    acc += G_u[d, i, j] * u
+                    if foh:
+                        acc += G_d[d, i, j] * (U[r, k + 1, j] - u)
+                new[i] = acc
+            for i in range(n):
+                x[i] = new[i]

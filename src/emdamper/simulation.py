@@ -1,0 +1,475 @@
+"""Time-domain simulation of the absorber, with every power term and its energy.
+
+The free end is driven by a sampled speed (or displacement) record; the
+machine applies a sampled force, a damping law, or both (``F_a = F_cmd - c_a
+v`` or ``- c_a v_eq``), optionally through a current loop or as a shunted
+machine (:mod:`emdamper.plant`). The linear model is stepped exactly
+(:mod:`emdamper.discretization`); with force, power or friction limits the
+nonlinear engine steps the same exact update with the nonlinear force held
+linearly over each step (a predictor-corrector, second order in the step).
+
+Samples must be uniform in time: every step must equal the first to within
+``1e-6`` of the step (relative, so that long records written with rounded
+times pass and a missing sample does not).
+
+A displacement record is differentiated consistently with the hold: under a
+zero-order hold the speed over a step is that of the straight line between
+two samples, ``(x_{k+1} - x_k)/h``, so the stroke reproduces the record
+exactly at the samples; under a first-order hold the speed samples are the
+second-order central differences of the record.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from emdamper.discretization import HOLDS, Discrete, discretize
+from emdamper.errors import InputError
+from emdamper.machine import Machine
+from emdamper.network import Closure, check_closure, check_gain
+from emdamper.parameters import Parameters, validate_value
+from emdamper.plant import Plant, build_plant
+
+__all__ = ["Limits", "Simulation", "check_time", "simulate"]
+
+Array = NDArray[np.float64]
+
+#: Relative tolerance on the uniformity of the time samples.
+UNIFORM_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True, kw_only=True)
+class Limits:
+    """Nonlinear limits of the drive and of the device.
+
+    Parameters
+    ----------
+    force : float
+        Largest actuator force magnitude [N] (the current limit times the
+        force constant); ``inf`` for none.
+    power : float
+        Largest mechanical power magnitude of the machine ``|F_a v_eq|`` [W];
+        ``inf`` for none.
+    coulomb : float
+        Coulomb friction force on the equivalent mass [N], >= 0, in addition
+        to ``c_eq``.
+    coulomb_speed : float
+        Regularisation speed [m/s]: the friction force is
+        ``-coulomb tanh(v_eq / coulomb_speed)``, smooth through zero speed,
+        within 1 % of ``coulomb`` above 2.65 ``coulomb_speed``.
+
+    """
+
+    force: float = math.inf
+    power: float = math.inf
+    coulomb: float = 0.0
+    coulomb_speed: float = 1e-3
+
+    def __post_init__(self) -> None:
+        for name, unit, inf in (("force", "N", True), ("power", "W", True)):
+            allowed = "> 0, or inf for no limit"
+            object.__setattr__(
+                self,
+                name,
+                float(validate_value(name, getattr(self, name), unit, allowed, 0.0, False, inf)),
+            )
+        object.__setattr__(
+            self, "coulomb", float(validate_value("coulomb", self.coulomb, "N", "finite and >= 0"))
+        )
+        object.__setattr__(
+            self,
+            "coulomb_speed",
+            float(
+                validate_value(
+                    "coulomb_speed", self.coulomb_speed, "m/s", "finite and > 0", 0.0, False
+                )
+            ),
+        )
+
+    @property
+    def active(self) -> bool:
+        """Whether any limit is set (so that the nonlinear engine is needed)."""
+        return math.isfinite(self.force) or math.isfinite(self.power) or self.coulomb > 0
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Time histories of a simulation; the last axis of every array is time.
+
+    Attributes
+    ----------
+    time : numpy.ndarray
+        Sample times [s], shape ``(K,)``.
+    signals : dict of str to numpy.ndarray
+        ``velocity`` [m/s], ``F`` [N] (force on the suspension), ``F_a`` [N],
+        ``F_f`` [N] (friction force), ``v1`` [m/s], ``delta`` [m],
+        ``v_eq`` [m/s], ``x_eq`` [m], ``stroke`` [m] (free-end displacement)
+        and, with a machine, ``current`` [A] and ``voltage`` [V].
+    power : dict of str to numpy.ndarray
+        Each power term at the samples [W]: ``suspension`` (``-F v``, into the
+        absorber), ``machine`` (``F_a v_eq``), ``friction``, the
+        dissipations ``dissipated_eq``, ``dissipated_leakage``,
+        ``dissipated_compliance`` and, with a machine, ``copper``,
+        ``harvested``, ``electromotive`` or ``electrical_input``.
+    energy : dict of str to numpy.ndarray
+        The exact integral of each power term from the first sample [J].
+    stored_energy : numpy.ndarray
+        ``m_eq v_eq^2/2 + k_m delta^2/2`` (+ ``L i^2/2`` shunted) [J].
+    balance_residual : numpy.ndarray
+        ``stored(t) - stored(0) - sum(sign_j energy_j(t))`` [J]: zero but for
+        rounding, at every sample.
+    balance : dict of str to float
+        The sign of each power term in the balance.
+    hold : str
+        ``"zoh"`` or ``"foh"``.
+
+    """
+
+    time: Array
+    signals: dict[str, Array]
+    power: dict[str, Array] = field(default_factory=dict)
+    energy: dict[str, Array] = field(default_factory=dict)
+    stored_energy: Array | None = None
+    balance_residual: Array | None = None
+    balance: dict[str, float] = field(default_factory=dict)
+    hold: str = "foh"
+
+    def summary(self) -> dict[str, Any]:
+        """Peak and RMS force [N], energies [J] and the balance residual.
+
+        ``energy_in`` is the energy the suspension put into the absorber,
+        ``energy_machine`` what the machine put in (negative when it brakes),
+        ``energy_harvested`` what the machine took out (``-energy_machine``,
+        or the energy into ``R_ext`` when shunted), ``energy_dissipated``
+        every loss together, ``balance_residual`` the largest residual
+        relative to the energy throughput.
+        """
+        force = self.signals["F"]
+        result: dict[str, Any] = {
+            "peak_force": np.max(np.abs(force), axis=-1),
+            "rms_force": np.sqrt(np.mean(force**2, axis=-1)),
+        }
+        if not self.energy:
+            return {k: _plain(v) for k, v in result.items()}
+        final = {k: v[..., -1] for k, v in self.energy.items()}
+        dissipated = (
+            sum(final[k] for k, sign in self.balance.items() if sign < 0) - final["friction"]
+        )
+        harvested = final["harvested"] if "harvested" in final else -final["machine"]
+        throughput = sum(np.max(np.abs(v), axis=-1) for v in self.energy.values())
+        residual = np.max(np.abs(self.balance_residual), axis=-1)
+        result.update(
+            energy_in=final["suspension"],
+            energy_machine=final["machine"],
+            energy_harvested=harvested,
+            energy_dissipated=dissipated,
+            balance_residual=np.where(
+                throughput > 0, residual / np.where(throughput > 0, throughput, 1.0), 0.0
+            ),
+        )
+        return {k: _plain(v) for k, v in result.items()}
+
+
+def _plain(value: Any) -> Any:
+    array = np.asarray(value)
+    return array.item() if array.ndim == 0 else array
+
+
+def check_time(time: ArrayLike) -> float:
+    """Validate sample times [s] and return the step [s].
+
+    Raises
+    ------
+    InputError
+        Unless there are at least two finite, increasing samples with steps
+        equal to within ``UNIFORM_TOLERANCE`` of the step; the message names
+        the first offending sample.
+
+    """
+    t = np.asarray(time, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise InputError(f"time must be a 1-D array of at least 2 samples, got shape {t.shape}")
+    if not np.all(np.isfinite(t)):
+        index = int(np.flatnonzero(~np.isfinite(t))[0])
+        raise InputError(f"time[{index}] = {t[index]!r} s is not finite")
+    steps = np.diff(t)
+    h = float(steps[0])
+    if not h > 0:
+        raise InputError(f"time must increase: time[1] = {t[1]!r} s follows time[0] = {t[0]!r} s")
+    bad = np.flatnonzero(np.abs(steps - h) > UNIFORM_TOLERANCE * h)
+    if bad.size:
+        i = int(bad[0])
+        raise InputError(
+            f"time is not uniform: the step from time[{i}] = {t[i]!r} s to time[{i + 1}] = "
+            f"{t[i + 1]!r} s differs from the first step {h!r} s by more than {UNIFORM_TOLERANCE:g} of it"
+        )
+    return float((t[-1] - t[0]) / (t.size - 1))
+
+
+def _speed(displacement: Array, dt: float, hold: str) -> Array:
+    if hold == "zoh":
+        speed = np.empty_like(displacement)
+        speed[..., :-1] = np.diff(displacement, axis=-1) / dt
+        speed[..., -1] = speed[..., -2]
+        return speed
+    return np.gradient(displacement, dt, axis=-1, edge_order=2)
+
+
+def _records(
+    velocity: ArrayLike | None,
+    displacement: ArrayLike | None,
+    actuator_force: ArrayLike | None,
+    samples: int,
+    dt: float,
+    hold: str,
+) -> tuple[Array, Array | None]:
+    """The input record ``U`` (records..., K, 3) and the displacement, if given."""
+    if (velocity is None) == (displacement is None):
+        raise InputError("give exactly one of velocity [m/s] and displacement [m]")
+    name = "velocity" if velocity is not None else "displacement"
+    unit = "m/s" if velocity is not None else "m"
+    data = np.asarray(velocity if velocity is not None else displacement, dtype=float)
+    if data.shape[-1:] != (samples,):
+        raise InputError(
+            f"{name} has {data.shape[-1] if data.ndim else 0} samples, time has {samples}"
+        )
+    if not np.all(np.isfinite(data)):
+        raise InputError(f"{name} has a value that is not finite [{unit}]")
+    speed = data if velocity is not None else _speed(data, dt, hold)
+    force = np.zeros_like(speed)
+    if actuator_force is not None:
+        force = np.asarray(actuator_force, dtype=float)
+        if force.shape[-1:] != (samples,) or not np.all(np.isfinite(force)):
+            raise InputError(f"actuator_force must be {samples} finite samples [N]")
+    speed, force = np.broadcast_arrays(speed, force)
+    U = np.stack([speed, force, np.zeros_like(speed)], axis=-1)
+    return U, (data if displacement is not None else None)
+
+
+def _batch(
+    plant_shape: tuple[int, ...], record_shape: tuple[int, ...]
+) -> tuple[tuple[int, ...], Any, Any]:
+    try:
+        shape = np.broadcast_shapes(plant_shape, record_shape)
+    except ValueError:
+        raise InputError(
+            f"the device shape {plant_shape} and the record shape {record_shape} do not broadcast"
+        ) from None
+    device = np.broadcast_to(np.arange(math.prod(plant_shape)).reshape(plant_shape), shape)
+    record = np.broadcast_to(np.arange(math.prod(record_shape)).reshape(record_shape), shape)
+    return shape, device.ravel(), record.ravel()
+
+
+def simulate(
+    params: Parameters,
+    time: ArrayLike,
+    velocity: ArrayLike | None = None,
+    displacement: ArrayLike | None = None,
+    actuator_force: ArrayLike | None = None,
+    c_a: float = 0.0,
+    closure: Closure = "free-end",
+    hold: str = "foh",
+    machine: Machine | None = None,
+    mode: str = "ideal",
+    R_ext: float | None = None,
+    limits: Limits | None = None,
+    initial_state: ArrayLike | None = None,
+    energy: bool = True,
+    progress: Callable[[float], None] | None = None,
+) -> Simulation:
+    """Simulate the absorber for sampled inputs.
+
+    Parameters
+    ----------
+    params : Parameters
+        The device(s); a family broadcasts against the records' leading axes
+        (``(N, 1)`` devices and ``(R,)`` records give ``N x R`` runs).
+    time : array_like
+        Uniform sample times [s], shape ``(K,)``.
+    velocity, displacement : array_like
+        Exactly one: the free end's speed [m/s] or displacement [m], shape
+        ``(..., K)``.
+    actuator_force : array_like, optional
+        Commanded machine force ``F_cmd`` [N], shape ``(..., K)``.
+    c_a : float
+        Damping-law gain [N s/m]: ``F_a = F_cmd - c_a v`` (or ``v_eq``).
+    closure : {"free-end", "machine"}
+        The speed the law feeds back.
+    hold : {"foh", "zoh"}
+        How inputs are held between samples (:mod:`emdamper.discretization`).
+    machine : Machine, optional
+        For ``mode="current"`` (current loop; its current limit applies) and
+        ``mode="shunt"``.
+    mode : {"ideal", "current", "shunt"}
+        How the machine is represented (:mod:`emdamper.plant`).
+    R_ext : float, optional
+        Shunt resistance [ohm] for ``mode="shunt"``.
+    limits : Limits, optional
+        Force, power and friction limits (the nonlinear engine).
+    initial_state : array_like, optional
+        Initial plant state (``delta`` [m], ``v_eq`` [m/s], then the machine
+        state), shape ``(..., n)``; zero (rest) by default.
+    energy : bool
+        Compute the power terms, energies and balance residual.
+    progress : callable, optional
+        Called with the completed fraction (0 to 1) during long runs.
+
+    Returns
+    -------
+    Simulation
+
+    """
+    check_closure(closure)
+    gain = float(check_gain(c_a))
+    if hold not in HOLDS:
+        raise InputError(f"hold = {hold!r} is not allowed: hold must be one of {', '.join(HOLDS)}")
+    t = np.asarray(time, dtype=float)
+    dt = check_time(t)
+    U, measured_displacement = _records(velocity, displacement, actuator_force, t.size, dt, hold)
+    limits = limits if limits is not None else Limits()
+    if mode == "current" and machine is not None and math.isfinite(machine.force_limit):
+        limits = Limits(
+            force=min(limits.force, machine.force_limit),
+            power=limits.power,
+            coulomb=limits.coulomb,
+            coulomb_speed=limits.coulomb_speed,
+        )
+    if mode == "shunt" and (limits.force < math.inf or limits.power < math.inf):
+        raise InputError("force and power limits do not apply to a shunted machine")
+    nonlinear = limits.active
+    plant = build_plant(params, gain, closure, machine, mode, fold_law=not nonlinear, R_ext=R_ext)
+    discrete = discretize(plant, dt, energy=energy)
+    shape, device, record = _batch(params.shape, U.shape[:-2])
+    n = plant.n_states
+    x0 = np.zeros((len(device), n))
+    if initial_state is not None:
+        given = np.asarray(initial_state, dtype=float)
+        if given.shape[-1:] != (n,) or not np.all(np.isfinite(given)):
+            raise InputError(
+                f"initial_state must end in {n} finite values ({', '.join(plant.states)})"
+            )
+        x0[:] = np.broadcast_to(given, (*shape, n)).reshape(-1, n)
+    flat_U = np.ascontiguousarray(U.reshape(-1, t.size, 3))
+    if nonlinear:
+        from emdamper.nonlinear import run_nonlinear
+
+        X, inputs, slopes = run_nonlinear(
+            discrete, plant, flat_U, hold, x0, device, record, gain, closure, limits, progress
+        )
+    else:
+        X, inputs, slopes = _run_linear(discrete, flat_U, hold, x0, device, record, progress)
+    return _assemble(
+        plant, discrete, t, shape, device, X, inputs, slopes, hold, measured_displacement, energy
+    )
+
+
+def _run_linear(
+    discrete: Discrete,
+    U: Array,
+    hold: str,
+    x0: Array,
+    device: Array,
+    record: Array,
+    progress: Callable[[float], None] | None,
+) -> tuple[Array, Array, Array]:
+    from emdamper._compiled import linear_states
+
+    def rows(a: Array) -> Array:
+        return np.ascontiguousarray(a.reshape(-1, *a.shape[-2:]))
+
+    Phi, G_u, G_d = rows(discrete.Phi), rows(discrete.G_u), rows(discrete.G_d)
+    X = np.empty((len(device), U.shape[1], Phi.shape[-1]))
+    chunk = max(1, int(2e6 // max(1, U.shape[1])))  # about 2e6 samples between reports
+    for start in range(0, len(device), chunk):
+        stop = min(len(device), start + chunk)
+        linear_states(
+            Phi,
+            G_u,
+            G_d,
+            U,
+            hold == "foh",
+            x0[start:stop],
+            device[start:stop],
+            record[start:stop],
+            X[start:stop],
+        )
+        if progress is not None:
+            progress(stop / len(device))
+    inputs = U[record]
+    slopes = np.zeros_like(inputs)
+    if hold == "foh":
+        slopes[:, :-1] = np.diff(inputs, axis=1)
+    return X, inputs, slopes
+
+
+def _assemble(
+    plant: Plant,
+    discrete: Discrete,
+    time: Array,
+    shape: tuple[int, ...],
+    device: Array,
+    X: Array,
+    inputs: Array,
+    slopes: Array,
+    hold: str,
+    measured_displacement: Array | None,
+    energy: bool,
+) -> Simulation:
+    """Outputs, integrals and energies from the sampled states (vectorised)."""
+
+    def per_device(a: Array) -> Array:
+        return a.reshape(-1, *a.shape[-2:])[device]
+
+    n = plant.n_states
+    W = np.concatenate([X, inputs], axis=-1)  # w_k = [x_k; u_k]
+    C = np.concatenate([per_device(plant.C), per_device(plant.D)], axis=-1)
+    Y = np.einsum("bkw,bpw->bpk", W, C)
+    signals = {name: Y[:, i] for i, name in enumerate(plant.outputs)}
+    signals["velocity"] = inputs[..., 0]
+    signals["F_f"] = inputs[..., 2]
+    result_power: dict[str, Array] = {}
+    result_energy: dict[str, Array] = {}
+    stored = residual = None
+    Z = np.concatenate([W, slopes], axis=-1)[:, :-1]  # z_k for each step
+    integral = np.einsum("bkz,bwz->bkw", Z, per_device(discrete.integral))
+    signals["x_eq"] = _cumulative(integral[..., 1])
+    stroke = _cumulative(integral[..., n])
+    if energy:
+        for name, Q in plant.powers.items():
+            result_power[name] = np.einsum("bki,bij,bkj->bk", W, per_device(Q), W)
+            increments = np.einsum("bki,bij,bkj->bk", Z, per_device(discrete.energy[name]), Z)
+            result_energy[name] = _cumulative(increments)
+        S = per_device(plant.stored)
+        stored = np.einsum("bki,bij,bkj->bk", X, S, X)
+        total = sum(sign * result_energy[k] for k, sign in plant.balance.items() if sign)
+        residual = stored - stored[:, :1] - total
+    if measured_displacement is not None:
+        start = np.broadcast_to(measured_displacement[..., :1], (*shape, 1)).reshape(-1, 1)
+        stroke = stroke + start
+    signals["stroke"] = stroke
+
+    def shaped(a: Array) -> Array:
+        return a.reshape(*shape, a.shape[-1])
+
+    return Simulation(
+        time=time,
+        signals={k: shaped(v) for k, v in signals.items()},
+        power={k: shaped(v) for k, v in result_power.items()},
+        energy={k: shaped(v) for k, v in result_energy.items()},
+        stored_energy=None if stored is None else shaped(stored),
+        balance_residual=None if residual is None else shaped(residual),
+        balance=dict(plant.balance),
+        hold=hold,
+    )
+
+
+def _cumulative(increments: Array) -> Array:
+    out = np.zeros((*increments.shape[:-1], increments.shape[-1] + 1))
+    np.cumsum(increments, axis=-1, out=out[..., 1:])
+    return out
