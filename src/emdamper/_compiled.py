@@ -260,3 +260,91 @@ def linear_states(
                 new[i] = acc
             for i in range(n):
                 x[i] = new[i]
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _limited(request: float, v_eq: float, force_limit: float, power_limit: float) -> float:  # pragma: no cover
+    # The force limit, then the power limit |F v_eq| <= P, as a force limit
+    # P/|v_eq| that relaxes as the speed falls.
+    force = min(force_limit, max(-force_limit, request))
+    if power_limit < np.inf and v_eq != 0.0:
+        cap = power_limit / np.abs(v_eq)
+        force = min(cap, max(-cap, force))
+    return force
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def nonlinear_states(
+    Phi: NDArray[np.float64],
+    G_u: NDArray[np.float64],
+    G_d: NDArray[np.float64],
+    U: NDArray[np.float64],
+    foh: bool,
+    x0: NDArray[np.float64],
+    device: NDArray[np.int64],
+    record: NDArray[np.int64],
+    c_a: float,
+    free_end: bool,
+    force_limit: float,
+    power_limit: float,
+    coulomb: float,
+    coulomb_speed: float,
+    X: NDArray[np.float64],
+    inputs: NDArray[np.float64],
+    slopes: NDArray[np.float64],
+) -> None:  # pragma: no cover - compiled
+    """Step the plant with the nonlinear machine force and friction.
+
+    At each sample the machine force is ``limited(F_cmd - c_a v)`` (or
+    ``- c_a v_eq``) and the friction ``-coulomb tanh(v_eq/coulomb_speed)``.
+    Over a step both are held linearly between their value at the start and
+    their value at the end; the end value comes from a predictor step with
+    them held constant, the state from the corrector step with them held
+    linearly (second order in the step). The inputs and slopes actually used
+    are written to ``inputs`` and ``slopes`` for the exact energy accounting.
+    """
+    n = Phi.shape[1]
+    steps = U.shape[1]
+    x = np.empty(n)
+    guess = np.empty(n)
+    u = np.empty(3)
+    d = np.empty(3)
+    for b in range(X.shape[0]):
+        dv = device[b]
+        r = record[b]
+        for i in range(n):
+            x[i] = x0[b, i]
+        for k in range(steps):
+            v = U[r, k, 0]
+            feedback = v if free_end else x[1]
+            u[0] = v
+            u[1] = _limited(U[r, k, 1] - c_a * feedback, x[1], force_limit, power_limit)
+            u[2] = -coulomb * np.tanh(x[1] / coulomb_speed)
+            for i in range(n):
+                X[b, k, i] = x[i]
+            for j in range(3):
+                inputs[b, k, j] = u[j]
+                slopes[b, k, j] = 0.0
+            if k == steps - 1:
+                break
+            v_next = U[r, k + 1, 0]
+            d[0] = v_next - v if foh else 0.0
+            d[1] = 0.0
+            d[2] = 0.0
+            for stage in range(2):  # predictor, then corrector
+                for i in range(n):
+                    acc = 0.0
+                    for j in range(n):
+                        acc += Phi[dv, i, j] * x[j]
+                    for j in range(3):
+                        acc += G_u[dv, i, j] * u[j] + G_d[dv, i, j] * d[j]
+                    guess[i] = acc
+                if stage == 0:
+                    feedback = v_next if free_end else guess[1]
+                    force = _limited(U[r, k + 1, 1] - c_a * feedback, guess[1], force_limit, power_limit)
+                    d[1] = force - u[1]
+                    d[2] = -coulomb * np.tanh(guess[1] / coulomb_speed) - u[2]
+            for j in range(3):
+                slopes[b, k, j] = d[j]
+            for i in range(n):
+                x[i] = guess[i]

@@ -1,0 +1,68 @@
+"""The nonlinear engine: force and power limits of the drive, Coulomb friction.
+
+The linear plant is stepped with its exact update (:mod:`emdamper.discretization`);
+the machine force ``F_a = limited(F_cmd - c_a v)`` (or ``- c_a v_eq``) and the
+friction ``-coulomb tanh(v_eq / coulomb_speed)`` enter as inputs held linearly
+over each step between their values at its two ends, the end value from a
+predictor step (:func:`emdamper._compiled.nonlinear_states`). The scheme is
+second order in the step; the force never exceeds its limit, because a line
+between two values within the limit stays within it. The energies are then
+exact for the inputs actually applied, so the balance still closes to
+rounding.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from emdamper.discretization import Discrete
+from emdamper.plant import Plant
+
+if TYPE_CHECKING:
+    from emdamper.simulation import Limits
+
+__all__ = ["run_nonlinear"]
+
+Array = NDArray[np.float64]
+
+
+def run_nonlinear(
+    discrete: Discrete,
+    plant: Plant,
+    U: Array,
+    hold: str,
+    x0: Array,
+    device: Array,
+    record: Array,
+    c_a: float,
+    closure: str,
+    limits: Limits,
+    progress: Callable[[float], None] | None,
+) -> tuple[Array, Array, Array]:
+    """States, applied inputs and their per-step slopes, batch row by batch row."""
+    from emdamper._compiled import nonlinear_states
+
+    def rows(a: Array) -> Array:
+        return np.ascontiguousarray(a.reshape(-1, *a.shape[-2:]))
+
+    Phi, G_u, G_d = rows(discrete.Phi), rows(discrete.G_u), rows(discrete.G_d)
+    batch, samples = len(device), U.shape[1]
+    X = np.empty((batch, samples, plant.n_states))
+    inputs = np.empty((batch, samples, 3))
+    slopes = np.empty((batch, samples, 3))
+    chunk = max(1, int(2e6 // max(1, samples)))
+    for start in range(0, batch, chunk):
+        stop = min(batch, start + chunk)
+        nonlinear_states(
+            Phi, G_u, G_d, U, hold == "foh", x0[start:stop], device[start:stop],
+            record[start:stop], c_a, closure == "free-end", limits.force, limits.power,
+            limits.coulomb, limits.coulomb_speed, X[start:stop], inputs[start:stop],
+            slopes[start:stop],
+        )
+        if progress is not None:
+            progress(stop / batch)
+    return X, inputs, slopes
