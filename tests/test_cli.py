@@ -166,7 +166,7 @@ def test_bode_writes_an_image(capsys, tmp_path):
         (["response", "eha", "--quantity", "H_v", "--f-min", "0"], "f_min = 0.0 Hz"),
         (["response", "eha", "--quantity", "H_v", "--frequencies", "-1"], "frequency_hz = -1.0 Hz"),
         (["response", "eha", "--quantity", "H_v", "--points", "1"], "points = 1"),
-        (["bode", "eha", "--quantity", "H_a", "--output", "x.gif"], ".png, .svg or .pdf"),
+        (["bode", "eha", "--quantity", "H_a", "--output", "x.gif"], ".png, .svg, .pdf"),
         (["show", "bad.toml"], "cannot read device file"),
         (["frobnicate"], "invalid choice"),
         ([], "required"),

@@ -232,3 +232,13 @@ def test_grid_maxima_converge_to_the_exact_peak(device):
     assert all(e >= -1e-12 * exact for e in errors)
     assert errors[2] < errors[1] < errors[0]
     assert errors[2] < 1e-5 * exact
+
+
+def test_pole_zero_cancellation_has_no_spurious_peak():
+    # c_eq/m_eq = k_m/c_m = 10 1/s: N and D of H_v share (s + 10)^2, so
+    # |H_v| = 100/11 N s/m at every frequency (found by hypothesis).
+    p = Parameters(m_eq=1.0, c_eq=10.0, c_1=100.0, c_m=10.0, k_m=100.0)
+    flat = np.abs(ref.H_v(ref.jw(np.logspace(-3, 5, 50)), *ref.values(p)))
+    assert_allclose(flat, 100.0 / 11.0, rtol=1e-12)
+    feat = features(p)
+    assert math.isnan(feat.resonant_impedance_gain) and math.isnan(feat.phase_at_resonance_deg)

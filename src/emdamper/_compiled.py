@@ -263,7 +263,9 @@ def linear_states(
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _limited(request: float, v_eq: float, force_limit: float, power_limit: float) -> float:  # pragma: no cover
+def _limited(
+    request: float, v_eq: float, force_limit: float, power_limit: float
+) -> float:  # pragma: no cover
     # The force limit, then the power limit |F v_eq| <= P, as a force limit
     # P/|v_eq| that relaxes as the speed falls.
     force = min(force_limit, max(-force_limit, request))
@@ -341,7 +343,9 @@ def nonlinear_states(
                     guess[i] = acc
                 if stage == 0:
                     feedback = v_next if free_end else guess[1]
-                    force = _limited(U[r, k + 1, 1] - c_a * feedback, guess[1], force_limit, power_limit)
+                    force = _limited(
+                        U[r, k + 1, 1] - c_a * feedback, guess[1], force_limit, power_limit
+                    )
                     d[1] = force - u[1]
                     d[2] = -coulomb * np.tanh(guess[1] / coulomb_speed) - u[2]
             for j in range(3):

@@ -77,6 +77,7 @@ def discretize(plant: Plant, dt: float, energy: bool = True) -> Discrete:
     Parameters
     ----------
     plant : Plant
+        The continuous plant.
     dt : float
         Step [s], > 0.
     energy : bool

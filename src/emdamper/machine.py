@@ -111,6 +111,7 @@ def shunt_damping(machine: Machine, R_ext: float, s: ArrayLike) -> NDArray[np.co
     Parameters
     ----------
     machine : Machine
+        The machine.
     R_ext : float
         External resistance [ohm], >= 0 (``inf`` is the open circuit).
     s : array_like

@@ -45,6 +45,7 @@ def run_nonlinear(
 ) -> tuple[Array, Array, Array]:
     """States, applied inputs and their per-step slopes, batch row by batch row."""
     from emdamper._compiled import nonlinear_states
+    from emdamper.simulation import segments
 
     def rows(a: Array) -> Array:
         return np.ascontiguousarray(a.reshape(-1, *a.shape[-2:]))
@@ -54,15 +55,27 @@ def run_nonlinear(
     X = np.empty((batch, samples, plant.n_states))
     inputs = np.empty((batch, samples, 3))
     slopes = np.empty((batch, samples, 3))
-    chunk = max(1, int(2e6 // max(1, samples)))
-    for start in range(0, batch, chunk):
-        stop = min(batch, start + chunk)
+    for rows_, times_, done in segments(batch, samples):
+        start = X[rows_, times_.start] if times_.start else x0[rows_]
         nonlinear_states(
-            Phi, G_u, G_d, U, hold == "foh", x0[start:stop], device[start:stop],
-            record[start:stop], c_a, closure == "free-end", limits.force, limits.power,
-            limits.coulomb, limits.coulomb_speed, X[start:stop], inputs[start:stop],
-            slopes[start:stop],
+            Phi,
+            G_u,
+            G_d,
+            U[:, times_],
+            hold == "foh",
+            np.ascontiguousarray(start),
+            device[rows_],
+            record[rows_],
+            c_a,
+            closure == "free-end",
+            limits.force,
+            limits.power,
+            limits.coulomb,
+            limits.coulomb_speed,
+            X[rows_, times_],
+            inputs[rows_, times_],
+            slopes[rows_, times_],
         )
         if progress is not None:
-            progress(stop / batch)
+            progress(done)
     return X, inputs, slopes

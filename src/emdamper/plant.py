@@ -25,6 +25,7 @@ rigid).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -81,7 +82,7 @@ class Plant:
     @property
     def n_states(self) -> int:
         """Number of states."""
-        return self.A.shape[-1]
+        return int(self.A.shape[-1])
 
     def output(self, name: str) -> tuple[Array, Array]:
         """The ``C`` and ``D`` rows of one output."""
@@ -177,7 +178,7 @@ def build_plant(
     powers: dict[str, Array] = {}
     balance: dict[str, float] = {}
     outputs: dict[str, Array] = {}
-    stored_rows = [(0, 0.5 * k), (1, 0.5 * m)]
+    stored_rows: list[tuple[int, Any]] = [(0, 0.5 * k), (1, 0.5 * m)]
     machine_state = n - 1
     if mode == "ideal":
         actuator = law

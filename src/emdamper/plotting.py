@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["BodePlot", "bode", "figure_bytes"]
+__all__ = ["BodePlot", "bode", "dyno_loops", "figure_bytes"]
 
 _TITLES = {
     "H_a": "H_a = F / F_a",
@@ -115,3 +115,42 @@ def figure_bytes(figure: Figure, fmt: str, dpi: int = 150) -> bytes:
     metadata = {"Software": None} if fmt == "png" else {"Date": None}
     figure.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata)
     return buffer.getvalue()
+
+
+def dyno_loops(result: Any, title: str | None = None) -> Figure:
+    """Force-displacement and force-velocity loops of a dyno test.
+
+    Parameters
+    ----------
+    result : emdamper.dyno.DynoResult
+        One steady cycle per frequency.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels: force [N] against displacement [mm], and against
+        velocity [m/s]; one loop per frequency.
+
+    """
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(10.0, 4.5), layout="constrained")
+    left, right = figure.subplots(1, 2, sharey=True)
+    for f, loop in zip(result.frequency_hz, result.loops, strict=True):
+        (line,) = left.plot(1e3 * loop["displacement"], loop["force"], label=f"{f:g} Hz")
+        right.plot(loop["velocity"], loop["force"], color=line.get_color())
+    left.set_xlabel("displacement  [mm]")
+    right.set_xlabel("velocity  [m/s]")
+    left.set_ylabel("force on the suspension F  [N]")
+    for ax in (left, right):
+        ax.grid(True, linewidth=0.4, alpha=0.6)
+        ax.axhline(0.0, color="0.5", linewidth=0.6)
+    left.legend(loc="best", fontsize="small")
+    figure.suptitle(
+        title
+        if title is not None
+        else f"Dynamometer loops, amplitude {1e3 * result.amplitude:g} mm"
+    )
+    return figure

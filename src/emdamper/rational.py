@@ -106,7 +106,23 @@ class Rational:
         """``Re(N(j w) conj(D(j w)))`` as a quadratic in ``u``; ``Re H = it / |D|**2``."""
         n2, n1, n0 = _split(self.numerator)
         d2, d1, d0 = _split(self.denominator)
-        return np.stack(np.broadcast_arrays(n2 * d2, n1 * d1 - n0 * d2 - n2 * d0, n0 * d0), axis=-1)
+        middle = _difference(n1 * d1, -n0 * d2, -n2 * d0)
+        return np.stack(np.broadcast_arrays(n2 * d2, middle, n0 * d0), axis=-1)
+
+
+def _difference(*terms: Array) -> Array:
+    """The sum of ``terms``, exactly 0 where it is below their rounding level.
+
+    Coefficients here are sums of products that cancel exactly for some
+    devices (a pole-zero cancellation makes ``|H_v|`` constant, say); their
+    floating-point value is then noise that would put spurious stationary
+    points anywhere. Below ``8 eps`` of the terms' magnitudes a sum is
+    indistinguishable from zero, so it is made zero.
+    """
+    parts = np.broadcast_arrays(*terms)
+    total = np.sum(parts, axis=0)
+    scale = np.sum(np.abs(parts), axis=0)
+    return np.where(np.abs(total) <= 8.0 * np.finfo(float).eps * scale, 0.0, total)
 
 
 def _split(c: Array) -> tuple[Array, Array, Array]:
@@ -116,7 +132,7 @@ def _split(c: Array) -> tuple[Array, Array, Array]:
 def _squared_modulus(c: Array) -> Array:
     # |c0 - c2 u + j w c1|^2 = c2^2 u^2 + (c1^2 - 2 c0 c2) u + c0^2
     c2, c1, c0 = _split(c)
-    return np.stack((c2 * c2, c1 * c1 - 2.0 * c0 * c2, c0 * c0), axis=-1)
+    return np.stack((c2 * c2, _difference(c1 * c1, -2.0 * c0 * c2), c0 * c0), axis=-1)
 
 
 def real_roots(c: ArrayLike) -> Array:
@@ -159,7 +175,11 @@ def quotient_stationary(numerator: Array, denominator: Array) -> Array:
     n2, n1, n0 = _split(numerator)
     d2, d1, d0 = _split(denominator)
     return np.stack(
-        np.broadcast_arrays(n2 * d1 - n1 * d2, 2.0 * (n2 * d0 - n0 * d2), n1 * d0 - n0 * d1),
+        np.broadcast_arrays(
+            _difference(n2 * d1, -n1 * d2),
+            2.0 * _difference(n2 * d0, -n0 * d2),
+            _difference(n1 * d0, -n0 * d1),
+        ),
         axis=-1,
     )
 
@@ -174,7 +194,12 @@ def phase_stationary(real_part: Array, imaginary_part: Array) -> Array:
     p2, p1, p0 = _split(real_part)
     q1, q0 = imaginary_part[..., 1], imaginary_part[..., 2]
     return np.stack(
-        np.broadcast_arrays(-q1 * p2, q1 * p1 - 3.0 * q0 * p2, 3.0 * q1 * p0 - q0 * p1, q0 * p0),
+        np.broadcast_arrays(
+            -q1 * p2,
+            _difference(q1 * p1, -3.0 * q0 * p2),
+            _difference(3.0 * q1 * p0, -q0 * p1),
+            q0 * p0,
+        ),
         axis=-1,
     )
 

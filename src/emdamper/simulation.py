@@ -36,7 +36,7 @@ from emdamper.network import Closure, check_closure, check_gain
 from emdamper.parameters import Parameters, validate_value
 from emdamper.plant import Plant, build_plant
 
-__all__ = ["Limits", "Simulation", "check_time", "simulate"]
+__all__ = ["Limits", "Simulation", "check_time", "segments", "simulate"]
 
 Array = NDArray[np.float64]
 
@@ -161,8 +161,9 @@ class Simulation:
         dissipated = (
             sum(final[k] for k, sign in self.balance.items() if sign < 0) - final["friction"]
         )
-        harvested = final["harvested"] if "harvested" in final else -final["machine"]
+        harvested = final["harvested"] if "harvested" in final else 0.0 - final["machine"]
         throughput = sum(np.max(np.abs(v), axis=-1) for v in self.energy.values())
+        assert self.balance_residual is not None  # computed with the energies
         residual = np.max(np.abs(self.balance_residual), axis=-1)
         result.update(
             energy_in=final["suspension"],
@@ -173,7 +174,30 @@ class Simulation:
                 throughput > 0, residual / np.where(throughput > 0, throughput, 1.0), 0.0
             ),
         )
+        result.update(_electrical(final))
         return {k: _plain(v) for k, v in result.items()}
+
+
+def _electrical(final: dict[str, Any]) -> dict[str, Any]:
+    """Copper loss, supply or harvested energy and the conversion efficiency.
+
+    Efficiency is electrical energy out per mechanical energy in while
+    harvesting, mechanical out per electrical in while motoring; NaN when
+    the machine exchanged no energy.
+    """
+    if "copper" not in final:
+        return {}
+    mechanical = -final["machine"]  # energy the machine took from the mechanics
+    if "harvested" in final:
+        electrical = final["harvested"]
+        out = {"energy_copper": final["copper"]}
+    else:
+        electrical = -final["electrical_input"]  # energy returned to the supply
+        out = {"energy_copper": final["copper"], "energy_supply": final["electrical_input"]}
+    with np.errstate(divide="ignore", invalid="ignore"):
+        efficiency = np.where(mechanical > 0, electrical / mechanical, mechanical / electrical)
+    out["efficiency"] = np.where((mechanical == 0) & (electrical == 0), np.nan, efficiency)
+    return out
 
 
 def _plain(value: Any) -> Any:
@@ -207,7 +231,8 @@ def check_time(time: ArrayLike) -> float:
         i = int(bad[0])
         raise InputError(
             f"time is not uniform: the step from time[{i}] = {t[i]!r} s to time[{i + 1}] = "
-            f"{t[i + 1]!r} s differs from the first step {h!r} s by more than {UNIFORM_TOLERANCE:g} of it"
+            f"{t[i + 1]!r} s differs from the first step {h!r} s "
+            f"by more than {UNIFORM_TOLERANCE:g} of it"
         )
     return float((t[-1] - t[0]) / (t.size - 1))
 
@@ -385,27 +410,46 @@ def _run_linear(
 
     Phi, G_u, G_d = rows(discrete.Phi), rows(discrete.G_u), rows(discrete.G_d)
     X = np.empty((len(device), U.shape[1], Phi.shape[-1]))
-    chunk = max(1, int(2e6 // max(1, U.shape[1])))  # about 2e6 samples between reports
-    for start in range(0, len(device), chunk):
-        stop = min(len(device), start + chunk)
+    for rows_, times_, done in segments(len(device), U.shape[1]):
+        start = X[rows_, times_.start] if times_.start else x0[rows_]
         linear_states(
             Phi,
             G_u,
             G_d,
-            U,
+            U[:, times_],
             hold == "foh",
-            x0[start:stop],
-            device[start:stop],
-            record[start:stop],
-            X[start:stop],
+            np.ascontiguousarray(start),
+            device[rows_],
+            record[rows_],
+            X[rows_, times_],
         )
         if progress is not None:
-            progress(stop / len(device))
+            progress(done)
     inputs = U[record]
     slopes = np.zeros_like(inputs)
     if hold == "foh":
         slopes[:, :-1] = np.diff(inputs, axis=1)
     return X, inputs, slopes
+
+
+def segments(batch: int, samples: int, size: int = 2_000_000) -> Any:
+    """Blocks of batch rows and of time for a kernel, about ``size`` samples each.
+
+    Yields ``(rows, times, done)``: slices, and the fraction of the work done
+    after the block. Successive time blocks share their boundary sample, so
+    the state there carries over.
+    """
+    per_row = max(1, size // max(1, samples))
+    length = max(2, size) if samples > size else samples
+    total = batch * (samples - 1) or 1
+    done = 0
+    for first in range(0, batch, per_row):
+        rows = slice(first, min(batch, first + per_row))
+        count = rows.stop - rows.start
+        for begin in range(0, max(1, samples - 1), length - 1):
+            times = slice(begin, min(samples, begin + length))
+            done += count * (times.stop - times.start - 1)
+            yield rows, times, done / total
 
 
 def _assemble(
@@ -424,7 +468,7 @@ def _assemble(
     """Outputs, integrals and energies from the sampled states (vectorised)."""
 
     def per_device(a: Array) -> Array:
-        return a.reshape(-1, *a.shape[-2:])[device]
+        return np.asarray(a.reshape(-1, *a.shape[-2:])[device], dtype=np.float64)
 
     n = plant.n_states
     W = np.concatenate([X, inputs], axis=-1)  # w_k = [x_k; u_k]

@@ -1,7 +1,5 @@
-"""Every file emdamper reads or writes: device TOML files and atomic outputs.
+"""Device TOML files.
 
-Device files
-------------
 Two layouts, both with an optional top-level ``name`` and ``description``.
 Values are numbers in SI units or strings with a unit (:mod:`emdamper.units`);
 ``c_1 = inf`` is valid TOML for a leak-free transmission.
@@ -33,19 +31,11 @@ exactly one of ``tau`` [m/rad], ``lead`` [m/rev] (a ball screw),
 Writing a device produces a file that reads back to an identical device: the
 lumped layout for a lumped device; for a rotary one, the rotary layout with
 the resolved ``tau``. Floats are written with ``repr``, which round-trips.
-
-Outputs
--------
-Every output is written to a temporary name in the target directory and then
-renamed, so a reader never sees a half-written file; an existing file or a
-non-empty directory is replaced only when ``force`` is given.
 """
 
 from __future__ import annotations
 
 import os
-import shutil
-import tempfile
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -65,15 +55,7 @@ from emdamper.transmission import (
 )
 from emdamper.units import Unit, to_si
 
-__all__ = [
-    "device_from_toml",
-    "device_to_toml",
-    "load_device",
-    "read_device",
-    "write_bytes",
-    "write_files",
-    "write_text",
-]
+__all__ = ["device_from_toml", "device_to_toml", "load_device", "read_device"]
 
 _LUMPED_UNITS = {name: Unit(unit, unit.replace(" ", "*")) for name, (unit, *_) in FIELDS.items()}
 
@@ -260,99 +242,3 @@ def load_device(spec: str) -> Device:
     raise InputError(
         f"device {spec!r} is neither a preset ({', '.join(PRESETS)}) nor an existing TOML file"
     )
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def _replace_atomically(path: Path, data: bytes) -> None:
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(data)
-        # mkstemp creates 0600; give the file the permissions open() would.
-        os.chmod(temporary, 0o666 & ~_umask())
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-
-
-def write_text(path: str | os.PathLike[str], text: str, force: bool = False) -> Path:
-    """Write one UTF-8 text file atomically, with the rules of :func:`write_bytes`."""
-    return write_bytes(path, text.encode("utf-8"), force)
-
-
-def write_bytes(path: str | os.PathLike[str], data: bytes, force: bool = False) -> Path:
-    """Write one file atomically.
-
-    Raises
-    ------
-    InputError
-        If the file exists and ``force`` is false, or its directory does not
-        exist. Nothing is written then.
-
-    """
-    path = Path(path)
-    if path.exists() and not force:
-        raise InputError(f"{str(path)!r} exists; use --force to overwrite it")
-    if not path.parent.is_dir():
-        raise InputError(f"directory {str(path.parent)!r} of {str(path)!r} does not exist")
-    _replace_atomically(path, data)
-    return path
-
-
-def write_files(
-    directory: str | os.PathLike[str], files: Mapping[str, bytes], force: bool = False
-) -> Path:
-    """Write a set of files into ``directory``, all or nothing.
-
-    A new directory is filled under a temporary name and renamed into place,
-    so it appears complete or not at all. An existing directory must be empty
-    unless ``force`` is given; each file is then replaced atomically.
-
-    Parameters
-    ----------
-    directory : path
-        The output directory.
-    files : Mapping[str, bytes]
-        Relative file name -> content (everything is rendered before any
-        file is written).
-    force : bool
-        Allow writing into a non-empty directory, replacing files of the same
-        names.
-
-    Raises
-    ------
-    InputError
-        If the directory is not empty (without ``force``), is a file, or its
-        parent does not exist.
-
-    """
-    directory = Path(directory)
-    if directory.exists() and not directory.is_dir():
-        raise InputError(f"output {str(directory)!r} exists and is not a directory")
-    if directory.is_dir():
-        if any(directory.iterdir()) and not force:
-            raise InputError(
-                f"output directory {str(directory)!r} is not empty; use --force to write into it"
-            )
-        for name, data in files.items():
-            _replace_atomically(directory / name, data)
-        return directory
-    parent = directory.parent
-    if not parent.is_dir():
-        raise InputError(f"parent directory {str(parent)!r} of {str(directory)!r} does not exist")
-    staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{directory.name}.", suffix=".tmp"))
-    try:
-        for name, data in files.items():
-            (staging / name).write_bytes(data)
-        os.chmod(staging, 0o777 & ~_umask())
-        staging.rename(directory)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    return directory

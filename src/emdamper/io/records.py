@@ -1,0 +1,150 @@
+"""CSV time records: measured motions in, simulation histories out.
+
+Input: a header row naming the columns, then one row per sample. Required:
+``time`` [s] and one of ``velocity`` [m/s] or ``displacement`` [m];
+optional: ``actuator_force`` [N]. A header cell may carry its unit in
+brackets (``velocity [m/s]``), which must then be the expected one; other
+columns are ignored; lines starting with ``#`` are comments. Every problem
+(a missing column, a blank cell, text in a numeric column, NaN or infinity,
+time not increasing or not uniform) is an error naming the file, the line
+and the column.
+
+Output: the time histories of a simulation, one column per signal, power
+and energy, each header cell ``name [unit]``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from emdamper.errors import InputError
+from emdamper.signals import Record
+from emdamper.simulation import UNIFORM_TOLERANCE, Simulation
+
+__all__ = ["SIGNAL_UNITS", "read_record", "record_from_csv", "simulation_to_csv"]
+
+_INPUT_UNITS = {"time": "s", "velocity": "m/s", "displacement": "m", "actuator_force": "N"}
+
+#: Unit of every simulated signal.
+SIGNAL_UNITS = {
+    "velocity": "m/s",
+    "F": "N",
+    "F_a": "N",
+    "F_f": "N",
+    "v1": "m/s",
+    "delta": "m",
+    "v_eq": "m/s",
+    "x_eq": "m",
+    "stroke": "m",
+    "current": "A",
+    "voltage": "V",
+}
+
+
+def _header(cells: list[str], source: str) -> dict[str, int]:
+    columns: dict[str, int] = {}
+    for index, cell in enumerate(cells):
+        name, _, rest = cell.strip().partition("[")
+        name = name.strip()
+        if name in _INPUT_UNITS and rest:
+            unit = rest.rstrip().rstrip("]").strip()
+            if unit != _INPUT_UNITS[name]:
+                raise InputError(
+                    f"{source}, line 1, column {name}: unit [{unit}] given, "
+                    f"{name} must be in [{_INPUT_UNITS[name]}]"
+                )
+        if name in columns:
+            raise InputError(f"{source}, line 1: column {name} appears twice")
+        columns[name] = index
+    if "time" not in columns:
+        raise InputError(f"{source}, line 1: missing column time [s]")
+    motion = [c for c in ("velocity", "displacement") if c in columns]
+    if len(motion) != 1:
+        raise InputError(
+            f"{source}, line 1: give exactly one of the columns velocity [m/s] and displacement [m]"
+        )
+    return {k: v for k, v in columns.items() if k in _INPUT_UNITS}
+
+
+def record_from_csv(text: str, source: str = "<string>") -> Record:
+    """Parse a CSV record (module docstring)."""
+    rows = [(number, cells) for number, cells in enumerate(csv.reader(io.StringIO(text)), 1)]
+    rows = [(n, c) for n, c in rows if c and not c[0].lstrip().startswith("#")]
+    if not rows:
+        raise InputError(f"{source}: the file is empty")
+    _, header = rows[0]
+    columns = _header(header, source)
+    values: dict[str, list[float]] = {name: [] for name in columns}
+    lines: list[int] = []
+    for number, cells in rows[1:]:
+        lines.append(number)
+        for name, index in columns.items():
+            if index >= len(cells) or not cells[index].strip():
+                raise InputError(f"{source}, line {number}, column {name}: the cell is blank")
+            text_value = cells[index].strip()
+            try:
+                value = float(text_value)
+            except ValueError:
+                raise InputError(
+                    f"{source}, line {number}, column {name}: {text_value!r} is not a number"
+                ) from None
+            if not math.isfinite(value):
+                raise InputError(
+                    f"{source}, line {number}, column {name}: {text_value!r} is not finite"
+                )
+            values[name].append(value)
+    if len(lines) < 2:
+        raise InputError(f"{source}: a record needs at least two samples")
+    time = np.array(values["time"])
+    steps = np.diff(time)
+    if steps[0] <= 0:
+        raise InputError(f"{source}, line {lines[1]}, column time: time must increase")
+    bad = np.flatnonzero((steps <= 0) | (np.abs(steps - steps[0]) > UNIFORM_TOLERANCE * steps[0]))
+    if bad.size:
+        i = int(bad[0]) + 1
+        step = float(steps[0])
+        what = "does not increase" if steps[i - 1] <= 0 else f"breaks the uniform step {step!r} s"
+        raise InputError(f"{source}, line {lines[i]}, column time: {float(time[i])!r} s {what}")
+    arrays = {k: np.array(v) for k, v in values.items()}
+    return Record(
+        time=time,
+        velocity=arrays.get("velocity"),
+        displacement=arrays.get("displacement"),
+        actuator_force=arrays.get("actuator_force"),
+    )
+
+
+def read_record(path: str | os.PathLike[str]) -> Record:
+    """Read a CSV record (a record of ``displacement`` has no ``velocity``)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise InputError(f"cannot read record {str(path)!r}: {error.strerror}") from None
+    return record_from_csv(text, str(path))
+
+
+def simulation_to_csv(simulation: Simulation) -> str:
+    """CSV of one simulation's histories, columns ``name [unit]``."""
+    if simulation.signals["F"].ndim != 1:
+        raise InputError("a CSV holds one simulation; index the batch first")
+    columns: dict[str, np.ndarray] = {"time [s]": simulation.time}
+    columns.update({f"{k} [{SIGNAL_UNITS[k]}]": v for k, v in simulation.signals.items()})
+    columns.update({f"power_{k} [W]": v for k, v in simulation.power.items()})
+    columns.update({f"energy_{k} [J]": v for k, v in simulation.energy.items()})
+    if simulation.stored_energy is not None and simulation.balance_residual is not None:
+        columns["stored_energy [J]"] = simulation.stored_energy
+        columns["balance_residual [J]"] = simulation.balance_residual
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(columns)
+    data = np.column_stack(list(columns.values()))
+    for row in data.tolist():
+        writer.writerow([repr(x) for x in row])
+    return buffer.getvalue()

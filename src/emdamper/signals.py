@@ -1,0 +1,192 @@
+"""Input records for simulation: synthetic motions of the free end, and their builders.
+
+Every builder returns a :class:`Record`: uniform sample times [s] and the
+free end's speed [m/s] (with its displacement [m] where it is defined
+analytically, so no numerical differentiation is involved). Random records
+take a seed or a :class:`numpy.random.Generator`; nothing uses NumPy's
+global random state.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from emdamper.errors import InputError
+from emdamper.parameters import validate_value
+
+__all__ = ["Record", "band_limited_noise", "multisine", "ramp", "sine", "step", "sweep", "times"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Record:
+    """A sampled motion of the free end (and optionally a force command).
+
+    Attributes
+    ----------
+    time : numpy.ndarray
+        Uniform sample times [s].
+    velocity : numpy.ndarray or None
+        Free-end speed [m/s]; None for a measured displacement record.
+    displacement : numpy.ndarray or None
+        Free-end displacement [m], when known.
+    actuator_force : numpy.ndarray or None
+        Commanded machine force [N], when given.
+
+    """
+
+    time: Array
+    velocity: Array | None
+    displacement: Array | None = None
+    actuator_force: Array | None = None
+
+
+def _positive(name: str, value: float, unit: str) -> float:
+    return float(validate_value(name, value, unit, "finite and > 0", 0.0, False))
+
+
+def times(duration: float, dt: float) -> Array:
+    """Uniform samples ``0, dt, ..., duration`` [s] (``duration/dt`` rounded to an integer).
+
+    Raises
+    ------
+    InputError
+        Unless both are finite and positive with ``duration >= dt``.
+
+    """
+    duration, dt = _positive("duration", duration, "s"), _positive("dt", dt, "s")
+    if duration < dt:
+        raise InputError(
+            f"duration = {duration!r} s is not allowed: it must be at least dt = {dt!r} s"
+        )
+    steps = round(duration / dt)
+    return np.arange(steps + 1, dtype=np.float64) * dt
+
+
+def sine(amplitude: float, frequency_hz: float, duration: float, dt: float) -> Record:
+    """Displacement ``X sin(2 pi f t)`` of the free end, the device starting at rest.
+
+    Parameters
+    ----------
+    amplitude : float
+        Displacement amplitude ``X`` [m] (half the stroke).
+    frequency_hz : float
+        Frequency [Hz].
+    duration, dt : float
+        Length and step of the record [s].
+
+    """
+    amplitude = _positive("amplitude", amplitude, "m")
+    omega = 2.0 * math.pi * _positive("frequency_hz", frequency_hz, "Hz")
+    t = times(duration, dt)
+    return Record(t, amplitude * omega * np.cos(omega * t), amplitude * np.sin(omega * t))
+
+
+def multisine(
+    amplitudes: ArrayLike,
+    frequencies_hz: ArrayLike,
+    duration: float,
+    dt: float,
+    phases_deg: ArrayLike | None = None,
+) -> Record:
+    """A sum of displacement sines ``sum X_i sin(2 pi f_i t + phi_i)`` [m]."""
+    X = np.atleast_1d(np.asarray(amplitudes, dtype=float))
+    f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
+    phi = np.radians(
+        np.zeros_like(f) if phases_deg is None else np.asarray(phases_deg, dtype=float)
+    )
+    if not (X.shape == f.shape == phi.shape) or X.ndim != 1:
+        raise InputError("multisine needs as many amplitudes, frequencies and phases")
+    for i in range(X.size):
+        _positive(f"amplitudes[{i}]", X[i], "m")
+        _positive(f"frequencies_hz[{i}]", f[i], "Hz")
+    t = times(duration, dt)
+    arg = 2.0 * np.pi * f[:, None] * t + phi[:, None]
+    omega = 2.0 * np.pi * f[:, None]
+    return Record(
+        t, np.sum(X[:, None] * omega * np.cos(arg), 0), np.sum(X[:, None] * np.sin(arg), 0)
+    )
+
+
+def sweep(
+    amplitude: float,
+    f_start_hz: float,
+    f_stop_hz: float,
+    duration: float,
+    dt: float,
+    kind: str = "logarithmic",
+) -> Record:
+    """A displacement sweep ``X sin(phase(t))`` from ``f_start_hz`` to ``f_stop_hz``.
+
+    ``kind`` is ``"linear"`` (frequency linear in time) or ``"logarithmic"``
+    (exponential in time); the speed is the exact derivative.
+    """
+    amplitude = _positive("amplitude", amplitude, "m")
+    f0, f1 = _positive("f_start_hz", f_start_hz, "Hz"), _positive("f_stop_hz", f_stop_hz, "Hz")
+    t = times(duration, dt)
+    T = t[-1]
+    if kind == "linear":
+        frequency = f0 + (f1 - f0) * t / T
+        phase = 2.0 * np.pi * (f0 * t + 0.5 * (f1 - f0) * t**2 / T)
+    elif kind == "logarithmic":
+        if f0 == f1:
+            frequency, phase = np.full_like(t, f0), 2.0 * np.pi * f0 * t
+        else:
+            rate = math.log(f1 / f0) / T
+            frequency = f0 * np.exp(rate * t)
+            phase = 2.0 * np.pi * f0 * np.expm1(rate * t) / rate
+    else:
+        raise InputError(f"kind = {kind!r} is not allowed: kind must be linear or logarithmic")
+    omega = 2.0 * np.pi * frequency
+    return Record(t, amplitude * omega * np.cos(phase), amplitude * np.sin(phase))
+
+
+def step(speed: float, start: float, duration: float, dt: float) -> Record:
+    """A speed step to ``speed`` [m/s] at ``start`` [s] (the displacement then ramps)."""
+    t = times(duration, dt)
+    v = np.where(t >= start, float(speed), 0.0)
+    return Record(t, v, np.maximum(t - start, 0.0) * float(speed))
+
+
+def ramp(acceleration: float, duration: float, dt: float) -> Record:
+    """A speed rising linearly, ``v = a t`` [m/s] (acceleration ``a`` [m/s^2])."""
+    t = times(duration, dt)
+    a = float(acceleration)
+    return Record(t, a * t, 0.5 * a * t**2)
+
+
+def band_limited_noise(
+    rms: float,
+    f_low_hz: float,
+    f_high_hz: float,
+    duration: float,
+    dt: float,
+    seed: int | np.random.Generator | None = None,
+) -> Record:
+    """Gaussian speed noise with a flat spectrum between two frequencies.
+
+    White noise is filtered in the frequency domain (every bin outside
+    ``[f_low_hz, f_high_hz]`` set to zero) and scaled to the given RMS
+    speed [m/s]. ``seed`` is an integer or a ``numpy.random.Generator``.
+    """
+    rms = _positive("rms", rms, "m/s")
+    f_low, f_high = _positive("f_low_hz", f_low_hz, "Hz"), _positive("f_high_hz", f_high_hz, "Hz")
+    if f_high <= f_low:
+        raise InputError(f"f_high_hz = {f_high!r} Hz must exceed f_low_hz = {f_low!r} Hz")
+    t = times(duration, dt)
+    if f_high > 0.5 / dt:
+        raise InputError(
+            f"f_high_hz = {f_high!r} Hz is above the Nyquist frequency {0.5 / dt!r} Hz"
+        )
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    spectrum = np.fft.rfft(rng.standard_normal(t.size))
+    f = np.fft.rfftfreq(t.size, dt)
+    spectrum[(f < f_low) | (f > f_high)] = 0.0
+    v = np.fft.irfft(spectrum, t.size)
+    v *= rms / np.sqrt(np.mean(v**2))
+    return Record(t, v)
