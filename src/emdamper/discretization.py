@@ -19,6 +19,7 @@ balance to rounding) and of every linear one (a displacement from a speed).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -90,28 +91,53 @@ def discretize(plant: Plant, dt: float, energy: bool = True) -> Discrete:
     dt = float(dt)
     n, m = plant.n_states, plant.B.shape[-1]
     size = n + 2 * m
-    M = _augmented(plant, dt)
-    E = expm(M * dt)
-    Phi, G_u, G_d = E[..., :n, :n], E[..., :n, n : n + m], E[..., :n, n + m :]
+    # Work in energy-normalised states x~ = x sqrt(2 S_ii), where the stored
+    # energy is |x~|^2 / 2: a stiff compliance's deflection and a mass's
+    # speed then have comparable sizes, which keeps the integrals below
+    # accurate to rounding instead of to the states' scale ratio.
+    weights = np.diagonal(plant.stored, axis1=-2, axis2=-1)
+    scale = np.where(weights > 0, np.sqrt(2.0 * np.where(weights > 0, weights, 1.0)), 1.0)
+    z_scale = np.concatenate([scale, np.ones((*scale.shape[:-1], 2 * m))], axis=-1)
+    M = _augmented(plant, dt) * z_scale[..., :, None] / z_scale[..., None, :]
+    # Integrals over the step by Van Loan's method, made safe for stiff
+    # devices: e^{-M^T t} in Van Loan's block grows like e^{|lambda| t}, so the
+    # blocks are taken over tau = h / 2^k with |M| tau <= 1/2 and the step is
+    # rebuilt by doubling, which only multiplies stable exponentials:
+    #   E(2 tau) = E(tau)^2,  I(2 tau) = I(tau) + E(tau) I(tau),
+    #   W(2 tau) = W(tau) + E(tau)^T W(tau) E(tau).
+    norm = float(np.max(np.linalg.norm(M, ord=1, axis=(-2, -1)))) * dt
+    doublings = max(0, math.ceil(math.log2(norm / 0.5))) if norm > 0.5 else 0
+    tau = dt / 2**doublings
+    eye = np.broadcast_to(np.eye(size), M.shape)
+    block = np.zeros((*M.shape[:-2], 2 * size, 2 * size))
+    block[..., :size, :size] = M
+    block[..., :size, size:] = eye
+    first = expm(block * tau)
+    step, integral = first[..., :size, :size], first[..., :size, size:]
     forms: dict[str, Array] = {}
     if energy:
-        # Van Loan: expm([[-M^T, Q], [0, M]] h) has blocks F12 and F22 = e^{Mh};
-        # F22^T F12 is the integral of e^{M^T t} Q e^{M t} over the step.
         Mt = np.swapaxes(M, -1, -2)
         for name, Q in plant.powers.items():
             Qz = np.zeros((*M.shape[:-2], size, size))
             Qz[..., : n + m, : n + m] = Q
+            Qz = Qz / z_scale[..., :, None] / z_scale[..., None, :]
             block = np.zeros((*M.shape[:-2], 2 * size, 2 * size))
             block[..., :size, :size] = -Mt
             block[..., :size, size:] = Qz
             block[..., size:, size:] = M
-            F = expm(block * dt)
-            W = np.swapaxes(F[..., size:, size:], -1, -2) @ F[..., :size, size:]
-            forms[name] = 0.5 * (W + np.swapaxes(W, -1, -2))
-    # The integral of e^{Mt} over the step: the top-right block of
-    # expm([[M, I], [0, 0]] h).
-    block = np.zeros((*M.shape[:-2], 2 * size, 2 * size))
-    block[..., :size, :size] = M
-    block[..., :size, size:] = np.eye(size)
-    integral = expm(block * dt)[..., :size, size:][..., : n + m, :]
+            F = expm(block * tau)
+            forms[name] = np.swapaxes(F[..., size:, size:], -1, -2) @ F[..., :size, size:]
+    for _ in range(doublings):
+        step_t = np.swapaxes(step, -1, -2)
+        forms = {k: W + step_t @ W @ step for k, W in forms.items()}
+        integral = integral + step @ integral
+        step = step @ step
+    # Back to the plant's coordinates: z~ = z * z_scale.
+    outer = z_scale[..., :, None] * z_scale[..., None, :]
+    forms = {k: 0.5 * (W + np.swapaxes(W, -1, -2)) * outer for k, W in forms.items()}
+    step = step * z_scale[..., None, :] / z_scale[..., :, None]
+    integral = (integral * z_scale[..., None, :] / z_scale[..., :, None])[..., : n + m, :]
+    # The update comes from the same recursion as the energies, so that the
+    # two are consistent to rounding even for stiff devices.
+    Phi, G_u, G_d = step[..., :n, :n], step[..., :n, n : n + m], step[..., :n, n + m :]
     return Discrete(dt=dt, Phi=Phi, G_u=G_u, G_d=G_d, energy=forms, integral=integral)

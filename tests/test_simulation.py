@@ -1,0 +1,313 @@
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+from scipy import signal
+
+from emdamper import EHA, ROT, InputError, Parameters, evaluate, state_space
+from emdamper.machine import Machine, shunted_impedance
+from emdamper.signals import band_limited_noise, multisine, ramp, sine, step, sweep
+from emdamper.simulation import Limits, check_time, simulate
+from strategies import log_uniform, parameters
+from tolerances import NUMERIC, SIMULATION
+
+MACHINE = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=50.0)
+
+
+def steady_state_error(p, quantity_c_a, frequency_hz, dt, hold="foh", **kwargs):
+    omega = 2 * np.pi * frequency_hz
+    t = np.arange(0, 6.0, dt)
+    v = 0.1 * np.cos(omega * t)
+    run = simulate(p, t, velocity=v, c_a=quantity_c_a, hold=hold, **kwargs)
+    ct = evaluate(p, "c_t", 1j * omega, quantity_c_a, kwargs.get("closure", "free-end"))
+    expected = -(ct * 0.1 * np.exp(1j * omega * t)).real
+    late = t > 5.0
+    return np.max(np.abs(run.signals["F"][late] - expected[late])) / np.max(np.abs(expected))
+
+
+@pytest.mark.parametrize("device", [EHA, ROT], ids=["EHA", "ROT"])
+@pytest.mark.parametrize("closure", ["free-end", "machine"])
+def test_sinusoidal_steady_state_matches_the_transfer_function(device, closure):
+    # First-order hold of a sampled cosine: error ~ (omega h)^2 / 8.
+    error = steady_state_error(device.parameters, 1500.0, 7.0, 1e-4, closure=closure)
+    assert error < 3e-6
+
+
+def test_zero_order_hold_error_is_first_order():
+    coarse = steady_state_error(ROT.parameters, 0.0, 7.0, 2e-4, hold="zoh")
+    fine = steady_state_error(ROT.parameters, 0.0, 7.0, 1e-4, hold="zoh")
+    assert 1.7 < coarse / fine < 2.3
+
+
+@pytest.mark.parametrize("hold", ["foh", "zoh"])
+@pytest.mark.parametrize("device", [EHA, ROT], ids=["EHA", "ROT"])
+def test_states_match_scipy_lsim_with_the_same_hold(device, hold):
+    p = device.parameters
+    record = band_limited_noise(0.2, 0.5, 40.0, 2.0, 1e-3, seed=3)
+    ss = state_space(p, 800.0)
+    _, y, x = signal.lsim(
+        (ss.A, ss.B, ss.C, ss.D), record.velocity, record.time, interp=hold == "foh"
+    )
+    run = simulate(p, record.time, velocity=record.velocity, c_a=800.0, hold=hold)
+    scale = np.max(np.abs(y))
+    assert np.max(np.abs(run.signals["F"] - y)) <= 1e-9 * scale
+    assert_allclose(run.signals["delta"], x[:, 0], rtol=0, atol=1e-9 * np.max(np.abs(x[:, 0])))
+
+
+def test_holds_are_exact_for_their_own_inputs():
+    # A ramp is linear between any samples and a step is constant: the first-
+    # and zero-order holds then give the same states whatever the step.
+    p = EHA.parameters
+    for hold, build in (
+        ("foh", lambda dt: ramp(0.5, 1.0, dt)),
+        ("zoh", lambda dt: step(0.3, 0.0, 1.0, dt)),
+    ):
+        coarse, fine = build(1e-2), build(1e-3)
+        a = simulate(p, coarse.time, velocity=coarse.velocity, hold=hold, c_a=100.0)
+        b = simulate(p, fine.time, velocity=fine.velocity, hold=hold, c_a=100.0)
+        assert_allclose(
+            a.signals["F"],
+            b.signals["F"][::10],
+            rtol=1e-10,
+            atol=1e-10 * np.abs(b.signals["F"]).max(),
+        )
+
+
+@pytest.mark.parametrize("device", [EHA, ROT], ids=["EHA", "ROT"])
+def test_step_response_settles_at_the_dc_gain(device):
+    p = device.parameters
+    run = simulate(p, np.arange(0, 30.0, 1e-3), velocity=np.full(30000, 0.2), c_a=700.0, hold="zoh")
+    c_t_dc = evaluate(p, "c_t", 0.0, 700.0).real
+    assert_allclose(run.signals["F"][-1], -c_t_dc * 0.2, **SIMULATION)
+
+
+def test_superposition():
+    p = ROT.parameters
+    t = np.arange(0, 1.0, 1e-3)
+    u1, u2 = np.sin(13 * t), band_limited_noise(0.1, 1, 50, 0.999, 1e-3, seed=1).velocity
+    f1 = np.cos(7 * t) * 100.0
+    one = simulate(p, t, velocity=u1, actuator_force=f1, c_a=300.0).signals["F"]
+    two = simulate(p, t, velocity=u2, c_a=300.0).signals["F"]
+    both = simulate(p, t, velocity=2 * u1 - 3 * u2, actuator_force=2 * f1, c_a=300.0).signals["F"]
+    assert_allclose(both, 2 * one - 3 * two, rtol=0, atol=1e-11 * np.abs(both).max())
+
+
+@settings(max_examples=25)
+@given(
+    parameters(zero_damping=False),
+    st.sampled_from(["foh", "zoh"]),
+    st.sampled_from(["free-end", "machine"]),
+    log_uniform(1.0, 1e4),
+    st.integers(0, 2**32 - 1),
+)
+def test_energy_balance_closes_at_every_step(p, hold, closure, c_a, seed):
+    record = band_limited_noise(0.3, 0.5, 30.0, 1.0, 1e-3, seed=seed)
+    run = simulate(p, record.time, velocity=record.velocity, c_a=c_a, closure=closure, hold=hold)
+    throughput = sum(np.max(np.abs(e)) for e in run.energy.values())
+    assert np.max(np.abs(run.balance_residual)) <= 1e-9 * throughput
+    assert run.summary()["balance_residual"] <= 1e-9
+
+
+def test_energy_terms_are_integrals_of_the_powers():
+    p = EHA.parameters
+    record = sine(0.02, 3.0, 2.0, 1e-4)
+    run = simulate(p, record.time, velocity=record.velocity, c_a=1000.0)
+    for name, power in run.power.items():
+        trapezoid = np.concatenate([[0.0], np.cumsum(0.5 * 1e-4 * (power[1:] + power[:-1]))])
+        scale = np.max(np.abs(run.energy[name])) + 1e-30
+        assert np.max(np.abs(trapezoid - run.energy[name])) <= 1e-5 * scale, name
+    assert np.all(run.energy["dissipated_eq"][1:] > 0)
+    # The power terms of MODEL.md balance instantaneously, too.
+    total = sum(run.balance[k] * v for k, v in run.power.items())
+    stored_rate = np.gradient(run.stored_energy, 1e-4)
+    assert np.max(np.abs(total - stored_rate)[10:-10]) <= 1e-4 * np.max(
+        np.abs(run.power["suspension"])
+    )
+
+
+def test_displacement_input_reproduces_the_stroke():
+    p = ROT.parameters
+    record = sine(0.01, 4.0, 1.0, 1e-3)
+    zoh = simulate(p, record.time, displacement=record.displacement, hold="zoh")
+    assert_allclose(zoh.signals["stroke"], record.displacement, rtol=0, atol=1e-15)
+    foh = simulate(p, record.time, displacement=record.displacement, hold="foh")
+    exact = simulate(p, record.time, velocity=record.velocity, hold="foh")
+    assert np.max(np.abs(foh.signals["F"] - exact.signals["F"])) <= 1e-3 * np.max(
+        np.abs(exact.signals["F"])
+    )
+
+
+def test_initial_state_decays_freely():
+    from scipy.linalg import expm
+
+    p = ROT.parameters
+    t = np.arange(0, 0.5, 1e-4)
+    run = simulate(p, t, velocity=np.zeros_like(t), initial_state=[0.0, 1.0])
+    # Closed form of the free response: x(t) = e^{A t} x0.
+    expected = expm(state_space(p).A * t[-1]) @ [0.0, 1.0]
+    assert_allclose(
+        [run.signals["delta"][-1], run.signals["v_eq"][-1]], expected, rtol=1e-8, atol=1e-15
+    )
+    # With no input power, everything stored at the start is dissipated.
+    dissipated = sum(run.energy[k][-1] for k, s in run.balance.items() if s < 0)
+    assert_allclose(dissipated, run.stored_energy[0] - run.stored_energy[-1], rtol=1e-10)
+    assert_allclose(run.stored_energy[0], 0.5 * 5.6 * 1.0**2, rtol=1e-15)
+
+
+def test_batch_of_devices_and_records_matches_single_runs():
+    family = Parameters(
+        m_eq=np.array([[5.6], [50.0]]),
+        c_eq=250.0,
+        c_1=np.array([[math.inf], [1e4]]),
+        c_m=50.0,
+        k_m=2e5,
+    )
+    t = np.arange(0, 0.5, 1e-3)
+    records = np.stack([np.sin(20 * t), np.cos(31 * t), 0.1 * t])
+    batch = simulate(family, t, velocity=records, c_a=400.0)
+    assert batch.signals["F"].shape == (2, 3, t.size)
+    for i in range(2):
+        for j in range(3):
+            single = simulate(family[i, 0], t, velocity=records[j], c_a=400.0)
+            assert_allclose(batch.signals["F"][i, j], single.signals["F"], **NUMERIC)
+            assert_allclose(
+                batch.energy["suspension"][i, j], single.energy["suspension"], **NUMERIC
+            )
+
+
+def test_shunted_machine_time_domain_matches_its_impedance():
+    p = ROT.parameters
+    f, dt = 8.0, 2e-5
+    omega = 2 * np.pi * f
+    t = np.arange(0, 3.0, dt)
+    for R_ext in (0.0, 1.0, 20.0):
+        run = simulate(
+            p, t, velocity=0.1 * np.cos(omega * t), machine=MACHINE, mode="shunt", R_ext=R_ext
+        )
+        expected = -(
+            shunted_impedance(p, MACHINE, R_ext, 1j * omega) * 0.1 * np.exp(1j * omega * t)
+        ).real
+        late = t > 2.0
+        assert np.max(np.abs(run.signals["F"][late] - expected[late])) <= 1e-6 * np.max(
+            np.abs(expected)
+        )
+        summary = run.summary()
+        assert summary["balance_residual"] < 1e-9
+        if R_ext > 0:
+            assert 0 < summary["efficiency"] < 1
+            assert_allclose(summary["energy_harvested"], run.energy["harvested"][-1])
+
+
+def test_open_and_short_circuit_damping():
+    s = np.array([0.0])
+    short = shunted_impedance(EHA.parameters, MACHINE, 0.0, s)
+    open_ = shunted_impedance(EHA.parameters, MACHINE, math.inf, s)
+    assert_allclose(open_, evaluate(EHA.parameters, "H_v", 0.0), rtol=1e-12)
+    c_short = MACHINE.force_constant * MACHINE.emf_constant / MACHINE.R
+    expected = 1.0 / (1.0 / (EHA.parameters.c_eq + c_short) + 1.0 / EHA.parameters.c_1)
+    assert_allclose(short, expected, rtol=1e-12)
+
+
+def test_current_loop_tends_to_the_ideal_source():
+    p = ROT.parameters
+    t = np.arange(0, 1.0, 2e-5)
+    v = 0.1 * np.cos(2 * np.pi * 8 * t)
+    ideal = simulate(p, t, velocity=v, c_a=1000.0).signals["F"]
+    errors = []
+    for bandwidth in (1e3, 1e4):
+        machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, bandwidth_hz=bandwidth)
+        run = simulate(p, t, velocity=v, c_a=1000.0, machine=machine, mode="current")
+        errors.append(np.max(np.abs(run.signals["F"] - ideal)))
+        summary = run.summary()
+        assert summary["balance_residual"] < 1e-9 and summary["energy_copper"] > 0
+    assert errors[1] < errors[0] / 5
+
+
+def test_current_limit_is_never_exceeded():
+    p = ROT.parameters
+    t = np.arange(0, 0.5, 1e-4)
+    run = simulate(
+        p, t, velocity=0.5 * np.sin(2 * np.pi * 10 * t), c_a=3000.0, machine=MACHINE, mode="current"
+    )
+    assert np.max(np.abs(run.signals["current"])) <= MACHINE.current_limit * (1 + 1e-12)
+
+
+def nonlinear_run(dt, limits):
+    t = np.arange(int(round(1.0 / dt)) + 1) * dt
+    return simulate(
+        ROT.parameters, t, velocity=0.3 * np.sin(2 * np.pi * 5 * t), c_a=3000.0, limits=limits
+    )
+
+
+def test_nonlinear_engine_converges_at_second_order():
+    limits = Limits(force=300.0, power=150.0, coulomb=20.0, coulomb_speed=1e-2)
+    reference = nonlinear_run(1e-4 / 16, limits).signals["F"]
+    errors = []
+    for dt in (4e-4, 2e-4, 1e-4):
+        stride = int(round(dt / (1e-4 / 16)))
+        errors.append(np.max(np.abs(nonlinear_run(dt, limits).signals["F"] - reference[::stride])))
+    assert errors[0] / errors[1] > 3 and errors[1] / errors[2] > 3
+
+
+def test_limits_hold_and_energy_still_balances():
+    limits = Limits(force=250.0, power=100.0, coulomb=15.0)
+    run = nonlinear_run(1e-4, limits)
+    force, speed = run.signals["F_a"], run.signals["v_eq"]
+    assert np.max(np.abs(force)) <= 250.0
+    assert np.max(np.abs(force * speed)) <= 100.0 * (1 + 1e-12)
+    assert np.max(np.abs(run.signals["F_f"])) <= 15.0
+    assert run.summary()["balance_residual"] < 1e-9
+    assert run.energy["friction"][-1] < 0
+
+
+def test_time_must_be_uniform_relative_to_the_step():
+    t = np.arange(10**6) * 1e-3
+    assert check_time(np.round(t, 9)) == pytest.approx(1e-3, rel=1e-12)
+    with pytest.raises(InputError, match=r"time is not uniform: the step from time\[4\]"):
+        check_time(np.delete(np.arange(10) * 1e-3, 5))
+    with pytest.raises(InputError, match="time must increase"):
+        check_time([1.0, 0.5, 0.0])
+    small = np.arange(5) * 1e-9  # a nanosecond step is fine: the test is relative
+    assert check_time(small) == pytest.approx(1e-9)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"velocity": None}, "exactly one of velocity"),
+        ({"velocity": np.ones(3)}, "velocity has 3 samples"),
+        ({"velocity": np.array([0, np.nan, 0, 0, 0.0])}, "not finite"),
+        ({"hold": "cubic"}, "hold = 'cubic'"),
+        ({"mode": "shunt"}, "needs a machine"),
+        ({"initial_state": [1.0]}, "initial_state must end in 2"),
+        ({"c_a": -1.0}, "c_a = -1.0"),
+    ],
+)
+def test_bad_simulation_arguments(kwargs, match):
+    arguments = {"velocity": np.zeros(5), **kwargs}
+    with pytest.raises(InputError, match=match):
+        simulate(ROT.parameters, np.arange(5) * 1e-3, **arguments)
+
+
+def test_input_builders():
+    r = band_limited_noise(0.2, 2.0, 20.0, 10.0, 1e-3, seed=7)
+    assert_allclose(np.sqrt(np.mean(r.velocity**2)), 0.2, rtol=1e-12)
+    spectrum = np.abs(np.fft.rfft(r.velocity))
+    f = np.fft.rfftfreq(r.velocity.size, 1e-3)
+    assert np.max(spectrum[(f < 1.9) | (f > 20.1)]) < 1e-9 * np.max(spectrum)
+    assert np.array_equal(
+        r.velocity, band_limited_noise(0.2, 2.0, 20.0, 10.0, 1e-3, seed=7).velocity
+    )
+    s = sweep(0.01, 1.0, 10.0, 5.0, 1e-4, kind="linear")
+    assert_allclose(
+        np.gradient(s.displacement, 1e-4)[100:-100], s.velocity[100:-100], rtol=0, atol=1e-5
+    )
+    m = multisine([0.01, 0.002], [1.0, 7.0], 2.0, 1e-3)
+    assert_allclose(np.gradient(m.displacement, 1e-3)[5:-5], m.velocity[5:-5], rtol=0, atol=2e-4)
+    with pytest.raises(InputError, match="Nyquist"):
+        band_limited_noise(0.1, 1.0, 600.0, 1.0, 1e-3)
+    with pytest.raises(InputError, match="amplitude"):
+        sine(-1.0, 1.0, 1.0, 1e-3)
