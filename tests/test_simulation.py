@@ -236,7 +236,7 @@ def test_current_limit_is_never_exceeded():
 
 
 def nonlinear_run(dt, limits):
-    t = np.arange(int(round(1.0 / dt)) + 1) * dt
+    t = np.arange(round(1.0 / dt) + 1) * dt
     return simulate(
         ROT.parameters, t, velocity=0.3 * np.sin(2 * np.pi * 5 * t), c_a=3000.0, limits=limits
     )
@@ -247,7 +247,7 @@ def test_nonlinear_engine_converges_at_second_order():
     reference = nonlinear_run(1e-4 / 16, limits).signals["F"]
     errors = []
     for dt in (4e-4, 2e-4, 1e-4):
-        stride = int(round(dt / (1e-4 / 16)))
+        stride = round(dt / (1e-4 / 16))
         errors.append(np.max(np.abs(nonlinear_run(dt, limits).signals["F"] - reference[::stride])))
     assert errors[0] / errors[1] > 3 and errors[1] / errors[2] > 3
 

@@ -92,11 +92,11 @@ def validate_value(
     if isinstance(value, bool | np.bool_ | str | bytes | complex | np.complexfloating):
         raise fail(value)
     if isinstance(value, numbers.Real):
-        scalar = float(value)
+        scalar = float(value)  # messages show plain numbers, not np.float64(...)
         if math.isnan(scalar) or (math.isinf(scalar) and not (allow_inf and scalar > 0)):
-            raise fail(value)
+            raise fail(scalar)
         if scalar < lower or (scalar == lower and not inclusive):
-            raise fail(value)
+            raise fail(scalar)
         return scalar
     try:
         array = np.asarray(value)
