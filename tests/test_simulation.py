@@ -311,3 +311,52 @@ def test_input_builders():
         band_limited_noise(0.1, 1.0, 600.0, 1.0, 1e-3)
     with pytest.raises(InputError, match="amplitude"):
         sine(-1.0, 1.0, 1.0, 1e-3)
+
+
+@pytest.mark.parametrize("hold", ["foh", "zoh"])
+def test_fast_path_matches_the_full_simulation(hold):
+    family = Parameters(
+        m_eq=np.array([[5.6], [100.0]]),
+        c_eq=250.0,
+        c_1=np.array([[math.inf], [1.7e4]]),
+        c_m=50.0,
+        k_m=2e5,
+    )
+    records = np.stack(
+        [band_limited_noise(0.2, 1, 40, 0.999, 1e-3, seed=s).velocity for s in range(3)]
+    )
+    t = np.arange(1000) * 1e-3
+    full = simulate(family, t, velocity=records, c_a=600.0, hold=hold)
+    lean = simulate(
+        family, t, velocity=records, c_a=600.0, hold=hold, energy=False, outputs=["F", "v_eq"]
+    )
+    assert set(lean.signals) == {"F", "v_eq", "velocity"}
+    for name in ("F", "v_eq"):
+        assert_allclose(
+            lean.signals[name],
+            full.signals[name],
+            rtol=1e-12,
+            atol=1e-14 * np.abs(full.signals[name]).max(),
+        )
+    machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60)
+    full3 = simulate(
+        ROT.parameters, t, velocity=records[0], machine=machine, mode="shunt", R_ext=1.0
+    )
+    lean3 = simulate(
+        ROT.parameters,
+        t,
+        velocity=records[0],
+        machine=machine,
+        mode="shunt",
+        R_ext=1.0,
+        energy=False,
+        outputs=["F"],
+    )
+    assert_allclose(
+        lean3.signals["F"],
+        full3.signals["F"],
+        rtol=1e-12,
+        atol=1e-14 * np.abs(full3.signals["F"]).max(),
+    )
+    with pytest.raises(InputError, match="unknown output 'G'"):
+        simulate(ROT.parameters, t, velocity=records[0], outputs=["G"])

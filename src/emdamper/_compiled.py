@@ -352,3 +352,83 @@ def nonlinear_states(
                 slopes[b, k, j] = d[j]
             for i in range(n):
                 x[i] = guess[i]
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def linear_outputs(
+    Phi: NDArray[np.float64],
+    g_u: NDArray[np.float64],
+    g_d: NDArray[np.float64],
+    C: NDArray[np.float64],
+    d: NDArray[np.float64],
+    V: NDArray[np.float64],
+    foh: bool,
+    x0: NDArray[np.float64],
+    device: NDArray[np.int64],
+    record: NDArray[np.int64],
+    Y: NDArray[np.float64],
+) -> None:  # pragma: no cover - compiled
+    """``Y[b, o, k] = C[o] x_k + d[o] v_k`` for a plant driven by the speed alone.
+
+    The lean path of :func:`linear_states`: the single input column ``g_u``,
+    ``g_d`` of the speed record ``V[r]`` (shape ``(K,)``), and only the
+    requested output rows are written, batch rows in parallel; two-state
+    plants (an ideal force source) take an unrolled loop.
+    """
+    n = Phi.shape[1]
+    steps = V.shape[1]
+    outputs = C.shape[1]
+    for b in numba.prange(Y.shape[0]):
+        dv = device[b]
+        r = record[b]
+        if n == 2:
+            p00, p01, p10, p11 = Phi[dv, 0, 0], Phi[dv, 0, 1], Phi[dv, 1, 0], Phi[dv, 1, 1]
+            u0, u1, e0, e1 = g_u[dv, 0], g_u[dv, 1], g_d[dv, 0], g_d[dv, 1]
+            a, c = x0[b, 0], x0[b, 1]
+            c0, c1, dd = C[dv, 0, 0], C[dv, 0, 1], d[dv, 0]
+            for k in range(steps):
+                v = V[r, k]
+                Y[b, 0, k] = c0 * a + c1 * c + dd * v
+                for o in range(1, outputs):
+                    Y[b, o, k] = C[dv, o, 0] * a + C[dv, o, 1] * c + d[dv, o] * v
+                if k < steps - 1:
+                    slope = V[r, k + 1] - v if foh else 0.0
+                    a, c = (
+                        p00 * a + p01 * c + u0 * v + e0 * slope,
+                        p10 * a + p11 * c + u1 * v + e1 * slope,
+                    )
+        else:
+            x = x0[b].copy()
+            new = np.empty(n)
+            for k in range(steps):
+                v = V[r, k]
+                for o in range(outputs):
+                    acc = d[dv, o] * v
+                    for j in range(n):
+                        acc += C[dv, o, j] * x[j]
+                    Y[b, o, k] = acc
+                if k < steps - 1:
+                    slope = V[r, k + 1] - v if foh else 0.0
+                    for i in range(n):
+                        acc = g_u[dv, i] * v + g_d[dv, i] * slope
+                        for j in range(n):
+                            acc += Phi[dv, i, j] * x[j]
+                        new[i] = acc
+                    x[:] = new
+
+
+@numba.njit(cache=True, nogil=True)
+def first_irregular_sample(time: NDArray[np.float64], tolerance: float) -> int:  # pragma: no cover
+    """Index of the first sample that is not finite or breaks the uniform step, else -1.
+
+    The step is ``time[1] - time[0]``; sample ``k`` breaks it when
+    ``|time[k] - time[k-1] - step| > tolerance * step``. One pass, no
+    temporary arrays (a record may hold 1e7 samples).
+    """
+    step = time[1] - time[0]
+    for k in range(time.size):
+        if not np.isfinite(time[k]):
+            return k
+        if k > 0 and not np.abs(time[k] - time[k - 1] - step) <= tolerance * step:
+            return k
+    return -1

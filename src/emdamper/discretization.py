@@ -24,7 +24,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import expm
 
 from emdamper.errors import InputError
 from emdamper.plant import Plant
@@ -48,7 +47,7 @@ class Discrete:
     energy : dict of str to numpy.ndarray
         Per power term, ``W`` of shape ``(..., N, N)`` with ``N = n + 2 m``:
         the energy over a step is ``z_k^T W z_k`` [J].
-    integral : numpy.ndarray
+    integral : numpy.ndarray or None
         ``(..., n + m, N)``: ``integral @ z_k`` is the integral of ``w`` over
         the step (its ``v_eq`` and ``v`` rows give ``x_eq`` and the stroke).
 
@@ -59,20 +58,41 @@ class Discrete:
     G_u: Array
     G_d: Array
     energy: dict[str, Array]
-    integral: Array
+    integral: Array | None
 
 
-def _augmented(plant: Plant, dt: float) -> Array:
-    n, m = plant.n_states, plant.B.shape[-1]
-    shape = plant.A.shape[:-2]
-    M = np.zeros((*shape, n + 2 * m, n + 2 * m))
-    M[..., :n, :n] = plant.A
-    M[..., :n, n : n + m] = plant.B
+def _augmented(B: Array, A: Array, dt: float) -> Array:
+    n, m = A.shape[-1], B.shape[-1]
+    M = np.zeros((*A.shape[:-2], n + 2 * m, n + 2 * m))
+    M[..., :n, :n] = A
+    M[..., :n, n : n + m] = B
     M[..., n : n + m, n + m :] = np.eye(m) / dt
     return M
 
 
-def discretize(plant: Plant, dt: float, energy: bool = True) -> Discrete:
+def _exponential(X: Array) -> Array:
+    """``e^X`` for a batch of matrices whose diagonal blocks have norm <= 1/2.
+
+    A Taylor series of degree 18, by Horner's rule in batched products: its
+    remainder is below ``0.5^19 / 19!`` (about 1e-23) of the terms. Blocks
+    above the diagonal (Van Loan's ``Q``, the identity of an integral) enter
+    each term once, so their size does not slow the convergence. Used instead
+    of ``scipy.linalg.expm`` because that one loops over a batch in Python.
+    """
+    eye = np.broadcast_to(np.eye(X.shape[-1]), X.shape)
+    E = eye
+    for k in range(18, 0, -1):
+        E = eye + (X @ E) / k
+    return np.asarray(E)
+
+
+def discretize(
+    plant: Plant,
+    dt: float,
+    energy: bool = True,
+    integrals: bool = True,
+    columns: slice | None = None,
+) -> Discrete:
     """Sample ``plant`` at ``dt`` exactly (see the module docstring).
 
     Parameters
@@ -82,14 +102,26 @@ def discretize(plant: Plant, dt: float, energy: bool = True) -> Discrete:
     dt : float
         Step [s], > 0.
     energy : bool
-        Also compute the per-step energy forms (one more matrix exponential
+        Also compute the per-step energy forms (one more block exponential
         per power term).
+    integrals : bool
+        Also compute the integral of ``w`` over a step (``x_eq``, stroke).
+    columns : slice, optional
+        Only these input columns (the fast path drives the speed alone); the
+        energy forms need them all.
+
+    Returns
+    -------
+    Discrete
 
     """
     if not (isinstance(dt, float | int) and np.isfinite(dt) and dt > 0):
         raise InputError(f"dt = {dt!r} s is not allowed: dt must be finite and > 0")
     dt = float(dt)
-    n, m = plant.n_states, plant.B.shape[-1]
+    B = plant.B if columns is None else plant.B[..., columns]
+    if energy and B.shape[-1] != plant.B.shape[-1]:
+        raise ValueError("the energy forms need every input column")
+    n, m = plant.n_states, B.shape[-1]
     size = n + 2 * m
     # Work in energy-normalised states x~ = x sqrt(2 S_ii), where the stored
     # energy is |x~|^2 / 2: a stiff compliance's deflection and a mass's
@@ -98,22 +130,24 @@ def discretize(plant: Plant, dt: float, energy: bool = True) -> Discrete:
     weights = np.diagonal(plant.stored, axis1=-2, axis2=-1)
     scale = np.where(weights > 0, np.sqrt(2.0 * np.where(weights > 0, weights, 1.0)), 1.0)
     z_scale = np.concatenate([scale, np.ones((*scale.shape[:-1], 2 * m))], axis=-1)
-    M = _augmented(plant, dt) * z_scale[..., :, None] / z_scale[..., None, :]
-    # Integrals over the step by Van Loan's method, made safe for stiff
-    # devices: e^{-M^T t} in Van Loan's block grows like e^{|lambda| t}, so the
-    # blocks are taken over tau = h / 2^k with |M| tau <= 1/2 and the step is
-    # rebuilt by doubling, which only multiplies stable exponentials:
+    M = _augmented(B, plant.A, dt) * z_scale[..., :, None] / z_scale[..., None, :]
+    # Exponentials and integrals over tau = h / 2^k with |M| tau <= 1/2, then
+    # doubling back to h. Van Loan's block holds e^{-M^T t}, which grows like
+    # e^{|lambda| t} for a stiff device; doubling only multiplies stable
+    # exponentials:
     #   E(2 tau) = E(tau)^2,  I(2 tau) = I(tau) + E(tau) I(tau),
     #   W(2 tau) = W(tau) + E(tau)^T W(tau) E(tau).
     norm = float(np.max(np.linalg.norm(M, ord=1, axis=(-2, -1)))) * dt
     doublings = max(0, math.ceil(math.log2(norm / 0.5))) if norm > 0.5 else 0
     tau = dt / 2**doublings
-    eye = np.broadcast_to(np.eye(size), M.shape)
-    block = np.zeros((*M.shape[:-2], 2 * size, 2 * size))
-    block[..., :size, :size] = M
-    block[..., :size, size:] = eye
-    first = expm(block * tau)
-    step, integral = first[..., :size, :size], first[..., :size, size:]
+    width = 2 * size if integrals else size
+    block = np.zeros((*M.shape[:-2], width, width))
+    block[..., :size, :size] = M * tau
+    if integrals:
+        block[..., :size, size:] = np.eye(size) * tau
+    first = _exponential(block)
+    step = first[..., :size, :size]
+    integral = first[..., :size, size:] if integrals else None
     forms: dict[str, Array] = {}
     if energy:
         Mt = np.swapaxes(M, -1, -2)
@@ -122,21 +156,23 @@ def discretize(plant: Plant, dt: float, energy: bool = True) -> Discrete:
             Qz[..., : n + m, : n + m] = Q
             Qz = Qz / z_scale[..., :, None] / z_scale[..., None, :]
             block = np.zeros((*M.shape[:-2], 2 * size, 2 * size))
-            block[..., :size, :size] = -Mt
-            block[..., :size, size:] = Qz
-            block[..., size:, size:] = M
-            F = expm(block * tau)
+            block[..., :size, :size] = -Mt * tau
+            block[..., :size, size:] = Qz * tau
+            block[..., size:, size:] = M * tau
+            F = _exponential(block)
             forms[name] = np.swapaxes(F[..., size:, size:], -1, -2) @ F[..., :size, size:]
     for _ in range(doublings):
         step_t = np.swapaxes(step, -1, -2)
         forms = {k: W + step_t @ W @ step for k, W in forms.items()}
-        integral = integral + step @ integral
+        if integral is not None:
+            integral = integral + step @ integral
         step = step @ step
     # Back to the plant's coordinates: z~ = z * z_scale.
     outer = z_scale[..., :, None] * z_scale[..., None, :]
     forms = {k: 0.5 * (W + np.swapaxes(W, -1, -2)) * outer for k, W in forms.items()}
     step = step * z_scale[..., None, :] / z_scale[..., :, None]
-    integral = (integral * z_scale[..., None, :] / z_scale[..., :, None])[..., : n + m, :]
+    if integral is not None:
+        integral = (integral * z_scale[..., None, :] / z_scale[..., :, None])[..., : n + m, :]
     # The update comes from the same recursion as the energies, so that the
     # two are consistent to rounding even for stiff devices.
     Phi, G_u, G_d = step[..., :n, :n], step[..., :n, n : n + m], step[..., :n, n + m :]

@@ -22,7 +22,7 @@ second-order central differences of the record.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -216,22 +216,25 @@ def check_time(time: ArrayLike) -> float:
         the first offending sample.
 
     """
-    t = np.asarray(time, dtype=float)
+    from emdamper._compiled import first_irregular_sample
+
+    t = np.ascontiguousarray(time, dtype=float)
     if t.ndim != 1 or t.size < 2:
         raise InputError(f"time must be a 1-D array of at least 2 samples, got shape {t.shape}")
-    if not np.all(np.isfinite(t)):
-        index = int(np.flatnonzero(~np.isfinite(t))[0])
-        raise InputError(f"time[{index}] = {t[index]!r} s is not finite")
-    steps = np.diff(t)
-    h = float(steps[0])
-    if not h > 0:
+    h = float(t[1] - t[0])
+    if np.isfinite(h) and not h > 0:
         raise InputError(f"time must increase: time[1] = {t[1]!r} s follows time[0] = {t[0]!r} s")
-    bad = np.flatnonzero(np.abs(steps - h) > UNIFORM_TOLERANCE * h)
-    if bad.size:
-        i = int(bad[0])
+    index = int(first_irregular_sample(t, UNIFORM_TOLERANCE))
+    if index >= 0:
+        if not np.isfinite(t[index]) or not np.isfinite(h):
+            bad = (
+                index if not np.isfinite(t[index]) else int(np.flatnonzero(~np.isfinite(t[:2]))[0])
+            )
+            raise InputError(f"time[{bad}] = {float(t[bad])!r} s is not finite")
+        i = index - 1
         raise InputError(
-            f"time is not uniform: the step from time[{i}] = {t[i]!r} s to time[{i + 1}] = "
-            f"{t[i + 1]!r} s differs from the first step {h!r} s "
+            f"time is not uniform: the step from time[{i}] = {float(t[i])!r} s to time[{i + 1}] = "
+            f"{float(t[i + 1])!r} s differs from the first step {h!r} s "
             f"by more than {UNIFORM_TOLERANCE:g} of it"
         )
     return float((t[-1] - t[0]) / (t.size - 1))
@@ -253,8 +256,8 @@ def _records(
     samples: int,
     dt: float,
     hold: str,
-) -> tuple[Array, Array | None]:
-    """The input record ``U`` (records..., K, 3) and the displacement, if given."""
+) -> tuple[Array, Array | None, Array | None]:
+    """The speed and force records (records..., K) and the displacement, if given."""
     if (velocity is None) == (displacement is None):
         raise InputError("give exactly one of velocity [m/s] and displacement [m]")
     name = "velocity" if velocity is not None else "displacement"
@@ -267,14 +270,13 @@ def _records(
     if not np.all(np.isfinite(data)):
         raise InputError(f"{name} has a value that is not finite [{unit}]")
     speed = data if velocity is not None else _speed(data, dt, hold)
-    force = np.zeros_like(speed)
+    force = None
     if actuator_force is not None:
         force = np.asarray(actuator_force, dtype=float)
         if force.shape[-1:] != (samples,) or not np.all(np.isfinite(force)):
             raise InputError(f"actuator_force must be {samples} finite samples [N]")
-    speed, force = np.broadcast_arrays(speed, force)
-    U = np.stack([speed, force, np.zeros_like(speed)], axis=-1)
-    return U, (data if displacement is not None else None)
+        speed, force = np.broadcast_arrays(speed, force)
+    return speed, force, (data if displacement is not None else None)
 
 
 def _batch(
@@ -306,6 +308,7 @@ def simulate(
     limits: Limits | None = None,
     initial_state: ArrayLike | None = None,
     energy: bool = True,
+    outputs: Sequence[str] | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> Simulation:
     """Simulate the absorber for sampled inputs.
@@ -342,6 +345,11 @@ def simulate(
         state), shape ``(..., n)``; zero (rest) by default.
     energy : bool
         Compute the power terms, energies and balance residual.
+    outputs : sequence of str, optional
+        The signals wanted (names of :attr:`Simulation.signals`). A linear
+        run without energies and without a force command then computes only
+        these, in one fused pass (the fast path for long records and large
+        batches); otherwise every signal is returned.
     progress : callable, optional
         Called with the completed fraction (0 to 1) during long runs.
 
@@ -356,7 +364,9 @@ def simulate(
         raise InputError(f"hold = {hold!r} is not allowed: hold must be one of {', '.join(HOLDS)}")
     t = np.asarray(time, dtype=float)
     dt = check_time(t)
-    U, measured_displacement = _records(velocity, displacement, actuator_force, t.size, dt, hold)
+    speed, force, measured_displacement = _records(
+        velocity, displacement, actuator_force, t.size, dt, hold
+    )
     limits = limits if limits is not None else Limits()
     if mode == "current" and machine is not None and math.isfinite(machine.force_limit):
         limits = Limits(
@@ -369,8 +379,7 @@ def simulate(
         raise InputError("force and power limits do not apply to a shunted machine")
     nonlinear = limits.active
     plant = build_plant(params, gain, closure, machine, mode, fold_law=not nonlinear, R_ext=R_ext)
-    discrete = discretize(plant, dt, energy=energy)
-    shape, device, record = _batch(params.shape, U.shape[:-2])
+    shape, device, record = _batch(params.shape, speed.shape[:-1])
     n = plant.n_states
     x0 = np.zeros((len(device), n))
     if initial_state is not None:
@@ -380,7 +389,24 @@ def simulate(
                 f"initial_state must end in {n} finite values ({', '.join(plant.states)})"
             )
         x0[:] = np.broadcast_to(given, (*shape, n)).reshape(-1, n)
-    flat_U = np.ascontiguousarray(U.reshape(-1, t.size, 3))
+    if outputs is not None:
+        unknown = sorted(set(outputs) - set(plant.outputs) - {"velocity", "F_f", "x_eq", "stroke"})
+        if unknown:
+            raise InputError(
+                f"unknown output {unknown[0]!r}; signals are {', '.join(plant.outputs)}, ..."
+            )
+        lean = set(outputs) <= set(plant.outputs)
+        if lean and not nonlinear and not energy and force is None:
+            fast = discretize(plant, dt, energy=False, integrals=False, columns=slice(0, 1))
+            return _run_lean(
+                plant, fast, t, speed, shape, device, record, x0, hold, list(outputs), progress
+            )
+    discrete = discretize(plant, dt, energy=energy)
+    U = np.zeros((*speed.shape, 3))
+    U[..., 0] = speed
+    if force is not None:
+        U[..., 1] = force
+    flat_U = U.reshape(-1, t.size, 3)
     if nonlinear:
         from emdamper.nonlinear import run_nonlinear
 
@@ -392,6 +418,49 @@ def simulate(
     return _assemble(
         plant, discrete, t, shape, device, X, inputs, slopes, hold, measured_displacement, energy
     )
+
+
+def _run_lean(
+    plant: Plant,
+    discrete: Discrete,
+    time: Array,
+    speed: Array,
+    shape: tuple[int, ...],
+    device: Array,
+    record: Array,
+    x0: Array,
+    hold: str,
+    names: list[str],
+    progress: Callable[[float], None] | None,
+) -> Simulation:
+    from emdamper._compiled import linear_outputs
+
+    def rows(a: Array) -> Array:
+        return np.ascontiguousarray(a.reshape(-1, *a.shape[-2:]))
+
+    index = [plant.outputs.index(name) for name in names]
+    C = rows(plant.C[..., index, :])
+    d = np.ascontiguousarray(plant.D[..., index, 0].reshape(C.shape[0], len(index)))
+    V = np.ascontiguousarray(speed.reshape(-1, time.size))
+    Y = np.empty((len(device), len(index), time.size))
+    linear_outputs(
+        rows(discrete.Phi),
+        np.ascontiguousarray(rows(discrete.G_u)[..., 0]),
+        np.ascontiguousarray(rows(discrete.G_d)[..., 0]),
+        C,
+        d,
+        V,
+        hold == "foh",
+        x0,
+        device,
+        record,
+        Y,
+    )
+    if progress is not None:
+        progress(1.0)
+    signals = {name: Y[:, i].reshape(*shape, time.size) for i, name in enumerate(names)}
+    signals["velocity"] = np.broadcast_to(speed, (*shape, time.size))
+    return Simulation(time=time, signals=signals, balance=dict(plant.balance), hold=hold)
 
 
 def _run_linear(
@@ -473,24 +542,25 @@ def _assemble(
     n = plant.n_states
     W = np.concatenate([X, inputs], axis=-1)  # w_k = [x_k; u_k]
     C = np.concatenate([per_device(plant.C), per_device(plant.D)], axis=-1)
-    Y = np.einsum("bkw,bpw->bpk", W, C)
-    signals = {name: Y[:, i] for i, name in enumerate(plant.outputs)}
+    Y = W @ np.swapaxes(C, -1, -2)  # (batch, K, outputs)
+    signals = {name: Y[..., i] for i, name in enumerate(plant.outputs)}
     signals["velocity"] = inputs[..., 0]
     signals["F_f"] = inputs[..., 2]
     result_power: dict[str, Array] = {}
     result_energy: dict[str, Array] = {}
     stored = residual = None
     Z = np.concatenate([W, slopes], axis=-1)[:, :-1]  # z_k for each step
-    integral = np.einsum("bkz,bwz->bkw", Z, per_device(discrete.integral))
+    assert discrete.integral is not None
+    integral = Z @ np.swapaxes(per_device(discrete.integral), -1, -2)
     signals["x_eq"] = _cumulative(integral[..., 1])
     stroke = _cumulative(integral[..., n])
     if energy:
         for name, Q in plant.powers.items():
-            result_power[name] = np.einsum("bki,bij,bkj->bk", W, per_device(Q), W)
-            increments = np.einsum("bki,bij,bkj->bk", Z, per_device(discrete.energy[name]), Z)
+            result_power[name] = _quadratic(W, per_device(Q))
+            increments = _quadratic(Z, per_device(discrete.energy[name]))
             result_energy[name] = _cumulative(increments)
         S = per_device(plant.stored)
-        stored = np.einsum("bki,bij,bkj->bk", X, S, X)
+        stored = _quadratic(X, S)
         total = sum(sign * result_energy[k] for k, sign in plant.balance.items() if sign)
         residual = stored - stored[:, :1] - total
     if measured_displacement is not None:
@@ -511,6 +581,11 @@ def _assemble(
         balance=dict(plant.balance),
         hold=hold,
     )
+
+
+def _quadratic(vectors: Array, forms: Array) -> Array:
+    """``v_k^T Q v_k`` for every row ``v_k`` of ``vectors`` (batch, K, n), ``forms`` (batch, n, n)."""
+    return np.asarray(np.sum((vectors @ forms) * vectors, axis=-1))
 
 
 def _cumulative(increments: Array) -> Array:
