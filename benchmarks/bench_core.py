@@ -191,7 +191,10 @@ def main() -> None:
         bench_single(10**6)
         sweep = bench_sweep(10**5, 500, 200)
         feats = bench_features(10**5, 40)
-    print("\ntargets (issue 2, section 8):")
+    print(
+        "\ntargets (issue 2, section 8)"
+        + (" -- they are set for the full sizes:" if args.quick else ":")
+    )
     verdict = {True: "met", False: "MISSED"}
     control_ratio, floor_ratio = sweep
     print(f"  (b) >= 50x faster than looping python-control: {control_ratio:.0f}x")

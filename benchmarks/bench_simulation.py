@@ -129,19 +129,35 @@ def bench_batch(devices: int, samples: int) -> float:
 
 
 def bench_nonlinear(samples: int) -> float:
+    from emdamper.nonlinear import run_nonlinear
+    from emdamper.simulation import _run_linear
+
     p = ROT.parameters
     t = np.arange(samples) * 1e-4
     v = 0.3 * np.sin(2 * np.pi * 5 * t)
     limits = Limits(force=300.0, power=200.0, coulomb=20.0)
     simulate(p, t[:100], velocity=v[:100], c_a=3000.0, limits=limits)
+    # The two time-stepping engines on the same plant and record.
+    plant = build_plant(p, 3000.0, fold_law=False)
+    discrete = discretize(plant, 1e-4, energy=False)
+    U = np.zeros((1, samples, 3))
+    U[0, :, 0] = v
+    index, x0 = np.zeros(1, dtype=np.int64), np.zeros((1, 2))
+    args = (U, "foh", x0, index, index)
+    linear_engine = best_time(lambda: _run_linear(discrete, *args, None))
+    nonlinear_engine = best_time(
+        lambda: run_nonlinear(discrete, plant, *args, 3000.0, "free-end", limits, None)
+    )
     linear = best_time(lambda: simulate(p, t, velocity=v, c_a=3000.0), repeat=2)
     nonlinear = best_time(lambda: simulate(p, t, velocity=v, c_a=3000.0, limits=limits), repeat=2)
     rows = [
+        ("linear engine (states, inputs, slopes)", linear_engine, ""),
+        ("nonlinear engine: force/power limits + friction", nonlinear_engine, ""),
         ("emdamper.simulate, linear (every signal and energy)", linear, ""),
-        ("emdamper.simulate, force/power limits + friction", nonlinear, ""),
+        ("emdamper.simulate, nonlinear (every signal and energy)", nonlinear, ""),
     ]
-    report(f"(3) nonlinear engine, {samples:.0e} samples", rows, linear)
-    return nonlinear / linear
+    report(f"(3) nonlinear engine, {samples:.0e} samples", rows, linear_engine)
+    return nonlinear_engine / linear_engine
 
 
 def main() -> None:
@@ -160,14 +176,16 @@ def main() -> None:
         batch = bench_batch(1000, 10**4)
         nonlinear = bench_nonlinear(10**6)
     verdict = {True: "met", False: "MISSED"}
-    print("\ntargets (issue 3, section 6):")
+    print(
+        "\ntargets (issue 3, section 6)"
+        + (" -- they are set for the full sizes:" if args.quick else ":")
+    )
     print(f"  (1) >= 100x faster than lsim: {lsim:.0f}x -> {verdict[lsim >= 100]}")
     print(f"      >= 100x faster than forced_response: {forced:.0f}x -> {verdict[forced >= 100]}")
     print(f"      within 3x of the compiled scalar floor: {floor:.2f}x -> {verdict[floor <= 3]}")
     print(f"  (2) batch within 3x of writing the output: {batch:.2f}x -> {verdict[batch <= 3]}")
-    print(
-        f"  (3) nonlinear within 3x of linear per sample: {nonlinear:.2f}x -> {verdict[nonlinear <= 3]}"
-    )
+    ok = verdict[nonlinear <= 3]
+    print(f"  (3) nonlinear engine within 3x of the linear one: {nonlinear:.2f}x -> {ok}")
 
 
 if __name__ == "__main__":

@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 __all__ = ["run_nonlinear"]
 
 Array = NDArray[np.float64]
+Index = NDArray[np.int64]
 
 
 def run_nonlinear(
@@ -36,8 +37,8 @@ def run_nonlinear(
     U: Array,
     hold: str,
     x0: Array,
-    device: Array,
-    record: Array,
+    device: Index,
+    record: Index,
     c_a: float,
     closure: str,
     limits: Limits,

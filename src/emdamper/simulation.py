@@ -39,6 +39,7 @@ from emdamper.plant import Plant, build_plant
 __all__ = ["Limits", "Simulation", "check_time", "segments", "simulate"]
 
 Array = NDArray[np.float64]
+Index = NDArray[np.int64]
 
 #: Relative tolerance on the uniformity of the time samples.
 UNIFORM_TOLERANCE = 1e-6
@@ -281,7 +282,7 @@ def _records(
 
 def _batch(
     plant_shape: tuple[int, ...], record_shape: tuple[int, ...]
-) -> tuple[tuple[int, ...], Any, Any]:
+) -> tuple[tuple[int, ...], NDArray[np.int64], NDArray[np.int64]]:
     try:
         shape = np.broadcast_shapes(plant_shape, record_shape)
     except ValueError:
@@ -426,8 +427,8 @@ def _run_lean(
     time: Array,
     speed: Array,
     shape: tuple[int, ...],
-    device: Array,
-    record: Array,
+    device: Index,
+    record: Index,
     x0: Array,
     hold: str,
     names: list[str],
@@ -468,8 +469,8 @@ def _run_linear(
     U: Array,
     hold: str,
     x0: Array,
-    device: Array,
-    record: Array,
+    device: Index,
+    record: Index,
     progress: Callable[[float], None] | None,
 ) -> tuple[Array, Array, Array]:
     from emdamper._compiled import linear_states
@@ -526,7 +527,7 @@ def _assemble(
     discrete: Discrete,
     time: Array,
     shape: tuple[int, ...],
-    device: Array,
+    device: Index,
     X: Array,
     inputs: Array,
     slopes: Array,
@@ -584,7 +585,7 @@ def _assemble(
 
 
 def _quadratic(vectors: Array, forms: Array) -> Array:
-    """``v_k^T Q v_k`` for every row ``v_k`` of ``vectors`` (batch, K, n), ``forms`` (batch, n, n)."""
+    """``v_k^T Q v_k`` for each row of ``vectors`` (batch, K, n); ``forms`` is (batch, n, n)."""
     return np.asarray(np.sum((vectors @ forms) * vectors, axis=-1))
 
 
