@@ -4,8 +4,6 @@ import re
 import shlex
 from pathlib import Path
 
-import pytest
-
 from emdamper.cli import main
 
 README = (Path(__file__).parent.parent / "README.md").read_text()
@@ -15,9 +13,11 @@ def blocks(language):
     return re.findall(rf"```{language}\n(.*?)```", README, flags=re.S)
 
 
-@pytest.mark.parametrize("index", range(len(blocks("python"))))
-def test_python_examples_run(index):
-    exec(compile(blocks("python")[index], f"README example {index}", "exec"), {})
+def test_python_examples_run_in_order():
+    # The examples build on each other, as a reader would run them.
+    namespace: dict[str, object] = {}
+    for index, block in enumerate(blocks("python")):
+        exec(compile(block, f"README example {index}", "exec"), namespace)
 
 
 def test_setup_block_has_the_two_commands():
