@@ -261,3 +261,12 @@ def test_no_progress_output_when_not_a_terminal(capsys):
         capsys, "simulate", "rot", "--sine", "0.02,5", "--duration", "2", "--dt", "1e-5"
     )
     assert code == 0 and err == ""
+
+
+def test_progress_bar_on_a_terminal(capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    code = main(["simulate", "rot", "--sine", "0.02,5", "--duration", "1", "--dt", "1e-4"])
+    err = capsys.readouterr().err
+    assert code == 0 and "simulate: [" in err and "100%" in err

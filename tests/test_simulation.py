@@ -120,6 +120,11 @@ def test_energy_terms_are_integrals_of_the_powers():
         scale = np.max(np.abs(run.energy[name])) + 1e-30
         assert np.max(np.abs(trapezoid - run.energy[name])) <= 1e-5 * scale, name
     assert np.all(run.energy["dissipated_eq"][1:] > 0)
+    # The stored-energy rate integrates to the change of stored energy.
+    stored_change = run.stored_energy - run.stored_energy[0]
+    assert np.max(np.abs(run.energy["stored_rate"] - stored_change)) <= 1e-9 * np.max(
+        np.abs(stored_change)
+    )
     # The power terms of MODEL.md balance instantaneously, too.
     total = sum(run.balance[k] * v for k, v in run.power.items())
     stored_rate = np.gradient(run.stored_energy, 1e-4)
@@ -206,7 +211,8 @@ def test_open_and_short_circuit_damping():
     short = shunted_impedance(EHA.parameters, MACHINE, 0.0, s)
     open_ = shunted_impedance(EHA.parameters, MACHINE, math.inf, s)
     assert_allclose(open_, evaluate(EHA.parameters, "H_v", 0.0), rtol=1e-12)
-    c_short = MACHINE.force_constant * MACHINE.emf_constant / MACHINE.R
+    c_short = MACHINE.short_circuit_damping
+    assert_allclose(c_short, 0.5 * 0.5 / ((0.5 / 60) ** 2 * 0.2), rtol=1e-14)
     expected = 1.0 / (1.0 / (EHA.parameters.c_eq + c_short) + 1.0 / EHA.parameters.c_1)
     assert_allclose(short, expected, rtol=1e-12)
 

@@ -100,6 +100,14 @@ class Machine:
         return self.force_constant * self.current_limit
 
     @property
+    def short_circuit_damping(self) -> float:
+        """``k_t k_e / (tau_m^2 R)`` [N s/m]: the DC damping with the terminals shorted.
+
+        The open-circuit damping is zero: no current flows.
+        """
+        return self.force_constant * self.emf_constant / self.R if self.R > 0 else math.inf
+
+    @property
     def loop_rate(self) -> float:
         """``2 pi bandwidth_hz`` [1/s]: inverse time constant of the current loop."""
         return 2.0 * math.pi * self.bandwidth_hz

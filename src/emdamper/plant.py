@@ -96,6 +96,13 @@ def _form(alpha: Array, beta: Array) -> Array:
     return 0.5 * (outer + np.swapaxes(outer, -1, -2))
 
 
+def _form_matrix(S_w: Array, rate: Array) -> Array:
+    """Symmetric form of ``2 w^T S_w R w`` where ``x' = R w`` (rows of ``R`` are states)."""
+    n = rate.shape[-2]
+    product = S_w[..., :, :n] @ rate  # (size, size): S x' in w
+    return product + np.swapaxes(product, -1, -2)
+
+
 def build_plant(
     params: Parameters,
     c_a: float = 0.0,
@@ -255,6 +262,12 @@ def build_plant(
     for index, weight in stored_rows:
         stored[..., index, index] = weight
     del zero
+    # dE/dt = 2 x^T S x' = 2 x^T S (A x + B u), as a form in w: reported
+    # (weight 0), since it is the left-hand side of the balance.
+    S_w = np.zeros((*shape, size, size))
+    S_w[..., :n, :n] = stored
+    powers["stored_rate"] = _form_matrix(S_w, rate)
+    balance["stored_rate"] = 0.0
     return Plant(
         A=np.ascontiguousarray(rate[..., :n]),
         B=np.ascontiguousarray(rate[..., n:]),
