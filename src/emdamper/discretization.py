@@ -60,6 +60,13 @@ class Discrete:
     energy: dict[str, Array]
     integral: Array | None
 
+    def flat(self) -> tuple[Array, Array, Array]:
+        """``Phi``, ``G_u``, ``G_d``, device axes flattened and contiguous (for the kernels)."""
+        return tuple(  # type: ignore[return-value]
+            np.ascontiguousarray(a.reshape(-1, *a.shape[-2:]))
+            for a in (self.Phi, self.G_u, self.G_d)
+        )
+
 
 def _augmented(B: Array, A: Array, dt: float) -> Array:
     n, m = A.shape[-1], B.shape[-1]

@@ -48,10 +48,7 @@ def run_nonlinear(
     from emdamper._compiled import nonlinear_states
     from emdamper.simulation import segments
 
-    def rows(a: Array) -> Array:
-        return np.ascontiguousarray(a.reshape(-1, *a.shape[-2:]))
-
-    Phi, G_u, G_d = rows(discrete.Phi), rows(discrete.G_u), rows(discrete.G_d)
+    Phi, G_u, G_d = discrete.flat()
     batch, samples = len(device), U.shape[1]
     X = np.empty((batch, samples, plant.n_states))
     inputs = np.empty((batch, samples, 3))

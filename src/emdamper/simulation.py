@@ -436,27 +436,14 @@ def _run_lean(
 ) -> Simulation:
     from emdamper._compiled import linear_outputs
 
-    def rows(a: Array) -> Array:
-        return np.ascontiguousarray(a.reshape(-1, *a.shape[-2:]))
-
     index = [plant.outputs.index(name) for name in names]
-    C = rows(plant.C[..., index, :])
+    C = np.ascontiguousarray(plant.C[..., index, :].reshape(-1, len(index), plant.n_states))
     d = np.ascontiguousarray(plant.D[..., index, 0].reshape(C.shape[0], len(index)))
     V = np.ascontiguousarray(speed.reshape(-1, time.size))
     Y = np.empty((len(device), len(index), time.size))
-    linear_outputs(
-        rows(discrete.Phi),
-        np.ascontiguousarray(rows(discrete.G_u)[..., 0]),
-        np.ascontiguousarray(rows(discrete.G_d)[..., 0]),
-        C,
-        d,
-        V,
-        hold == "foh",
-        x0,
-        device,
-        record,
-        Y,
-    )
+    Phi, G_u, G_d = discrete.flat()
+    g_u, g_d = np.ascontiguousarray(G_u[..., 0]), np.ascontiguousarray(G_d[..., 0])
+    linear_outputs(Phi, g_u, g_d, C, d, V, hold == "foh", x0, device, record, Y)
     if progress is not None:
         progress(1.0)
     signals = {name: Y[:, i].reshape(*shape, time.size) for i, name in enumerate(names)}
@@ -475,10 +462,7 @@ def _run_linear(
 ) -> tuple[Array, Array, Array]:
     from emdamper._compiled import linear_states
 
-    def rows(a: Array) -> Array:
-        return np.ascontiguousarray(a.reshape(-1, *a.shape[-2:]))
-
-    Phi, G_u, G_d = rows(discrete.Phi), rows(discrete.G_u), rows(discrete.G_d)
+    Phi, G_u, G_d = discrete.flat()
     X = np.empty((len(device), U.shape[1], Phi.shape[-1]))
     for rows_, times_, done in segments(len(device), U.shape[1]):
         start = X[rows_, times_.start] if times_.start else x0[rows_]
