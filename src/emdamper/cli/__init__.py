@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 
 from emdamper import __version__
-from emdamper.cli import frequency, time
+from emdamper.cli import frequency, time, vehicle
 from emdamper.cli.common import Parser
 from emdamper.errors import InputError
 
@@ -26,6 +26,7 @@ def _parser() -> Parser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     frequency.register(sub)
     time.register(sub)
+    vehicle.register(sub)
     return parser
 
 

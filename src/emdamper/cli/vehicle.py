@@ -1,0 +1,185 @@
+"""Vehicle commands: ``ride`` and ``transmissibility``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+import numpy as np
+
+from emdamper.cli.common import add_frequencies, emit, frequencies, number
+from emdamper.comparison import format_number, json_number
+from emdamper.io import load_device
+from emdamper.io.machines import read_machine
+from emdamper.io.vehicles import load_vehicle
+from emdamper.network import CLOSURES
+from emdamper.ride import (
+    LAWS,
+    QUANTITIES,
+    Law,
+    RideModel,
+    build_ride,
+    ride_metrics,
+    transmissibility,
+)
+from emdamper.road import CLASSES
+
+__all__ = ["register"]
+
+_METRIC_UNITS = {
+    "body_acceleration_rms": "m/s^2",
+    "weighted_body_acceleration_rms": "m/s^2",
+    "weighted_body_acceleration_rms_wd": "m/s^2",
+    "suspension_deflection_rms": "m",
+    "tyre_deflection_rms": "m",
+    "dynamic_tyre_load_rms": "N",
+    "dynamic_load_ratio": "-",
+    "absorber_force_rms": "N",
+    "actuator_force_rms": "N",
+    "mean_power_dissipated": "W",
+    "mean_power_harvestable": "W",
+}
+
+
+def _model(spec: str, args: argparse.Namespace) -> RideModel:
+    vehicle = load_vehicle(args.vehicle)
+    law = Law(args.law, args.c_a, args.closure, args.alpha)
+    machine = read_machine(args.machine) if args.machine else None
+    mode = "shunt" if args.r_ext is not None else ("current" if machine else "ideal")
+    if spec.lower() == "none":
+        return build_ride(vehicle, None, law, label="none")
+    if spec.lower() == "ideal":
+        return build_ride(vehicle, "ideal", law, label="ideal")
+    device = load_device(spec)
+    return build_ride(vehicle, device.parameters, law, machine, mode, args.r_ext, label=device.name)
+
+
+def _metrics(model: RideModel, args: argparse.Namespace) -> dict[str, Any]:
+    metrics = ride_metrics(model, args.road_class, args.speed).as_dict()
+    return metrics
+
+
+def _ride(args: argparse.Namespace) -> None:
+    specs = args.compare.split(",") if args.compare else [args.device]
+    results = {}
+    for spec in specs:
+        model = _model(spec.strip(), args)
+        results[model.label] = _metrics(model, args)
+    for name, metrics in results.items():
+        if not metrics["stable"]:
+            modes = ", ".join(
+                f"{m['frequency_hz']:.3g} Hz (growth {m['growth_rate']:.3g} 1/s)"
+                for m in metrics["unstable_modes"]
+            )
+            sys.stderr.write(f"emdamper: {name}: the closed loop is unstable: {modes}\n")
+    if args.format == "json":
+        clean = {
+            n: {k: (json_number(v) if isinstance(v, float) else v) for k, v in m.items()}
+            for n, m in results.items()
+        }
+        sys.stdout.write(
+            json.dumps(clean if args.compare else clean[next(iter(clean))], indent=2) + "\n"
+        )
+        return
+    names = list(results)
+    width = max(12, *(len(n) for n in names))
+    lines = [f"{'metric':<34} {'unit':<6} " + " ".join(f"{n:>{width}}" for n in names)]
+    for key, unit in _METRIC_UNITS.items():
+        lines.append(
+            f"{key:<34} {unit:<6} "
+            + " ".join(f"{format_number(results[n][key]):>{width}}" for n in names)
+        )
+    lines.append(
+        f"{'comfort (ISO 2631-1)':<34} {'':<6} "
+        + " | ".join(results[n]["comfort"] or "-" for n in names)
+    )
+    lines.append(
+        f"{'stable':<34} {'':<6} "
+        + " ".join(f"{format_number(results[n]['stable']):>{width}}" for n in names)
+    )
+    sys.stdout.write("\n".join(lines) + "\n")
+
+
+def _transmissibility(args: argparse.Namespace) -> None:
+    model = _model(args.device, args)
+    f = frequencies(args)
+    values = transmissibility(model, args.quantity, f)
+    # Phase on the branch of the lowest frequency's principal value, unwrapped.
+    phase = np.degrees(np.unwrap(np.angle(values)))
+    if args.format == "json":
+        data = {
+            "device": model.label,
+            "quantity": args.quantity,
+            "unit": f"{QUANTITIES[args.quantity]} per m",
+            "frequency_hz": f.tolist(),
+            "real": values.real.tolist(),
+            "imag": values.imag.tolist(),
+            "magnitude": np.abs(values).tolist(),
+            "phase_deg": phase.tolist(),
+        }
+        emit(json.dumps(data) + "\n", args)
+        return
+    rows = [
+        f"{a!r},{z.real!r},{z.imag!r},{abs(z)!r},{p!r}"
+        for a, z, p in zip(f.tolist(), values.tolist(), phase.tolist(), strict=True)
+    ]
+    emit("\n".join(["frequency_hz,real,imag,magnitude,phase_deg", *rows]) + "\n", args)
+
+
+def _add_common(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--vehicle",
+        required=True,
+        metavar="PRESET|FILE",
+        help="quarter-car preset (matlab, passenger) or TOML file",
+    )
+    p.add_argument("--law", choices=LAWS, default="viscous", help="control law (default viscous)")
+    p.add_argument("--c-a", type=number, default=0.0, metavar="X", help="law gain c_a [N s/m]")
+    p.add_argument("--closure", choices=CLOSURES, default="free-end", help="viscous-law closure")
+    p.add_argument(
+        "--alpha", type=number, default=0.5, help="hybrid blend: 1 skyhook, 0 groundhook"
+    )
+    p.add_argument(
+        "--machine", metavar="FILE", help="machine TOML file: current loop (or shunt with --r-ext)"
+    )
+    p.add_argument("--r-ext", type=number, metavar="OHM", help="shunt resistance [ohm]")
+
+
+def _road_class(text: str) -> str:
+    if text.upper() not in CLASSES or len(text) != 1:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not an ISO 8608 class ({', '.join(CLASSES)})"
+        )
+    return text.upper()
+
+
+def register(sub: Any) -> None:
+    """Add ``ride`` and ``transmissibility``."""
+    p = sub.add_parser("ride", help="stationary ride metrics on an ISO 8608 road (quarter car)")
+    p.add_argument(
+        "device",
+        metavar="DEVICE",
+        help="preset, TOML file, 'none' (passive only) or 'ideal' (ideal actuator)",
+    )
+    _add_common(p)
+    p.add_argument("--road-class", type=_road_class, required=True, metavar="A..H")
+    p.add_argument("--speed", type=number, required=True, metavar="V", help="vehicle speed [m/s]")
+    p.add_argument(
+        "--compare",
+        metavar="D1,D2,...",
+        help="compare several devices (none, ideal, presets, files)",
+    )
+    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.set_defaults(handler=_ride)
+
+    p = sub.add_parser("transmissibility", help="response per unit road displacement (quarter car)")
+    p.add_argument("device", metavar="DEVICE")
+    _add_common(p)
+    p.add_argument("--quantity", choices=tuple(QUANTITIES), required=True)
+    add_frequencies(p)
+    p.add_argument("--format", choices=("csv", "json"), default="csv")
+    p.add_argument("--output", metavar="FILE", help="write to FILE instead of standard output")
+    p.add_argument("--force", action="store_true", help="overwrite FILE")
+    p.set_defaults(handler=_transmissibility)

@@ -1,0 +1,124 @@
+"""ISO 2631-1 frequency weightings and comfort bands.
+
+Each weighting is the product of four factors (ISO 2631-1:1997, Annex A;
+parameters as tabulated in ISO 8041), with ``omega_i = 2 pi f_i``:
+
+* high-pass band limit ``s^2 / (s^2 + sqrt(2) omega_1 s + omega_1^2)``;
+* low-pass band limit ``omega_2^2 / (s^2 + sqrt(2) omega_2 s + omega_2^2)``;
+* acceleration-velocity transition
+  ``(1 + s/omega_3) / (1 + s/(Q_4 omega_4) + s^2/omega_4^2)``;
+* upward step ``(s^2 + s omega_5/Q_5 + omega_5^2) / (s^2 + s omega_6/Q_6 + omega_6^2)``
+  (absent for ``Wd``).
+
+``Wk`` (vertical, seated): ``f1 = 0.4``, ``f2 = 100``, ``f3 = f4 = 12.5`` Hz,
+``Q4 = 0.63``, ``f5 = 2.37`` Hz, ``Q5 = 0.91``, ``f6 = 3.35`` Hz, ``Q6 = 0.91``.
+``Wd`` (horizontal): ``f1 = 0.4``, ``f2 = 100``, ``f3 = f4 = 2`` Hz, ``Q4 = 0.63``.
+
+The weighting is realised as a cascade of the four second-order sections (far
+better conditioned than one eighth-order polynomial), so that weighted RMS
+values follow exactly from a Lyapunov equation of the augmented system.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import signal
+
+from emdamper.errors import InputError
+
+__all__ = ["COMFORT_BANDS", "WEIGHTINGS", "Weighting", "comfort_band", "weighting"]
+
+Array = NDArray[np.float64]
+
+#: Reactions to vibration against the weighted RMS acceleration [m/s^2]
+#: (ISO 2631-1:1997, Annex C.2.3, public transport); the bands overlap.
+COMFORT_BANDS: tuple[tuple[float, float, str], ...] = (
+    (0.0, 0.315, "not uncomfortable"),
+    (0.315, 0.63, "a little uncomfortable"),
+    (0.5, 1.0, "fairly uncomfortable"),
+    (0.8, 1.6, "uncomfortable"),
+    (1.25, 2.5, "very uncomfortable"),
+    (2.0, math.inf, "extremely uncomfortable"),
+)
+
+
+def comfort_band(weighted_rms: float) -> str:
+    """The ISO 2631-1 reaction(s) for a weighted RMS acceleration [m/s^2], joined by " / "."""
+    labels = [label for low, high, label in COMFORT_BANDS if low <= weighted_rms < high]
+    return " / ".join(labels)
+
+
+@dataclass(frozen=True)
+class Weighting:
+    """A frequency weighting as second-order sections ``(numerator, denominator)`` in ``s``."""
+
+    name: str
+    sections: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...]
+
+    def __call__(self, frequency_hz: ArrayLike) -> NDArray[np.complex128]:
+        """The weighting's complex response at ``frequency_hz`` [Hz]."""
+        s = 2j * np.pi * np.asarray(frequency_hz, dtype=float)
+        value = np.ones_like(s)
+        for num, den in self.sections:
+            value = value * np.polyval(num, s) / np.polyval(den, s)
+        return np.asarray(value, dtype=np.complex128)
+
+    def state_space(self) -> tuple[Array, Array, Array, Array]:
+        """``(A, B, C, D)`` of the cascade (single input, single output)."""
+        A = np.zeros((0, 0))
+        B = np.zeros((0, 1))
+        C = np.zeros((1, 0))
+        D = np.ones((1, 1))
+        for num, den in self.sections:
+            a2, b2, c2, d2 = signal.tf2ss(num, den)
+            n1, n2 = A.shape[0], a2.shape[0]
+            A_new = np.zeros((n1 + n2, n1 + n2))
+            A_new[:n1, :n1] = A
+            A_new[n1:, :n1] = b2 @ C
+            A_new[n1:, n1:] = a2
+            B = np.vstack([B, b2 @ D])
+            C = np.hstack([d2 @ C, c2])
+            D = d2 @ D
+            A = A_new
+        return A, B, C, D
+
+
+def _sections(
+    f1: float,
+    f2: float,
+    f3: float,
+    f4: float,
+    q4: float,
+    step: tuple[float, float, float, float] | None,
+) -> Weighting:
+    w1, w2, w3, w4 = (2 * math.pi * f for f in (f1, f2, f3, f4))
+    sections = [
+        ((1.0, 0.0, 0.0), (1.0, math.sqrt(2) * w1, w1**2)),
+        ((w2**2,), (1.0, math.sqrt(2) * w2, w2**2)),
+        ((w4**2 / w3, w4**2), (1.0, w4 / q4, w4**2)),
+    ]
+    if step is not None:
+        f5, q5, f6, q6 = step
+        w5, w6 = 2 * math.pi * f5, 2 * math.pi * f6
+        sections.append(((1.0, w5 / q5, w5**2), (1.0, w6 / q6, w6**2)))
+    return Weighting("", tuple(sections))
+
+
+WEIGHTINGS = {
+    "Wk": Weighting(
+        "Wk", _sections(0.4, 100.0, 12.5, 12.5, 0.63, (2.37, 0.91, 3.35, 0.91)).sections
+    ),
+    "Wd": Weighting("Wd", _sections(0.4, 100.0, 2.0, 2.0, 0.63, None).sections),
+}
+
+
+def weighting(name: str) -> Weighting:
+    """``Wk`` or ``Wd``."""
+    try:
+        return WEIGHTINGS[name]
+    except KeyError:
+        raise InputError(f"weighting {name!r} is not one of {', '.join(WEIGHTINGS)}") from None

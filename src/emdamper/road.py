@@ -1,0 +1,193 @@
+"""Road inputs: ISO 8608 random profiles and deterministic events.
+
+ISO 8608 describes a road by the one-sided PSD of its vertical displacement
+against spatial frequency, ``G_d(n) = G_d(n0) (n / n0)^-w``, with
+``n0 = 0.1`` cycles/m and ``w = 2`` (any ``w`` is allowed here). The classes
+A to H have ``G_d(n0)`` at geometric means ``16e-6 * 4^k`` m^3 (A: 16e-6,
+B: 64e-6, C: 256e-6 ... H: 262144e-6), each class spanning a factor 2 either
+side (A starts at 0).
+
+Two conventions, both one-sided:
+
+* spatial frequency ``n`` [cycles/m]: ``G_d(n)`` [m^3], reference ``n0 = 0.1``;
+* angular spatial frequency ``Omega = 2 pi n`` [rad/m]: ``G_d(Omega) =
+  G_d(n) / (2 pi)`` [m^3/rad], reference ``Omega0 = 1 rad/m``, so that class
+  A has ``G_d(Omega0) = 1e-6`` m^3 for ``w = 2``.
+
+At a speed ``V`` [m/s] the temporal frequency is ``f = n V``: the
+displacement PSD is ``G_z(f) = G_d(f/V) / V`` [m^2/Hz] and the road-speed
+PSD ``(2 pi f)^2 G_z(f)``, which for ``w = 2`` is the constant
+``4 pi^2 G_d(n0) n0^2 V``: white, so stationary responses follow from a
+Lyapunov equation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from emdamper.errors import InputError
+from emdamper.parameters import validate_value
+from emdamper.signals import Record, times
+
+__all__ = [
+    "CLASSES",
+    "N0",
+    "OMEGA0",
+    "bump",
+    "class_roughness",
+    "displacement_psd",
+    "displacement_psd_angular",
+    "pothole",
+    "random_road",
+    "road_step",
+    "temporal_psd",
+    "velocity_psd",
+]
+
+Array = NDArray[np.float64]
+CLASSES = "ABCDEFGH"
+N0 = 0.1  # [cycles/m]
+OMEGA0 = 1.0  # [rad/m]
+
+
+def class_roughness(road_class: str) -> tuple[float, float, float]:
+    """``G_d(n0)`` of an ISO 8608 class: (lower bound, geometric mean, upper bound) [m^3].
+
+    Examples
+    --------
+    >>> class_roughness("C")
+    (0.000128, 0.000256, 0.000512)
+
+    """
+    key = road_class.strip().upper() if isinstance(road_class, str) else ""
+    if len(key) != 1 or key not in CLASSES:
+        raise InputError(f"road class {road_class!r} is not one of {', '.join(CLASSES)}")
+    mean = 16e-6 * 4 ** CLASSES.index(key)
+    return (0.0 if key == "A" else mean / 2, mean, mean * 2)
+
+
+def _roughness(road: str | float) -> float:
+    if isinstance(road, str):
+        return class_roughness(road)[1]
+    return float(validate_value("G_d(n0)", road, "m^3", "finite and > 0", 0.0, False))
+
+
+def _waviness(w: float) -> float:
+    return float(validate_value("w", w, "-", "finite and > 0", 0.0, False))
+
+
+def displacement_psd(n: ArrayLike, road: str | float, w: float = 2.0) -> Array:
+    """``G_d(n) = G_d(n0) (n/n0)^-w`` [m^3] at spatial frequencies ``n`` [cycles/m].
+
+    ``road`` is a class letter (its geometric mean) or ``G_d(n0)`` [m^3].
+    """
+    n = np.asarray(n, dtype=float)
+    return np.asarray(_roughness(road) * (n / N0) ** -_waviness(w))
+
+
+def displacement_psd_angular(omega: ArrayLike, road: str | float, w: float = 2.0) -> Array:
+    """``G_d(Omega)`` [m^3/rad] at angular spatial frequencies ``Omega`` [rad/m].
+
+    ``G_d(Omega) = G_d(n = Omega / 2 pi) / (2 pi)``, i.e.
+    ``G_d(Omega0) (Omega/Omega0)^-w`` with ``G_d(Omega0) = G_d(n0) (2 pi n0 / Omega0)^w / (2 pi)``.
+    """
+    omega = np.asarray(omega, dtype=float)
+    return displacement_psd(omega / (2 * math.pi), road, w) / (2 * math.pi)
+
+
+def temporal_psd(frequency_hz: ArrayLike, speed: float, road: str | float, w: float = 2.0) -> Array:
+    """Road displacement PSD at a speed, ``G_z(f) = G_d(f/V)/V`` [m^2/Hz]."""
+    V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+    f = np.asarray(frequency_hz, dtype=float)
+    return displacement_psd(f / V, road, w) / V
+
+
+def velocity_psd(frequency_hz: ArrayLike, speed: float, road: str | float, w: float = 2.0) -> Array:
+    """Road-speed PSD ``(2 pi f)^2 G_z(f)`` [(m/s)^2/Hz]; constant for ``w = 2``."""
+    f = np.asarray(frequency_hz, dtype=float)
+    return (2 * math.pi * f) ** 2 * temporal_psd(f, speed, road, w)
+
+
+def random_road(
+    road: str | float,
+    speed: float,
+    duration: float,
+    dt: float,
+    seed: int | np.random.Generator | None = None,
+    w: float = 2.0,
+    n_band: tuple[float, float] = (0.011, 2.83),
+) -> Record:
+    """A seeded realisation of an ISO 8608 road as driven at ``speed``.
+
+    Spectral synthesis: on the grid of the record's discrete Fourier
+    transform, every bin inside the spatial band ``n_band`` [cycles/m] (ISO
+    8608's 0.011 to 2.83 by default) gets the amplitude of
+    ``G_z(f) df`` and a uniform random phase; the inverse transform gives a
+    periodic record whose periodogram equals ``G_z`` on the band.
+
+    Returns
+    -------
+    Record
+        Road displacement [m] and its exact speed [m/s] (the derivative of
+        the same sum of sines).
+
+    """
+    V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+    t = times(duration, dt)
+    size = t.size
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    f = np.fft.rfftfreq(size, dt)
+    df = 1.0 / (size * dt)
+    inside = (f >= n_band[0] * V) & (f <= n_band[1] * V) & (f > 0)
+    amplitude = np.zeros_like(f)
+    amplitude[inside] = np.sqrt(2.0 * temporal_psd(f[inside], V, road, w) * df)
+    phase = rng.uniform(0.0, 2 * math.pi, f.size)
+    # z(t) = sum a_k cos(2 pi f_k t + phi_k), written as an inverse real FFT.
+    spectrum = 0.5 * size * amplitude * np.exp(1j * phase)
+    displacement = np.fft.irfft(spectrum, size)
+    velocity = np.fft.irfft(spectrum * 2j * math.pi * f, size)
+    return Record(t, velocity, displacement)
+
+
+def _event(t: Array, profile: Array, rate: Array) -> Record:
+    return Record(t, rate, profile)
+
+
+def bump(
+    height: float, length: float, speed: float, duration: float, dt: float, start: float = 0.5
+) -> Record:
+    """A cosine bump ``h (1 - cos(2 pi x / L)) / 2`` over a length ``L`` [m], met at ``start`` [s]."""
+    h = float(validate_value("height", height, "m", "finite", -math.inf, True))
+    L = float(validate_value("length", length, "m", "finite and > 0", 0.0, False))
+    V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+    t = times(duration, dt)
+    x = (t - start) * V
+    on = (x >= 0) & (x <= L)
+    profile = np.where(on, 0.5 * h * (1 - np.cos(2 * math.pi * x / L)), 0.0)
+    rate = np.where(on, 0.5 * h * (2 * math.pi * V / L) * np.sin(2 * math.pi * x / L), 0.0)
+    return _event(t, profile, rate)
+
+
+def pothole(
+    depth: float, length: float, speed: float, duration: float, dt: float, start: float = 0.5
+) -> Record:
+    """A cosine pothole of ``depth`` [m] (a negative bump)."""
+    return bump(-float(depth), length, speed, duration, dt, start)
+
+
+def road_step(
+    height: float, rise: float, speed: float, duration: float, dt: float, start: float = 0.5
+) -> Record:
+    """A step of ``height`` [m] with a half-cosine ramp over ``rise`` [m] of road."""
+    h = float(height)
+    L = float(validate_value("rise", rise, "m", "finite and > 0", 0.0, False))
+    V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+    t = times(duration, dt)
+    x = np.clip((t - start) * V, 0.0, L)
+    profile = 0.5 * h * (1 - np.cos(math.pi * x / L))
+    on = ((t - start) * V > 0) & ((t - start) * V < L)
+    rate = np.where(on, 0.5 * h * (math.pi * V / L) * np.sin(math.pi * x / L), 0.0)
+    return _event(t, profile, rate)
