@@ -37,13 +37,13 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg import solve_continuous_lyapunov
+from scipy.linalg import matrix_balance, solve_continuous_lyapunov
 
 from emdamper.comfort import comfort_band, weighting
 from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.network import check_closure, check_gain
-from emdamper.parameters import Parameters
+from emdamper.parameters import Parameters, validate_value
 from emdamper.plant import build_plant
 from emdamper.road import N0, _roughness, _waviness, velocity_psd
 from emdamper.vehicle import QuarterCar
@@ -139,12 +139,16 @@ class RideModel:
         return np.asarray(np.linalg.eigvals(self.A), dtype=np.complex128)
 
     def unstable_modes(self) -> list[dict[str, float]]:
-        """Modes with a non-negative real part: frequency [Hz] and growth rate [1/s]."""
-        scale = max(1.0, float(np.max(np.abs(self.poles()))))
+        """Modes with a non-negative real part: frequency [Hz] and growth rate [1/s].
+
+        A complex pair is one mode (reported once, from its upper pole).
+        """
+        poles = self.poles()
+        scale = max(1.0, float(np.max(np.abs(poles))))
         return [
-            {"frequency_hz": abs(p.imag) / (2 * math.pi), "growth_rate": p.real}
-            for p in self.poles()
-            if p.real >= -1e-12 * scale
+            {"frequency_hz": float(p.imag) / (2 * math.pi), "growth_rate": float(p.real)}
+            for p in poles
+            if p.real >= -1e-12 * scale and p.imag >= 0
         ]
 
 
@@ -271,8 +275,9 @@ def transmissibility(
     the model's input.
     """
     if quantity not in QUANTITIES:
+        allowed = ", ".join(QUANTITIES)
         raise InputError(
-            f"quantity = {quantity!r} is not allowed: quantity must be one of {', '.join(QUANTITIES)}"
+            f"quantity = {quantity!r} is not allowed: quantity must be one of {allowed}"
         )
     C, D = model.outputs[quantity]
     s = 2j * np.pi * np.atleast_1d(np.asarray(frequency_hz, dtype=float))
@@ -364,6 +369,7 @@ def ride_metrics(
     Parameters
     ----------
     model : RideModel
+        The closed loop.
     road : str or float
         Class letter or ``G_d(n0)`` [m^3].
     speed : float
@@ -378,6 +384,7 @@ def ride_metrics(
 
     """
     G0, w = _roughness(road), _waviness(w)
+    speed = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
     if method == "auto":
         method = "lyapunov" if w == 2.0 else "spectral"
     if method not in ("lyapunov", "spectral"):
@@ -417,15 +424,30 @@ def ride_metrics(
     )
 
 
+def _covariance(A: Array, B: Array, intensity: float) -> Array:
+    """State covariance of ``x' = A x + B w`` for white ``w`` of the given intensity.
+
+    Solved after a diagonal balancing ``A~ = T^-1 A T``: the absorber's
+    states (a compliance deflection of micrometres, modes at MHz) and the
+    vehicle's differ by many decades, which the Bartels-Stewart solver does
+    not survive unbalanced. ``P = T P~ T``.
+    """
+    _, (scale, _) = matrix_balance(A, permute=False, separate=True)
+    At = A / scale[:, None] * scale[None, :]
+    Bt = B / scale[:, None]
+    Pt = solve_continuous_lyapunov(At, -intensity * Bt @ Bt.T)
+    return np.asarray(Pt * scale[:, None] * scale[None, :])
+
+
 def _lyapunov(model: RideModel, intensity: float) -> tuple[dict[str, float], dict[str, float]]:
-    P = solve_continuous_lyapunov(model.A, -intensity * model.B @ model.B.T)
+    P = _covariance(model.A, model.B, intensity)
     rms = {
         name: math.inf if D != 0 else math.sqrt(max(0.0, float(C @ P @ C)))
         for name, (C, D) in model.outputs.items()
     }
     for name in ("Wk", "Wd"):
         A, B, C, D = _weighted(model, name)
-        Pw = solve_continuous_lyapunov(A, -intensity * B @ B.T)
+        Pw = _covariance(A, B, intensity)
         rms[name] = math.inf if D != 0 else math.sqrt(max(0.0, float(C @ Pw @ C)))
     mean = {name: float(np.trace(Q @ P)) for name, Q in model.powers.items()}
     if model.harvest is not None:

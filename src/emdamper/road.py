@@ -159,7 +159,7 @@ def _event(t: Array, profile: Array, rate: Array) -> Record:
 def bump(
     height: float, length: float, speed: float, duration: float, dt: float, start: float = 0.5
 ) -> Record:
-    """A cosine bump ``h (1 - cos(2 pi x / L)) / 2`` over a length ``L`` [m], met at ``start`` [s]."""
+    """A cosine bump ``h (1 - cos(2 pi x / L)) / 2`` of length ``L`` [m], met at ``start`` [s]."""
     h = float(validate_value("height", height, "m", "finite", -math.inf, True))
     L = float(validate_value("length", length, "m", "finite and > 0", 0.0, False))
     V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))

@@ -1,0 +1,231 @@
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from emdamper import ROT, InputError
+from emdamper.cli import main
+from emdamper.io.vehicles import load_vehicle, vehicle_from_toml
+from emdamper.ride import Law, build_ride, ride_metrics, transmissibility
+from emdamper.vehicle import quarter_car
+
+CONTRACT = {
+    "body_acceleration_rms",
+    "weighted_body_acceleration_rms",
+    "suspension_deflection_rms",
+    "dynamic_tyre_load_rms",
+    "mean_power_dissipated",
+    "mean_power_harvestable",
+    "stable",
+}
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_ride_json_contract(capsys):
+    code, out, err = run(
+        capsys,
+        "ride",
+        "rot",
+        "--vehicle",
+        "matlab",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--c-a",
+        "1500",
+        "--format",
+        "json",
+    )
+    assert code == 0 and err == ""
+    data = json.loads(out)
+    assert CONTRACT <= set(data) and data["stable"] is True
+    expected = ride_metrics(
+        build_ride(quarter_car("matlab"), ROT.parameters, Law("viscous", 1500.0)), "C", 20.0
+    )
+    assert_allclose(data["body_acceleration_rms"], expected.body_acceleration_rms, rtol=1e-12)
+
+
+def test_ride_none_and_compare(capsys):
+    code, out, _ = run(
+        capsys,
+        "ride",
+        "none",
+        "--vehicle",
+        "passenger",
+        "--road-class",
+        "B",
+        "--speed",
+        "15",
+        "--format",
+        "json",
+    )
+    assert code == 0 and json.loads(out)["mean_power_harvestable"] == 0.0
+    code, out, _ = run(
+        capsys,
+        "ride",
+        "none",
+        "--vehicle",
+        "matlab",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--c-a",
+        "1000",
+        "--compare",
+        "none,ideal,eha,rot",
+        "--format",
+        "json",
+    )
+    data = json.loads(out)
+    assert list(data) == ["none", "ideal", "EHA", "ROT"] and all(
+        CONTRACT <= set(v) for v in data.values()
+    )
+    code, out, _ = run(
+        capsys,
+        "ride",
+        "rot",
+        "--vehicle",
+        "matlab",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--compare",
+        "none,rot",
+    )
+    assert code == 0 and "weighted_body_acceleration_rms" in out and "comfort" in out
+
+
+def test_unstable_law_is_reported(capsys):
+    code, out, err = run(
+        capsys,
+        "ride",
+        "rot",
+        "--vehicle",
+        "matlab",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--c-a",
+        "3000",
+        "--format",
+        "json",
+    )
+    data = json.loads(out)
+    assert code == 0 and data["stable"] is False and data["body_acceleration_rms"] is None
+    assert "unstable" in err and "Hz" in err and data["unstable_modes"][0]["growth_rate"] > 0
+
+
+def test_transmissibility_json(capsys):
+    code, out, _ = run(
+        capsys,
+        "transmissibility",
+        "eha",
+        "--vehicle",
+        "matlab",
+        "--quantity",
+        "dynamic_tyre_load",
+        "--frequencies",
+        "1",
+        "10",
+        "--c-a",
+        "500",
+        "--format",
+        "json",
+    )
+    data = json.loads(out)
+    assert code == 0 and {"frequency_hz", "real", "imag", "magnitude", "phase_deg"} <= set(data)
+    from emdamper import EHA
+
+    model = build_ride(quarter_car("matlab"), EHA.parameters, Law("viscous", 500.0))
+    expected = transmissibility(model, "dynamic_tyre_load", [1.0, 10.0])
+    assert_allclose(np.array(data["real"]) + 1j * np.array(data["imag"]), expected, rtol=1e-12)
+
+
+def test_vehicle_file_with_units(tmp_path, capsys):
+    path = tmp_path / "car.toml"
+    path.write_text(
+        'm_s = "400 kg"\nm_u = "40 kg"\nk_s = "20 kN/m"\nk_t = "200 kN/m"\nc_s = "1.2 kN s/m"\n'
+    )
+    car = load_vehicle(str(path))
+    assert car.name == "car" and car.k_s == 20e3 and car.c_s == 1200.0 and car.c_tyre == 0.0
+    code, out, _ = run(
+        capsys,
+        "ride",
+        "none",
+        "--vehicle",
+        str(path),
+        "--road-class",
+        "A",
+        "--speed",
+        "10",
+        "--format",
+        "json",
+    )
+    assert code == 0 and json.loads(out)["stable"]
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("m_s = 1\nm_u = 1\nk_s = 1\n", "missing key k_t"),
+        ('m_s = "1 N"\nm_u = 1\nk_s = 1\nk_t = 1\n', "m_s = '1 N' has the wrong unit"),
+        ("m_s = 1\nm_u = 1\nk_s = 1\nk_t = 1\nwheels = 4\n", "unknown key wheels"),
+        ("m_s = 0\nm_u = 1\nk_s = 1\nk_t = 1\n", "m_s = 0.0 kg is not allowed"),
+    ],
+)
+def test_bad_vehicle_files(text, match):
+    with pytest.raises(InputError, match=match):
+        vehicle_from_toml(text, "x", "car.toml")
+
+
+@pytest.mark.parametrize(
+    ("argv", "fragment"),
+    [
+        (
+            ["ride", "rot", "--vehicle", "matlab", "--road-class", "Q", "--speed", "20"],
+            "not an ISO 8608 class",
+        ),
+        (
+            ["ride", "rot", "--vehicle", "bus", "--road-class", "C", "--speed", "20"],
+            "neither a preset",
+        ),
+        (
+            ["ride", "rot", "--vehicle", "matlab", "--road-class", "C", "--speed", "-3"],
+            "speed = -3.0 m/s",
+        ),
+        (
+            [
+                "ride",
+                "rot",
+                "--vehicle",
+                "matlab",
+                "--road-class",
+                "C",
+                "--speed",
+                "20",
+                "--law",
+                "magic",
+            ],
+            "invalid choice",
+        ),
+        (
+            ["transmissibility", "rot", "--vehicle", "matlab", "--quantity", "noise"],
+            "invalid choice",
+        ),
+    ],
+)
+def test_bad_input_exits_2(capsys, tmp_path, monkeypatch, argv, fragment):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == "" and err.count("\n") == 1 and fragment in err
+    assert list(tmp_path.iterdir()) == []

@@ -1,0 +1,128 @@
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from emdamper import EHA, ROT, InputError, Parameters, features
+from emdamper.ride import Law, build_ride, ride_metrics, transmissibility
+from emdamper.vehicle import QuarterCar, quarter_car
+
+CAR = quarter_car("matlab")
+
+
+def textbook_body_transmissibility(q, c, f):
+    """z_s / z_r of the passive two-mass quarter car with damping c (closed form)."""
+    s = 2j * np.pi * f
+    body = q.m_s * s**2 + c * s + q.k_s
+    wheel = q.m_u * s**2 + c * s + q.k_s + q.k_t
+    return q.k_t * (c * s + q.k_s) / (body * wheel - (c * s + q.k_s) ** 2)
+
+
+def test_passive_quarter_car_matches_the_textbook_transmissibility():
+    f = np.logspace(-1, 2, 50)
+    model = build_ride(CAR, None)
+    body = transmissibility(model, "body_acceleration", f)
+    assert_allclose(
+        body, (2j * np.pi * f) ** 2 * textbook_body_transmissibility(CAR, CAR.c_s, f), rtol=1e-10
+    )
+    # DC: the car follows the road, so no deflection and no acceleration.
+    low = 1e-4
+    assert abs(transmissibility(model, "suspension_deflection", low)[0]) < 1e-6
+    assert abs(transmissibility(model, "tyre_deflection", low)[0]) < 1e-6
+
+
+def test_an_ideal_viscous_element_is_a_larger_passive_damper():
+    f = np.logspace(-1, 2, 30)
+    ideal = build_ride(CAR, "ideal", Law("viscous", 1500.0))
+    stiffer = build_ride(QuarterCar(**{**CAR.parameters(), "c_s": CAR.c_s + 1500.0}), None)
+    for quantity in ("body_acceleration", "suspension_deflection", "dynamic_tyre_load"):
+        assert_allclose(
+            transmissibility(ideal, quantity, f), transmissibility(stiffer, quantity, f), rtol=1e-10
+        )
+    a, b = ride_metrics(ideal, "C", 20.0), ride_metrics(stiffer, "C", 20.0)
+    assert_allclose(a.body_acceleration_rms, b.body_acceleration_rms, rtol=1e-10)
+    # What the ideal damper takes, c_a E[v^2], is what the extra damping dissipates.
+    assert_allclose(
+        a.mean_power_harvestable, b.mean_power_dissipated - a.mean_power_dissipated, rtol=1e-9
+    )
+
+
+def test_the_absorber_tends_to_the_ideal_damper():
+    # m_eq -> 0, k_m -> inf, c_1 = inf, no internal friction: F -> -c_a v. The
+    # internal mode (1.6 MHz) keeps a damping ratio of 0.1 through c_m, or it
+    # would sit on the imaginary axis and the loop would not be stable.
+    nearly_ideal = Parameters(m_eq=1e-4, c_eq=0.0, c_1=math.inf, c_m=200.0, k_m=1e10)
+    absorber = ride_metrics(build_ride(CAR, nearly_ideal, Law("viscous", 1500.0)), "C", 20.0)
+    ideal = ride_metrics(build_ride(CAR, "ideal", Law("viscous", 1500.0)), "C", 20.0)
+    for key in (
+        "body_acceleration_rms",
+        "weighted_body_acceleration_rms",
+        "suspension_deflection_rms",
+        "dynamic_tyre_load_rms",
+    ):
+        assert_allclose(getattr(absorber, key), getattr(ideal, key), rtol=1e-5, err_msg=key)
+    assert_allclose(absorber.mean_power_harvestable, ideal.mean_power_harvestable, rtol=1e-5)
+
+
+@pytest.mark.parametrize("element", [None, "ideal", EHA.parameters, ROT.parameters])
+@pytest.mark.parametrize(
+    "law", [Law("viscous", 1000.0), Law("skyhook", 2000.0), Law("hybrid", 1500.0, alpha=0.3)]
+)
+def test_lyapunov_and_spectral_integration_agree(element, law):
+    model = build_ride(CAR, element, law)
+    exact = ride_metrics(model, "C", 20.0)
+    spectral = ride_metrics(model, "C", 20.0, method="spectral", n_band=(1e-6, 1e3))
+    for key in (
+        "body_acceleration_rms",
+        "weighted_body_acceleration_rms",
+        "suspension_deflection_rms",
+        "dynamic_tyre_load_rms",
+        "mean_power_dissipated",
+    ):
+        assert_allclose(getattr(spectral, key), getattr(exact, key), rtol=2e-3, err_msg=key)
+
+
+def test_metrics_scale_with_roughness_and_speed():
+    model = build_ride(CAR, ROT.parameters, Law("viscous", 1000.0))
+    c, d = ride_metrics(model, "C", 20.0), ride_metrics(model, "D", 20.0)
+    # One class up is 4x the PSD: every RMS doubles, every mean power is 4x.
+    assert_allclose(d.body_acceleration_rms, 2 * c.body_acceleration_rms, rtol=1e-12)
+    assert_allclose(d.mean_power_dissipated, 4 * c.mean_power_dissipated, rtol=1e-12)
+    fast = ride_metrics(model, "C", 80.0)
+    assert_allclose(fast.suspension_deflection_rms, 2 * c.suspension_deflection_rms, rtol=1e-12)
+    assert 0 < c.dynamic_load_ratio < 1 and c.comfort
+
+
+def test_a_destabilising_law_is_reported_with_its_mode():
+    # The ROT's active band at c_a = 3 kN s/m (Re c_t < 0 from about 32 Hz)
+    # destabilises the quarter car under the paper's free-end law; the same
+    # gain is stable as an ideal damper and with the machine-speed closure.
+    band = features(ROT.parameters, 3000.0)
+    model = build_ride(CAR, ROT.parameters, Law("viscous", 3000.0))
+    modes = model.unstable_modes()
+    assert len(modes) == 1 and modes[0]["growth_rate"] > 0
+    assert band.active_band_start_hz < modes[0]["frequency_hz"] < band.active_band_end_hz
+    metrics = ride_metrics(model, "C", 20.0)
+    assert (
+        not metrics.stable
+        and math.isnan(metrics.body_acceleration_rms)
+        and metrics.unstable_modes == modes
+    )
+    assert build_ride(CAR, "ideal", Law("viscous", 3000.0)).unstable_modes() == []
+    assert build_ride(CAR, ROT.parameters, Law("viscous", 3000.0, "machine")).unstable_modes() == []
+
+
+def test_bad_ride_inputs():
+    with pytest.raises(InputError, match="law = 'fuzzy'"):
+        Law("fuzzy", 1.0)
+    with pytest.raises(InputError, match="alpha = 2"):
+        Law("hybrid", 1.0, alpha=2.0)
+    with pytest.raises(InputError, match="machine-speed closure needs an absorber"):
+        build_ride(CAR, "ideal", Law("viscous", 1.0, "machine"))
+    with pytest.raises(InputError, match=r"m_s = -1\.0 kg"):
+        QuarterCar(m_s=-1.0, m_u=1.0, k_s=1.0, k_t=1.0)
+    with pytest.raises(InputError, match="Lyapunov route needs w = 2"):
+        ride_metrics(build_ride(CAR, None), "C", 20.0, w=2.5, method="lyapunov")
+    with pytest.raises(InputError, match="quantity = 'wheel'"):
+        transmissibility(build_ride(CAR, None), "wheel", [1.0])

@@ -1,0 +1,90 @@
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from scipy import integrate, signal
+
+from emdamper import InputError
+from emdamper.road import (
+    bump,
+    class_roughness,
+    displacement_psd,
+    displacement_psd_angular,
+    pothole,
+    random_road,
+    road_step,
+    temporal_psd,
+    velocity_psd,
+)
+from tolerances import ALGEBRAIC, PUBLISHED
+
+
+def test_class_values_and_bounds():
+    # ISO 8608 Table: G_d(n0) geometric means 16, 64, ... 262144 x 1e-6 m^3.
+    for k, letter in enumerate("ABCDEFGH"):
+        low, mean, high = class_roughness(letter)
+        assert_allclose(mean, 16e-6 * 4**k, **ALGEBRAIC)
+        assert high == 2 * mean and (low == 0.0 if letter == "A" else low == mean / 2)
+    assert class_roughness("c") == class_roughness("C")
+    with pytest.raises(InputError, match="road class 'Z'"):
+        class_roughness("Z")
+
+
+def test_angular_convention_matches_the_iso_reference_values():
+    # ISO 8608 quotes G_d(Omega0 = 1 rad/m) = 1e-6 m^3 for class A (w = 2), 4x per class.
+    for k, letter in enumerate("ABC"):
+        assert_allclose(displacement_psd_angular(1.0, letter), 1e-6 * 4**k, **PUBLISHED)
+
+
+def test_both_conventions_carry_the_same_variance():
+    n_band = (0.05, 2.0)
+    spatial = integrate.quad(lambda n: displacement_psd(n, "D", 2.5), *n_band)[0]
+    angular = integrate.quad(
+        lambda o: displacement_psd_angular(o, "D", 2.5),
+        2 * math.pi * n_band[0],
+        2 * math.pi * n_band[1],
+    )[0]
+    assert_allclose(angular, spatial, rtol=1e-10)
+
+
+def test_temporal_psds():
+    V = 20.0
+    f = np.array([0.5, 3.0, 30.0])
+    assert_allclose(temporal_psd(f, V, "C"), displacement_psd(f / V, "C") / V, **ALGEBRAIC)
+    # w = 2: the road speed is white, 4 pi^2 G_d(n0) n0^2 V.
+    assert_allclose(velocity_psd(f, V, "C"), 4 * math.pi**2 * 256e-6 * 0.01 * V, rtol=1e-12)
+    assert np.ptp(velocity_psd(f, V, "C", w=2.5)) > 0
+
+
+def test_realisation_is_seeded_and_has_the_psd():
+    a = random_road("C", 20.0, 200.0, 1e-3, seed=5)
+    b = random_road("C", 20.0, 200.0, 1e-3, seed=5)
+    assert np.array_equal(a.displacement, b.displacement)
+    # The variance is exactly the band integral of the PSD on the record's grid.
+    f = np.fft.rfftfreq(a.time.size, 1e-3)
+    df = f[1]
+    inside = (f >= 0.011 * 20) & (f <= 2.83 * 20)
+    assert_allclose(
+        np.mean(a.displacement**2), np.sum(temporal_psd(f[inside], 20.0, "C")) * df, rtol=1e-9
+    )
+    # A Welch estimate follows G_z (statistical tolerance: 30 segments, ~20 %).
+    fw, pw = signal.welch(a.displacement, fs=1000.0, nperseg=2**16)
+    for target in (1.0, 5.0, 20.0):
+        i = np.argmin(np.abs(fw - target))
+        band = slice(i - 3, i + 4)
+        assert_allclose(np.mean(pw[band]), np.mean(temporal_psd(fw[band], 20.0, "C")), rtol=0.2)
+    # The speed is the exact derivative of the same sum of sines: bin by bin,
+    # its transform is j 2 pi f times the displacement's.
+    Z, V = np.fft.rfft(a.displacement), np.fft.rfft(a.velocity)
+    assert_allclose(V, 2j * np.pi * f * Z, rtol=0, atol=1e-9 * np.abs(V).max())
+
+
+def test_events():
+    b = bump(0.05, 0.5, 10.0, 1.0, 1e-4)
+    assert_allclose(b.displacement.max(), 0.05, rtol=1e-6)
+    integral = integrate.cumulative_trapezoid(b.velocity, dx=1e-4, initial=0.0)
+    assert_allclose(integral, b.displacement, rtol=0, atol=1e-6)
+    assert_allclose(pothole(0.03, 0.4, 10.0, 1.0, 1e-4).displacement.min(), -0.03, rtol=1e-6)
+    s = road_step(0.02, 0.1, 10.0, 1.0, 1e-4)
+    assert s.displacement[-1] == pytest.approx(0.02) and s.displacement[0] == 0.0
