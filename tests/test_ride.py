@@ -126,3 +126,44 @@ def test_bad_ride_inputs():
         ride_metrics(build_ride(CAR, None), "C", 20.0, w=2.5, method="lyapunov")
     with pytest.raises(InputError, match="quantity = 'wheel'"):
         transmissibility(build_ride(CAR, None), "wheel", [1.0])
+
+
+def test_time_domain_run_reproduces_the_stationary_metrics():
+    from emdamper.ride_simulation import simulate_ride
+    from emdamper.road import random_road
+
+    model = build_ride(CAR, ROT.parameters, Law("viscous", 1500.0))
+    exact = ride_metrics(model, "C", 20.0)
+    # A 400 s realisation, band 1e-4 to 25 cycles/m (0.002 to 500 Hz at
+    # 20 m/s, so nearly the white road of the Lyapunov route). Statistical
+    # tolerance: the estimates of a record this long scatter by about 1 %.
+    road = random_road("C", 20.0, 400.0, 1e-3, seed=11, n_band=(1e-4, 25.0))
+    run = simulate_ride(model, road)
+    rms = run.rms(settle=5.0)
+    for key in (
+        "body_acceleration",
+        "weighted_body_acceleration",
+        "suspension_deflection",
+        "dynamic_tyre_load",
+    ):
+        assert_allclose(rms[key], getattr(exact, key + "_rms"), rtol=3e-2, err_msg=key)
+    dissipated = sum(v for k, v in rms.items() if k.startswith("mean_") and k != "mean_harvest")
+    assert_allclose(dissipated, exact.mean_power_dissipated, rtol=3e-2)
+    assert_allclose(rms["mean_harvest"], exact.mean_power_harvestable, rtol=3e-2)
+
+
+def test_events_and_refusals_in_the_time_domain():
+    from emdamper.ride_simulation import simulate_ride
+    from emdamper.road import bump
+
+    model = build_ride(CAR, EHA.parameters, Law("skyhook", 2000.0))
+    run = simulate_ride(model, bump(0.05, 0.5, 10.0, 8.0, 1e-4))
+    # After the bump the car comes back to rest: the slowest pole decays at
+    # 1.9 1/s, so 7 s later less than 1e-5 of the peak deflection is left.
+    assert (
+        abs(run.signals["suspension_deflection"][-1])
+        < 1e-4 * np.abs(run.signals["suspension_deflection"]).max()
+    )
+    unstable = build_ride(CAR, ROT.parameters, Law("viscous", 3000.0))
+    with pytest.raises(InputError, match="unstable"):
+        simulate_ride(unstable, bump(0.05, 0.5, 10.0, 1.0, 1e-4))

@@ -21,6 +21,7 @@ values follow exactly from a Lyapunov equation of the augmented system.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -68,23 +69,33 @@ class Weighting:
         return np.asarray(value, dtype=np.complex128)
 
     def state_space(self) -> tuple[Array, Array, Array, Array]:
-        """``(A, B, C, D)`` of the cascade (single input, single output)."""
-        A = np.zeros((0, 0))
-        B = np.zeros((0, 1))
-        C = np.zeros((1, 0))
-        D = np.ones((1, 1))
-        for num, den in self.sections:
-            a2, b2, c2, d2 = signal.tf2ss(num, den)
-            n1, n2 = A.shape[0], a2.shape[0]
-            A_new = np.zeros((n1 + n2, n1 + n2))
-            A_new[:n1, :n1] = A
-            A_new[n1:, :n1] = b2 @ C
-            A_new[n1:, n1:] = a2
-            B = np.vstack([B, b2 @ D])
-            C = np.hstack([d2 @ C, c2])
-            D = d2 @ D
-            A = A_new
-        return A, B, C, D
+        """``(A, B, C, D)`` of the cascade (single input, single output), cached."""
+        return _realisation(self.sections)
+
+
+@functools.cache
+def _realisation(
+    sections: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...],
+) -> tuple[Array, Array, Array, Array]:
+    # Second-order sections in series: x_i' = A_i x_i + B_i u_i, u_{i+1} = C_i x_i + D_i u_i.
+    A = np.zeros((0, 0))
+    B = np.zeros((0, 1))
+    C = np.zeros((1, 0))
+    D = np.ones((1, 1))
+    for num, den in sections:
+        a2, b2, c2, d2 = signal.tf2ss(num, den)
+        n1, n2 = A.shape[0], a2.shape[0]
+        A_new = np.zeros((n1 + n2, n1 + n2))
+        A_new[:n1, :n1] = A
+        A_new[n1:, :n1] = b2 @ C
+        A_new[n1:, n1:] = a2
+        B = np.vstack([B, b2 @ D])
+        C = np.hstack([d2 @ C, c2])
+        D = d2 @ D
+        A = A_new
+    for matrix in (A, B, C, D):
+        matrix.setflags(write=False)  # shared by every caller of the cache
+    return A, B, C, D
 
 
 def _sections(

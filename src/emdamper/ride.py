@@ -342,18 +342,35 @@ class RideMetrics:
         return dict(self.__dict__)
 
 
-def _weighted(model: RideModel, name: str) -> tuple[Array, Array, Array, float]:
-    # Augment the loop with the weighting filter driven by the body acceleration.
-    Af, Bf, Cf, Df = weighting(name).state_space()
+def _weighted(
+    model: RideModel, names: tuple[str, ...]
+) -> tuple[Array, Array, dict[str, tuple[Array, float]]]:
+    """The loop with weighting filters driven by the body acceleration appended.
+
+    Returns ``A``, ``B`` of the augmented system and, per weighting, the
+    ``(C row, D)`` of its weighted acceleration.
+    """
     C_acc, D_acc = model.outputs["body_acceleration"]
-    n, nf = model.A.shape[0], Af.shape[0]
-    A = np.zeros((n + nf, n + nf))
+    n = model.A.shape[0]
+    filters = [weighting(name).state_space() for name in names]
+    size = n + sum(f[0].shape[0] for f in filters)
+    A = np.zeros((size, size))
     A[:n, :n] = model.A
-    A[n:, :n] = Bf @ C_acc[None, :]
-    A[n:, n:] = Af
-    B = np.vstack([model.B, Bf * D_acc])
-    C = np.concatenate([Df[0, 0] * C_acc, Cf[0]])
-    return A, B, C, float(Df[0, 0] * D_acc)
+    B = np.zeros((size, 1))
+    B[:n] = model.B
+    rows: dict[str, tuple[Array, float]] = {}
+    start = n
+    for name, (Af, Bf, Cf, Df) in zip(names, filters, strict=True):
+        stop = start + Af.shape[0]
+        A[start:stop, :n] = Bf @ C_acc[None, :]
+        A[start:stop, start:stop] = Af
+        B[start:stop] = Bf * D_acc
+        C = np.zeros(size)
+        C[:n] = Df[0, 0] * C_acc
+        C[start:stop] = Cf[0]
+        rows[name] = (C, float(Df[0, 0] * D_acc))
+        start = stop
+    return A, B, rows
 
 
 def ride_metrics(
@@ -440,15 +457,17 @@ def _covariance(A: Array, B: Array, intensity: float) -> Array:
 
 
 def _lyapunov(model: RideModel, intensity: float) -> tuple[dict[str, float], dict[str, float]]:
-    P = _covariance(model.A, model.B, intensity)
-    rms = {
-        name: math.inf if D != 0 else math.sqrt(max(0.0, float(C @ P @ C)))
-        for name, (C, D) in model.outputs.items()
-    }
-    for name in ("Wk", "Wd"):
-        A, B, C, D = _weighted(model, name)
-        Pw = _covariance(A, B, intensity)
-        rms[name] = math.inf if D != 0 else math.sqrt(max(0.0, float(C @ Pw @ C)))
+    # One Lyapunov equation for the loop with both weighting filters appended.
+    A, B, weighted = _weighted(model, ("Wk", "Wd"))
+    P_full = _covariance(A, B, intensity)
+    n = model.A.shape[0]
+    P = P_full[:n, :n]
+
+    def rms_of(C: Array, D: float, covariance: Array) -> float:
+        return math.inf if D != 0 else math.sqrt(max(0.0, float(C @ covariance @ C)))
+
+    rms = {name: rms_of(C, D, P) for name, (C, D) in model.outputs.items()}
+    rms.update({name: rms_of(C, D, P_full) for name, (C, D) in weighted.items()})
     mean = {name: float(np.trace(Q @ P)) for name, Q in model.powers.items()}
     if model.harvest is not None:
         mean["harvest"] = float(np.trace(model.harvest @ P))

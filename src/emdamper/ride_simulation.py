@@ -1,0 +1,144 @@
+"""Time-domain ride runs: the quarter car over a road record.
+
+The closed loop of :func:`emdamper.ride.build_ride`, extended with the
+ISO 2631-1 ``Wk`` filter so that the weighted body acceleration is a signal
+too, is stepped with the exact update of :mod:`emdamper.discretization`
+(the road speed held linearly between samples by default) and the compiled
+recursion of the absorber's simulation. A run over a long random road
+estimates the stationary metrics that :func:`emdamper.ride.ride_metrics`
+computes exactly (a cross-check, with the statistical error of a finite
+record); a run over an event gives its transient.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from emdamper.discretization import HOLDS, discretize
+from emdamper.errors import InputError
+from emdamper.plant import Plant
+from emdamper.ride import RideModel, _weighted
+from emdamper.signals import Record
+from emdamper.simulation import check_time
+
+__all__ = ["RideRun", "simulate_ride"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class RideRun:
+    """Time histories of a ride run.
+
+    Attributes
+    ----------
+    time : numpy.ndarray
+        [s]
+    signals : dict of str to numpy.ndarray
+        ``road_velocity`` [m/s] and every output of the ride model
+        (``body_acceleration`` [m/s^2], ``suspension_deflection`` [m],
+        ``tyre_deflection`` [m], ``dynamic_tyre_load`` [N],
+        ``absorber_force`` [N], ``actuator_force`` [N]), plus
+        ``weighted_body_acceleration`` [m/s^2] (``Wk``).
+    power : dict of str to numpy.ndarray
+        The model's power forms at the samples [W]: each dissipation, and
+        ``harvest`` (what the machine takes from the mechanics).
+
+    """
+
+    time: Array
+    signals: dict[str, Array]
+    power: dict[str, Array]
+
+    def rms(self, settle: float = 0.0) -> dict[str, float]:
+        """RMS of every signal after ``settle`` [s], and the mean of every power."""
+        keep = self.time >= self.time[0] + settle
+        if keep.sum() < 2:
+            raise InputError(f"settle = {settle!r} s leaves fewer than two samples")
+        result = {k: float(np.sqrt(np.mean(v[keep] ** 2))) for k, v in self.signals.items()}
+        result.update({f"mean_{k}": float(np.mean(v[keep])) for k, v in self.power.items()})
+        return result
+
+
+def _plant(model: RideModel) -> tuple[Plant, list[str]]:
+    # The loop with the Wk filter appended, as a plant with the road speed as
+    # its first input (the other two input columns are unused).
+    A, B, weighted = _weighted(model, ("Wk",))
+    C_w, D_w = weighted["Wk"]
+    n, n_model = A.shape[0], model.A.shape[0]
+    names = [*model.outputs, "weighted_body_acceleration"]
+    C = np.zeros((len(names), n))
+    D = np.zeros((len(names), 3))
+    for i, name in enumerate(model.outputs):
+        C[i, :n_model], D[i, 0] = model.outputs[name]
+    C[-1], D[-1, 0] = C_w, D_w
+    B3 = np.zeros((n, 3))
+    B3[:, 0] = B[:, 0]
+    q = model.vehicle
+    stored = np.zeros((n, n))
+    # Energy weights of the vehicle's states: they scale the discretisation.
+    for index, weight in ((0, q.k_s), (1, q.m_s), (2, q.k_t), (3, q.m_u)):
+        stored[index, index] = 0.5 * weight
+    plant = Plant(
+        A=A,
+        B=B3,
+        C=C,
+        D=D,
+        states=tuple(f"x{i}" for i in range(n)),
+        outputs=tuple(names),
+        stored=stored,
+        powers={},
+        balance={},
+    )
+    return plant, names
+
+
+def simulate_ride(model: RideModel, road: Record, hold: str = "foh") -> RideRun:
+    """Drive ``model`` over a road record (:mod:`emdamper.road` builds them).
+
+    Parameters
+    ----------
+    model : RideModel
+        A stable closed loop (an unstable one is refused with its modes).
+    road : Record
+        Uniform samples of the road speed (``velocity`` [m/s]).
+    hold : {"foh", "zoh"}
+        How the road speed is held between samples.
+
+    """
+    from emdamper._compiled import linear_states
+
+    if hold not in HOLDS:
+        raise InputError(f"hold = {hold!r} is not allowed: hold must be one of {', '.join(HOLDS)}")
+    unstable = model.unstable_modes()
+    if unstable:
+        modes = ", ".join(
+            f"{m['frequency_hz']:.3g} Hz (growth {m['growth_rate']:.3g} 1/s)" for m in unstable
+        )
+        raise InputError(f"the closed loop is unstable ({modes}); it is not simulated")
+    if road.velocity is None:
+        raise InputError("the road record needs its speed (velocity [m/s])")
+    dt = check_time(road.time)
+    speed = np.asarray(road.velocity, dtype=float)
+    if not np.all(np.isfinite(speed)):
+        raise InputError("the road speed has a value that is not finite [m/s]")
+    plant, names = _plant(model)
+    discrete = discretize(plant, dt, energy=False, integrals=False)
+    U = np.zeros((1, speed.size, 3))
+    U[0, :, 0] = speed
+    index = np.zeros(1, dtype=np.int64)
+    X = np.empty((1, speed.size, plant.n_states))
+    Phi, G_u, G_d = discrete.flat()
+    linear_states(Phi, G_u, G_d, U, hold == "foh", np.zeros((1, plant.n_states)), index, index, X)
+    states = X[0]
+    Y = states @ plant.C.T + speed[:, None] * plant.D[:, 0]
+    signals = {"road_velocity": speed, **{name: Y[:, i] for i, name in enumerate(names)}}
+    n_model = model.A.shape[0]
+    x = states[:, :n_model]
+    power = {name: np.sum((x @ Q) * x, axis=1) for name, Q in model.powers.items()}
+    if model.harvest is not None:
+        power["harvest"] = np.sum((x @ model.harvest) * x, axis=1)
+    return RideRun(time=np.asarray(road.time, dtype=float), signals=signals, power=power)
