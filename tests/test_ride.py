@@ -167,3 +167,37 @@ def test_events_and_refusals_in_the_time_domain():
     unstable = build_ride(CAR, ROT.parameters, Law("viscous", 3000.0))
     with pytest.raises(InputError, match="unstable"):
         simulate_ride(unstable, bump(0.05, 0.5, 10.0, 1.0, 1e-4))
+
+
+@pytest.mark.parametrize(
+    "law", [Law("viscous", 1500.0), Law("skyhook", 2500.0), Law("hybrid", 2000.0, alpha=0.7)]
+)
+def test_a_batch_of_designs_matches_single_designs(law):
+    # The modal, block-triangular route of a sweep against the balanced
+    # Bartels-Stewart route of one design.
+    rng = np.random.default_rng(4)
+    count = 40
+    family = Parameters(
+        m_eq=10 ** rng.uniform(0.5, 2.0, count),
+        c_eq=10 ** rng.uniform(2, 3, count),
+        c_1=np.where(rng.uniform(size=count) < 0.5, math.inf, 10 ** rng.uniform(3.5, 5, count)),
+        c_m=50.0,
+        k_m=10 ** rng.uniform(4.5, 6, count),
+    )
+    batch = ride_metrics(build_ride(CAR, family, law), "C", 20.0)
+    assert batch.body_acceleration_rms.shape == (count,)
+    for i in range(count):
+        single = ride_metrics(build_ride(CAR, family[i], law), "C", 20.0)
+        assert bool(batch.stable[i]) == single.stable
+        for key in (
+            "body_acceleration_rms",
+            "weighted_body_acceleration_rms",
+            "weighted_body_acceleration_rms_wd",
+            "suspension_deflection_rms",
+            "dynamic_tyre_load_rms",
+            "mean_power_dissipated",
+            "mean_power_harvestable",
+        ):
+            assert_allclose(
+                getattr(batch, key)[i], getattr(single, key), rtol=1e-9, equal_nan=True, err_msg=key
+            )

@@ -49,6 +49,8 @@ COMFORT_BANDS: tuple[tuple[float, float, str], ...] = (
 
 def comfort_band(weighted_rms: float) -> str:
     """The ISO 2631-1 reaction(s) for a weighted RMS acceleration [m/s^2], joined by " / "."""
+    if not math.isfinite(weighted_rms):
+        return ""  # no stationary value (an unstable loop)
     labels = [label for low, high, label in COMFORT_BANDS if low <= weighted_rms < high]
     return " / ".join(labels)
 

@@ -114,7 +114,7 @@ class RideModel:
     Attributes
     ----------
     A, B : numpy.ndarray
-        ``(n, n)`` and ``(n, 1)``.
+        ``(..., n, n)`` and ``(n, 1)``; leading axes index designs of a sweep.
     outputs : dict of str to (numpy.ndarray, float)
         Name -> ``(C row, D)``: the output is ``C x + D dz_r/dt``.
     powers : dict of str to numpy.ndarray
@@ -135,8 +135,14 @@ class RideModel:
     label: str
 
     def poles(self) -> NDArray[np.complex128]:
-        """Closed-loop eigenvalues [rad/s]."""
+        """Closed-loop eigenvalues [rad/s] (per design for a batch)."""
         return np.asarray(np.linalg.eigvals(self.A), dtype=np.complex128)
+
+    def stable(self) -> Any:
+        """Whether every pole is in the open left half-plane (per design)."""
+        poles = self.poles()
+        scale = np.maximum(1.0, np.max(np.abs(poles), axis=-1))
+        return np.all(poles.real < -1e-12 * scale[..., None], axis=-1)
 
     def unstable_modes(self) -> list[dict[str, float]]:
         """Modes with a non-negative real part: frequency [Hz] and growth rate [1/s].
@@ -185,9 +191,10 @@ def build_ride(
     if isinstance(element, str) and element != "ideal":
         raise InputError(f"element {element!r} is not allowed: use None, 'ideal' or Parameters")
     plant = None
+    shape: tuple[int, ...] = ()
     if isinstance(element, Parameters):
-        if element.shape != ():
-            raise InputError("the ride model takes one device; index a family first")
+        # A family of devices gives a batch of loops (leading axes), for sweeps.
+        shape = element.shape
         plant = build_plant(element, 0.0, "free-end", machine, mode, fold_law=False, R_ext=R_ext)
     na = plant.n_states if plant is not None else 0
     n = 4 + na
@@ -195,7 +202,7 @@ def build_ride(
     v_row = np.zeros(n)
     v_row[_VS], v_row[_VU] = 1.0, -1.0
     # The element's force on the body, as a row over x, and its dynamics.
-    A = np.zeros((n, n))
+    A = np.zeros((*shape, n, n))
     if plant is None:
         force = np.zeros(n) if element is None else law_row
         actuator = force
@@ -212,11 +219,11 @@ def build_ride(
         T[na] = v_row
         if mode != "shunt":
             T[na + 1] = law_row
-        A[4:, :] = np.concatenate([plant.A, plant.B], axis=1) @ T
+        A[..., 4:, :] = np.concatenate([plant.A, plant.B], axis=-1) @ T
         C_F, D_F = plant.output("F")
-        force = np.concatenate([C_F, D_F]) @ T
+        force = np.concatenate([C_F, D_F], axis=-1) @ T
         C_A, D_A = plant.output("F_a")
-        actuator = np.concatenate([C_A, D_A]) @ T
+        actuator = np.concatenate([C_A, D_A], axis=-1) @ T
         forms_element = {
             name: T.T @ Q @ T for name, Q in plant.powers.items() if plant.balance.get(name, 0) < 0
         }
@@ -227,10 +234,10 @@ def build_ride(
             else -(T.T @ plant.powers["machine"] @ T)
         )
     q = vehicle
-    A[_SD] = v_row
-    A[_VS] = (-q.k_s * _unit(n, _SD) - q.c_s * v_row + force) / q.m_s
-    A[_TD, _VU] = 1.0
-    A[_VU] = (
+    A[..., _SD, :] = v_row
+    A[..., _VS, :] = (-q.k_s * _unit(n, _SD) - q.c_s * v_row + force) / q.m_s
+    A[..., _TD, _VU] = 1.0
+    A[..., _VU, :] = (
         q.k_s * _unit(n, _SD)
         + q.c_s * v_row
         - force
@@ -241,7 +248,7 @@ def build_ride(
     B[_TD, 0] = -1.0
     B[_VU, 0] = q.c_tyre / q.m_u
     outputs = {
-        "body_acceleration": (A[_VS].copy(), float(B[_VS, 0])),
+        "body_acceleration": (A[..., _VS, :].copy(), float(B[_VS, 0])),
         "suspension_deflection": (_unit(n, _SD), 0.0),
         "tyre_deflection": (_unit(n, _TD), 0.0),
         # More load on the road is positive: -(k_t (z_u - z_r) + c_tyre (dz_u - dz_r)).
@@ -351,23 +358,24 @@ def _weighted(
     ``(C row, D)`` of its weighted acceleration.
     """
     C_acc, D_acc = model.outputs["body_acceleration"]
-    n = model.A.shape[0]
+    n = model.A.shape[-1]
+    batch = model.A.shape[:-2]
     filters = [weighting(name).state_space() for name in names]
     size = n + sum(f[0].shape[0] for f in filters)
-    A = np.zeros((size, size))
-    A[:n, :n] = model.A
+    A = np.zeros((*batch, size, size))
+    A[..., :n, :n] = model.A
     B = np.zeros((size, 1))
     B[:n] = model.B
     rows: dict[str, tuple[Array, float]] = {}
     start = n
     for name, (Af, Bf, Cf, Df) in zip(names, filters, strict=True):
         stop = start + Af.shape[0]
-        A[start:stop, :n] = Bf @ C_acc[None, :]
-        A[start:stop, start:stop] = Af
+        A[..., start:stop, :n] = Bf @ C_acc[..., None, :]
+        A[..., start:stop, start:stop] = Af
         B[start:stop] = Bf * D_acc
-        C = np.zeros(size)
-        C[:n] = Df[0, 0] * C_acc
-        C[start:stop] = Cf[0]
+        C = np.zeros((*batch, size))
+        C[..., :n] = Df[0, 0] * C_acc
+        C[..., start:stop] = Cf[0]
         rows[name] = (C, float(Df[0, 0] * D_acc))
         start = stop
     return A, B, rows
@@ -408,8 +416,11 @@ def ride_metrics(
         raise InputError(f"method = {method!r} is not allowed: lyapunov, spectral or auto")
     if method == "lyapunov" and w != 2.0:
         raise InputError("the Lyapunov route needs w = 2 (a white road speed)")
-    unstable = model.unstable_modes()
     q = model.vehicle
+    batch = model.A.ndim > 2
+    if batch and method != "lyapunov":
+        raise InputError("a batch of designs takes the Lyapunov route (w = 2)")
+    unstable = [] if batch else model.unstable_modes()
     if unstable:
         nan = math.nan
         return RideMetrics(
@@ -423,11 +434,23 @@ def ride_metrics(
             model, lambda f: velocity_psd(f, speed, G0, w), (n_band[0] * speed, n_band[1] * speed)
         )
     weighted = {name: rms[name] for name in ("Wk", "Wd")}
+    stable: Any = True
+    if batch:
+        # Designs with an unstable loop have no stationary metrics.
+        stable = model.stable()
+        rms = {k: np.where(stable, v, np.nan) for k, v in rms.items()}
+        mean = {k: np.where(stable, v, np.nan) for k, v in mean.items()}
+        weighted = {name: rms[name] for name in ("Wk", "Wd")}
+    comfort: Any = (
+        np.vectorize(comfort_band, otypes=[object])(weighted["Wk"])
+        if batch
+        else comfort_band(weighted["Wk"])
+    )
     return RideMetrics(
         body_acceleration_rms=rms["body_acceleration"],
         weighted_body_acceleration_rms=weighted["Wk"],
         weighted_body_acceleration_rms_wd=weighted["Wd"],
-        comfort=comfort_band(weighted["Wk"]),
+        comfort=comfort,
         suspension_deflection_rms=rms["suspension_deflection"],
         tyre_deflection_rms=rms["tyre_deflection"],
         dynamic_tyre_load_rms=rms["dynamic_tyre_load"],
@@ -436,7 +459,7 @@ def ride_metrics(
         actuator_force_rms=rms["actuator_force"],
         mean_power_dissipated=sum(mean[k] for k in model.powers),
         mean_power_harvestable=mean.get("harvest", 0.0),
-        stable=True,
+        stable=stable,
         method=method,
     )
 
@@ -456,22 +479,123 @@ def _covariance(A: Array, B: Array, intensity: float) -> Array:
     return np.asarray(Pt * scale[:, None] * scale[None, :])
 
 
-def _lyapunov(model: RideModel, intensity: float) -> tuple[dict[str, float], dict[str, float]]:
+def _balance(A: Array, sweeps: int = 6) -> Array:
+    """Osborne's diagonal balancing of a batch: ``d`` with ``D^-1 A D`` row and column norms equal."""
+    n = A.shape[-1]
+    scale = np.ones(A.shape[:-1])
+    off = ~np.eye(n, dtype=bool)
+    for _ in range(sweeps):
+        At = np.where(off, A / scale[..., :, None] * scale[..., None, :], 0.0)
+        columns = np.sqrt(np.sum(At**2, axis=-2))
+        rows = np.sqrt(np.sum(At**2, axis=-1))
+        usable = (columns > 0) & (rows > 0)
+        # Column i grows with d_i and row i shrinks with it: equalise them.
+        scale = scale * np.where(usable, np.sqrt(rows / np.where(usable, columns, 1.0)), 1.0)
+    return scale
+
+
+def _lyapunov_batch(model: RideModel, intensity: float) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Exact stationary metrics of a batch of loops, in modal coordinates.
+
+    With ``A = V diag(lambda) V^-1`` (after balancing) and modal inputs
+    ``g = V^-1 B``, a white input of intensity ``W`` gives the modal
+    covariance ``-W g_i conj(g_j) / (lambda_i + conj(lambda_j))``. The
+    weighting filters are driven by the loop and never act back, so the
+    augmented system is block triangular: its modes are the loop's (with
+    eigenvectors extended by ``(lambda I - A_f)^-1 B_f C_acc v``) and the
+    filter's own. Every variance is then a sum over pairs of modes, with a
+    6x6 eigendecomposition per design instead of a 20x20 one.
+    """
+    n = model.A.shape[-1]
+    scale = _balance(model.A)
+    A = model.A / scale[..., :, None] * scale[..., None, :]
+    values, V = np.linalg.eig(A)
+    g = np.linalg.solve(V, (model.B[:, 0] / scale).astype(complex)[..., None])[..., 0]
+    pair = values[..., :, None] + np.conj(values[..., None, :])
+    modal = -intensity * g[..., :, None] * np.conj(g[..., None, :]) / pair
+    P = (
+        np.real(V @ modal @ np.conj(np.swapaxes(V, -1, -2)))
+        * scale[..., :, None]
+        * scale[..., None, :]
+    )
+
+    def variance(a: Array, total_pair: Array) -> Array:
+        # -W sum_ij a_i conj(a_j) / (Lambda_i + conj(Lambda_j)), real part.
+        terms = a[..., :, None] * np.conj(a[..., None, :]) / total_pair
+        return np.asarray(np.maximum(0.0, -intensity * np.real(np.sum(terms, axis=(-2, -1)))))
+
+    rms: dict[str, Any] = {}
+    for name, (C, D) in model.outputs.items():
+        rms[name] = (
+            math.inf
+            if D != 0
+            else np.sqrt(np.maximum(0.0, np.einsum("...i,...ij,...j->...", C, P, C)))
+        )
+    C_acc, D_acc = model.outputs["body_acceleration"]
+    c_loop = (
+        (C_acc * scale) @ V
+        if np.ndim(C_acc) == 1
+        else np.einsum("...i,...ij->...j", C_acc * scale, V)
+    )
+    for name in ("Wk", "Wd"):
+        Af, Bf, Cf, Df = weighting(name).state_space()
+        mu, Vf = np.linalg.eig(Af)
+        bf = np.linalg.solve(Vf, Bf[:, 0].astype(complex))
+        # Filter part of each loop mode's eigenvector, in the filter's modes:
+        # (lambda - mu)^-1 bf * (C_acc v), then the input's filter components.
+        response = bf / (values[..., :, None] - mu)  # (..., n, m)
+        x_modal = response * c_loop[..., :, None]
+        g_filter = -np.einsum("...im,...i->...m", x_modal, g)
+        a = np.concatenate(
+            [
+                (Df[0, 0] * c_loop + np.einsum("m,...im->...i", Cf[0] @ Vf, x_modal)) * g,
+                (Cf[0] @ Vf) * g_filter,
+            ],
+            axis=-1,
+        )
+        everything = np.concatenate(
+            [values, np.broadcast_to(mu, (*values.shape[:-1], mu.size))], axis=-1
+        )
+        total_pair = everything[..., :, None] + np.conj(everything[..., None, :])
+        rms[name] = np.sqrt(variance(a, total_pair)) if D_acc == 0 else math.inf
+    mean = {
+        k: np.einsum("...ij,...ji->...", np.broadcast_to(Q, P.shape), P)
+        for k, Q in model.powers.items()
+    }
+    if model.harvest is not None:
+        mean["harvest"] = np.einsum("...ij,...ji->...", model.harvest, P)
+    return rms, mean
+
+
+def _lyapunov(model: RideModel, intensity: float) -> tuple[dict[str, Any], dict[str, Any]]:
+    if model.A.ndim > 2:
+        return _lyapunov_batch(model, intensity)
     # One Lyapunov equation for the loop with both weighting filters appended.
     A, B, weighted = _weighted(model, ("Wk", "Wd"))
     P_full = _covariance(A, B, intensity)
-    n = model.A.shape[0]
-    P = P_full[:n, :n]
+    n = model.A.shape[-1]
+    P = P_full[..., :n, :n]
 
-    def rms_of(C: Array, D: float, covariance: Array) -> float:
-        return math.inf if D != 0 else math.sqrt(max(0.0, float(C @ covariance @ C)))
+    def rms_of(C: Array, D: float, covariance: Array) -> Any:
+        if D != 0:
+            return math.inf
+        variance = np.einsum("...i,...ij,...j->...", C, covariance, C)
+        return _plain(np.sqrt(np.maximum(0.0, variance)))
+
+    def mean_of(Q: Array) -> Any:
+        return _plain(np.einsum("...ij,...ji->...", np.broadcast_to(Q, P.shape), P))
 
     rms = {name: rms_of(C, D, P) for name, (C, D) in model.outputs.items()}
     rms.update({name: rms_of(C, D, P_full) for name, (C, D) in weighted.items()})
-    mean = {name: float(np.trace(Q @ P)) for name, Q in model.powers.items()}
+    mean = {name: mean_of(Q) for name, Q in model.powers.items()}
     if model.harvest is not None:
-        mean["harvest"] = float(np.trace(model.harvest @ P))
+        mean["harvest"] = mean_of(model.harvest)
     return rms, mean
+
+
+def _plain(value: Any) -> Any:
+    array = np.asarray(value, dtype=float)
+    return float(array) if array.ndim == 0 else array
 
 
 def _spectral(

@@ -137,7 +137,7 @@ def simulate_ride(model: RideModel, road: Record, hold: str = "foh") -> RideRun:
     Y = states @ plant.C.T + speed[:, None] * plant.D[:, 0]
     signals = {"road_velocity": speed, **{name: Y[:, i] for i, name in enumerate(names)}}
     n_model = model.A.shape[0]
-    x = states[:, :n_model]
+    x = np.ascontiguousarray(states[:, :n_model])  # a strided slice would slow every product
     power = {name: np.sum((x @ Q) * x, axis=1) for name, Q in model.powers.items()}
     if model.harvest is not None:
         power["harvest"] = np.sum((x @ model.harvest) * x, axis=1)
