@@ -108,16 +108,18 @@ def main() -> None:
         naive_spectral(car, p, law)
     spectral_time = (time.perf_counter() - start) * count / peer_count
     print(f"\n(2) a sweep over {count} device designs")
-    print(f"  emdamper, one call on the family (every metric)  {ours:9.3f} s")
-    print(
-        f"  emdamper, looped design by design                {loop:9.3f} s  ({loop / ours:.1f}x)  measured on {peer_count}"
-    )
-    print(
-        f"  python-control lyap, looped (Wk only)            {control_time:9.3f} s  ({control_time / ours:.1f}x)  measured on {peer_count}"
-    )
-    print(
-        f"  naive spectral integration, looped (body only)   {spectral_time:9.3f} s  ({spectral_time / ours:.1f}x)  measured on {peer_count}"
-    )
+    rows = [
+        ("emdamper, one call on the family (every metric)", ours, ""),
+        ("emdamper, looped design by design", loop, f"measured on {peer_count}"),
+        ("python-control lyap, looped (Wk only)", control_time, f"measured on {peer_count}"),
+        (
+            "naive spectral integration, looped (body only)",
+            spectral_time,
+            f"measured on {peer_count}",
+        ),
+    ]
+    for name, seconds, note in rows:
+        print(f"  {name:<50} {seconds:9.3f} s  ({seconds / ours:6.1f}x)  {note}")
 
     road = random_road("C", 20.0, 500.0, 1e-3, seed=1)
     simulate_ride(model, random_road("C", 20.0, 1.0, 1e-3, seed=1))
@@ -130,16 +132,13 @@ def main() -> None:
         "\ntargets (issue 4, section 6)"
         + (" -- they are set for the full sizes:" if args.quick else ":")
     )
+    factor = 500.0 / simulation
     print(f"  (1) well under 1 ms: {1e3 * single:.2f} ms -> {verdict[single < 1e-3]}")
-    print(
-        f"  (2) >= 100x faster than looping python-control: {control_time / ours:.1f}x -> {verdict[control_time / ours >= 100]}"
-    )
-    print(
-        f"      >= 100x faster than naive per-design spectral integration: {spectral_time / ours:.1f}x -> {verdict[spectral_time / ours >= 100]}"
-    )
-    print(
-        f"  (3) >= 1000x real time: {500.0 / simulation:.0f}x -> {verdict[500.0 / simulation >= 1000]}"
-    )
+    for name, peer in (("looping python-control", control_time), ("naive spectral", spectral_time)):
+        print(
+            f"  (2) >= 100x faster than {name}: {peer / ours:.1f}x -> {verdict[peer / ours >= 100]}"
+        )
+    print(f"  (3) >= 1000x real time: {factor:.0f}x -> {verdict[factor >= 1000]}")
 
 
 if __name__ == "__main__":

@@ -480,7 +480,7 @@ def _covariance(A: Array, B: Array, intensity: float) -> Array:
 
 
 def _balance(A: Array, sweeps: int = 6) -> Array:
-    """Osborne's diagonal balancing of a batch: ``d`` with ``D^-1 A D`` row and column norms equal."""
+    """Osborne's diagonal balancing of a batch: ``d`` giving ``D^-1 A D`` equal row/column norms."""
     n = A.shape[-1]
     scale = np.ones(A.shape[:-1])
     off = ~np.eye(n, dtype=bool)
@@ -506,7 +506,6 @@ def _lyapunov_batch(model: RideModel, intensity: float) -> tuple[dict[str, Any],
     filter's own. Every variance is then a sum over pairs of modes, with a
     6x6 eigendecomposition per design instead of a 20x20 one.
     """
-    n = model.A.shape[-1]
     scale = _balance(model.A)
     A = model.A / scale[..., :, None] * scale[..., None, :]
     values, V = np.linalg.eig(A)
