@@ -22,7 +22,8 @@ import control
 import numpy as np
 
 from emdamper import ROT, Parameters
-from emdamper.ride import Law, _weighted, build_ride, ride_metrics
+from emdamper.ride import Law, build_ride
+from emdamper.ride_metrics import _weighted, ride_metrics
 from emdamper.ride_simulation import simulate_ride
 from emdamper.road import random_road
 from emdamper.vehicle import quarter_car

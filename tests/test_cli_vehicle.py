@@ -7,7 +7,8 @@ from numpy.testing import assert_allclose
 from emdamper import ROT, InputError
 from emdamper.cli import main
 from emdamper.io.vehicles import load_vehicle, vehicle_from_toml
-from emdamper.ride import Law, build_ride, ride_metrics, transmissibility
+from emdamper.ride import Law, build_ride, transmissibility
+from emdamper.ride_metrics import ride_metrics
 from emdamper.vehicle import quarter_car
 
 CONTRACT = {

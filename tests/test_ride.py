@@ -5,7 +5,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from emdamper import EHA, ROT, InputError, Parameters, features
-from emdamper.ride import Law, build_ride, ride_metrics, transmissibility
+from emdamper.ride import Law, build_ride, transmissibility
+from emdamper.ride_metrics import ride_metrics
 from emdamper.vehicle import QuarterCar, quarter_car
 
 CAR = quarter_car("matlab")

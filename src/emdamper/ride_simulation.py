@@ -20,7 +20,8 @@ from numpy.typing import NDArray
 from emdamper.discretization import HOLDS, discretize
 from emdamper.errors import InputError
 from emdamper.plant import Plant
-from emdamper.ride import RideModel, _weighted
+from emdamper.ride import RideModel
+from emdamper.ride_metrics import _weighted
 from emdamper.signals import Record
 from emdamper.simulation import check_time
 
@@ -68,20 +69,19 @@ def _plant(model: RideModel) -> tuple[Plant, list[str]]:
     # its first input (the other two input columns are unused).
     A, B, weighted = _weighted(model, ("Wk",))
     C_w, D_w = weighted["Wk"]
-    n, n_model = A.shape[0], model.A.shape[0]
+    n, n_model, k = A.shape[0], model.A.shape[0], B.shape[1]
     names = [*model.outputs, "weighted_body_acceleration"]
     C = np.zeros((len(names), n))
     D = np.zeros((len(names), 3))
     for i, name in enumerate(model.outputs):
-        C[i, :n_model], D[i, 0] = model.outputs[name]
-    C[-1], D[-1, 0] = C_w, D_w
+        C[i, :n_model], D[i, :k] = model.outputs[name]
+    C[-1], D[-1, :k] = C_w, D_w
     B3 = np.zeros((n, 3))
-    B3[:, 0] = B[:, 0]
-    q = model.vehicle
+    B3[:, :k] = B  # one column per road input (front, rear)
     stored = np.zeros((n, n))
     # Energy weights of the vehicle's states: they scale the discretisation.
-    for index, weight in ((0, q.k_s), (1, q.m_s), (2, q.k_t), (3, q.m_u)):
-        stored[index, index] = 0.5 * weight
+    if model.energy_weights is not None:
+        stored[:n_model, :n_model] = np.diag(model.energy_weights)
     plant = Plant(
         A=A,
         B=B3,
@@ -96,7 +96,9 @@ def _plant(model: RideModel) -> tuple[Plant, list[str]]:
     return plant, names
 
 
-def simulate_ride(model: RideModel, road: Record, hold: str = "foh") -> RideRun:
+def simulate_ride(
+    model: RideModel, road: Record, hold: str = "foh", rear: Record | None = None
+) -> RideRun:
     """Drive ``model`` over a road record (:mod:`emdamper.road` builds them).
 
     Parameters
@@ -104,9 +106,16 @@ def simulate_ride(model: RideModel, road: Record, hold: str = "foh") -> RideRun:
     model : RideModel
         A stable closed loop (an unstable one is refused with its modes).
     road : Record
-        Uniform samples of the road speed (``velocity`` [m/s]).
+        Uniform samples of the road speed (``velocity`` [m/s]) under the
+        (front) wheel.
     hold : {"foh", "zoh"}
         How the road speed is held between samples.
+    rear : Record, optional
+        For a half car, the road under the rear wheel (the builders of
+        :mod:`emdamper.road` give it exactly with their ``delay``). Without
+        it, the front record is shifted by the model's delay with linear
+        interpolation (exact when the delay is a whole number of steps) and
+        is zero before the record starts.
 
     """
     from emdamper._compiled import linear_states
@@ -129,12 +138,20 @@ def simulate_ride(model: RideModel, road: Record, hold: str = "foh") -> RideRun:
     discrete = discretize(plant, dt, energy=False, integrals=False)
     U = np.zeros((1, speed.size, 3))
     U[0, :, 0] = speed
+    if model.B.shape[1] == 2:
+        t = np.asarray(road.time, dtype=float)
+        if rear is not None:
+            if rear.velocity is None or rear.velocity.shape != speed.shape:
+                raise InputError("the rear road record must have the front's samples")
+            U[0, :, 1] = rear.velocity
+        else:
+            U[0, :, 1] = np.interp(t - model.delays[1], t, speed, left=0.0)
     index = np.zeros(1, dtype=np.int64)
     X = np.empty((1, speed.size, plant.n_states))
     Phi, G_u, G_d = discrete.flat()
     linear_states(Phi, G_u, G_d, U, hold == "foh", np.zeros((1, plant.n_states)), index, index, X)
     states = X[0]
-    Y = states @ plant.C.T + speed[:, None] * plant.D[:, 0]
+    Y = states @ plant.C.T + U[0] @ plant.D.T
     signals = {"road_velocity": speed, **{name: Y[:, i] for i, name in enumerate(names)}}
     n_model = model.A.shape[0]
     x = np.ascontiguousarray(states[:, :n_model])  # a strided slice would slow every product

@@ -15,15 +15,8 @@ from emdamper.io import load_device
 from emdamper.io.machines import read_machine
 from emdamper.io.vehicles import load_vehicle
 from emdamper.network import CLOSURES
-from emdamper.ride import (
-    LAWS,
-    QUANTITIES,
-    Law,
-    RideModel,
-    build_ride,
-    ride_metrics,
-    transmissibility,
-)
+from emdamper.ride import LAWS, QUANTITIES, Law, RideModel, build_ride, transmissibility
+from emdamper.ride_metrics import ride_metrics
 from emdamper.road import CLASSES
 
 __all__ = ["register"]

@@ -1,0 +1,379 @@
+"""Stationary ride metrics on an ISO 8608 road, computed exactly.
+
+For ``w = 2`` the road speed is white and the state covariance of the closed
+loop (:mod:`emdamper.ride`) solves the Lyapunov equation
+``A P + P A^T + B W B^T = 0`` with ``W = G_v / 2`` (the two-sided intensity
+of the one-sided road-speed PSD ``G_v``). A loop fed by the same road at
+several delays (a half car's rear wheel meets the front's road ``L/V``
+later) adds, for each pair of inputs ``i``, ``j`` with
+``tau_j >= tau_i``, the cross term ``e^{A (tau_j - tau_i)} X_ij`` and its
+transpose, with ``A X_ij + X_ij A^T + W B_i B_j^T = 0``: still exact. For any
+``w`` the spectral integral ``int |sum_i H_i e^{-j omega tau_i}|^2 G_v df``
+over the road's band is evaluated on a dense logarithmic grid. A closed loop
+with an eigenvalue in the right half-plane is reported as unstable, with its
+modes, and no stationary metric is computed for it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import expm, matrix_balance, solve_continuous_lyapunov
+
+from emdamper.comfort import comfort_band, weighting
+from emdamper.errors import InputError
+from emdamper.parameters import validate_value
+from emdamper.ride import RideModel, response, state_response
+from emdamper.road import N0, _roughness, _waviness, velocity_psd
+
+__all__ = ["RideMetrics", "ride_metrics"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class RideMetrics:
+    """Stationary ride metrics on a random road (NaN when the loop is unstable).
+
+    Attributes
+    ----------
+    body_acceleration_rms : float
+        [m/s^2]
+    weighted_body_acceleration_rms : float
+        ISO 2631-1 ``Wk``-weighted [m/s^2].
+    weighted_body_acceleration_rms_wd : float
+        ``Wd``-weighted [m/s^2] (the horizontal weighting, for comparison).
+    comfort : str
+        ISO 2631-1 reaction for the ``Wk`` value.
+    suspension_deflection_rms, tyre_deflection_rms : float
+        [m]
+    dynamic_tyre_load_rms : float
+        [N]
+    dynamic_load_ratio : float
+        ``dynamic_tyre_load_rms`` over the static load ``(m_s + m_u) g`` [-].
+    absorber_force_rms, actuator_force_rms : float
+        [N]
+    mean_power_dissipated : float
+        All dissipation in the suspension: passive damper and absorber [W].
+    mean_power_harvestable : float
+        Mean power the machine takes from the mechanics [W].
+    stable : bool
+    unstable_modes : list of dict
+    method : str
+        ``"lyapunov"`` or ``"spectral"``.
+
+    """
+
+    body_acceleration_rms: float
+    weighted_body_acceleration_rms: float
+    weighted_body_acceleration_rms_wd: float
+    comfort: str
+    suspension_deflection_rms: float
+    tyre_deflection_rms: float
+    dynamic_tyre_load_rms: float
+    dynamic_load_ratio: float
+    absorber_force_rms: float
+    actuator_force_rms: float
+    mean_power_dissipated: float
+    mean_power_harvestable: float
+    stable: bool
+    unstable_modes: list[dict[str, float]] = field(default_factory=list)
+    method: str = "lyapunov"
+
+    def as_dict(self) -> dict[str, Any]:
+        """The metrics by name."""
+        return dict(self.__dict__)
+
+
+def _weighted(
+    model: RideModel, names: tuple[str, ...]
+) -> tuple[Array, Array, dict[str, tuple[Array, Array]]]:
+    """The loop with weighting filters driven by the body acceleration appended.
+
+    Returns ``A``, ``B`` of the augmented system and, per weighting, the
+    ``(C row, D)`` of its weighted acceleration.
+    """
+    C_acc, D_acc = model.outputs["body_acceleration"]
+    n = model.A.shape[-1]
+    batch = model.A.shape[:-2]
+    filters = [weighting(name).state_space() for name in names]
+    size = n + sum(f[0].shape[0] for f in filters)
+    A = np.zeros((*batch, size, size))
+    A[..., :n, :n] = model.A
+    B = np.zeros((size, model.B.shape[1]))
+    B[:n] = model.B
+    rows: dict[str, tuple[Array, Array]] = {}
+    start = n
+    for name, (Af, Bf, Cf, Df) in zip(names, filters, strict=True):
+        stop = start + Af.shape[0]
+        A[..., start:stop, :n] = Bf @ C_acc[..., None, :]
+        A[..., start:stop, start:stop] = Af
+        B[start:stop] = Bf * D_acc[None, :]
+        C = np.zeros((*batch, size))
+        C[..., :n] = Df[0, 0] * C_acc
+        C[..., start:stop] = Cf[0]
+        rows[name] = (C, Df[0, 0] * D_acc)
+        start = stop
+    return A, B, rows
+
+
+def ride_metrics(
+    model: RideModel,
+    road: str | float,
+    speed: float,
+    w: float = 2.0,
+    n_band: tuple[float, float] = (0.011, 2.83),
+    method: str = "auto",
+) -> RideMetrics:
+    """Stationary metrics of ``model`` on an ISO 8608 road at ``speed`` [m/s].
+
+    Parameters
+    ----------
+    model : RideModel
+        The closed loop.
+    road : str or float
+        Class letter or ``G_d(n0)`` [m^3].
+    speed : float
+        [m/s]
+    w : float
+        Waviness; ``w = 2`` makes the road speed white.
+    n_band : tuple of float
+        Spatial band [cycles/m] of the spectral route (the Lyapunov route
+        covers all frequencies).
+    method : {"auto", "lyapunov", "spectral"}
+        ``auto`` is Lyapunov for ``w = 2``, spectral otherwise.
+
+    """
+    G0, w = _roughness(road), _waviness(w)
+    speed = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+    if method == "auto":
+        method = "lyapunov" if w == 2.0 else "spectral"
+    if method not in ("lyapunov", "spectral"):
+        raise InputError(f"method = {method!r} is not allowed: lyapunov, spectral or auto")
+    if method == "lyapunov" and w != 2.0:
+        raise InputError("the Lyapunov route needs w = 2 (a white road speed)")
+    batch = model.A.ndim > 2
+    if batch and model.B.shape[1] != 1:
+        raise InputError("a batch of designs takes a quarter car (one road input)")
+    if batch and method != "lyapunov":
+        raise InputError("a batch of designs takes the Lyapunov route (w = 2)")
+    unstable = [] if batch else model.unstable_modes()
+    if unstable:
+        nan = math.nan
+        return RideMetrics(
+            nan, nan, nan, "", nan, nan, nan, nan, nan, nan, nan, nan, False, unstable, method
+        )
+    white = 4 * math.pi**2 * G0 * N0**2 * float(speed)  # one-sided road-speed PSD [m^2/s^2/Hz]
+    if method == "lyapunov":
+        rms, mean = _lyapunov(model, white / 2.0)
+    else:
+        rms, mean = _spectral(
+            model, lambda f: velocity_psd(f, speed, G0, w), (n_band[0] * speed, n_band[1] * speed)
+        )
+    weighted = {name: rms[name] for name in ("Wk", "Wd")}
+    stable: Any = True
+    if batch:
+        # Designs with an unstable loop have no stationary metrics.
+        stable = model.stable()
+        rms = {k: np.where(stable, v, np.nan) for k, v in rms.items()}
+        mean = {k: np.where(stable, v, np.nan) for k, v in mean.items()}
+        weighted = {name: rms[name] for name in ("Wk", "Wd")}
+    comfort: Any = (
+        np.vectorize(comfort_band, otypes=[object])(weighted["Wk"])
+        if batch
+        else comfort_band(weighted["Wk"])
+    )
+    return RideMetrics(
+        body_acceleration_rms=rms["body_acceleration"],
+        weighted_body_acceleration_rms=weighted["Wk"],
+        weighted_body_acceleration_rms_wd=weighted["Wd"],
+        comfort=comfort,
+        suspension_deflection_rms=rms["suspension_deflection"],
+        tyre_deflection_rms=rms["tyre_deflection"],
+        dynamic_tyre_load_rms=rms["dynamic_tyre_load"],
+        dynamic_load_ratio=rms["dynamic_tyre_load"] / model.static_load,
+        absorber_force_rms=rms["absorber_force"],
+        actuator_force_rms=rms["actuator_force"],
+        mean_power_dissipated=sum(mean[k] for k in model.powers),
+        mean_power_harvestable=mean.get("harvest", 0.0),
+        stable=stable,
+        method=method,
+    )
+
+
+def _covariance(A: Array, B: Array, intensity: float, delays: tuple[float, ...] = (0.0,)) -> Array:
+    """State covariance of ``x' = A x + sum_i B_i w(t - tau_i)`` for one white ``w``.
+
+    Solved after a diagonal balancing ``A~ = T^-1 A T``: the absorber's
+    states (a compliance deflection of micrometres, modes at MHz) and the
+    vehicle's differ by many decades, which the Bartels-Stewart solver does
+    not survive unbalanced. ``P = T P~ T``. Each pair of inputs ``i``, ``j``
+    (``tau_j >= tau_i``) adds ``e^{A (tau_j - tau_i)} X_ij`` and its transpose,
+    with ``A X_ij + X_ij A^T = -W B_i B_j^T`` (module docstring).
+    """
+    _, (scale, _) = matrix_balance(A, permute=False, separate=True)
+    At = A / scale[:, None] * scale[None, :]
+    Bt = B / scale[:, None]
+    order = np.argsort(delays)
+    Pt = np.zeros_like(At)
+    for a, i in enumerate(order):
+        for j in order[a:]:
+            X = solve_continuous_lyapunov(At, -intensity * np.outer(Bt[:, i], Bt[:, j]))
+            if i == j:
+                Pt += X
+            else:
+                cross = expm(At * (delays[j] - delays[i])) @ X
+                Pt += cross + cross.T
+    return np.asarray(Pt * scale[:, None] * scale[None, :])
+
+
+def _balance(A: Array, sweeps: int = 6) -> Array:
+    """Osborne's diagonal balancing of a batch: ``d`` giving ``D^-1 A D`` equal row/column norms."""
+    n = A.shape[-1]
+    scale = np.ones(A.shape[:-1])
+    off = ~np.eye(n, dtype=bool)
+    for _ in range(sweeps):
+        At = np.where(off, A / scale[..., :, None] * scale[..., None, :], 0.0)
+        columns = np.sqrt(np.sum(At**2, axis=-2))
+        rows = np.sqrt(np.sum(At**2, axis=-1))
+        usable = (columns > 0) & (rows > 0)
+        # Column i grows with d_i and row i shrinks with it: equalise them.
+        scale = scale * np.where(usable, np.sqrt(rows / np.where(usable, columns, 1.0)), 1.0)
+    return scale
+
+
+def _lyapunov_batch(model: RideModel, intensity: float) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Exact stationary metrics of a batch of loops, in modal coordinates.
+
+    With ``A = V diag(lambda) V^-1`` (after balancing) and modal inputs
+    ``g = V^-1 B``, a white input of intensity ``W`` gives the modal
+    covariance ``-W g_i conj(g_j) / (lambda_i + conj(lambda_j))``. The
+    weighting filters are driven by the loop and never act back, so the
+    augmented system is block triangular: its modes are the loop's (with
+    eigenvectors extended by ``(lambda I - A_f)^-1 B_f C_acc v``) and the
+    filter's own. Every variance is then a sum over pairs of modes, with a
+    6x6 eigendecomposition per design instead of a 20x20 one.
+    """
+    scale = _balance(model.A)
+    A = model.A / scale[..., :, None] * scale[..., None, :]
+    values, V = np.linalg.eig(A)
+    g = np.linalg.solve(V, (model.B[:, 0] / scale).astype(complex)[..., None])[..., 0]
+    pair = values[..., :, None] + np.conj(values[..., None, :])
+    modal = -intensity * g[..., :, None] * np.conj(g[..., None, :]) / pair
+    P = (
+        np.real(V @ modal @ np.conj(np.swapaxes(V, -1, -2)))
+        * scale[..., :, None]
+        * scale[..., None, :]
+    )
+
+    def variance(a: Array, total_pair: Array) -> Array:
+        # -W sum_ij a_i conj(a_j) / (Lambda_i + conj(Lambda_j)), real part.
+        terms = a[..., :, None] * np.conj(a[..., None, :]) / total_pair
+        return np.asarray(np.maximum(0.0, -intensity * np.real(np.sum(terms, axis=(-2, -1)))))
+
+    rms: dict[str, Any] = {}
+    for name, (C, D) in model.outputs.items():
+        rms[name] = (
+            math.inf
+            if np.any(D != 0)
+            else np.sqrt(np.maximum(0.0, np.einsum("...i,...ij,...j->...", C, P, C)))
+        )
+    C_acc, D_acc = model.outputs["body_acceleration"]
+    c_loop = (
+        (C_acc * scale) @ V
+        if np.ndim(C_acc) == 1
+        else np.einsum("...i,...ij->...j", C_acc * scale, V)
+    )
+    for name in ("Wk", "Wd"):
+        Af, Bf, Cf, Df = weighting(name).state_space()
+        mu, Vf = np.linalg.eig(Af)
+        bf = np.linalg.solve(Vf, Bf[:, 0].astype(complex))
+        # Filter part of each loop mode's eigenvector, in the filter's modes:
+        # (lambda - mu)^-1 bf * (C_acc v), then the input's filter components.
+        response = bf / (values[..., :, None] - mu)  # (..., n, m)
+        x_modal = response * c_loop[..., :, None]
+        g_filter = -np.einsum("...im,...i->...m", x_modal, g)
+        a = np.concatenate(
+            [
+                (Df[0, 0] * c_loop + np.einsum("m,...im->...i", Cf[0] @ Vf, x_modal)) * g,
+                (Cf[0] @ Vf) * g_filter,
+            ],
+            axis=-1,
+        )
+        everything = np.concatenate(
+            [values, np.broadcast_to(mu, (*values.shape[:-1], mu.size))], axis=-1
+        )
+        total_pair = everything[..., :, None] + np.conj(everything[..., None, :])
+        rms[name] = np.sqrt(variance(a, total_pair)) if not np.any(D_acc != 0) else math.inf
+    mean = {
+        k: np.einsum("...ij,...ji->...", np.broadcast_to(Q, P.shape), P)
+        for k, Q in model.powers.items()
+    }
+    if model.harvest is not None:
+        mean["harvest"] = np.einsum("...ij,...ji->...", model.harvest, P)
+    return rms, mean
+
+
+def _lyapunov(model: RideModel, intensity: float) -> tuple[dict[str, Any], dict[str, Any]]:
+    if model.A.ndim > 2:
+        return _lyapunov_batch(model, intensity)
+    # One Lyapunov equation for the loop with both weighting filters appended.
+    A, B, weighted = _weighted(model, ("Wk", "Wd"))
+    P_full = _covariance(A, B, intensity, model.delays)
+    n = model.A.shape[-1]
+    P = P_full[..., :n, :n]
+
+    def rms_of(C: Array, D: Array, covariance: Array) -> Any:
+        if np.any(D != 0):
+            return math.inf
+        variance = np.einsum("...i,...ij,...j->...", C, covariance, C)
+        return _plain(np.sqrt(np.maximum(0.0, variance)))
+
+    def mean_of(Q: Array) -> Any:
+        return _plain(np.einsum("...ij,...ji->...", np.broadcast_to(Q, P.shape), P))
+
+    rms = {name: rms_of(C, D, P) for name, (C, D) in model.outputs.items()}
+    rms.update({name: rms_of(C, D, P_full) for name, (C, D) in weighted.items()})
+    mean = {name: mean_of(Q) for name, Q in model.powers.items()}
+    if model.harvest is not None:
+        mean["harvest"] = mean_of(model.harvest)
+    return rms, mean
+
+
+def _plain(value: Any) -> Any:
+    array = np.asarray(value, dtype=float)
+    return float(array) if array.ndim == 0 else array
+
+
+def _spectral(
+    model: RideModel, psd: Any, band: tuple[float, float]
+) -> tuple[dict[str, float], dict[str, float]]:
+    # int g(f) df = int g(f) f d(ln f) on a log grid fine enough to resolve
+    # resonances with damping ratios down to ~1e-3 (200 points per decade).
+    f = np.logspace(
+        math.log10(band[0]), math.log10(band[1]), int(200 * math.log10(band[1] / band[0])) + 2
+    )
+    G = psd(f)
+
+    def integral(values: Array) -> float:
+        return float(np.trapezoid(values * G * f, np.log(f)))
+
+    rms = {
+        name: math.sqrt(integral(np.abs(response(model, name, f)) ** 2)) for name in model.outputs
+    }
+    acc = response(model, "body_acceleration", f)
+    for name in ("Wk", "Wd"):
+        rms[name] = math.sqrt(integral(np.abs(acc * weighting(name)(f)) ** 2))
+    x, _ = state_response(model, f)
+    # Mean of x^T Q x for a real symmetric Q: int Re(x^H Q x) G df.
+    mean = {
+        name: integral(np.real(np.einsum("fi,ij,fj->f", np.conj(x), Q, x)))
+        for name, Q in model.powers.items()
+    }
+    if model.harvest is not None:
+        mean["harvest"] = integral(np.real(np.einsum("fi,ij,fj->f", np.conj(x), model.harvest, x)))
+    return rms, mean
