@@ -163,23 +163,84 @@ class RideModel:
         ]
 
 
-def _law_row(law: Law, size: int, v_eq_index: int | None) -> Array:
-    row = np.zeros(size)
+def _law_row(law: Law, body: Array, wheel: Array, v_eq_index: int | None) -> Array:
+    """The force the law asks for, as a row over the state.
+
+    ``body`` and ``wheel`` are the rows of the body's speed at the mount and
+    of the wheel's speed; ``v_eq_index`` is the absorber's ``v_eq`` state.
+    """
     c = law.gain
-    if law.kind == "viscous":
-        if law.closure == "machine":
-            if v_eq_index is None:
-                raise InputError("the machine-speed closure needs an absorber (it feeds back v_eq)")
-            row[v_eq_index] = -c
-        else:
-            row[_VS], row[_VU] = -c, c
-    elif law.kind == "skyhook":
-        row[_VS] = -c
-    elif law.kind == "groundhook":
-        row[_VU] = c
-    else:
-        row[_VS], row[_VU] = -c * law.alpha, c * (1 - law.alpha)
-    return row
+    if law.kind == "viscous" and law.closure == "machine":
+        if v_eq_index is None:
+            raise InputError("the machine-speed closure needs an absorber (it feeds back v_eq)")
+        row = np.zeros_like(body)
+        row[v_eq_index] = -c
+        return row
+    blend = {"viscous": (1.0, 1.0), "skyhook": (1.0, 0.0), "groundhook": (0.0, 1.0)}
+    on_body, on_wheel = blend.get(law.kind, (law.alpha, 1.0 - law.alpha))
+    return np.asarray(-c * (on_body * body - on_wheel * wheel))
+
+
+@dataclass(frozen=True)
+class _Corner:
+    """A force element between a body mount and a wheel, in the full state."""
+
+    rows: Array | None  # (..., na, n): the element's own equations, None if it has no states
+    force: Array  # (..., n): its force on the body
+    actuator: Array  # (..., n): the force its machine applies
+    forms: dict[str, Array]  # dissipation forms (..., n, n)
+    harvest: Array | None  # what its machine (or an ideal actuator) takes from the mechanics
+
+
+def _corner(
+    element: Parameters | str | None,
+    law: Law,
+    body: Array,
+    wheel: Array,
+    offset: int,
+    plant: Any,
+    mode: str,
+) -> _Corner:
+    """Couple one element (``plant`` when it is an absorber) into the state at ``offset``."""
+    n = body.size
+    v_row = body - wheel  # the free-end speed v = body - wheel
+    if plant is None:
+        force = np.zeros(n) if element is None else _law_row(law, body, wheel, None)
+        harvest = None if element is None else -_outer(force, v_row)  # -F v, ideal actuator
+        return _Corner(None, force, force, {}, harvest)
+    na = plant.n_states
+    law_row = _law_row(law, body, wheel, offset + 1)
+    # w_a = [x_a; v; F_in; F_f] = T x
+    T = np.zeros((na + 3, n))
+    T[:na, offset : offset + na] = np.eye(na)
+    T[na] = v_row
+    if mode != "shunt":
+        T[na + 1] = law_row
+    rows = np.concatenate([plant.A, plant.B], axis=-1) @ T
+    C_F, D_F = plant.output("F")
+    C_A, D_A = plant.output("F_a")
+    forms = {
+        name: T.T @ Q @ T for name, Q in plant.powers.items() if plant.balance.get(name, 0) < 0
+    }
+    # The machine takes -F_a v_eq from the mechanics (harvested, if shunted).
+    harvest = (
+        T.T @ plant.powers["harvested"] @ T
+        if mode == "shunt"
+        else -(T.T @ plant.powers["machine"] @ T)
+    )
+    force = np.concatenate([C_F, D_F], axis=-1) @ T
+    actuator = np.concatenate([C_A, D_A], axis=-1) @ T
+    return _Corner(rows, force, actuator, forms, harvest)
+
+
+def _element_plant(
+    element: Parameters | str | None, machine: Machine | None, mode: str, R_ext: float | None
+) -> Any:
+    if isinstance(element, str) and element != "ideal":
+        raise InputError(f"element {element!r} is not allowed: use None, 'ideal' or Parameters")
+    if isinstance(element, Parameters):
+        return build_plant(element, 0.0, "free-end", machine, mode, fold_law=False, R_ext=R_ext)
+    return None
 
 
 def build_ride(
@@ -191,53 +252,21 @@ def build_ride(
     R_ext: float | None = None,
     label: str = "",
 ) -> RideModel:
-    """Assemble the quarter car with its force element and law (module docstring)."""
+    """Assemble the quarter car with its force element and law (module docstring).
+
+    A family of devices (array :class:`~emdamper.parameters.Parameters`)
+    gives a batch of loops along leading axes, for design sweeps.
+    """
     law = law if law is not None else Law()
-    if isinstance(element, str) and element != "ideal":
-        raise InputError(f"element {element!r} is not allowed: use None, 'ideal' or Parameters")
-    plant = None
-    shape: tuple[int, ...] = ()
-    if isinstance(element, Parameters):
-        # A family of devices gives a batch of loops (leading axes), for sweeps.
-        shape = element.shape
-        plant = build_plant(element, 0.0, "free-end", machine, mode, fold_law=False, R_ext=R_ext)
-    na = plant.n_states if plant is not None else 0
-    n = 4 + na
-    law_row = _law_row(law, n, 4 + 1 if plant is not None else None)
-    v_row = np.zeros(n)
-    v_row[_VS], v_row[_VU] = 1.0, -1.0
-    # The element's force on the body, as a row over x, and its dynamics.
+    plant = _element_plant(element, machine, mode, R_ext)
+    shape = element.shape if isinstance(element, Parameters) else ()
+    n = 4 + (plant.n_states if plant is not None else 0)
+    corner = _corner(element, law, _unit(n, _VS), _unit(n, _VU), 4, plant, mode)
+    v_row = _unit(n, _VS) - _unit(n, _VU)
     A = np.zeros((*shape, n, n))
-    if plant is None:
-        force = np.zeros(n) if element is None else law_row
-        actuator = force
-        forms_element: dict[str, Array] = {}
-        harvest = (
-            None if element is None else _outer(force, v_row)
-        )  # -F v taken by an ideal actuator
-        if harvest is not None:
-            harvest = -harvest
-    else:
-        # w_a = [x_a; v; F_in; F_f] = T x
-        T = np.zeros((na + 3, n))
-        T[:na, 4:] = np.eye(na)
-        T[na] = v_row
-        if mode != "shunt":
-            T[na + 1] = law_row
-        A[..., 4:, :] = np.concatenate([plant.A, plant.B], axis=-1) @ T
-        C_F, D_F = plant.output("F")
-        force = np.concatenate([C_F, D_F], axis=-1) @ T
-        C_A, D_A = plant.output("F_a")
-        actuator = np.concatenate([C_A, D_A], axis=-1) @ T
-        forms_element = {
-            name: T.T @ Q @ T for name, Q in plant.powers.items() if plant.balance.get(name, 0) < 0
-        }
-        # The machine takes -F_a v_eq from the mechanics (harvested, if shunted).
-        harvest = (
-            T.T @ plant.powers["harvested"] @ T
-            if mode == "shunt"
-            else -(T.T @ plant.powers["machine"] @ T)
-        )
+    if corner.rows is not None:
+        A[..., 4:, :] = corner.rows
+    force = corner.force
     q = vehicle
     A[..., _SD, :] = v_row
     A[..., _VS, :] = (-q.k_s * _unit(n, _SD) - q.c_s * v_row + force) / q.m_s
@@ -263,9 +292,9 @@ def build_ride(
             np.array([q.c_tyre]),
         ),
         "absorber_force": (force, zero),
-        "actuator_force": (actuator, zero),
+        "actuator_force": (corner.actuator, zero),
     }
-    powers = {"passive_damper": q.c_s * _outer(v_row, v_row), **forms_element}
+    powers = {"passive_damper": q.c_s * _outer(v_row, v_row), **corner.forms}
     weights = np.zeros(n)
     weights[[_SD, _VS, _TD, _VU]] = 0.5 * np.array([q.k_s, q.m_s, q.k_t, q.m_u])
     return RideModel(
@@ -273,7 +302,7 @@ def build_ride(
         B=B,
         outputs=outputs,
         powers=powers,
-        harvest=harvest,
+        harvest=corner.harvest,
         vehicle=vehicle,
         label=label,
         static_load=q.static_tyre_load,
