@@ -230,3 +230,41 @@ def test_bad_input_exits_2(capsys, tmp_path, monkeypatch, argv, fragment):
     code, out, err = run(capsys, *argv)
     assert code == 2 and out == "" and err.count("\n") == 1 and fragment in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_ride_on_a_half_car(capsys):
+    code, out, _ = run(
+        capsys,
+        "ride",
+        "rot",
+        "--vehicle",
+        "passenger-half",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--c-a",
+        "1000",
+        "--format",
+        "json",
+    )
+    data = json.loads(out)
+    assert code == 0 and CONTRACT <= set(data) and data["stable"]
+    assert {"pitch_acceleration", "suspension_deflection_rear"} <= set(data["other_rms"])
+    code, out, _ = run(
+        capsys,
+        "transmissibility",
+        "eha",
+        "--vehicle",
+        "passenger-half",
+        "--quantity",
+        "body_acceleration",
+        "--speed",
+        "15",
+        "--frequencies",
+        "1",
+        "2",
+        "--format",
+        "json",
+    )
+    assert code == 0 and len(json.loads(out)["magnitude"]) == 2

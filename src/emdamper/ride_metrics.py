@@ -32,6 +32,16 @@ from emdamper.road import N0, _roughness, _waviness, velocity_psd
 
 __all__ = ["RideMetrics", "ride_metrics"]
 
+#: The outputs every ride model has, reported as RideMetrics fields.
+_FIXED = (
+    "body_acceleration",
+    "suspension_deflection",
+    "tyre_deflection",
+    "dynamic_tyre_load",
+    "absorber_force",
+    "actuator_force",
+)
+
 Array = NDArray[np.float64]
 
 
@@ -65,6 +75,9 @@ class RideMetrics:
     unstable_modes : list of dict
     method : str
         ``"lyapunov"`` or ``"spectral"``.
+    other_rms : dict of str to float
+        RMS of the model's other outputs (a half car's pitch acceleration
+        [rad/s^2] and rear-axle values).
 
     """
 
@@ -83,6 +96,7 @@ class RideMetrics:
     stable: bool
     unstable_modes: list[dict[str, float]] = field(default_factory=list)
     method: str = "lyapunov"
+    other_rms: dict[str, Any] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         """The metrics by name."""
@@ -202,6 +216,7 @@ def ride_metrics(
         mean_power_harvestable=mean.get("harvest", 0.0),
         stable=stable,
         method=method,
+        other_rms={k: v for k, v in rms.items() if k not in _FIXED and k not in ("Wk", "Wd")},
     )
 
 

@@ -119,6 +119,7 @@ def random_road(
     seed: int | np.random.Generator | None = None,
     w: float = 2.0,
     n_band: tuple[float, float] = (0.011, 2.83),
+    delay: float = 0.0,
 ) -> Record:
     """A seeded realisation of an ISO 8608 road as driven at ``speed``.
 
@@ -127,6 +128,10 @@ def random_road(
     8608's 0.011 to 2.83 by default) gets the amplitude of
     ``G_z(f) df`` and a uniform random phase; the inverse transform gives a
     periodic record whose periodogram equals ``G_z`` on the band.
+
+    ``delay`` [s] gives the same road met that much later (a half car's
+    rear wheel, ``wheelbase / speed``): each sine's phase is shifted by
+    ``2 pi f delay``, exactly.
 
     Returns
     -------
@@ -146,7 +151,7 @@ def random_road(
     amplitude[inside] = np.sqrt(2.0 * temporal_psd(f[inside], V, road, w) * df)
     phase = rng.uniform(0.0, 2 * math.pi, f.size)
     # z(t) = sum a_k cos(2 pi f_k t + phi_k), written as an inverse real FFT.
-    spectrum = 0.5 * size * amplitude * np.exp(1j * phase)
+    spectrum = 0.5 * size * amplitude * np.exp(1j * (phase - 2 * math.pi * f * float(delay)))
     displacement = np.fft.irfft(spectrum, size)
     velocity = np.fft.irfft(spectrum * 2j * math.pi * f, size)
     return Record(t, velocity, displacement)

@@ -11,10 +11,12 @@ import numpy as np
 
 from emdamper.cli.common import add_frequencies, emit, frequencies, number
 from emdamper.comparison import format_number, json_number
+from emdamper.half_car import HalfCar, build_half_ride
 from emdamper.io import load_device
 from emdamper.io.machines import read_machine
 from emdamper.io.vehicles import load_vehicle
 from emdamper.network import CLOSURES
+from emdamper.parameters import Parameters
 from emdamper.ride import LAWS, QUANTITIES, Law, RideModel, build_ride, transmissibility
 from emdamper.ride_metrics import ride_metrics
 from emdamper.road import CLASSES
@@ -41,12 +43,22 @@ def _model(spec: str, args: argparse.Namespace) -> RideModel:
     law = Law(args.law, args.c_a, args.closure, args.alpha)
     machine = read_machine(args.machine) if args.machine else None
     mode = "shunt" if args.r_ext is not None else ("current" if machine else "ideal")
+    label = spec.lower() if spec.lower() in ("none", "ideal") else ""
+    element: Parameters | str | None
     if spec.lower() == "none":
-        return build_ride(vehicle, None, law, label="none")
-    if spec.lower() == "ideal":
-        return build_ride(vehicle, "ideal", law, label="ideal")
-    device = load_device(spec)
-    return build_ride(vehicle, device.parameters, law, machine, mode, args.r_ext, label=device.name)
+        element = None
+    elif spec.lower() == "ideal":
+        element = "ideal"
+    else:
+        device = load_device(spec)
+        element, label = device.parameters, device.name
+    if isinstance(vehicle, HalfCar):
+        # The same device at both axles; the rear meets the road later.
+        speed = args.speed if getattr(args, "speed", None) is not None else 20.0
+        return build_half_ride(
+            vehicle, element, element, speed, law, None, machine, mode, args.r_ext, label
+        )
+    return build_ride(vehicle, element, law, machine, mode, args.r_ext, label=label)
 
 
 def _metrics(model: RideModel, args: argparse.Namespace) -> dict[str, Any]:
@@ -171,6 +183,13 @@ def register(sub: Any) -> None:
     p.add_argument("device", metavar="DEVICE")
     _add_common(p)
     p.add_argument("--quantity", choices=tuple(QUANTITIES), required=True)
+    p.add_argument(
+        "--speed",
+        type=number,
+        default=20.0,
+        metavar="V",
+        help="vehicle speed [m/s] for a half car's front-to-rear delay (default 20)",
+    )
     add_frequencies(p)
     p.add_argument("--format", choices=("csv", "json"), default="csv")
     p.add_argument("--output", metavar="FILE", help="write to FILE instead of standard output")

@@ -10,6 +10,11 @@
     c_s = "1.5 kN s/m"       # optional, default 0
     c_tyre = 0               # optional, default 0
 
+A half car (:class:`~emdamper.half_car.HalfCar`) has ``m_s``, ``I_y``
+[kg m^2], ``a``, ``b`` [m] and per axle ``m_uf``/``m_ur``,
+``k_sf``/``k_sr``, ``k_tf``/``k_tr``, optionally ``c_sf``/``c_sr`` and
+``c_tf``/``c_tr``; a file with ``I_y`` is read as a half car.
+
 Values are SI numbers or strings with a unit, as in device files.
 """
 
@@ -19,6 +24,7 @@ import tomllib
 from pathlib import Path
 
 from emdamper.errors import InputError
+from emdamper.half_car import HALF_CARS, HalfCar, half_car
 from emdamper.units import Unit, to_si
 from emdamper.vehicle import QUARTER_CARS, QuarterCar, quarter_car
 
@@ -34,41 +40,59 @@ _UNITS = {
 }
 
 
-def vehicle_from_toml(text: str, default_name: str, source: str = "<string>") -> QuarterCar:
-    """Parse a quarter-car file; errors name the key."""
+_HALF_UNITS = {
+    "m_s": Unit("kg", "kg"),
+    "I_y": Unit("kg m^2", "kg*m**2"),
+    "a": Unit("m", "m"),
+    "b": Unit("m", "m"),
+    **{f"m_u{x}": Unit("kg", "kg") for x in "fr"},
+    **{f"k_s{x}": Unit("N/m", "N/m") for x in "fr"},
+    **{f"k_t{x}": Unit("N/m", "N/m") for x in "fr"},
+    **{f"c_s{x}": Unit("N s/m", "N*s/m") for x in "fr"},
+    **{f"c_t{x}": Unit("N s/m", "N*s/m") for x in "fr"},
+}
+
+
+def vehicle_from_toml(
+    text: str, default_name: str, source: str = "<string>"
+) -> QuarterCar | HalfCar:
+    """Parse a vehicle file (a half car when it has ``I_y``); errors name the key."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise InputError(f"{source}: not valid TOML: {error}") from None
-    unknown = sorted(set(data) - set(_UNITS) - {"name", "description"})
+    half = "I_y" in data
+    units = _HALF_UNITS if half else _UNITS
+    unknown = sorted(set(data) - set(units) - {"name", "description"})
     if unknown:
-        raise InputError(
-            f"{source}: unknown key {unknown[0]}; allowed keys are name, {', '.join(_UNITS)}"
-        )
-    missing = [k for k in ("m_s", "m_u", "k_s", "k_t") if k not in data]
+        allowed = ", ".join(units)
+        raise InputError(f"{source}: unknown key {unknown[0]}; allowed keys are name, {allowed}")
+    missing = [k for k in units if not k.startswith("c_") and k not in data]
     if missing:
         raise InputError(f"{source}: missing key {missing[0]}")
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise InputError(f"{source}: {key} = {data[key]!r} must be a string")
     try:
-        values = {k: to_si(k, data[k], u) for k, u in _UNITS.items() if k in data}
-        return QuarterCar(
-            **values, name=data.get("name", default_name), description=data.get("description", "")
-        )
+        values = {k: to_si(k, data[k], u) for k, u in units.items() if k in data}
+        name, description = data.get("name", default_name), data.get("description", "")
+        if half:
+            return HalfCar(**values, name=name, description=description)
+        return QuarterCar(**values, name=name, description=description)
     except InputError as error:
         raise InputError(f"{source}: {error}") from None
 
 
-def load_vehicle(spec: str) -> QuarterCar:
-    """A quarter-car preset name (any case) or the path of a vehicle TOML file."""
+def load_vehicle(spec: str) -> QuarterCar | HalfCar:
+    """A vehicle preset name (any case) or the path of a vehicle TOML file."""
     if spec.lower() in QUARTER_CARS:
         return quarter_car(spec)
+    if spec.lower() in HALF_CARS:
+        return half_car(spec)
     path = Path(spec)
     if path.suffix.lower() != ".toml" and not path.exists():
-        raise InputError(
-            f"vehicle {spec!r} is neither a preset ({', '.join(QUARTER_CARS)}) nor a TOML file"
-        )
+        presets = ", ".join([*QUARTER_CARS, *HALF_CARS])
+        raise InputError(f"vehicle {spec!r} is neither a preset ({presets}) nor a TOML file")
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as error:

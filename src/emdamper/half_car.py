@@ -1,0 +1,261 @@
+"""The half car: bounce and pitch, with an absorber at each axle.
+
+A rigid body of mass ``m_s`` and pitch inertia ``I_y`` rests on a front and a
+rear suspension, ``a`` ahead of and ``b`` behind its centre of mass; each
+corner has its own wheel, spring, passive damper, tyre and (optionally)
+absorber, which may differ front and rear. Small pitch angles ``theta``
+(nose up): the body mounts move ``z + a theta`` (front) and ``z - b theta``
+(rear).
+
+States: ``suspension_deflection`` front and rear [m], body heave speed
+``v_z`` [m/s], pitch rate ``omega`` [rad/s], ``tyre_deflection`` front and
+rear [m], wheel speeds front and rear [m/s], then the front absorber's and
+the rear absorber's states. Inputs: the road speed under the front wheel
+and, ``(a + b) / V`` later, the same road under the rear wheel (the model's
+``delays``), so a stationary analysis (:mod:`emdamper.ride_metrics`) and a
+time run (:mod:`emdamper.ride_simulation`) both treat the delay exactly.
+
+When ``I_y = m_s a b`` the two corners decouple into quarter cars of sprung
+masses ``m_s b/(a + b)`` (front) and ``m_s a/(a + b)`` (rear): a classical
+check, used by the tests.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from emdamper.errors import InputError
+from emdamper.machine import Machine
+from emdamper.parameters import Parameters, validate_value
+from emdamper.ride import Law, RideModel, _corner, _element_plant, _outer, _unit
+from emdamper.vehicle import GRAVITY
+
+__all__ = ["HALF_CARS", "HalfCar", "build_half_ride", "half_car"]
+
+# State indices.
+_DF, _DR, _VZ, _W, _TF, _TR, _UF, _UR = range(8)
+
+
+@dataclass(frozen=True, kw_only=True)
+class HalfCar:
+    """A half-car model (bounce and pitch).
+
+    Parameters
+    ----------
+    m_s : float
+        Body mass [kg].
+    I_y : float
+        Body pitch inertia about its centre of mass [kg m^2].
+    a, b : float
+        Distance from the centre of mass to the front and rear axles [m].
+    m_uf, m_ur : float
+        Front and rear unsprung masses [kg].
+    k_sf, k_sr : float
+        Front and rear suspension springs [N/m].
+    k_tf, k_tr : float
+        Front and rear tyre stiffnesses [N/m].
+    c_sf, c_sr : float
+        Front and rear passive dampers [N s/m], default 0.
+    c_tf, c_tr : float
+        Front and rear tyre damping [N s/m], default 0.
+    name, description : str
+
+    """
+
+    m_s: float
+    I_y: float
+    a: float
+    b: float
+    m_uf: float
+    m_ur: float
+    k_sf: float
+    k_sr: float
+    k_tf: float
+    k_tr: float
+    c_sf: float = 0.0
+    c_sr: float = 0.0
+    c_tf: float = 0.0
+    c_tr: float = 0.0
+    name: str = "half car"
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        units = {
+            "m_s": "kg",
+            "I_y": "kg m^2",
+            "a": "m",
+            "b": "m",
+            "m_uf": "kg",
+            "m_ur": "kg",
+            "k_sf": "N/m",
+            "k_sr": "N/m",
+            "k_tf": "N/m",
+            "k_tr": "N/m",
+            "c_sf": "N s/m",
+            "c_sr": "N s/m",
+            "c_tf": "N s/m",
+            "c_tr": "N s/m",
+        }
+        for name, unit in units.items():
+            strict = not name.startswith("c_")
+            allowed = "finite and > 0" if strict else "finite and >= 0"
+            value = validate_value(name, getattr(self, name), unit, allowed, 0.0, not strict)
+            object.__setattr__(self, name, float(value))
+
+    @property
+    def wheelbase(self) -> float:
+        """``a + b`` [m]."""
+        return self.a + self.b
+
+    @property
+    def static_loads(self) -> tuple[float, float]:
+        """Static front and rear tyre loads [N]."""
+        front = self.m_s * GRAVITY * self.b / self.wheelbase + self.m_uf * GRAVITY
+        rear = self.m_s * GRAVITY * self.a / self.wheelbase + self.m_ur * GRAVITY
+        return front, rear
+
+
+_PASSENGER = HalfCar(
+    m_s=1200.0,
+    I_y=1800.0,
+    a=1.2,
+    b=1.5,
+    m_uf=45.0,
+    m_ur=40.0,
+    k_sf=28e3,
+    k_sr=24e3,
+    k_tf=200e3,
+    k_tr=200e3,
+    c_sf=1800.0,
+    c_sr=1600.0,
+    name="passenger-half",
+    description="A mid-size passenger car, front and rear axles (a textbook set: "
+    "bounce about 1.2 Hz, pitch about 1.4 Hz, wheel hop about 11 Hz).",
+)
+
+#: Half-car presets by lower-case name.
+HALF_CARS = MappingProxyType({h.name: h for h in (_PASSENGER,)})
+
+
+def half_car(name: str) -> HalfCar:
+    """A half-car preset by name (any case); an unknown name lists the valid ones."""
+    try:
+        return HALF_CARS[name.lower()]
+    except KeyError:
+        raise InputError(
+            f"unknown half car {name!r}: valid presets are {', '.join(HALF_CARS)}"
+        ) from None
+
+
+def build_half_ride(
+    car: HalfCar,
+    front: Parameters | str | None,
+    rear: Parameters | str | None,
+    speed: float,
+    law: Law | None = None,
+    rear_law: Law | None = None,
+    machine: Machine | None = None,
+    mode: str = "ideal",
+    R_ext: float | None = None,
+    label: str = "",
+) -> RideModel:
+    """Assemble the half car with a force element at each axle.
+
+    Parameters
+    ----------
+    car : HalfCar
+        The vehicle.
+    front, rear : Parameters, "ideal" or None
+        The elements at the front and rear axles (one device each).
+    speed : float
+        Vehicle speed [m/s]: the rear wheel meets the road ``(a + b)/speed``
+        after the front one.
+    law, rear_law : Law, optional
+        The front law, and the rear one (the front's by default). Skyhook
+        feeds back the body's speed at that axle's mount.
+    machine, mode, R_ext
+        As for :func:`emdamper.ride.build_ride`, at both axles.
+    label : str
+        For tables.
+
+    """
+    speed = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+    law = law if law is not None else Law()
+    rear_law = rear_law if rear_law is not None else law
+    plants = [_element_plant(e, machine, mode, R_ext) for e in (front, rear)]
+    for element in (front, rear):
+        if isinstance(element, Parameters) and element.shape != ():
+            raise InputError("the half car takes one device per axle")
+    sizes = [p.n_states if p is not None else 0 for p in plants]
+    n = 8 + sum(sizes)
+    offsets = (8, 8 + sizes[0])
+    body_front = _unit(n, _VZ) + car.a * _unit(n, _W)
+    body_rear = _unit(n, _VZ) - car.b * _unit(n, _W)
+    corners = [
+        _corner(front, law, body_front, _unit(n, _UF), offsets[0], plants[0], mode),
+        _corner(rear, rear_law, body_rear, _unit(n, _UR), offsets[1], plants[1], mode),
+    ]
+    A = np.zeros((n, n))
+    for corner, offset, size in zip(corners, offsets, sizes, strict=True):
+        if corner.rows is not None:
+            A[offset : offset + size] = corner.rows
+    v_front, v_rear = body_front - _unit(n, _UF), body_rear - _unit(n, _UR)
+    # Forces of each suspension on the body (springs, passive dampers, absorbers).
+    F_front = -car.k_sf * _unit(n, _DF) - car.c_sf * v_front + corners[0].force
+    F_rear = -car.k_sr * _unit(n, _DR) - car.c_sr * v_rear + corners[1].force
+    A[_DF], A[_DR] = v_front, v_rear
+    A[_VZ] = (F_front + F_rear) / car.m_s
+    A[_W] = (car.a * F_front - car.b * F_rear) / car.I_y
+    A[_TF, _UF], A[_TR, _UR] = 1.0, 1.0
+    A[_UF] = (-F_front - car.k_tf * _unit(n, _TF) - car.c_tf * _unit(n, _UF)) / car.m_uf
+    A[_UR] = (-F_rear - car.k_tr * _unit(n, _TR) - car.c_tr * _unit(n, _UR)) / car.m_ur
+    B = np.zeros((n, 2))
+    B[_TF, 0], B[_TR, 1] = -1.0, -1.0
+    B[_UF, 0], B[_UR, 1] = car.c_tf / car.m_uf, car.c_tr / car.m_ur
+    none = np.zeros(2)
+    outputs = {
+        "body_acceleration": (A[_VZ].copy(), B[_VZ].copy()),
+        "pitch_acceleration": (A[_W].copy(), B[_W].copy()),
+        "suspension_deflection": (_unit(n, _DF), none),
+        "suspension_deflection_rear": (_unit(n, _DR), none),
+        "tyre_deflection": (_unit(n, _TF), none),
+        "tyre_deflection_rear": (_unit(n, _TR), none),
+        "dynamic_tyre_load": (
+            -(car.k_tf * _unit(n, _TF) + car.c_tf * _unit(n, _UF)),
+            np.array([car.c_tf, 0.0]),
+        ),
+        "dynamic_tyre_load_rear": (
+            -(car.k_tr * _unit(n, _TR) + car.c_tr * _unit(n, _UR)),
+            np.array([0.0, car.c_tr]),
+        ),
+        "absorber_force": (corners[0].force, none),
+        "absorber_force_rear": (corners[1].force, none),
+        "actuator_force": (corners[0].actuator, none),
+        "actuator_force_rear": (corners[1].actuator, none),
+    }
+    powers = {
+        "passive_damper": car.c_sf * _outer(v_front, v_front),
+        "passive_damper_rear": car.c_sr * _outer(v_rear, v_rear),
+        **{f"{k}_front": v for k, v in corners[0].forms.items()},
+        **{f"{k}_rear": v for k, v in corners[1].forms.items()},
+    }
+    harvests = [c.harvest for c in corners if c.harvest is not None]
+    weights = np.zeros(n)
+    weights[:8] = 0.5 * np.array(
+        [car.k_sf, car.k_sr, car.m_s, car.I_y, car.k_tf, car.k_tr, car.m_uf, car.m_ur]
+    )
+    return RideModel(
+        A=A,
+        B=B,
+        outputs=outputs,
+        powers=powers,
+        harvest=sum(harvests) if harvests else None,  # type: ignore[arg-type]
+        vehicle=car,
+        label=label,
+        delays=(0.0, car.wheelbase / speed),
+        static_load=car.static_loads[0],
+        energy_weights=weights,
+    )

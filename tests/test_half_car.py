@@ -1,0 +1,170 @@
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from emdamper import EHA, ROT, InputError
+from emdamper.half_car import HalfCar, build_half_ride, half_car
+from emdamper.io.vehicles import vehicle_from_toml
+from emdamper.ride import Law, build_ride, transmissibility
+from emdamper.ride_metrics import ride_metrics
+from emdamper.vehicle import QuarterCar
+
+V = 20.0
+DECOUPLED = HalfCar(
+    m_s=1200.0,
+    I_y=1200.0 * 1.2 * 1.5,
+    a=1.2,
+    b=1.5,
+    m_uf=45.0,
+    m_ur=40.0,
+    k_sf=28e3,
+    k_sr=24e3,
+    k_tf=2e5,
+    k_tr=2e5,
+    c_sf=1800.0,
+    c_sr=1600.0,
+)
+
+
+def test_pitch_inertia_m_a_b_decouples_into_two_quarter_cars():
+    # I_y = m_s a b: each axle is a quarter car with sprung mass m_s b/(a+b)
+    # (front) or m_s a/(a+b) (rear), whatever the other axle and the delay.
+    law = Law("viscous", 800.0)
+    model = build_half_ride(DECOUPLED, ROT.parameters, EHA.parameters, V, law)
+    half = ride_metrics(model, "C", V)
+    front = ride_metrics(
+        build_ride(
+            QuarterCar(m_s=1200 * 1.5 / 2.7, m_u=45, k_s=28e3, k_t=2e5, c_s=1800),
+            ROT.parameters,
+            law,
+        ),
+        "C",
+        V,
+    )
+    rear = ride_metrics(
+        build_ride(
+            QuarterCar(m_s=1200 * 1.2 / 2.7, m_u=40, k_s=24e3, k_t=2e5, c_s=1600),
+            EHA.parameters,
+            law,
+        ),
+        "C",
+        V,
+    )
+    assert_allclose(half.suspension_deflection_rms, front.suspension_deflection_rms, rtol=1e-10)
+    assert_allclose(half.dynamic_tyre_load_rms, front.dynamic_tyre_load_rms, rtol=1e-10)
+    assert_allclose(
+        half.other_rms["suspension_deflection_rear"], rear.suspension_deflection_rms, rtol=1e-10
+    )
+    assert_allclose(
+        half.other_rms["dynamic_tyre_load_rear"], rear.dynamic_tyre_load_rms, rtol=1e-10
+    )
+    f = np.logspace(-1, 2, 20)
+    assert_allclose(
+        transmissibility(model, "suspension_deflection", f),
+        transmissibility(
+            build_ride(
+                QuarterCar(m_s=1200 * 1.5 / 2.7, m_u=45, k_s=28e3, k_t=2e5, c_s=1800),
+                ROT.parameters,
+                law,
+            ),
+            "suspension_deflection",
+            f,
+        ),
+        rtol=1e-9,
+    )
+
+
+@pytest.mark.parametrize("law", [Law("viscous", 1000.0), Law("skyhook", 2000.0)])
+def test_the_delay_is_exact_lyapunov_against_spectral(law):
+    model = build_half_ride(half_car("passenger-half"), ROT.parameters, EHA.parameters, V, law)
+    exact = ride_metrics(model, "C", V)
+    spectral = ride_metrics(model, "C", V, method="spectral", n_band=(1e-6, 1e3))
+    for key in (
+        "body_acceleration_rms",
+        "weighted_body_acceleration_rms",
+        "suspension_deflection_rms",
+        "mean_power_dissipated",
+    ):
+        assert_allclose(getattr(spectral, key), getattr(exact, key), rtol=2e-3, err_msg=key)
+    assert_allclose(
+        spectral.other_rms["pitch_acceleration"], exact.other_rms["pitch_acceleration"], rtol=2e-3
+    )
+    # Without the delay the answer differs: the cross term matters.
+    instant = ride_metrics(
+        build_half_ride(half_car("passenger-half"), ROT.parameters, EHA.parameters, 1e9, law),
+        "C",
+        V,
+    )
+    assert (
+        abs(instant.other_rms["pitch_acceleration"] / exact.other_rms["pitch_acceleration"] - 1)
+        > 0.1
+    )
+
+
+def test_heave_cancels_where_the_wheelbase_is_half_a_wavelength():
+    # A symmetric car (a = b, identical axles) bounces without pitching; at
+    # f = V / (2 L) the rear input is the front one inverted, so no heave.
+    car = HalfCar(
+        m_s=1000.0,
+        I_y=900.0,
+        a=1.3,
+        b=1.3,
+        m_uf=40,
+        m_ur=40,
+        k_sf=25e3,
+        k_sr=25e3,
+        k_tf=2e5,
+        k_tr=2e5,
+        c_sf=1500,
+        c_sr=1500,
+    )
+    model = build_half_ride(car, ROT.parameters, ROT.parameters, V, Law("viscous", 800.0))
+    f_cancel = V / (2 * car.wheelbase)
+    heave = np.abs(transmissibility(model, "body_acceleration", [f_cancel, 1.3 * f_cancel]))
+    assert heave[0] < 1e-9 * heave[1]
+
+
+def test_time_domain_half_car_with_the_exact_rear_road():
+    from emdamper.ride_simulation import simulate_ride
+    from emdamper.road import random_road
+
+    car = half_car("passenger-half")
+    model = build_half_ride(car, ROT.parameters, ROT.parameters, V, Law("viscous", 1000.0))
+    exact = ride_metrics(model, "C", V)
+    band = (1e-4, 25.0)
+    front = random_road("C", V, 400.0, 1e-3, seed=3, n_band=band)
+    rear = random_road("C", V, 400.0, 1e-3, seed=3, n_band=band, delay=car.wheelbase / V)
+    rms = simulate_ride(model, front, rear=rear).rms(settle=5.0)
+    # Statistical tolerance of a 400 s record: about 1 % (3 % allowed).
+    assert_allclose(rms["body_acceleration"], exact.body_acceleration_rms, rtol=3e-2)
+    assert_allclose(rms["pitch_acceleration"], exact.other_rms["pitch_acceleration"], rtol=3e-2)
+    assert_allclose(
+        rms["suspension_deflection_rear"], exact.other_rms["suspension_deflection_rear"], rtol=3e-2
+    )
+    # The delayed record is the same road: x_rear(t) = x_front(t - L/V), exactly.
+    shift = round(car.wheelbase / V / 1e-3)
+    assert_allclose(
+        rear.displacement[shift + 1000 : shift + 2000],
+        front.displacement[1000:2000],
+        rtol=0,
+        atol=1e-12,
+    )
+
+
+def test_half_car_files_and_checks(tmp_path):
+    text = (
+        'm_s = "1200 kg"\nI_y = "1800 kg m^2"\na = "1.2 m"\nb = 1.5\nm_uf = 45\nm_ur = 40\n'
+        'k_sf = "28 kN/m"\nk_sr = 24e3\nk_tf = 2e5\nk_tr = 2e5\nc_sf = 1800\n'
+    )
+    car = vehicle_from_toml(text, "car")
+    assert isinstance(car, HalfCar) and car.k_sf == 28e3 and car.c_sr == 0.0
+    with pytest.raises(InputError, match="missing key k_tr"):
+        vehicle_from_toml(text.replace("k_tr = 2e5\n", ""), "car", "car.toml")
+    with pytest.raises(InputError, match=r"I_y = -1\.0 kg m"):
+        HalfCar(m_s=1, I_y=-1, a=1, b=1, m_uf=1, m_ur=1, k_sf=1, k_sr=1, k_tf=1, k_tr=1)
+    with pytest.raises(InputError, match="unknown half car"):
+        half_car("bus")
+    assert_allclose(sum(car.static_loads), (1200 + 45 + 40) * 9.80665, rtol=1e-12)
+    assert math.isclose(car.wheelbase, 2.7)
