@@ -268,3 +268,41 @@ def test_ride_on_a_half_car(capsys):
         "json",
     )
     assert code == 0 and len(json.loads(out)["magnitude"]) == 2
+
+
+def test_compare_writes_the_bode_plots(capsys, tmp_path):
+    target = tmp_path / "compare.svg"
+    code, _, _ = run(
+        capsys,
+        "ride",
+        "none",
+        "--vehicle",
+        "matlab",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--c-a",
+        "1000",
+        "--compare",
+        "none,eha,rot",
+        "--plot",
+        str(target),
+    )
+    assert code == 0 and b"<svg" in target.read_bytes()[:400]
+    code, _, err = run(
+        capsys,
+        "ride",
+        "none",
+        "--vehicle",
+        "matlab",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--compare",
+        "none,eha",
+        "--plot",
+        str(target),
+    )
+    assert code == 2 and "--force" in err

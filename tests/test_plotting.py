@@ -1,6 +1,7 @@
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
@@ -53,3 +54,30 @@ def test_plotting_never_touches_pyplot():
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     )
     assert result.stdout.strip() == "False"
+
+
+def test_time_histories_of_a_ride_run():
+    from emdamper import EHA as device
+    from emdamper.ride import Law, build_ride
+    from emdamper.ride_simulation import simulate_ride
+    from emdamper.road import bump
+    from emdamper.vehicle import quarter_car
+
+    run = simulate_ride(
+        build_ride(quarter_car("matlab"), device.parameters, Law("viscous", 800.0)),
+        bump(0.05, 0.5, 10.0, 2.0, 1e-3),
+    )
+    names = ["body_acceleration", "suspension_deflection", "dynamic_tyre_load"]
+    figure = plotting.time_histories(
+        run.time, {n: run.signals[n] for n in names}, {"body_acceleration": "m/s^2"}, "bump"
+    )
+    assert len(figure.axes) == 3 and "[m/s^2]" in figure.axes[0].get_ylabel()
+    assert plotting.figure_bytes(figure, "png")[:4] == b"\x89PNG"
+
+
+def test_unknown_quantities_get_an_unwrapped_phase():
+    from emdamper.frequency import FrequencyResponse
+
+    f = np.linspace(1.0, 10.0, 200)
+    record = FrequencyResponse(f, np.exp(-1j * 2 * np.pi * f * 0.3), "delay", "-")
+    assert_allclose(record.phase_deg, -360 * f * 0.3 + 360 * np.round(f[0] * 0.3), atol=1e-9)

@@ -103,7 +103,14 @@ class FrequencyResponse:
 
     @property
     def phase_deg(self) -> NDArray[np.float64]:
-        """Phase [deg] on the quantity's branch (module docstring)."""
+        """Phase [deg] on the quantity's branch (module docstring).
+
+        A quantity whose zero-frequency phase is not known (a vehicle
+        transmissibility) gets the phase unwrapped along the frequencies,
+        starting from the principal angle at the lowest one.
+        """
+        if self.quantity not in _DC_PHASE_DEG:
+            return np.asarray(np.degrees(np.unwrap(np.angle(self.response), axis=-1)))
         return phase_deg(self.response, _DC_PHASE_DEG[self.quantity])
 
     def as_dict(self) -> dict[str, list[float] | str | float]:

@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["BodePlot", "bode", "dyno_loops", "figure_bytes"]
+__all__ = ["BodePlot", "bode", "dyno_loops", "figure_bytes", "time_histories"]
 
 _TITLES = {
     "H_a": "H_a = F / F_a",
@@ -153,4 +153,35 @@ def dyno_loops(result: Any, title: str | None = None) -> Figure:
         if title is not None
         else f"Dynamometer loops, amplitude {1e3 * result.amplitude:g} mm"
     )
+    return figure
+
+
+def time_histories(
+    time: Any, signals: dict[str, Any], units: dict[str, str], title: str | None = None
+) -> Figure:
+    """One panel per signal against time [s] (a ride run, a simulation).
+
+    Parameters
+    ----------
+    time : array_like
+        Sample times [s].
+    signals : dict of str to array_like
+        Name -> samples, plotted in order.
+    units : dict of str to str
+        Name -> unit, for the axis labels.
+    title : str, optional
+        Figure title.
+
+    """
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(8.0, 1.8 * len(signals) + 0.8), layout="constrained")
+    axes = figure.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (name, values) in zip(axes, signals.items(), strict=True):
+        ax.plot(time, values, linewidth=0.8)
+        ax.set_ylabel(f"{name.replace('_', ' ')}\n[{units.get(name, '-')}]", fontsize="small")
+        ax.grid(True, linewidth=0.4, alpha=0.6)
+    axes[-1].set_xlabel("time  [s]")
+    if title:
+        figure.suptitle(title)
     return figure

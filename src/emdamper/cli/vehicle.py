@@ -9,10 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from emdamper.cli.common import add_frequencies, emit, frequencies, number
+from emdamper.cli.common import add_frequencies, check_new_file, emit, frequencies, number
 from emdamper.comparison import format_number, json_number
 from emdamper.half_car import HalfCar, build_half_ride
-from emdamper.io import load_device
+from emdamper.io import load_device, write_bytes
 from emdamper.io.machines import read_machine
 from emdamper.io.vehicles import load_vehicle
 from emdamper.network import CLOSURES
@@ -79,6 +79,8 @@ def _ride(args: argparse.Namespace) -> None:
                 for m in metrics["unstable_modes"]
             )
             sys.stderr.write(f"emdamper: {name}: the closed loop is unstable: {modes}\n")
+    if args.plot:
+        _comparison_plot(specs, args)
     if args.format == "json":
         clean = {
             n: {k: (json_number(v) if isinstance(v, float) else v) for k, v in m.items()}
@@ -105,6 +107,25 @@ def _ride(args: argparse.Namespace) -> None:
         + " ".join(f"{format_number(results[n]['stable']):>{width}}" for n in names)
     )
     sys.stdout.write("\n".join(lines) + "\n")
+
+
+def _comparison_plot(specs: list[str], args: argparse.Namespace) -> None:
+    """Bode plots of the body-acceleration transmissibility of every compared device."""
+    from emdamper.frequency import FrequencyResponse, frequency_grid
+    from emdamper.plotting import bode, figure_bytes
+
+    output = check_new_file(args.plot, args.force, (".png", ".svg", ".pdf"))
+    f = frequency_grid(0.1, 100.0, 600)
+    curves, labels = [], []
+    for spec in specs:
+        model = _model(spec.strip(), args)
+        values = transmissibility(model, "body_acceleration", f)
+        curves.append(FrequencyResponse(f, values, "body_acceleration", "m/s^2 per m"))
+        labels.append(model.label)
+    title = f"Body acceleration per road displacement, {args.vehicle}"
+    write_bytes(
+        output, figure_bytes(bode(curves, labels, title).figure, output.suffix[1:]), args.force
+    )
 
 
 def _transmissibility(args: argparse.Namespace) -> None:
@@ -176,6 +197,10 @@ def register(sub: Any) -> None:
         metavar="D1,D2,...",
         help="compare several devices (none, ideal, presets, files)",
     )
+    p.add_argument(
+        "--plot", metavar="FILE", help="also write Bode plots of the devices' transmissibilities"
+    )
+    p.add_argument("--force", action="store_true", help="overwrite the --plot FILE")
     p.add_argument("--format", choices=("table", "json"), default="table")
     p.set_defaults(handler=_ride)
 
