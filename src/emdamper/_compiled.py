@@ -276,6 +276,24 @@ def _limited(
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
+def _request(
+    law_state: NDArray[np.float64],
+    law_input: NDArray[np.float64],
+    x: NDArray[np.float64],
+    U: NDArray[np.float64],
+    r: int,
+    k: int,
+) -> float:  # pragma: no cover
+    # The force the law asks for: law_state . x + law_input . (external inputs at k).
+    acc = 0.0
+    for j in range(x.size):
+        acc += law_state[j] * x[j]
+    for j in range(3):
+        acc += law_input[j] * U[r, k, j]
+    return acc
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def nonlinear_states(
     Phi: NDArray[np.float64],
     G_u: NDArray[np.float64],
@@ -285,8 +303,9 @@ def nonlinear_states(
     x0: NDArray[np.float64],
     device: NDArray[np.int64],
     record: NDArray[np.int64],
-    c_a: float,
-    free_end: bool,
+    law_state: NDArray[np.float64],
+    law_input: NDArray[np.float64],
+    v_eq: int,
     force_limit: float,
     power_limit: float,
     coulomb: float,
@@ -297,13 +316,17 @@ def nonlinear_states(
 ) -> None:  # pragma: no cover - compiled
     """Step the plant with the nonlinear machine force and friction.
 
-    At each sample the machine force is ``limited(F_cmd - c_a v)`` (or
-    ``- c_a v_eq``) and the friction ``-coulomb tanh(v_eq/coulomb_speed)``.
-    Over a step both are held linearly between their value at the start and
-    their value at the end; the end value comes from a predictor step with
-    them held constant, the state from the corrector step with them held
-    linearly (second order in the step). The inputs and slopes actually used
-    are written to ``inputs`` and ``slopes`` for the exact energy accounting.
+    Input column 0 is an external speed record, column 1 the machine force
+    and column 2 the friction force. At each sample the machine force is
+    ``limited(law_state . x + law_input . U_k)`` (the law: ``F_cmd - c_a v``
+    for an absorber, any linear law of a vehicle's states), with the power
+    limit on ``|F v_eq|``, ``v_eq`` being state ``v_eq``; the friction is
+    ``-coulomb tanh(v_eq / coulomb_speed)``. Over a step both are held
+    linearly between their values at the start and at the end; the end value
+    comes from a predictor step with them held constant, the state from the
+    corrector step with them held linearly (second order in the step). The
+    inputs and slopes actually used are written to ``inputs`` and ``slopes``
+    for the exact energy accounting.
     """
     n = Phi.shape[1]
     steps = U.shape[1]
@@ -317,11 +340,10 @@ def nonlinear_states(
         for i in range(n):
             x[i] = x0[b, i]
         for k in range(steps):
-            v = U[r, k, 0]
-            feedback = v if free_end else x[1]
-            u[0] = v
-            u[1] = _limited(U[r, k, 1] - c_a * feedback, x[1], force_limit, power_limit)
-            u[2] = -coulomb * np.tanh(x[1] / coulomb_speed)
+            u[0] = U[r, k, 0]
+            request = _request(law_state[dv], law_input[dv], x, U, r, k)
+            u[1] = _limited(request, x[v_eq], force_limit, power_limit)
+            u[2] = -coulomb * np.tanh(x[v_eq] / coulomb_speed)
             for i in range(n):
                 X[b, k, i] = x[i]
             for j in range(3):
@@ -329,8 +351,7 @@ def nonlinear_states(
                 slopes[b, k, j] = 0.0
             if k == steps - 1:
                 break
-            v_next = U[r, k + 1, 0]
-            d[0] = v_next - v if foh else 0.0
+            d[0] = U[r, k + 1, 0] - u[0] if foh else 0.0
             d[1] = 0.0
             d[2] = 0.0
             for stage in range(2):  # predictor, then corrector
@@ -342,12 +363,9 @@ def nonlinear_states(
                         acc += G_u[dv, i, j] * u[j] + G_d[dv, i, j] * d[j]
                     guess[i] = acc
                 if stage == 0:
-                    feedback = v_next if free_end else guess[1]
-                    force = _limited(
-                        U[r, k + 1, 1] - c_a * feedback, guess[1], force_limit, power_limit
-                    )
-                    d[1] = force - u[1]
-                    d[2] = -coulomb * np.tanh(guess[1] / coulomb_speed) - u[2]
+                    request = _request(law_state[dv], law_input[dv], guess, U, r, k + 1)
+                    d[1] = _limited(request, guess[v_eq], force_limit, power_limit) - u[1]
+                    d[2] = -coulomb * np.tanh(guess[v_eq] / coulomb_speed) - u[2]
             for j in range(3):
                 slopes[b, k, j] = d[j]
             for i in range(n):

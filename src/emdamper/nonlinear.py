@@ -43,14 +43,33 @@ def run_nonlinear(
     closure: str,
     limits: Limits,
     progress: Callable[[float], None] | None,
+    law_state: Array | None = None,
+    v_eq: int = 1,
 ) -> tuple[Array, Array, Array]:
-    """States, applied inputs and their per-step slopes, batch row by batch row."""
+    """States, applied inputs and their per-step slopes, batch row by batch row.
+
+    The law is the absorber's ``F_cmd - c_a v`` (closure ``free-end``) or
+    ``F_cmd - c_a v_eq`` (``machine``); ``law_state`` (a row over the states,
+    ``F_cmd`` still added) replaces it, for a vehicle's laws. ``v_eq`` is the
+    index of the state the power limit and the friction act on.
+    """
     from emdamper._compiled import nonlinear_states
     from emdamper.simulation import segments
 
     Phi, G_u, G_d = discrete.flat()
     batch, samples = len(device), U.shape[1]
-    X = np.empty((batch, samples, plant.n_states))
+    n = plant.n_states
+    rows = Phi.shape[0]
+    state = np.zeros((rows, n))
+    inputs_row = np.zeros((rows, 3))
+    inputs_row[:, 1] = 1.0  # the command F_cmd, sampled in column 1
+    if law_state is not None:
+        state[:] = law_state
+    elif closure == "free-end":
+        inputs_row[:, 0] = -c_a
+    else:
+        state[:, 1] = -c_a
+    X = np.empty((batch, samples, n))
     inputs = np.empty((batch, samples, 3))
     slopes = np.empty((batch, samples, 3))
     for rows_, times_, done in segments(batch, samples):
@@ -64,8 +83,9 @@ def run_nonlinear(
             np.ascontiguousarray(start),
             device[rows_],
             record[rows_],
-            c_a,
-            closure == "free-end",
+            state,
+            inputs_row,
+            v_eq,
             limits.force,
             limits.power,
             limits.coulomb,
