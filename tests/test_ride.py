@@ -202,3 +202,37 @@ def test_a_batch_of_designs_matches_single_designs(law):
             assert_allclose(
                 getattr(batch, key)[i], getattr(single, key), rtol=1e-9, equal_nan=True, err_msg=key
             )
+
+
+def test_limited_machine_in_the_vehicle():
+    from emdamper.machine import Machine
+    from emdamper.ride_simulation import simulate_ride
+    from emdamper.road import random_road
+    from emdamper.simulation import Limits
+
+    model = build_ride(CAR, ROT.parameters, Law("skyhook", 2500.0))
+    loop = model.open_loop
+    # The open loop with the law closed again is the loop itself, exactly.
+    assert_allclose(
+        loop.A + np.outer(loop.B[:, 1], loop.law),
+        model.A,
+        rtol=0,
+        atol=1e-12 * np.abs(model.A).max(),
+    )
+    road = random_road("C", 20.0, 10.0, 1e-3, seed=2)
+    limited = simulate_ride(model, road, limits=Limits(force=150.0, power=300.0, coulomb=10.0))
+    force = limited.signals["actuator_force"]
+    assert np.max(np.abs(force)) <= 150.0
+    # Unlimited, the engine converges to the linear run at second order.
+    errors = []
+    for dt in (1e-3, 5e-4):
+        r = random_road("C", 20.0, 10.0, dt, seed=2, n_band=(0.011, 2.0))
+        linear = simulate_ride(model, r).signals["body_acceleration"]
+        free = simulate_ride(model, r, limits=Limits(force=1e12)).signals["body_acceleration"]
+        errors.append(np.max(np.abs(free - linear)))
+    assert errors[0] / errors[1] > 3
+    # A machine in current-loop mode, limited at its current limit.
+    machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=3.0)
+    current = build_ride(CAR, ROT.parameters, Law("viscous", 1500.0), machine, "current")
+    run = simulate_ride(current, road, limits=Limits(force=machine.force_limit))
+    assert np.max(np.abs(run.signals["actuator_force"])) <= machine.force_limit * (1 + 1e-9)

@@ -44,6 +44,7 @@ __all__ = [
     "LAWS",
     "QUANTITIES",
     "Law",
+    "OpenLoop",
     "RideModel",
     "build_ride",
     "response",
@@ -100,6 +101,23 @@ class Law:
 
 
 @dataclass(frozen=True)
+class OpenLoop:
+    """The loop with the machine force and the friction as inputs, for limited runs.
+
+    ``x' = A x + B [dz_r/dt, F_in, F_f]``; ``law . x`` is the force the law
+    asks of the machine (before its limits); ``v_eq`` indexes the absorber's
+    ``v_eq`` state (where the power limit and the friction act); each output
+    is ``C x + D . [dz_r/dt, F_in, F_f]``.
+    """
+
+    A: Array
+    B: Array
+    outputs: dict[str, tuple[Array, Array]]
+    law: Array
+    v_eq: int
+
+
+@dataclass(frozen=True)
 class RideModel:
     """The closed loop ``x' = A x + sum_i B_i dz_r(t - tau_i)/dt``, outputs and power forms.
 
@@ -138,6 +156,7 @@ class RideModel:
     delays: tuple[float, ...] = (0.0,)
     static_load: float = math.nan
     energy_weights: Array | None = None
+    open_loop: OpenLoop | None = None
 
     def poles(self) -> NDArray[np.complex128]:
         """Closed-loop eigenvalues [rad/s] (per design for a batch)."""
@@ -190,6 +209,15 @@ class _Corner:
     actuator: Array  # (..., n): the force its machine applies
     forms: dict[str, Array]  # dissipation forms (..., n, n)
     harvest: Array | None  # what its machine (or an ideal actuator) takes from the mechanics
+    # The same with the machine force F_in and the friction F_f left as inputs
+    # (the law not folded in): rows and forces over x, and their input columns.
+    open_rows: Array | None = None  # (..., na, n)
+    open_inputs: Array | None = None  # (..., na, 2): columns F_in, F_f
+    open_force: Array | None = None  # (..., n) and (..., 2)
+    open_force_inputs: Array | None = None
+    open_actuator: Array | None = None
+    open_actuator_inputs: Array | None = None
+    law: Array | None = None  # (n,): the force the law asks for
 
 
 def _corner(
@@ -219,6 +247,13 @@ def _corner(
     rows = np.concatenate([plant.A, plant.B], axis=-1) @ T
     C_F, D_F = plant.output("F")
     C_A, D_A = plant.output("F_a")
+    # Open form: F_in and F_f are inputs; T_open maps x, T_in maps (F_in, F_f).
+    T_open = T.copy()
+    T_open[na + 1] = 0.0
+    T_in = np.zeros((na + 3, 2))
+    T_in[na + 1, 0], T_in[na + 2, 1] = 1.0, 1.0
+    equations = np.concatenate([plant.A, plant.B], axis=-1)
+    F_row, A_row = np.concatenate([C_F, D_F], axis=-1), np.concatenate([C_A, D_A], axis=-1)
     forms = {
         name: T.T @ Q @ T for name, Q in plant.powers.items() if plant.balance.get(name, 0) < 0
     }
@@ -228,9 +263,20 @@ def _corner(
         if mode == "shunt"
         else -(T.T @ plant.powers["machine"] @ T)
     )
-    force = np.concatenate([C_F, D_F], axis=-1) @ T
-    actuator = np.concatenate([C_A, D_A], axis=-1) @ T
-    return _Corner(rows, force, actuator, forms, harvest)
+    return _Corner(
+        rows,
+        F_row @ T,
+        A_row @ T,
+        forms,
+        harvest,
+        open_rows=equations @ T_open,
+        open_inputs=equations @ T_in,
+        open_force=F_row @ T_open,
+        open_force_inputs=F_row @ T_in,
+        open_actuator=A_row @ T_open,
+        open_actuator_inputs=A_row @ T_in,
+        law=law_row,
+    )
 
 
 def _element_plant(
@@ -297,6 +343,8 @@ def build_ride(
     powers = {"passive_damper": q.c_s * _outer(v_row, v_row), **corner.forms}
     weights = np.zeros(n)
     weights[[_SD, _VS, _TD, _VU]] = 0.5 * np.array([q.k_s, q.m_s, q.k_t, q.m_u])
+    limited = corner.law is not None and shape == () and mode != "shunt"
+    open_loop = _open_quarter_car(q, corner, n, B, A) if limited else None
     return RideModel(
         A=A,
         B=B,
@@ -307,7 +355,42 @@ def build_ride(
         label=label,
         static_load=q.static_tyre_load,
         energy_weights=weights,
+        open_loop=open_loop,
     )
+
+
+def _open_quarter_car(q: QuarterCar, corner: _Corner, n: int, B: Array, closed: Array) -> OpenLoop:
+    """The quarter car with F_in and F_f as inputs (see :class:`OpenLoop`)."""
+    assert corner.open_rows is not None and corner.open_inputs is not None
+    assert corner.open_force is not None and corner.open_force_inputs is not None
+    assert corner.open_actuator is not None and corner.open_actuator_inputs is not None
+    assert corner.law is not None
+    A = closed.copy()
+    Bo = np.zeros((n, 3))
+    Bo[:, 0] = B[:, 0]
+    A[4:] = corner.open_rows
+    Bo[4:, 1:] = corner.open_inputs
+    # The element's force enters the body and wheel equations: swap the
+    # closed-loop force for the open one and its input columns.
+    swap = corner.open_force - corner.force
+    A[_VS] += swap / q.m_s
+    A[_VU] -= swap / q.m_u
+    Bo[_VS, 1:] += corner.open_force_inputs / q.m_s
+    Bo[_VU, 1:] -= corner.open_force_inputs / q.m_u
+    zero = np.zeros(3)
+    load = -(q.k_t * _unit(n, _TD) + q.c_tyre * _unit(n, _VU))
+    outputs = {
+        "body_acceleration": (A[_VS].copy(), Bo[_VS].copy()),
+        "suspension_deflection": (_unit(n, _SD), zero),
+        "tyre_deflection": (_unit(n, _TD), zero),
+        "dynamic_tyre_load": (load, np.array([q.c_tyre, 0.0, 0.0])),
+        "absorber_force": (corner.open_force, np.concatenate([[0.0], corner.open_force_inputs])),
+        "actuator_force": (
+            corner.open_actuator,
+            np.concatenate([[0.0], corner.open_actuator_inputs]),
+        ),
+    }
+    return OpenLoop(A=A, B=Bo, outputs=outputs, law=corner.law, v_eq=4 + 1)
 
 
 def _unit(n: int, index: int) -> Array:

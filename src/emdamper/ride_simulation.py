@@ -12,7 +12,7 @@ record); a run over an event gives its transient.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,7 +23,7 @@ from emdamper.plant import Plant
 from emdamper.ride import RideModel
 from emdamper.ride_metrics import _weighted
 from emdamper.signals import Record
-from emdamper.simulation import check_time
+from emdamper.simulation import Limits, check_time
 
 __all__ = ["RideRun", "simulate_ride"]
 
@@ -97,7 +97,11 @@ def _plant(model: RideModel) -> tuple[Plant, list[str]]:
 
 
 def simulate_ride(
-    model: RideModel, road: Record, hold: str = "foh", rear: Record | None = None
+    model: RideModel,
+    road: Record,
+    hold: str = "foh",
+    rear: Record | None = None,
+    limits: Limits | None = None,
 ) -> RideRun:
     """Drive ``model`` over a road record (:mod:`emdamper.road` builds them).
 
@@ -116,6 +120,11 @@ def simulate_ride(
         it, the front record is shifted by the model's delay with linear
         interpolation (exact when the delay is a whole number of steps) and
         is zero before the record starts.
+    limits : Limits, optional
+        The machine's force and power limits and a Coulomb friction, for a
+        quarter car with an absorber: the law's force is limited at every
+        step by the nonlinear engine of :mod:`emdamper.nonlinear` (a
+        machine's current limit is one of them).
 
     """
     from emdamper._compiled import linear_states
@@ -134,6 +143,8 @@ def simulate_ride(
     speed = np.asarray(road.velocity, dtype=float)
     if not np.all(np.isfinite(speed)):
         raise InputError("the road speed has a value that is not finite [m/s]")
+    if limits is not None and limits.active:
+        return _limited_run(model, road, speed, dt, hold, limits)
     plant, names = _plant(model)
     discrete = discretize(plant, dt, energy=False, integrals=False)
     U = np.zeros((1, speed.size, 3))
@@ -158,4 +169,38 @@ def simulate_ride(
     power = {name: np.sum((x @ Q) * x, axis=1) for name, Q in model.powers.items()}
     if model.harvest is not None:
         power["harvest"] = np.sum((x @ model.harvest) * x, axis=1)
+    return RideRun(time=np.asarray(road.time, dtype=float), signals=signals, power=power)
+
+
+def _limited_run(
+    model: RideModel, road: Record, speed: Array, dt: float, hold: str, limits: Limits
+) -> RideRun:
+    """A quarter car whose machine force is limited at every step."""
+    from emdamper.nonlinear import run_nonlinear
+
+    loop = model.open_loop
+    if loop is None:
+        raise InputError("limits need a quarter car with an absorber (not shunted)")
+    open_model = replace(model, A=loop.A, B=loop.B, outputs=loop.outputs, delays=(0.0, 0.0, 0.0))
+    plant, names = _plant(open_model)
+    discrete = discretize(plant, dt, energy=False, integrals=False)
+    U = np.zeros((1, speed.size, 3))
+    U[0, :, 0] = speed
+    index = np.zeros(1, dtype=np.int64)
+    law = np.zeros(plant.n_states)
+    law[: loop.law.size] = loop.law
+    x0 = np.zeros((1, plant.n_states))
+    X, inputs, _ = run_nonlinear(
+        discrete, plant, U, hold, x0, index, index, 0.0, "free-end", limits, None, law, loop.v_eq
+    )
+    states, applied = X[0], inputs[0]
+    Y = states @ plant.C.T + applied @ plant.D.T
+    signals = {"road_velocity": speed, **{name: Y[:, i] for i, name in enumerate(names)}}
+    signals["friction_force"] = applied[:, 2]
+    n_model = model.A.shape[0]
+    x = np.ascontiguousarray(states[:, :n_model])
+    power = {name: np.sum((x @ Q) * x, axis=1) for name, Q in model.powers.items()}
+    # What the machine takes from the mechanics, -F_a v_eq, with the applied force.
+    power["harvest"] = -signals["actuator_force"] * x[:, loop.v_eq]
+    power["friction"] = -applied[:, 2] * x[:, loop.v_eq]
     return RideRun(time=np.asarray(road.time, dtype=float), signals=signals, power=power)
