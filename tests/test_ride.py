@@ -165,6 +165,11 @@ def test_events_and_refusals_in_the_time_domain():
         abs(run.signals["suspension_deflection"][-1])
         < 1e-4 * np.abs(run.signals["suspension_deflection"]).max()
     )
+    # A sine sweep of the road: the suspension follows the transmissibility.
+    from emdamper.signals import sweep
+
+    swept = simulate_ride(model, sweep(0.005, 0.5, 20.0, 20.0, 1e-3, kind="logarithmic"))
+    assert np.max(np.abs(swept.signals["suspension_deflection"])) > 0
     unstable = build_ride(CAR, ROT.parameters, Law("viscous", 3000.0))
     with pytest.raises(InputError, match="unstable"):
         simulate_ride(unstable, bump(0.05, 0.5, 10.0, 1.0, 1e-4))

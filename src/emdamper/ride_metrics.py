@@ -182,17 +182,17 @@ def ride_metrics(
             nan, nan, nan, "", nan, nan, nan, nan, nan, nan, nan, nan, False, unstable, method
         )
     white = 4 * math.pi**2 * G0 * N0**2 * float(speed)  # one-sided road-speed PSD [m^2/s^2/Hz]
+    stable: Any = True
     if method == "lyapunov":
-        rms, mean = _lyapunov(model, white / 2.0)
+        rms, mean, stable = _lyapunov(model, white / 2.0)
     else:
         rms, mean = _spectral(
             model, lambda f: velocity_psd(f, speed, G0, w), (n_band[0] * speed, n_band[1] * speed)
         )
     weighted = {name: rms[name] for name in ("Wk", "Wd")}
-    stable: Any = True
     if batch:
-        # Designs with an unstable loop have no stationary metrics.
-        stable = model.stable()
+        # Designs with an unstable loop have no stationary metrics (the modal
+        # route has their poles already).
         rms = {k: np.where(stable, v, np.nan) for k, v in rms.items()}
         mean = {k: np.where(stable, v, np.nan) for k, v in mean.items()}
         weighted = {name: rms[name] for name in ("Wk", "Wd")}
@@ -261,7 +261,9 @@ def _balance(A: Array, sweeps: int = 6) -> Array:
     return scale
 
 
-def _lyapunov_batch(model: RideModel, intensity: float) -> tuple[dict[str, Any], dict[str, Any]]:
+def _lyapunov_batch(
+    model: RideModel, intensity: float
+) -> tuple[dict[str, Any], dict[str, Any], Any]:
     """Exact stationary metrics of a batch of loops, in modal coordinates.
 
     With ``A = V diag(lambda) V^-1`` (after balancing) and modal inputs
@@ -330,10 +332,13 @@ def _lyapunov_batch(model: RideModel, intensity: float) -> tuple[dict[str, Any],
     }
     if model.harvest is not None:
         mean["harvest"] = np.einsum("...ij,...ji->...", model.harvest, P)
-    return rms, mean
+    scale_of_poles = np.maximum(1.0, np.max(np.abs(values), axis=-1))
+    stable = np.all(values.real < -1e-12 * scale_of_poles[..., None], axis=-1)
+    return rms, mean, stable
 
 
-def _lyapunov(model: RideModel, intensity: float) -> tuple[dict[str, Any], dict[str, Any]]:
+def _lyapunov(model: RideModel, intensity: float) -> tuple[dict[str, Any], dict[str, Any], Any]:
+    """RMS values, mean powers and (for a batch) which designs are stable."""
     if model.A.ndim > 2:
         return _lyapunov_batch(model, intensity)
     # One Lyapunov equation for the loop with both weighting filters appended.
@@ -356,7 +361,7 @@ def _lyapunov(model: RideModel, intensity: float) -> tuple[dict[str, Any], dict[
     mean = {name: mean_of(Q) for name, Q in model.powers.items()}
     if model.harvest is not None:
         mean["harvest"] = mean_of(model.harvest)
-    return rms, mean
+    return rms, mean, True
 
 
 def _plain(value: Any) -> Any:

@@ -19,6 +19,10 @@ displacement PSD is ``G_z(f) = G_d(f/V) / V`` [m^2/Hz] and the road-speed
 PSD ``(2 pi f)^2 G_z(f)``, which for ``w = 2`` is the constant
 ``4 pi^2 G_d(n0) n0^2 V``: white, so stationary responses follow from a
 Lyapunov equation.
+
+Deterministic events: :func:`bump`, :func:`pothole`, :func:`road_step`; a sine
+sweep of the road is :func:`emdamper.signals.sweep` (a displacement sweep of
+constant amplitude, whose record serves as a road as it stands).
 """
 
 from __future__ import annotations
