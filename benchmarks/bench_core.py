@@ -26,17 +26,7 @@ from scipy import optimize, signal
 
 import emdamper
 from emdamper import EHA, Parameters, features, response, transfer_function
-
-
-def best_time(function: Callable[[], object], repeat: int = 3) -> float:
-    """Best wall time of ``repeat`` calls [s] (the least disturbed one)."""
-    best = math.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        best = min(best, time.perf_counter() - start)
-        del result
-    return best
+from timing import best_time
 
 
 def family(n: int, seed: int = 0) -> Parameters:

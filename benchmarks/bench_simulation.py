@@ -13,9 +13,6 @@ recursion of the same two-state system writing only the force; the floor of
 from __future__ import annotations
 
 import argparse
-import math
-import time
-from collections.abc import Callable
 
 import control
 import numba
@@ -26,15 +23,7 @@ from emdamper import ROT, Parameters, state_space
 from emdamper.discretization import discretize
 from emdamper.plant import build_plant
 from emdamper.simulation import Limits, simulate
-
-
-def best_time(function: Callable[[], object], repeat: int = 3) -> float:
-    best = math.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        best = min(best, time.perf_counter() - start)
-    return best
+from timing import best_time
 
 
 @numba.njit(cache=True)

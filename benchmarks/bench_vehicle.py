@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import math
 import time
-from collections.abc import Callable
 
 import control
 import numpy as np
@@ -27,15 +26,7 @@ from emdamper.ride_metrics import _weighted, ride_metrics
 from emdamper.ride_simulation import simulate_ride
 from emdamper.road import random_road
 from emdamper.vehicle import quarter_car
-
-
-def best_time(function: Callable[[], object], repeat: int = 3) -> float:
-    best = math.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        best = min(best, time.perf_counter() - start)
-    return best
+from timing import best_time
 
 
 def designs(count: int) -> Parameters:
