@@ -241,3 +241,15 @@ def test_limited_machine_in_the_vehicle():
     current = build_ride(CAR, ROT.parameters, Law("viscous", 1500.0), machine, "current")
     run = simulate_ride(current, road, limits=Limits(force=machine.force_limit))
     assert np.max(np.abs(run.signals["actuator_force"])) <= machine.force_limit * (1 + 1e-9)
+
+
+def test_mode_estimates_of_the_quarter_car():
+    # The textbook estimates (springs in series for the body, in parallel for
+    # the wheel) against the undamped two-mass eigenfrequencies: within 3 %
+    # when the wheel is much lighter than the body.
+    q = CAR
+    K = np.array([[q.k_s, -q.k_s], [-q.k_s, q.k_s + q.k_t]])
+    M = np.diag([q.m_s, q.m_u])
+    exact = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * np.pi)
+    assert_allclose([q.body_frequency_hz, q.wheel_frequency_hz], exact, rtol=3e-2)
+    assert 1.0 < q.body_frequency_hz < 1.5 and 9.0 < q.wheel_frequency_hz < 15.0
