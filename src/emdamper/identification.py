@@ -1,0 +1,458 @@
+"""Identification of the five lumped parameters from frequency-response data.
+
+The data are samples of ``H_v`` (the uncontrolled impedance, ``F_a = 0``),
+``c_t`` (with a known ``c_a`` and closure) or ``H_a``, possibly several sets
+at once (several quantities, several ``c_a``).
+
+The fit
+-------
+* **Parameters** are fitted as logarithms, so that values many decades
+  apart are equally well conditioned; any subset can be fixed, and bounds
+  apply in SI units. The rigid structure (``c_1 = inf``) simply has no
+  ``c_1`` to fit.
+* **Residual**: the complex error relative to the measured magnitude,
+  ``w_i (H(j omega_i) - H_i) / |H_i|``, real and imaginary parts. Every
+  point weighs by its relative error whatever its magnitude, and a
+  measurement's standard deviation ``sigma_i`` enters as
+  ``w_i = |H_i| / sigma_i``. This was chosen over log-magnitude and phase
+  because it stays smooth through a magnitude's zero crossing and needs no
+  phase unwrapping.
+* **Automatic initial guess**, from the data alone:
+  * the damping scale from the low- and high-frequency asymptotes
+    (``H_v(0) = c_eq / (1 + c_eq/c_1)``, ``H_v(inf) ~ c_m``);
+  * the natural frequency from the peak;
+  * the mass from the peak height (``|H_v|_peak ~ m_eq^2 omega^2 /
+    (c_eq + c_m)`` for a rigid device), and then ``k_m = m_eq omega^2``.
+  When that fit is poor (a relative RMS residual above 1e-3), a multi-start
+  stage restarts from guesses spread a factor of 10 either way.
+* **Model selection** between the leaky and the rigid structures is by
+  Akaike's criterion ``AIC = N ln(RSS/N) + 2 p``. The RSS is floored at
+  rounding level (a relative residual of 1e-12), so that two fits that are
+  both exact are told apart by their number of parameters.
+* **Uncertainty**: ``Cov(log p) = s^2 (J^T J)^-1`` with
+  ``s^2 = RSS/(N - p)``; 95 % intervals ``exp(log p +/- t sigma)`` (Student's
+  ``t``). Standard errors follow by the delta method.
+* **Identifiability**: a parameter is flagged, never presented as a
+  confident number, when any of these holds:
+  * it lies in a flat direction of ``J`` (singular value below 1e-7 of the
+    largest);
+  * its interval spans more than a factor of 3 either way;
+  * it sits at a bound;
+  * it is ``m_eq`` or ``k_m`` and the fitted natural frequency lies
+    outside the measured band.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import optimize, stats
+
+from emdamper.errors import InputError
+from emdamper.network import QUANTITIES, Closure, check_closure, check_gain, evaluate
+from emdamper.parameters import FIELDS, Parameters, validate_value
+
+__all__ = ["FitResult", "FrequencyData", "fit_frequency", "synthesize_frequency"]
+
+Array = NDArray[np.float64]
+NAMES = tuple(FIELDS)  # m_eq, c_eq, c_1, c_m, k_m
+#: A fit whose relative RMS residual is below this counts as exact (AIC floor).
+RESIDUAL_FLOOR = 1e-12
+
+
+@dataclass(frozen=True)
+class FrequencyData:
+    """Samples of one measured transfer function.
+
+    Attributes
+    ----------
+    frequency_hz : numpy.ndarray
+        [Hz], each > 0.
+    response : numpy.ndarray
+        Complex values (``H_v`` itself, not ``-H_v``) [N s/m or N/N].
+    quantity : {"H_v", "c_t", "H_a"}
+    c_a : float
+        Damping-law gain of a ``c_t`` record [N s/m].
+    closure : {"free-end", "machine"}
+        Its closure.
+    sigma : numpy.ndarray or None
+        Standard deviation of each sample's complex error [same unit], if
+        known; the relative error ``|H_i|`` otherwise weighs every point
+        equally.
+
+    """
+
+    frequency_hz: Array
+    response: NDArray[np.complex128]
+    quantity: str
+    c_a: float = 0.0
+    closure: str = "free-end"
+    sigma: Array | None = None
+
+    def __post_init__(self) -> None:
+        f = np.asarray(self.frequency_hz, dtype=float)
+        z = np.asarray(self.response, dtype=complex)
+        if f.ndim != 1 or f.shape != z.shape:
+            raise InputError("frequency_hz and response must be 1-D arrays of the same length")
+        if self.quantity not in QUANTITIES:
+            raise InputError(
+                f"quantity = {self.quantity!r} is not allowed: use one of {', '.join(QUANTITIES)}"
+            )
+        if not np.all(np.isfinite(f)) or np.any(f <= 0):
+            raise InputError("every frequency_hz must be finite and > 0 [Hz]")
+        if not np.all(np.isfinite(z)) or np.any(z == 0):
+            raise InputError("every response value must be finite and non-zero")
+        check_gain(self.c_a)
+        check_closure(self.closure)
+        object.__setattr__(self, "frequency_hz", f)
+        object.__setattr__(self, "response", z)
+        if self.sigma is not None:
+            sigma = np.asarray(self.sigma, dtype=float)
+            if sigma.shape != f.shape or not np.all(np.isfinite(sigma)) or np.any(sigma <= 0):
+                raise InputError("sigma must have one finite, positive value per point")
+            object.__setattr__(self, "sigma", sigma)
+
+    def weights(self) -> Array:
+        """``1/|H_i|`` or ``1/sigma_i``: the factor of each point's complex residual."""
+        return 1.0 / (np.abs(self.response) if self.sigma is None else self.sigma)
+
+
+def synthesize_frequency(
+    params: Parameters,
+    quantity: str,
+    frequency_hz: ArrayLike,
+    noise: float = 0.0,
+    seed: int | np.random.Generator | None = None,
+    c_a: float = 0.0,
+    closure: Closure = "free-end",
+) -> FrequencyData:
+    """Frequency-response data of a device, with seeded relative noise.
+
+    Each sample is ``H (1 + noise (n_1 + j n_2) / sqrt(2))`` with standard
+    normal ``n_1``, ``n_2``: a complex error of relative RMS ``noise``.
+    """
+    noise = float(validate_value("noise", noise, "-", "finite and >= 0"))
+    f = np.asarray(frequency_hz, dtype=float)
+    clean = evaluate(params, quantity, 2j * np.pi * f, c_a, closure)  # type: ignore[arg-type]
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    error = (rng.standard_normal(f.size) + 1j * rng.standard_normal(f.size)) / math.sqrt(2.0)
+    sigma = noise * np.abs(clean) if noise > 0 else None
+    return FrequencyData(f, clean * (1 + noise * error), quantity, c_a, closure, sigma)
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """The identified device and what the data could tell about it.
+
+    Attributes
+    ----------
+    model : {"leaky", "rigid"}
+        The structure chosen (by AIC when both were fitted).
+    parameters : Parameters
+        The fitted (and fixed) values; ``c_1 = inf`` for the rigid model.
+    standard_errors : dict of str to float
+        Per fitted parameter [its unit]; 0 for fixed ones.
+    confidence_95 : dict of str to (float, float)
+        95 % intervals [its unit].
+    correlation : numpy.ndarray
+        Correlation of the fitted log-parameters, in the order of
+        ``fitted``.
+    fitted : tuple of str
+        The parameters that were fitted.
+    identifiable : dict of str to bool
+        Whether the data determine each parameter (module docstring).
+    reasons : dict of str to str
+        Why a parameter is not identifiable.
+    residual_rms : float
+        RMS of the weighted residual (real and imaginary parts): relative
+        [-] without ``sigma``, in standard deviations with it (about
+        ``1/sqrt(2)`` for a right model).
+    aic : dict of str to float
+        The criterion of each structure fitted.
+    points : int
+        Number of complex samples.
+
+    """
+
+    model: str
+    parameters: Parameters
+    standard_errors: dict[str, float]
+    confidence_95: dict[str, tuple[float, float]]
+    correlation: Array
+    fitted: tuple[str, ...]
+    identifiable: dict[str, bool]
+    reasons: dict[str, str]
+    residual_rms: float
+    aic: dict[str, float] = field(default_factory=dict)
+    points: int = 0
+
+
+def _as_list(data: FrequencyData | Sequence[FrequencyData]) -> list[FrequencyData]:
+    items = [data] if isinstance(data, FrequencyData) else list(data)
+    if not items:
+        raise InputError("give at least one frequency-response data set")
+    for item in items:
+        if not isinstance(item, FrequencyData):
+            raise InputError("every data set must be a FrequencyData")
+    if sum(d.frequency_hz.size for d in items) < 6:
+        raise InputError("the data must have at least 6 points to determine 5 parameters")
+    return items
+
+
+def _initial_guess(items: list[FrequencyData]) -> dict[str, float]:
+    """Parameters from the data's asymptotes and resonance (module docstring)."""
+    impedance = [d for d in items if d.quantity != "H_a"] or items
+    data = max(impedance, key=lambda d: d.frequency_hz.size)
+    order = np.argsort(data.frequency_hz)
+    f, z = data.frequency_hz[order], data.response[order]
+    gain = data.c_a if data.quantity == "c_t" else 0.0
+    if data.quantity == "H_a":
+        scale = 1.0  # H_a has no absolute scale: a unit damping scale
+        c_eq, c_m = scale, 0.1 * scale
+    else:
+        c_eq = max(abs(z[0].real) - gain, 1e-3 * abs(z[0]))
+        c_m = max(abs(z[-1].real), 1e-3 * abs(z[-1]))
+    peak = int(np.argmax(np.abs(z)))
+    omega = 2 * math.pi * f[peak]
+    if data.quantity == "H_a":
+        m_eq = (c_eq + c_m) * abs(z[peak]) / omega
+    else:
+        m_eq = math.sqrt(abs(z[peak]) * (c_eq + c_m)) / omega
+    k_m = m_eq * omega**2
+    c_1 = 30.0 * max(c_eq, m_eq * omega)
+    return {"m_eq": m_eq, "c_eq": c_eq, "c_1": c_1, "c_m": c_m, "k_m": k_m}
+
+
+class _Problem:
+    """The residual of a fit, in log-parameters of the free names."""
+
+    def __init__(
+        self, items: list[FrequencyData], free: tuple[str, ...], fixed: Mapping[str, float]
+    ):
+        self.items, self.free, self.fixed = items, free, dict(fixed)
+        self.weights = [d.weights() for d in items]
+
+    def values(self, theta: Array) -> dict[str, float]:
+        values = dict(self.fixed)
+        values.update({name: float(np.exp(t)) for name, t in zip(self.free, theta, strict=True)})
+        return values
+
+    def residual(self, theta: Array) -> Array:
+        p = Parameters(**self.values(theta))
+        parts = []
+        for d, w in zip(self.items, self.weights, strict=True):
+            model = evaluate(p, d.quantity, 2j * np.pi * d.frequency_hz, d.c_a, d.closure)  # type: ignore[arg-type]
+            error = w * (model - d.response)
+            parts += [error.real, error.imag]
+        return np.concatenate(parts)
+
+
+def _solve(problem: _Problem, start: Array, bounds: tuple[Array, Array]) -> Any:
+    start = np.clip(start, bounds[0] + 1e-9, bounds[1] - 1e-9)
+    return optimize.least_squares(
+        problem.residual,
+        start,
+        jac="3-point",
+        bounds=bounds,
+        method="trf",
+        x_scale="jac",
+        ftol=1e-15,
+        xtol=1e-15,
+        gtol=1e-15,
+        max_nfev=2000,
+    )
+
+
+def _log_bounds(
+    free: tuple[str, ...], bounds: Mapping[str, tuple[float, float]], guess: Mapping[str, float]
+) -> tuple[Array, Array]:
+    """Bounds of the log-parameters; ``c_1`` is capped when the user gives none.
+
+    A leaky fit of rigid data drives ``c_1`` up without end: the cap is 1e9
+    times the damping scale, where ``c_1`` no longer changes the response.
+    """
+    low = np.array(
+        [math.log(bounds[n][0]) if n in bounds and bounds[n][0] > 0 else -700.0 for n in free]
+    )
+    high = np.array(
+        [
+            math.log(bounds[n][1]) if n in bounds and math.isfinite(bounds[n][1]) else 700.0
+            for n in free
+        ]
+    )
+    if "c_1" in free and "c_1" not in bounds:
+        scale = max(guess["c_eq"], math.sqrt(guess["k_m"] * guess["m_eq"]))
+        high[free.index("c_1")] = math.log(1e9 * scale)
+    return low, high
+
+
+def _fit_structure(
+    items: list[FrequencyData],
+    rigid: bool,
+    fixed: Mapping[str, float],
+    bounds: Mapping[str, tuple[float, float]],
+    guess: Mapping[str, float],
+) -> tuple[Any, _Problem, tuple[Array, Array]]:
+    fixed = dict(fixed)
+    if rigid:
+        fixed["c_1"] = math.inf
+    free = tuple(n for n in NAMES if n not in fixed)
+    problem = _Problem(items, free, fixed)
+    low, high = _log_bounds(free, bounds, guess)
+    start = np.log(np.array([guess[n] for n in free]))
+    best = _solve(problem, start, (low, high))
+    points = sum(d.frequency_hz.size for d in items)
+    # Poor: a relative RMS residual above 1e-3, or above 3 standard deviations.
+    poor = 3.0 if any(d.sigma is not None for d in items) else 1e-3
+    if math.sqrt(2 * best.cost / (2 * points)) > poor:
+        # A poor start: restart from guesses spread a decade either way.
+        for factors in ((10.0, 10.0), (0.1, 0.1), (10.0, 1.0), (0.1, 1.0), (1.0, 10.0), (1.0, 0.1)):
+            trial = start.copy()
+            for name, factor in zip(("m_eq", "k_m"), factors, strict=True):
+                if name in free:
+                    trial[free.index(name)] += math.log(factor)
+            result = _solve(problem, trial, (low, high))
+            if result.cost < best.cost:
+                best = result
+    return best, problem, (low, high)
+
+
+def _report(
+    result: Any,
+    problem: _Problem,
+    items: list[FrequencyData],
+    model: str,
+    bounds: tuple[Array, Array],
+) -> FitResult:
+    free = problem.free
+    values = problem.values(result.x)
+    points = sum(d.frequency_hz.size for d in items)
+    n_obs, p = 2 * points, len(free)
+    rss = float(2 * result.cost)
+    residual_rms = math.sqrt(rss / n_obs)
+    J = result.jac
+    _, singular, Vt = np.linalg.svd(J, full_matrices=False)
+    dof = max(1, n_obs - p)
+    s2 = rss / dof
+    tolerance = 1e-7 * (singular[0] if singular.size else 1.0)
+    inverse = np.where(
+        singular > tolerance, 1.0 / np.where(singular > tolerance, singular, 1.0) ** 2, 0.0
+    )
+    cov = (Vt.T * inverse) @ Vt * s2
+    sigma_log = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    t = float(stats.t.ppf(0.975, dof))
+    standard_errors = {n: 0.0 for n in NAMES}
+    confidence: dict[str, tuple[float, float]] = {n: (values[n], values[n]) for n in NAMES}
+    for i, name in enumerate(free):
+        standard_errors[name] = values[name] * sigma_log[i]
+        # An unidentifiable parameter's interval may be unbounded: inf, not an error.
+        spread = float(np.exp(min(t * sigma_log[i], 700.0)))
+        confidence[name] = (values[name] / spread, values[name] * spread)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        correlation = cov / np.outer(sigma_log, sigma_log)
+    identifiable = {n: True for n in NAMES}
+    reasons: dict[str, str] = {}
+
+    def flag(name: str, why: str) -> None:
+        if name in free and identifiable[name]:
+            identifiable[name], reasons[name] = False, why
+
+    for k in np.flatnonzero(singular <= tolerance):
+        for j in np.flatnonzero(np.abs(Vt[k]) > 0.1):
+            flag(free[int(j)], "lies in a flat direction of the fit")
+    for i, name in enumerate(free):
+        if t * sigma_log[i] > math.log(3.0):
+            flag(
+                name,
+                "its 95 % interval spans more than a factor 3 "
+                f"({confidence[name][0]:.3g} to {confidence[name][1]:.3g})",
+            )
+        if result.x[i] <= bounds[0][i] + 1e-6 or result.x[i] >= bounds[1][i] - 1e-6:
+            flag(name, "sits at a bound")
+    fitted = Parameters(**values)
+    f_n = math.sqrt(fitted.k_m / fitted.m_eq) / (2 * math.pi)
+    f_all = np.concatenate([d.frequency_hz for d in items])
+    if not f_all.min() <= f_n <= f_all.max():
+        for name in ("m_eq", "k_m"):
+            flag(name, f"the natural frequency {f_n:.3g} Hz lies outside the measured band")
+    return FitResult(
+        model=model,
+        parameters=fitted,
+        standard_errors=standard_errors,
+        confidence_95=confidence,
+        correlation=correlation,
+        fitted=free,
+        identifiable=identifiable,
+        reasons=reasons,
+        residual_rms=residual_rms,
+        points=points,
+    )
+
+
+def fit_frequency(
+    data: FrequencyData | Sequence[FrequencyData],
+    model: str = "auto",
+    fixed: Mapping[str, float] | None = None,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    guess: Mapping[str, float] | None = None,
+) -> FitResult:
+    """Identify the lumped parameters from frequency-response data.
+
+    Parameters
+    ----------
+    data : FrequencyData or sequence of FrequencyData
+        One or several data sets, fitted jointly.
+    model : {"auto", "leaky", "rigid"}
+        The structure; ``auto`` fits both and keeps the lower AIC.
+    fixed : mapping, optional
+        Parameters held at given values [SI].
+    bounds : mapping, optional
+        ``name -> (low, high)`` [SI].
+    guess : mapping, optional
+        Initial values replacing the automatic guess, name by name [SI].
+
+    Returns
+    -------
+    FitResult
+
+    """
+    items = _as_list(data)
+    if model not in ("auto", "leaky", "rigid"):
+        raise InputError(f"model = {model!r} is not allowed: use auto, leaky or rigid")
+    fixed = dict(fixed or {})
+    bounds = dict(bounds or {})
+    for name in [*fixed, *bounds]:
+        if name not in NAMES:
+            raise InputError(f"unknown parameter {name!r}: the parameters are {', '.join(NAMES)}")
+    for name, value in fixed.items():
+        unit, allowed, lower, inclusive, allow_inf = FIELDS[name]
+        fixed[name] = float(validate_value(name, value, unit, allowed, lower, inclusive, allow_inf))
+    if "c_1" in fixed and math.isinf(fixed["c_1"]):
+        model = "rigid"
+        del fixed["c_1"]
+    start = {**_initial_guess(items), **dict(guess or {})}
+    if all(d.quantity == "H_a" for d in items) and fixed:
+        # H_a has no absolute scale (scaling every parameter leaves it
+        # unchanged): take the scale from a fixed parameter.
+        name = next(iter(fixed))
+        factor = fixed[name] / start[name]
+        start = {k: v * factor for k, v in start.items()}
+    start.update(fixed)
+    structures = ("leaky", "rigid") if model == "auto" else (model,)
+    fits: dict[str, FitResult] = {}
+    points = sum(d.frequency_hz.size for d in items)
+    floor = 2 * points * RESIDUAL_FLOOR**2
+    aic: dict[str, float] = {}
+    for structure in structures:
+        result, problem, limits = _fit_structure(items, structure == "rigid", fixed, bounds, start)
+        fits[structure] = _report(result, problem, items, structure, limits)
+        rss = max(2 * float(result.cost), floor)
+        aic[structure] = 2 * points * math.log(rss / (2 * points)) + 2 * len(problem.free)
+    chosen = min(aic, key=aic.__getitem__)
+    best = fits[chosen]
+    return FitResult(**{**best.__dict__, "aic": aic})

@@ -1,0 +1,121 @@
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from emdamper import EHA, ROT, InputError, Parameters, features
+from emdamper.identification import FrequencyData, fit_frequency, synthesize_frequency
+
+F = np.logspace(-1, 3, 200)
+NAMES = ("m_eq", "c_eq", "c_1", "c_m", "k_m")
+
+
+def assert_recovered(result, truth, rtol):
+    for name in NAMES:
+        true, got = getattr(truth, name), getattr(result.parameters, name)
+        if math.isinf(true):
+            assert math.isinf(got), name
+        else:
+            assert_allclose(got, true, rtol=rtol, err_msg=name)
+
+
+@pytest.mark.parametrize(("device", "model"), [(EHA, "leaky"), (ROT, "rigid")], ids=["EHA", "ROT"])
+def test_noise_free_presets_are_recovered_and_the_structure_selected(device, model):
+    result = fit_frequency(synthesize_frequency(device.parameters, "H_v", F))
+    assert result.model == model
+    assert_recovered(result, device.parameters, rtol=1e-6)
+    assert all(result.identifiable.values())
+    assert result.aic[model] < result.aic["rigid" if model == "leaky" else "leaky"]
+
+
+def test_random_devices_over_many_decades_are_recovered():
+    rng = np.random.default_rng(5)
+    for _ in range(8):
+        m, k = 10 ** rng.uniform(-1, 3), 10 ** rng.uniform(3, 7)
+        c_crit = 2 * math.sqrt(k * m)
+        truth = Parameters(
+            m_eq=m, c_eq=c_crit * 10 ** rng.uniform(-1.5, -0.3), c_1=c_crit * 10 ** rng.uniform(0.5, 2),
+            c_m=c_crit * 10 ** rng.uniform(-3, -1), k_m=k,
+        )
+        f_n = math.sqrt(k / m) / (2 * math.pi)
+        data = synthesize_frequency(truth, "H_v", np.logspace(math.log10(f_n) - 2, math.log10(f_n) + 2, 200))
+        result = fit_frequency(data, model="leaky")
+        assert_recovered(result, truth, rtol=1e-6)
+
+
+def test_intervals_cover_the_truth_about_95_percent_of_the_time():
+    # Monte Carlo over seeded 1 % noise: 60 trials, so a coverage of 0.95 has a
+    # binomial standard deviation of 0.028; anything above 0.85 passes.
+    trials, hits = 60, dict.fromkeys(NAMES, 0)
+    for seed in range(trials):
+        data = synthesize_frequency(EHA.parameters, "H_v", np.logspace(-1, 2.5, 120), noise=0.01, seed=seed)
+        result = fit_frequency(data, model="leaky")
+        for name in NAMES:
+            low, high = result.confidence_95[name]
+            hits[name] += low <= getattr(EHA.parameters, name) <= high
+    coverage = {name: hits[name] / trials for name in NAMES}
+    assert all(0.85 <= c <= 1.0 for c in coverage.values()), coverage
+
+
+def test_a_band_that_misses_the_resonance_flags_the_inertia():
+    # The EHA's natural frequency is 2.9 Hz: data from 20 Hz up cannot tell
+    # the mass and the compliance apart reliably.
+    data = synthesize_frequency(EHA.parameters, "H_v", np.logspace(1.3, 3, 100), noise=0.01, seed=1)
+    result = fit_frequency(data, model="leaky")
+    assert features(EHA.parameters).natural_frequency_hz < 20
+    assert not result.identifiable["m_eq"] and not result.identifiable["k_m"]
+    assert "outside the measured band" in result.reasons["m_eq"] or "factor 3" in result.reasons["m_eq"]
+
+
+def test_joint_fit_of_several_quantities_and_gains():
+    sets = [
+        synthesize_frequency(EHA.parameters, "H_v", F),
+        synthesize_frequency(EHA.parameters, "c_t", F, c_a=2000.0),
+        synthesize_frequency(EHA.parameters, "c_t", F, c_a=1000.0, closure="machine"),
+    ]
+    result = fit_frequency(sets)
+    assert result.model == "leaky" and result.points == 600
+    assert_recovered(result, EHA.parameters, rtol=1e-6)
+
+
+def test_force_transfer_alone_has_no_absolute_scale():
+    # H_a is unchanged when every parameter is scaled by one factor: a flat
+    # direction that the report names.
+    result = fit_frequency(synthesize_frequency(EHA.parameters, "H_a", F), model="leaky")
+    assert not all(result.identifiable.values())
+    assert any("flat direction" in why for why in result.reasons.values())
+    # Fixing one parameter restores the scale.
+    fixed = fit_frequency(synthesize_frequency(EHA.parameters, "H_a", F), model="leaky", fixed={"m_eq": 100.0})
+    assert_recovered(fixed, EHA.parameters, rtol=1e-6)
+
+
+def test_fixed_parameters_bounds_and_weights():
+    data = synthesize_frequency(ROT.parameters, "H_v", F, noise=0.005, seed=3)
+    result = fit_frequency(data, model="rigid", fixed={"c_m": 50.0})
+    assert result.parameters.c_m == 50.0 and "c_m" not in result.fitted
+    assert result.standard_errors["c_m"] == 0.0
+    bounded = fit_frequency(data, model="rigid", bounds={"m_eq": (6.0, 10.0)})
+    assert bounded.parameters.m_eq == pytest.approx(6.0, rel=1e-6)
+    assert not bounded.identifiable["m_eq"] and "bound" in bounded.reasons["m_eq"]
+    assert 0.4 < data.weights()[0] * abs(data.response[0]) * 0.005 < 2.5  # 1/sigma weighting
+    rigid_by_value = fit_frequency(synthesize_frequency(ROT.parameters, "H_v", F), fixed={"c_1": math.inf})
+    assert rigid_by_value.model == "rigid"
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda: fit_frequency(synthesize_frequency(EHA.parameters, "H_v", F[:5])), "at least 6 points"),
+        (lambda: fit_frequency(synthesize_frequency(EHA.parameters, "H_v", F), model="stiff"), "model = 'stiff'"),
+        (lambda: fit_frequency(synthesize_frequency(EHA.parameters, "H_v", F), fixed={"mass": 1.0}), "unknown parameter 'mass'"),
+        (lambda: fit_frequency(synthesize_frequency(EHA.parameters, "H_v", F), fixed={"k_m": -1.0}), r"k_m = -1\.0 N/m"),
+        (lambda: FrequencyData(np.array([1.0, -2.0]), np.array([1.0, 1.0]), "H_v"), "frequency_hz must be finite and > 0"),
+        (lambda: FrequencyData(np.array([1.0, 2.0]), np.array([1.0, np.nan]), "H_v"), "finite and non-zero"),
+        (lambda: FrequencyData(np.array([1.0]), np.array([1.0]), "G"), "quantity = 'G'"),
+        (lambda: synthesize_frequency(EHA.parameters, "H_v", F, noise=-1.0), r"noise = -1\.0"),
+    ],
+)
+def test_bad_identification_inputs(call, match):
+    with pytest.raises(InputError, match=match):
+        call()
