@@ -35,11 +35,16 @@ def test_random_devices_over_many_decades_are_recovered():
         m, k = 10 ** rng.uniform(-1, 3), 10 ** rng.uniform(3, 7)
         c_crit = 2 * math.sqrt(k * m)
         truth = Parameters(
-            m_eq=m, c_eq=c_crit * 10 ** rng.uniform(-1.5, -0.3), c_1=c_crit * 10 ** rng.uniform(0.5, 2),
-            c_m=c_crit * 10 ** rng.uniform(-3, -1), k_m=k,
+            m_eq=m,
+            c_eq=c_crit * 10 ** rng.uniform(-1.5, -0.3),
+            c_1=c_crit * 10 ** rng.uniform(0.5, 2),
+            c_m=c_crit * 10 ** rng.uniform(-3, -1),
+            k_m=k,
         )
         f_n = math.sqrt(k / m) / (2 * math.pi)
-        data = synthesize_frequency(truth, "H_v", np.logspace(math.log10(f_n) - 2, math.log10(f_n) + 2, 200))
+        data = synthesize_frequency(
+            truth, "H_v", np.logspace(math.log10(f_n) - 2, math.log10(f_n) + 2, 200)
+        )
         result = fit_frequency(data, model="leaky")
         assert_recovered(result, truth, rtol=1e-6)
 
@@ -49,7 +54,9 @@ def test_intervals_cover_the_truth_about_95_percent_of_the_time():
     # binomial standard deviation of 0.028; anything above 0.85 passes.
     trials, hits = 60, dict.fromkeys(NAMES, 0)
     for seed in range(trials):
-        data = synthesize_frequency(EHA.parameters, "H_v", np.logspace(-1, 2.5, 120), noise=0.01, seed=seed)
+        data = synthesize_frequency(
+            EHA.parameters, "H_v", np.logspace(-1, 2.5, 120), noise=0.01, seed=seed
+        )
         result = fit_frequency(data, model="leaky")
         for name in NAMES:
             low, high = result.confidence_95[name]
@@ -65,7 +72,10 @@ def test_a_band_that_misses_the_resonance_flags_the_inertia():
     result = fit_frequency(data, model="leaky")
     assert features(EHA.parameters).natural_frequency_hz < 20
     assert not result.identifiable["m_eq"] and not result.identifiable["k_m"]
-    assert "outside the measured band" in result.reasons["m_eq"] or "factor 3" in result.reasons["m_eq"]
+    assert (
+        "outside the measured band" in result.reasons["m_eq"]
+        or "factor 3" in result.reasons["m_eq"]
+    )
 
 
 def test_joint_fit_of_several_quantities_and_gains():
@@ -86,7 +96,9 @@ def test_force_transfer_alone_has_no_absolute_scale():
     assert not all(result.identifiable.values())
     assert any("flat direction" in why for why in result.reasons.values())
     # Fixing one parameter restores the scale.
-    fixed = fit_frequency(synthesize_frequency(EHA.parameters, "H_a", F), model="leaky", fixed={"m_eq": 100.0})
+    fixed = fit_frequency(
+        synthesize_frequency(EHA.parameters, "H_a", F), model="leaky", fixed={"m_eq": 100.0}
+    )
     assert_recovered(fixed, EHA.parameters, rtol=1e-6)
 
 
@@ -99,19 +111,43 @@ def test_fixed_parameters_bounds_and_weights():
     assert bounded.parameters.m_eq == pytest.approx(6.0, rel=1e-6)
     assert not bounded.identifiable["m_eq"] and "bound" in bounded.reasons["m_eq"]
     assert 0.4 < data.weights()[0] * abs(data.response[0]) * 0.005 < 2.5  # 1/sigma weighting
-    rigid_by_value = fit_frequency(synthesize_frequency(ROT.parameters, "H_v", F), fixed={"c_1": math.inf})
+    rigid_by_value = fit_frequency(
+        synthesize_frequency(ROT.parameters, "H_v", F), fixed={"c_1": math.inf}
+    )
     assert rigid_by_value.model == "rigid"
 
 
 @pytest.mark.parametrize(
     ("call", "match"),
     [
-        (lambda: fit_frequency(synthesize_frequency(EHA.parameters, "H_v", F[:5])), "at least 6 points"),
-        (lambda: fit_frequency(synthesize_frequency(EHA.parameters, "H_v", F), model="stiff"), "model = 'stiff'"),
-        (lambda: fit_frequency(synthesize_frequency(EHA.parameters, "H_v", F), fixed={"mass": 1.0}), "unknown parameter 'mass'"),
-        (lambda: fit_frequency(synthesize_frequency(EHA.parameters, "H_v", F), fixed={"k_m": -1.0}), r"k_m = -1\.0 N/m"),
-        (lambda: FrequencyData(np.array([1.0, -2.0]), np.array([1.0, 1.0]), "H_v"), "frequency_hz must be finite and > 0"),
-        (lambda: FrequencyData(np.array([1.0, 2.0]), np.array([1.0, np.nan]), "H_v"), "finite and non-zero"),
+        (
+            lambda: fit_frequency(synthesize_frequency(EHA.parameters, "H_v", F[:5])),
+            "at least 6 points",
+        ),
+        (
+            lambda: fit_frequency(synthesize_frequency(EHA.parameters, "H_v", F), model="stiff"),
+            "model = 'stiff'",
+        ),
+        (
+            lambda: fit_frequency(
+                synthesize_frequency(EHA.parameters, "H_v", F), fixed={"mass": 1.0}
+            ),
+            "unknown parameter 'mass'",
+        ),
+        (
+            lambda: fit_frequency(
+                synthesize_frequency(EHA.parameters, "H_v", F), fixed={"k_m": -1.0}
+            ),
+            r"k_m = -1\.0 N/m",
+        ),
+        (
+            lambda: FrequencyData(np.array([1.0, -2.0]), np.array([1.0, 1.0]), "H_v"),
+            "frequency_hz must be finite and > 0",
+        ),
+        (
+            lambda: FrequencyData(np.array([1.0, 2.0]), np.array([1.0, np.nan]), "H_v"),
+            "finite and non-zero",
+        ),
         (lambda: FrequencyData(np.array([1.0]), np.array([1.0]), "G"), "quantity = 'G'"),
         (lambda: synthesize_frequency(EHA.parameters, "H_v", F, noise=-1.0), r"noise = -1\.0"),
     ],

@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 
 from emdamper import __version__
-from emdamper.cli import frequency, time, vehicle
+from emdamper.cli import frequency, identify, time, vehicle
 from emdamper.cli.common import Parser
 from emdamper.errors import InputError
 
@@ -27,6 +27,7 @@ def _parser() -> Parser:
     frequency.register(sub)
     time.register(sub)
     vehicle.register(sub)
+    identify.register(sub)
     return parser
 
 

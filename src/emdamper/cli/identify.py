@@ -1,0 +1,133 @@
+"""Identification commands: ``fit`` and ``synth``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from emdamper.cli.common import check_new_file, number
+from emdamper.comparison import json_number
+from emdamper.device import Device
+from emdamper.errors import InputError
+from emdamper.frequency import frequency_grid
+from emdamper.identification import FitResult, fit_frequency, synthesize_frequency
+from emdamper.io import device_to_toml, load_device, write_text
+from emdamper.io.measurements import frequency_data_to_csv, read_frequency_data
+from emdamper.network import CLOSURES
+from emdamper.parameters import FIELDS
+
+__all__ = ["register"]
+
+
+def _fix(text: str) -> tuple[str, float]:
+    name, _, value = text.partition("=")
+    if not _ or name.strip() not in FIELDS:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} must be NAME=VALUE with NAME one of {', '.join(FIELDS)}"
+        )
+    try:
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: {value!r} is not a number") from None
+
+
+def _json(result: FitResult) -> dict[str, Any]:
+    # c_1 of a rigid fit is written as the string "inf" (JSON has no infinity).
+    return {
+        "model": result.model,
+        "parameters": {k: json_number(float(v)) for k, v in result.parameters.as_dict().items()},
+        "standard_errors": {k: json_number(v) for k, v in result.standard_errors.items()},
+        "confidence_95": {
+            k: [json_number(a), json_number(b)] for k, (a, b) in result.confidence_95.items()
+        },
+        "identifiable": result.identifiable,
+        "reasons": result.reasons,
+        "residual_rms": result.residual_rms,
+        "aic": result.aic,
+        "points": result.points,
+    }
+
+
+def _table(result: FitResult) -> str:
+    lines = [
+        f"model: {result.model} (AIC {', '.join(f'{k} {v:.6g}' for k, v in result.aic.items())})"
+    ]
+    lines.append(f"{'parameter':<10} {'value':>13} {'std. error':>12} {'95 % interval':>29}  unit")
+    for name, (unit, *_) in FIELDS.items():
+        value = float(getattr(result.parameters, name))
+        low, high = result.confidence_95[name]
+        mark = "" if result.identifiable[name] else f"  NOT IDENTIFIABLE: {result.reasons[name]}"
+        error = result.standard_errors[name]
+        lines.append(
+            f"{name:<10} {value:>13.6g} {error:>12.3g} {low:>14.6g} {high:>14.6g}  {unit}{mark}"
+        )
+    lines.append(f"residual RMS {result.residual_rms:.3g} over {result.points} points")
+    return "\n".join(lines) + "\n"
+
+
+def _fit(args: argparse.Namespace) -> None:
+    if args.quantity == "time":
+        raise InputError(
+            "--quantity time is not available yet: fit frequency-response data (H_v, c_t, H_a)"
+        )
+    output = check_new_file(args.output, args.force, (".toml",)) if args.output else None
+    data = [read_frequency_data(path, args.quantity, args.c_a, args.closure) for path in args.data]
+    result = fit_frequency(data, args.model, dict(args.fix or []))
+    if output is not None:
+        flagged = [n for n, ok in result.identifiable.items() if not ok]
+        note = f" Not identifiable from the data: {', '.join(flagged)}." if flagged else ""
+        device = Device(
+            name=output.stem,
+            parameters=result.parameters,
+            description=f"Fitted ({result.model}) to {', '.join(args.data)}.{note}",
+        )
+        write_text(output, device_to_toml(device), args.force)
+    sys.stdout.write(
+        json.dumps(_json(result), indent=2) + "\n" if args.format == "json" else _table(result)
+    )
+
+
+def _synth(args: argparse.Namespace) -> None:
+    if args.kind != "frequency":
+        raise InputError("--kind dyno is not available yet: use --kind frequency")
+    output = check_new_file(args.output, args.force, (".csv",))
+    device = load_device(args.device)
+    f = frequency_grid(args.f_min, args.f_max, args.points)
+    data = synthesize_frequency(
+        device.parameters, args.quantity, f, args.noise, args.seed, args.c_a, args.closure
+    )
+    write_text(output, frequency_data_to_csv(data), args.force)
+
+
+def register(sub: Any) -> None:
+    """Add ``fit`` and ``synth``."""
+    p = sub.add_parser("fit", help="identify the lumped parameters from measured data")
+    p.add_argument("data", nargs="+", metavar="DATA.csv")
+    p.add_argument("--quantity", choices=("H_v", "c_t", "H_a", "time"), required=True)
+    p.add_argument("--c-a", type=number, default=0.0, metavar="X", help="c_a of c_t data [N s/m]")
+    p.add_argument("--closure", choices=CLOSURES, default="free-end")
+    p.add_argument("--model", choices=("auto", "leaky", "rigid"), default="auto")
+    p.add_argument(
+        "--fix", type=_fix, nargs="+", metavar="NAME=VALUE", help="hold parameters at SI values"
+    )
+    p.add_argument("--output", metavar="FITTED.toml", help="write the fitted device file")
+    p.add_argument("--force", action="store_true", help="overwrite FITTED.toml")
+    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.set_defaults(handler=_fit)
+
+    p = sub.add_parser("synth", help="synthetic test-rig data of a device, with seeded noise")
+    p.add_argument("device", metavar="DEVICE")
+    p.add_argument("--kind", choices=("frequency", "dyno"), default="frequency")
+    p.add_argument("--quantity", choices=("H_v", "c_t", "H_a"), default="H_v")
+    p.add_argument("--c-a", type=number, default=0.0, metavar="X")
+    p.add_argument("--closure", choices=CLOSURES, default="free-end")
+    p.add_argument("--noise", type=number, default=0.0, help="relative RMS noise (default 0)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--f-min", type=number, default=0.1, metavar="F")
+    p.add_argument("--f-max", type=number, default=1000.0, metavar="F")
+    p.add_argument("--points", type=int, default=200, metavar="N")
+    p.add_argument("--output", required=True, metavar="DATA.csv")
+    p.add_argument("--force", action="store_true")
+    p.set_defaults(handler=_synth)

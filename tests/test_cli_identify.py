@@ -1,0 +1,117 @@
+import json
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from emdamper import EHA, ROT, InputError
+from emdamper.cli import main
+from emdamper.identification import synthesize_frequency
+from emdamper.io import read_device
+from emdamper.io.measurements import frequency_data_from_csv, frequency_data_to_csv
+
+JSON_KEYS = {
+    "model",
+    "parameters",
+    "standard_errors",
+    "confidence_95",
+    "identifiable",
+    "residual_rms",
+}
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_synth_then_fit_round_trip(capsys, tmp_path):
+    data, fitted = tmp_path / "rot.csv", tmp_path / "fitted.toml"
+    code, _, _ = run(capsys, "synth", "rot", "--noise", "0", "--output", str(data))
+    assert code == 0
+    code, out, _ = run(
+        capsys, "fit", str(data), "--quantity", "H_v", "--format", "json", "--output", str(fitted)
+    )
+    assert code == 0
+    result = json.loads(out)
+    assert JSON_KEYS <= set(result) and result["model"] == "rigid"
+    assert result["parameters"]["c_1"] == "inf"  # JSON has no infinity: c_1 of a rigid fit is "inf"
+    assert_allclose(result["parameters"]["k_m"], ROT.parameters.k_m, rtol=1e-6)
+    # The fitted file is accepted by every other command.
+    device = read_device(fitted)
+    assert_allclose(device.parameters.m_eq, ROT.parameters.m_eq, rtol=1e-6) and math.isinf(
+        device.parameters.c_1
+    )
+    assert run(capsys, "features", str(fitted), "--format", "json")[0] == 0
+    assert run(capsys, "fit", str(data), "--quantity", "H_v", "--output", str(fitted))[0] == 2
+
+
+def test_fit_with_fixed_values_and_a_table(capsys, tmp_path):
+    data = tmp_path / "eha.csv"
+    data.write_text(
+        frequency_data_to_csv(
+            synthesize_frequency(EHA.parameters, "c_t", np.logspace(-1, 3, 150), 0.01, 4, 1500.0)
+        )
+    )
+    code, out, _ = run(
+        capsys,
+        "fit",
+        str(data),
+        "--quantity",
+        "c_t",
+        "--c-a",
+        "1500",
+        "--fix",
+        "c_m=50",
+        "--model",
+        "leaky",
+    )
+    assert code == 0 and "model: leaky" in out and "95 % interval" in out
+
+
+def test_magnitude_phase_files_and_weights():
+    text = "frequency_hz,magnitude,phase_deg,sigma\n1,2,90,0.1\n2,3,45,0.1\n"
+    data = frequency_data_from_csv(text, "H_v")
+    assert_allclose(data.response, [2j, 3 * np.exp(1j * np.pi / 4)], atol=1e-15)
+    assert_allclose(data.sigma, [0.1, 0.1])
+    weighted = frequency_data_from_csv("frequency_hz,real,imag,weight\n1,1,0,4\n", "H_v")
+    assert_allclose(weighted.sigma, [0.25])
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("real,imag\n1,0\n", "line 1: missing column frequency_hz"),
+        ("frequency_hz,real\n1,0\n", "give the columns real, imag or magnitude, phase_deg"),
+        ("frequency_hz,real,imag\n1,1,0\n2,x,0\n", "line 3, column real: 'x' is not a number"),
+        (
+            "frequency_hz,real,imag\n1,1,0\n-2,1,0\n",
+            r"line 3, column frequency_hz: -2\.0 must be > 0",
+        ),
+        ("frequency_hz,real,imag\n1,1,\n", "line 2, column imag: the cell is blank"),
+        ("frequency_hz,real,imag\n1,1,0\n1,2,0\n", "a frequency appears twice"),
+        ("", "the file is empty"),
+    ],
+)
+def test_malformed_measurements_name_the_line_and_column(text, match):
+    with pytest.raises(InputError, match=match):
+        frequency_data_from_csv(text, "H_v", source="m.csv")
+
+
+@pytest.mark.parametrize(
+    ("argv", "fragment"),
+    [
+        (["fit", "missing.csv", "--quantity", "H_v"], "cannot read data file"),
+        (["fit", "x.csv", "--quantity", "time"], "not available yet"),
+        (["fit", "x.csv", "--quantity", "H_v", "--fix", "mass=3"], "NAME=VALUE"),
+        (["synth", "eha", "--kind", "dyno", "--output", "d.csv"], "not available yet"),
+        (["synth", "eha", "--output", "d.txt"], "must end in .csv"),
+    ],
+)
+def test_bad_fit_input_exits_2(capsys, tmp_path, monkeypatch, argv, fragment):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == "" and err.count("\n") == 1 and fragment in err
+    assert list(tmp_path.iterdir()) == []
