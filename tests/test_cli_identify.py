@@ -104,9 +104,9 @@ def test_malformed_measurements_name_the_line_and_column(text, match):
     ("argv", "fragment"),
     [
         (["fit", "missing.csv", "--quantity", "H_v"], "cannot read data file"),
-        (["fit", "x.csv", "--quantity", "time"], "not available yet"),
+        (["fit", "x.csv", "--quantity", "time"], "cannot read record"),
         (["fit", "x.csv", "--quantity", "H_v", "--fix", "mass=3"], "NAME=VALUE"),
-        (["synth", "eha", "--kind", "dyno", "--output", "d.csv"], "not available yet"),
+        (["synth", "eha", "--kind", "dyno", "--amplitude", "0", "--output", "d"], "amplitude"),
         (["synth", "eha", "--output", "d.txt"], "must end in .csv"),
     ],
 )
@@ -115,3 +115,34 @@ def test_bad_fit_input_exits_2(capsys, tmp_path, monkeypatch, argv, fragment):
     code, out, err = run(capsys, *argv)
     assert code == 2 and out == "" and err.count("\n") == 1 and fragment in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_dyno_records_round_trip_through_the_cli(capsys, tmp_path):
+    # synth --kind dyno writes one record per frequency; fit --quantity time
+    # reads them back (sine fits -> H_v -> parameters). With no noise the only
+    # error is the dynamometer's time discretization, so 1 % holds with margin.
+    records, fitted = tmp_path / "rig", tmp_path / "fitted.toml"
+    code, _, _ = run(capsys, "synth", "eha", "--kind", "dyno", "--output", str(records))
+    assert code == 0
+    files = sorted(records.glob("*.csv"))
+    assert len(files) == 12  # the dyno default grid
+    code, out, _ = run(
+        capsys,
+        "fit",
+        *map(str, files),
+        "--quantity",
+        "time",
+        "--format",
+        "json",
+        "--output",
+        str(fitted),
+    )
+    assert code == 0 and json.loads(out)["model"] == "leaky"
+    got = read_device(fitted).parameters
+    for name in ("m_eq", "c_eq", "c_1", "c_m", "k_m"):
+        assert_allclose(getattr(got, name), getattr(EHA.parameters, name), rtol=1e-2)
+    # a second run refuses to write into the filled directory and leaves it as it was
+    before = {f.name: f.read_bytes() for f in files}
+    code, _, err = run(capsys, "synth", "rot", "--kind", "dyno", "--output", str(records))
+    assert code == 2 and "--force" in err
+    assert {f.name: f.read_bytes() for f in sorted(records.glob("*.csv"))} == before

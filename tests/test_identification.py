@@ -5,7 +5,15 @@ import pytest
 from numpy.testing import assert_allclose
 
 from emdamper import EHA, ROT, InputError, Parameters, features
-from emdamper.identification import FrequencyData, fit_frequency, synthesize_frequency
+from emdamper.identification import (
+    FrequencyData,
+    fit_frequency,
+    records_to_frequency,
+    synthesize_dyno,
+    synthesize_frequency,
+)
+from emdamper.network import evaluate
+from emdamper.signals import Record
 
 F = np.logspace(-1, 3, 200)
 NAMES = ("m_eq", "c_eq", "c_1", "c_m", "k_m")
@@ -155,3 +163,58 @@ def test_fixed_parameters_bounds_and_weights():
 def test_bad_identification_inputs(call, match):
     with pytest.raises(InputError, match=match):
         call()
+
+
+DYNO_F = np.geomspace(0.5, 40.0, 12)
+
+
+@pytest.mark.parametrize("device", [EHA, ROT], ids=["EHA", "ROT"])
+def test_sine_fits_of_dyno_records_give_the_closed_form_transfer(device):
+    # Reference: H_v of the network's closed form (MODEL.md) at each record's
+    # frequency. The records come from the time-stepping dynamometer, so the
+    # agreement also checks the simulation against the transfer function; the
+    # residual 1e-4 is its discretization at 256 steps per cycle.
+    data = records_to_frequency(synthesize_dyno(device.parameters, 0.005, DYNO_F))
+    assert_allclose(data.frequency_hz, DYNO_F, rtol=1e-7)  # estimated, not copied
+    expected = evaluate(device.parameters, "H_v", 2j * np.pi * data.frequency_hz)
+    assert_allclose(data.response, expected, rtol=2e-4)
+
+
+@pytest.mark.parametrize(("device", "model"), [(EHA, "leaky"), (ROT, "rigid")], ids=["EHA", "ROT"])
+def test_noisy_dyno_records_recover_the_parameters_within_their_intervals(device, model):
+    records = synthesize_dyno(device.parameters, 0.005, DYNO_F, noise=0.02, seed=3)
+    result = fit_frequency(records_to_frequency(records))
+    assert result.model == model
+    assert_recovered(result, device.parameters, rtol=0.03)
+    # the intervals come from the sine fits' residuals: the truth should lie
+    # within about three standard errors of every estimate
+    for name in result.fitted:
+        error = abs(getattr(result.parameters, name) - getattr(device.parameters, name))
+        assert error < 4 * result.standard_errors[name], name
+
+
+def test_a_record_of_a_single_displacement_column_works_and_part_cycles_are_fine():
+    (record,) = synthesize_dyno(EHA.parameters, 0.005, [3.0], cycles=6)
+    cut = slice(0, record.time.size - 37)  # not a whole number of cycles
+    displacement = Record(record.time[cut], None, record.displacement[cut], None, record.force[cut])
+    data = records_to_frequency([displacement])
+    # differentiating the displacement (one-sided at the ends) costs accuracy
+    assert_allclose(data.frequency_hz, [3.0], rtol=1e-4)
+    expected = evaluate(EHA.parameters, "H_v", 2j * np.pi * 3.0)
+    assert_allclose(data.response, expected, rtol=5e-3)  # np.gradient's error at 256/cycle
+
+
+@pytest.mark.parametrize(
+    ("record", "match"),
+    [
+        (Record(np.arange(64.0), np.sin(np.arange(64.0))), "needs the measured force"),
+        (
+            Record(np.arange(64.0), np.sin(np.arange(64.0)), None, np.ones(64), np.ones(64)),
+            "needs F_a = 0",
+        ),
+        (Record(np.arange(20.0), np.sin(np.arange(20.0)), None, None, np.ones(20)), "16 steady"),
+    ],
+)
+def test_unusable_records_are_refused(record, match):
+    with pytest.raises(InputError, match=match):
+        records_to_frequency([record])

@@ -1,5 +1,6 @@
 """The README's examples run, and its set-up block is what CI extracts."""
 
+import glob
 import re
 import shlex
 from pathlib import Path
@@ -36,7 +37,9 @@ def test_cli_examples_run(tmp_path, monkeypatch, capsys):
     example = README.split("```\nemdamper report --output paper-figures", 1)[1].split("```", 1)[0]
     lines = ["emdamper report --output paper-figures", *example.strip().splitlines()]
     for line in lines:
-        argv = shlex.split(line.split("#")[0])
+        # expand wildcards as a shell would
+        words = shlex.split(line.split("#")[0])
+        argv = [m for w in words for m in (sorted(glob.glob(w)) if "*" in w else [w])]
         if argv[:3] == ["python3", "-m", "emdamper"]:
             argv = argv[2:]
         assert argv[0] == "emdamper"

@@ -5,7 +5,7 @@ from numpy.testing import assert_allclose
 
 from emdamper import ROT, InputError
 from emdamper.io.machines import machine_from_toml, machine_to_toml, read_machine
-from emdamper.io.records import read_record, record_from_csv, simulation_to_csv
+from emdamper.io.records import read_record, record_from_csv, record_to_csv, simulation_to_csv
 from emdamper.machine import Machine
 from emdamper.signals import sine
 from emdamper.simulation import simulate
@@ -112,3 +112,12 @@ def test_machine_file_with_units_round_trips(tmp_path):
 def test_bad_machine_files_name_the_key(text, match):
     with pytest.raises(InputError, match=match):
         machine_from_toml(text, "m.toml")
+
+
+def test_a_written_record_reads_back_with_its_force_column():
+    record = record_from_csv("time,velocity,force [N]\n0,0.1,-5\n0.001,0.2,-6\n0.002,0.3,-7\n")
+    assert_allclose(record.force, [-5, -6, -7])
+    again = record_from_csv(record_to_csv(record))
+    for name in ("time", "velocity", "force"):
+        assert_allclose(getattr(again, name), getattr(record, name), rtol=0, atol=0)
+    assert again.actuator_force is None and again.displacement is None

@@ -57,7 +57,14 @@ from emdamper.errors import InputError
 from emdamper.network import QUANTITIES, Closure, check_closure, check_gain, evaluate
 from emdamper.parameters import FIELDS, Parameters, validate_value
 
-__all__ = ["FitResult", "FrequencyData", "fit_frequency", "synthesize_frequency"]
+__all__ = [
+    "FitResult",
+    "FrequencyData",
+    "fit_frequency",
+    "records_to_frequency",
+    "synthesize_dyno",
+    "synthesize_frequency",
+]
 
 Array = NDArray[np.float64]
 NAMES = tuple(FIELDS)  # m_eq, c_eq, c_1, c_m, k_m
@@ -456,3 +463,126 @@ def fit_frequency(
     chosen = min(aic, key=aic.__getitem__)
     best = fits[chosen]
     return FitResult(**{**best.__dict__, "aic": aic})
+
+
+def _phasor(t: Array, signal: Array, omega: float) -> tuple[complex, float]:
+    """Least-squares ``a + Re(X e^{j omega t})`` of a record, and the residual RMS."""
+    basis = np.column_stack([np.ones_like(t), np.cos(omega * t), -np.sin(omega * t)])
+    coefficients, *_ = np.linalg.lstsq(basis, signal, rcond=None)
+    residual = signal - basis @ coefficients
+    return complex(coefficients[1], coefficients[2]), float(np.sqrt(np.mean(residual**2)))
+
+
+def _frequency_of(t: Array, speed: Array) -> float:
+    """The dominant frequency of a record [Hz]: the periodogram's peak, refined.
+
+    The refinement minimises the sine fit's residual over a bin either side
+    (a bounded scalar search), so records need not hold whole cycles. (The
+    fitted amplitude is not the criterion: off the true frequency it can
+    grow while the fit worsens.)
+    """
+    dt = float(t[1] - t[0])
+    spectrum = np.abs(np.fft.rfft(speed - speed.mean()))
+    f = np.fft.rfftfreq(t.size, dt)
+    k = int(np.argmax(spectrum[1:]) + 1)
+    width = f[1]
+    result = optimize.minimize_scalar(
+        lambda x: _phasor(t, speed, 2 * math.pi * x)[1],
+        bounds=(max(f[k] - width, width / 2), f[k] + width),
+        method="bounded",
+        options={"xatol": 1e-10 * f[k]},
+    )
+    return float(result.x)
+
+
+def records_to_frequency(records: Sequence[Any], settle: float = 0.5) -> FrequencyData:
+    """The transfer-function route: ``H_v`` at each sinusoidal record's frequency.
+
+    Each record (a :class:`~emdamper.signals.Record` with ``force``, and no
+    actuator force: ``F_a = 0``) is a sinusoidal test at one frequency. On
+    its last ``1 - settle`` of the samples (the steady state), a least-squares
+    sine fit gives the phasors of the speed ``V`` and of the force ``F``, so
+    ``H_v = -F/V``; the fit's residuals give the point's standard deviation,
+    ``|H| sqrt(2/N) sqrt((s_F/|F|)^2 + (s_V/|V|)^2)``.
+    """
+    if not 0.0 <= settle < 1.0:
+        raise InputError(f"settle = {settle!r} is not allowed: it must be in [0, 1)")
+    frequencies, values, sigmas = [], [], []
+    for number, record in enumerate(records):
+        if record.force is None:
+            raise InputError(f"record {number}: a fit needs the measured force (column force [N])")
+        if record.actuator_force is not None and np.any(record.actuator_force != 0):
+            raise InputError(
+                f"record {number}: H_v needs F_a = 0; this record has an actuator force"
+            )
+        t = np.asarray(record.time, dtype=float)
+        if record.velocity is not None:
+            speed = np.asarray(record.velocity, dtype=float)
+        else:
+            speed = np.gradient(np.asarray(record.displacement, dtype=float), t)
+        keep = t >= t[0] + settle * (t[-1] - t[0])
+        if keep.sum() < 16:
+            raise InputError(f"record {number}: fewer than 16 steady samples")
+        frequency = _frequency_of(t[keep], speed[keep])
+        omega = 2 * math.pi * frequency
+        V, s_v = _phasor(t[keep], speed[keep], omega)
+        F, s_f = _phasor(t[keep], np.asarray(record.force, dtype=float)[keep], omega)
+        H = -F / V
+        n = int(keep.sum())
+        sigma = abs(H) * math.sqrt(2.0 / n) * math.hypot(s_f / abs(F), s_v / abs(V))
+        frequencies.append(frequency)
+        values.append(H)
+        sigmas.append(max(sigma, 1e-12 * abs(H)))
+    order = np.argsort(frequencies)
+    return FrequencyData(
+        np.array(frequencies)[order],
+        np.array(values)[order],
+        "H_v",
+        sigma=np.array(sigmas)[order],
+    )
+
+
+def synthesize_dyno(
+    params: Parameters,
+    amplitude: float,
+    frequencies_hz: ArrayLike,
+    noise: float = 0.0,
+    seed: int | np.random.Generator | None = None,
+    cycles: int = 8,
+    samples_per_cycle: int = 256,
+) -> list[Any]:
+    """Damper-dynamometer records of a device with seeded measurement noise.
+
+    Each record holds ``cycles`` steady cycles of ``x = X sin(2 pi f t)``
+    (:func:`emdamper.dyno.dyno`), with Gaussian noise of RMS ``noise``
+    relative to each signal's RMS added to the displacement, the speed and
+    the force.
+    """
+    from emdamper.dyno import dyno
+    from emdamper.signals import Record
+
+    noise = float(validate_value("noise", noise, "-", "finite and >= 0"))
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    test = dyno(params, amplitude, frequencies_hz, samples_per_cycle=samples_per_cycle)
+    records = []
+    for frequency, loop in zip(test.frequency_hz, test.loops, strict=True):
+        period = 1.0 / frequency
+        pieces = {
+            k: np.concatenate([v[:-1]] * cycles + [v[-1:]]) for k, v in loop.items() if k != "time"
+        }
+        t = np.arange(pieces["force"].size) * (period / samples_per_cycle)
+
+        def noisy(values: Array) -> Array:
+            scale = noise * math.sqrt(float(np.mean(values**2)))
+            return values + scale * rng.standard_normal(values.size)
+
+        records.append(
+            Record(
+                t,
+                noisy(pieces["velocity"]),
+                noisy(pieces["displacement"]),
+                None,
+                noisy(pieces["force"]),
+            )
+        )
+    return records

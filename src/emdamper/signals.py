@@ -37,6 +37,8 @@ class Record:
         Free-end displacement [m], when known.
     actuator_force : numpy.ndarray or None
         Commanded machine force [N], when given.
+    force : numpy.ndarray or None
+        Measured force at the free end [N], when given (test-rig records).
 
     """
 
@@ -44,6 +46,7 @@ class Record:
     velocity: Array | None
     displacement: Array | None = None
     actuator_force: Array | None = None
+    force: Array | None = None
 
 
 def _positive(name: str, value: float, unit: str) -> float:

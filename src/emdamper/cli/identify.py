@@ -10,11 +10,17 @@ from typing import Any
 from emdamper.cli.common import check_new_file, number
 from emdamper.comparison import json_number
 from emdamper.device import Device
-from emdamper.errors import InputError
 from emdamper.frequency import frequency_grid
-from emdamper.identification import FitResult, fit_frequency, synthesize_frequency
-from emdamper.io import device_to_toml, load_device, write_text
+from emdamper.identification import (
+    FitResult,
+    fit_frequency,
+    records_to_frequency,
+    synthesize_dyno,
+    synthesize_frequency,
+)
+from emdamper.io import device_to_toml, load_device, write_files, write_text
 from emdamper.io.measurements import frequency_data_to_csv, read_frequency_data
+from emdamper.io.records import read_record, record_to_csv
 from emdamper.network import CLOSURES
 from emdamper.parameters import FIELDS
 
@@ -68,12 +74,14 @@ def _table(result: FitResult) -> str:
 
 
 def _fit(args: argparse.Namespace) -> None:
-    if args.quantity == "time":
-        raise InputError(
-            "--quantity time is not available yet: fit frequency-response data (H_v, c_t, H_a)"
-        )
     output = check_new_file(args.output, args.force, (".toml",)) if args.output else None
-    data = [read_frequency_data(path, args.quantity, args.c_a, args.closure) for path in args.data]
+    if args.quantity == "time":
+        # Sinusoidal dynamometer records: each gives H_v at its frequency.
+        data = [records_to_frequency([read_record(path) for path in args.data])]
+    else:
+        data = [
+            read_frequency_data(path, args.quantity, args.c_a, args.closure) for path in args.data
+        ]
     result = fit_frequency(data, args.model, dict(args.fix or []))
     if output is not None:
         flagged = [n for n, ok in result.identifiable.items() if not ok]
@@ -89,12 +97,30 @@ def _fit(args: argparse.Namespace) -> None:
     )
 
 
+_SYNTH_GRID: dict[str, tuple[float, float, int]] = {
+    "frequency": (0.1, 1000.0, 200),
+    "dyno": (0.5, 40.0, 12),
+}
+
+
 def _synth(args: argparse.Namespace) -> None:
-    if args.kind != "frequency":
-        raise InputError("--kind dyno is not available yet: use --kind frequency")
+    lo, hi, n = _SYNTH_GRID[args.kind]
+    f_min = lo if args.f_min is None else args.f_min
+    f_max = hi if args.f_max is None else args.f_max
+    points = n if args.points is None else args.points
+    f = frequency_grid(f_min, f_max, points)
+    if args.kind == "dyno":
+        # One record per frequency, in a new directory written all or nothing.
+        device = load_device(args.device)
+        records = synthesize_dyno(device.parameters, args.amplitude, f, args.noise, args.seed)
+        width = len(str(len(records)))
+        files = {
+            f"dyno_{i + 1:0{width}d}.csv": record_to_csv(r).encode() for i, r in enumerate(records)
+        }
+        write_files(args.output, files, args.force)
+        return
     output = check_new_file(args.output, args.force, (".csv",))
     device = load_device(args.device)
-    f = frequency_grid(args.f_min, args.f_max, args.points)
     data = synthesize_frequency(
         device.parameters, args.quantity, f, args.noise, args.seed, args.c_a, args.closure
     )
@@ -125,9 +151,12 @@ def register(sub: Any) -> None:
     p.add_argument("--closure", choices=CLOSURES, default="free-end")
     p.add_argument("--noise", type=number, default=0.0, help="relative RMS noise (default 0)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--f-min", type=number, default=0.1, metavar="F")
-    p.add_argument("--f-max", type=number, default=1000.0, metavar="F")
-    p.add_argument("--points", type=int, default=200, metavar="N")
-    p.add_argument("--output", required=True, metavar="DATA.csv")
+    p.add_argument("--f-min", type=number, metavar="F", help="[Hz] (0.1; dyno 0.5)")
+    p.add_argument("--f-max", type=number, metavar="F", help="[Hz] (1000; dyno 40)")
+    p.add_argument("--points", type=int, metavar="N", help="frequencies (200; dyno 12)")
+    p.add_argument("--amplitude", type=number, default=0.005, metavar="X", help="dyno stroke/2 [m]")
+    p.add_argument(
+        "--output", required=True, metavar="DATA.csv|DIR", help="a CSV; for dyno a directory"
+    )
     p.add_argument("--force", action="store_true")
     p.set_defaults(handler=_synth)

@@ -2,7 +2,7 @@
 
 Input: a header row naming the columns, then one row per sample. Required:
 ``time`` [s] and one of ``velocity`` [m/s] or ``displacement`` [m];
-optional: ``actuator_force`` [N]. A header cell may carry its unit in
+optional: ``actuator_force`` [N] and a measured ``force`` [N]. A header cell may carry its unit in
 brackets (``velocity [m/s]``), which must then be the expected one; other
 columns are ignored; lines starting with ``#`` are comments. Every problem
 (a missing column, a blank cell, text in a numeric column, NaN or infinity,
@@ -27,9 +27,15 @@ from emdamper.errors import InputError
 from emdamper.signals import Record
 from emdamper.simulation import UNIFORM_TOLERANCE, Simulation
 
-__all__ = ["SIGNAL_UNITS", "read_record", "record_from_csv", "simulation_to_csv"]
+__all__ = ["SIGNAL_UNITS", "read_record", "record_from_csv", "record_to_csv", "simulation_to_csv"]
 
-_INPUT_UNITS = {"time": "s", "velocity": "m/s", "displacement": "m", "actuator_force": "N"}
+_INPUT_UNITS = {
+    "time": "s",
+    "velocity": "m/s",
+    "displacement": "m",
+    "actuator_force": "N",
+    "force": "N",
+}
 
 #: Unit of every simulated signal.
 SIGNAL_UNITS = {
@@ -117,6 +123,7 @@ def record_from_csv(text: str, source: str = "<string>") -> Record:
         velocity=arrays.get("velocity"),
         displacement=arrays.get("displacement"),
         actuator_force=arrays.get("actuator_force"),
+        force=arrays.get("force"),
     )
 
 
@@ -130,6 +137,30 @@ def read_record(path: str | os.PathLike[str]) -> Record:
     return record_from_csv(text, str(path))
 
 
+def _csv(columns: dict[str, np.ndarray]) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(columns)
+    for row in np.column_stack(list(columns.values())).tolist():
+        writer.writerow([repr(x) for x in row])
+    return buffer.getvalue()
+
+
+def record_to_csv(record: Record) -> str:
+    """CSV of a record in the input format (:func:`record_from_csv` reads it back).
+
+    The input format takes one motion column, so a record that knows both
+    keeps its velocity.
+    """
+    columns: dict[str, np.ndarray] = {"time [s]": record.time}
+    motion = "velocity" if record.velocity is not None else "displacement"
+    for name in (motion, "actuator_force", "force"):
+        values = getattr(record, name)
+        if values is not None:
+            columns[f"{name} [{_INPUT_UNITS[name]}]"] = np.asarray(values, dtype=float)
+    return _csv(columns)
+
+
 def simulation_to_csv(simulation: Simulation) -> str:
     """CSV of one simulation's histories, columns ``name [unit]``."""
     if simulation.signals["F"].ndim != 1:
@@ -141,10 +172,4 @@ def simulation_to_csv(simulation: Simulation) -> str:
     if simulation.stored_energy is not None and simulation.balance_residual is not None:
         columns["stored_energy [J]"] = simulation.stored_energy
         columns["balance_residual [J]"] = simulation.balance_residual
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(columns)
-    data = np.column_stack(list(columns.values()))
-    for row in data.tolist():
-        writer.writerow([repr(x) for x in row])
-    return buffer.getvalue()
+    return _csv(columns)
