@@ -56,6 +56,7 @@ from scipy import optimize, stats
 from emdamper.errors import InputError
 from emdamper.network import QUANTITIES, Closure, check_closure, check_gain, evaluate
 from emdamper.parameters import FIELDS, Parameters, validate_value
+from emdamper.signals import Record
 
 __all__ = [
     "FitResult",
@@ -495,7 +496,7 @@ def _frequency_of(t: Array, speed: Array) -> float:
     return float(result.x)
 
 
-def records_to_frequency(records: Sequence[Any], settle: float = 0.5) -> FrequencyData:
+def records_to_frequency(records: Sequence[Record], settle: float = 0.5) -> FrequencyData:
     """The transfer-function route: ``H_v`` at each sinusoidal record's frequency.
 
     Each record (a :class:`~emdamper.signals.Record` with ``force``, and no
@@ -504,6 +505,25 @@ def records_to_frequency(records: Sequence[Any], settle: float = 0.5) -> Frequen
     sine fit gives the phasors of the speed ``V`` and of the force ``F``, so
     ``H_v = -F/V``; the fit's residuals give the point's standard deviation,
     ``|H| sqrt(2/N) sqrt((s_F/|F|)^2 + (s_V/|V|)^2)``.
+
+    Parameters
+    ----------
+    records : sequence of Record
+        Sinusoidal tests; a record of displacement alone is differentiated.
+    settle : float
+        Fraction of each record's duration discarded as the transient [-].
+
+    Returns
+    -------
+    FrequencyData
+        ``H_v`` [N s/m] at the estimated frequencies, sorted, with ``sigma``.
+
+    Raises
+    ------
+    InputError
+        For a record without force, with an actuator force, or with fewer
+        than 16 steady samples.
+
     """
     if not 0.0 <= settle < 1.0:
         raise InputError(f"settle = {settle!r} is not allowed: it must be in [0, 1)")
@@ -550,16 +570,36 @@ def synthesize_dyno(
     seed: int | np.random.Generator | None = None,
     cycles: int = 8,
     samples_per_cycle: int = 256,
-) -> list[Any]:
+) -> list[Record]:
     """Damper-dynamometer records of a device with seeded measurement noise.
 
     Each record holds ``cycles`` steady cycles of ``x = X sin(2 pi f t)``
     (:func:`emdamper.dyno.dyno`), with Gaussian noise of RMS ``noise``
     relative to each signal's RMS added to the displacement, the speed and
     the force.
+
+    Parameters
+    ----------
+    params : Parameters
+        The device.
+    amplitude : float
+        Displacement amplitude ``X`` [m].
+    frequencies_hz : array_like
+        Test frequencies [Hz], one record each.
+    noise : float
+        Relative RMS noise [-] (0: exact records).
+    seed : int, Generator or None
+        Seed of the noise.
+    cycles, samples_per_cycle : int
+        Length and resolution of each record.
+
+    Returns
+    -------
+    list of Record
+        With ``velocity``, ``displacement`` and ``force``.
+
     """
-    from emdamper.dyno import dyno
-    from emdamper.signals import Record
+    from emdamper.dyno import dyno  # the time-stepping engine, loaded on use
 
     noise = float(validate_value("noise", noise, "-", "finite and >= 0"))
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
