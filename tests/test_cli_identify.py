@@ -108,6 +108,7 @@ def test_malformed_measurements_name_the_line_and_column(text, match):
         (["fit", "x.csv", "--quantity", "H_v", "--fix", "mass=3"], "NAME=VALUE"),
         (["synth", "eha", "--kind", "dyno", "--amplitude", "0", "--output", "d"], "amplitude"),
         (["synth", "eha", "--output", "d.txt"], "must end in .csv"),
+        (["fit", "x.csv", "--quantity", "H_v", "--plot", "p.txt"], "--plot 'p.txt'"),
     ],
 )
 def test_bad_fit_input_exits_2(capsys, tmp_path, monkeypatch, argv, fragment):
@@ -146,3 +147,28 @@ def test_dyno_records_round_trip_through_the_cli(capsys, tmp_path):
     code, _, err = run(capsys, "synth", "rot", "--kind", "dyno", "--output", str(records))
     assert code == 2 and "--force" in err
     assert {f.name: f.read_bytes() for f in sorted(records.glob("*.csv"))} == before
+
+
+def test_fit_plot_shows_the_data_over_the_fitted_model(capsys, tmp_path):
+    from emdamper.identification import fit_frequency
+    from emdamper.plotting import fit_plot
+
+    data = synthesize_frequency(EHA.parameters, "H_v", np.logspace(0, 2, 30), noise=0.01, seed=2)
+    result = fit_frequency(data)
+    figure = fit_plot([data], result)
+    magnitude, phase = figure.axes
+    markers = [line for line in magnitude.lines if line.get_linestyle() == "None"]
+    assert len(markers) == 1
+    assert_allclose(markers[0].get_ydata(), np.abs(data.response))
+    # the phase markers sit on the model's branch: within a few degrees of it
+    (curve_phase, marker_phase) = phase.lines
+    model = np.interp(
+        np.log(data.frequency_hz), np.log(curve_phase.get_xdata()), curve_phase.get_ydata()
+    )
+    assert np.max(np.abs(marker_phase.get_ydata() - model)) < 5.0
+    # and through the CLI, an image file
+    path = tmp_path / "s.csv"
+    path.write_text(frequency_data_to_csv(data))
+    plot = tmp_path / "fit.png"
+    code, _, _ = run(capsys, "fit", str(path), "--quantity", "H_v", "--plot", str(plot))
+    assert code == 0 and plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

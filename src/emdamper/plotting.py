@@ -10,15 +10,21 @@ from __future__ import annotations
 import io
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
-from emdamper.frequency import FrequencyResponse
+import numpy as np
+
+from emdamper.frequency import FrequencyResponse, response
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["BodePlot", "bode", "dyno_loops", "figure_bytes", "time_histories"]
+    from emdamper.frequency import PlotQuantity
+    from emdamper.identification import FitResult, FrequencyData
+    from emdamper.network import Closure
+
+__all__ = ["BodePlot", "bode", "dyno_loops", "figure_bytes", "fit_plot", "time_histories"]
 
 _TITLES = {
     "H_a": "H_a = F / F_a",
@@ -101,6 +107,51 @@ def bode(
     magnitude_axes.legend(loc="best", fontsize="small")
     magnitude_axes.set_title(title if title is not None else symbol)
     return BodePlot(figure, magnitude_axes, phase_axes, lines)
+
+
+def fit_plot(data: Sequence[FrequencyData], result: FitResult, title: str | None = None) -> Figure:
+    """The measured samples (markers) over the fitted model (lines), one Bode plot.
+
+    Each data set gets its fitted curve on a dense grid across its band. The
+    measured phase is shifted by whole turns to the branch of the model's,
+    so a wrapped measurement does not jump by 360 deg.
+
+    Parameters
+    ----------
+    data : sequence of FrequencyData
+        The sets fitted (one quantity each; mixed quantities share the axes).
+    result : FitResult
+        The fit.
+    title : str, optional
+        Figure title; by default the structure and the residual.
+
+    """
+    curves, labels = [], []
+
+    def model(item: FrequencyData, frequency_hz: Any) -> FrequencyResponse:
+        # FrequencyData validated its quantity and closure on construction
+        quantity = cast("PlotQuantity", item.quantity)
+        closure = cast("Closure", item.closure)
+        return response(result.parameters, quantity, frequency_hz, item.c_a, closure)
+
+    for item in data:
+        curves.append(
+            model(item, np.geomspace(item.frequency_hz.min(), item.frequency_hz.max(), 400))
+        )
+        gain = f", c_a = {item.c_a:g} N s/m" if item.quantity == "c_t" else ""
+        labels.append(f"{item.quantity}{gain}, fitted")
+    default = f"fit ({result.model}), residual RMS {result.residual_rms:.3g}"
+    plot = bode(curves, labels, title if title is not None else default)
+    for item, (magnitude_line, _) in zip(data, plot.lines, strict=True):
+        phase = np.degrees(np.angle(item.response))
+        phase += 360.0 * np.round((model(item, item.frequency_hz).phase_deg - phase) / 360.0)
+        colour = magnitude_line.get_color()
+        plot.magnitude_axes.loglog(
+            item.frequency_hz, np.abs(item.response), "o", ms=3, color=colour, label="measured"
+        )
+        plot.phase_axes.semilogx(item.frequency_hz, phase, "o", ms=3, color=colour)
+    plot.magnitude_axes.legend(loc="best", fontsize="small")
+    return plot.figure
 
 
 def _phase_locator() -> Any:

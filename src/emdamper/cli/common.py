@@ -101,11 +101,13 @@ def emit(text: str, args: argparse.Namespace) -> None:
         sys.stdout.write(text)
 
 
-def check_new_file(path: str, force: bool, suffixes: tuple[str, ...]) -> Path:
+def check_new_file(
+    path: str, force: bool, suffixes: tuple[str, ...], option: str = "--output"
+) -> Path:
     """Refuse an output file of the wrong kind, or one that exists without ``--force``."""
     output = Path(path)
     if output.suffix.lower() not in suffixes:
-        raise InputError(f"--output {path!r}: the file must end in {', '.join(suffixes)}")
+        raise InputError(f"{option} {path!r}: the file must end in {', '.join(suffixes)}")
     if output.exists() and not force:
         raise InputError(f"{path!r} exists; use --force to overwrite it")
     return output

@@ -18,7 +18,7 @@ from emdamper.identification import (
     synthesize_dyno,
     synthesize_frequency,
 )
-from emdamper.io import device_to_toml, load_device, write_files, write_text
+from emdamper.io import device_to_toml, load_device, write_bytes, write_files, write_text
 from emdamper.io.measurements import frequency_data_to_csv, read_frequency_data
 from emdamper.io.records import read_record, record_to_csv
 from emdamper.network import CLOSURES
@@ -75,6 +75,11 @@ def _table(result: FitResult) -> str:
 
 def _fit(args: argparse.Namespace) -> None:
     output = check_new_file(args.output, args.force, (".toml",)) if args.output else None
+    plot = (
+        check_new_file(args.plot, args.force, (".png", ".svg", ".pdf"), "--plot")
+        if args.plot
+        else None
+    )
     if args.quantity == "time":
         # Sinusoidal dynamometer records: each gives H_v at its frequency.
         data = [records_to_frequency([read_record(path) for path in args.data])]
@@ -92,6 +97,11 @@ def _fit(args: argparse.Namespace) -> None:
             description=f"Fitted ({result.model}) to {', '.join(args.data)}.{note}",
         )
         write_text(output, device_to_toml(device), args.force)
+    if plot is not None:
+        from emdamper.plotting import figure_bytes, fit_plot
+
+        figure = fit_plot(data, result)
+        write_bytes(plot, figure_bytes(figure, plot.suffix.lower().lstrip(".")), args.force)
     sys.stdout.write(
         json.dumps(_json(result), indent=2) + "\n" if args.format == "json" else _table(result)
     )
@@ -139,7 +149,8 @@ def register(sub: Any) -> None:
         "--fix", type=_fix, nargs="+", metavar="NAME=VALUE", help="hold parameters at SI values"
     )
     p.add_argument("--output", metavar="FITTED.toml", help="write the fitted device file")
-    p.add_argument("--force", action="store_true", help="overwrite FITTED.toml")
+    p.add_argument("--plot", metavar="FILE", help="data over the fit, a Bode plot (.png/.svg/.pdf)")
+    p.add_argument("--force", action="store_true", help="overwrite FITTED.toml and FILE")
     p.add_argument("--format", choices=("table", "json"), default="table")
     p.set_defaults(handler=_fit)
 
