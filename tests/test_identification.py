@@ -157,6 +157,12 @@ def test_fixed_parameters_bounds_and_weights():
             "finite and non-zero",
         ),
         (lambda: FrequencyData(np.array([1.0]), np.array([1.0]), "G"), "quantity = 'G'"),
+        (  # eight points, but at two frequencies only
+            lambda: fit_frequency(
+                synthesize_frequency(EHA.parameters, "H_v", np.repeat([1.0, 10.0], 4))
+            ),
+            "2 distinct frequencies",
+        ),
         (lambda: synthesize_frequency(EHA.parameters, "H_v", F, noise=-1.0), r"noise = -1\.0"),
     ],
 )
@@ -213,6 +219,10 @@ def test_a_record_of_a_single_displacement_column_works_and_part_cycles_are_fine
             "needs F_a = 0",
         ),
         (Record(np.arange(20.0), np.sin(np.arange(20.0)), None, None, np.ones(20)), "16 steady"),
+        (  # 0.8 cycles of the sine in the steady half
+            Record(np.arange(100.0), np.sin(0.1 * np.arange(100.0)), None, None, np.ones(100)),
+            "a sine fit needs at least 2",
+        ),
     ],
 )
 def test_unusable_records_are_refused(record, match):

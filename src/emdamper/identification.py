@@ -209,6 +209,14 @@ def _as_list(data: FrequencyData | Sequence[FrequencyData]) -> list[FrequencyDat
             raise InputError("every data set must be a FrequencyData")
     if sum(d.frequency_hz.size for d in items) < 6:
         raise InputError("the data must have at least 6 points to determine 5 parameters")
+    # Each frequency carries two numbers (real and imaginary) per quantity, and
+    # the network's response is fixed by a few of its frequencies only when they
+    # differ: five parameters need at least three distinct frequencies.
+    distinct = np.unique(np.concatenate([d.frequency_hz for d in items])).size
+    if distinct < 3:
+        raise InputError(
+            f"the data have {distinct} distinct frequencies; 5 parameters need at least 3"
+        )
     return items
 
 
@@ -544,6 +552,12 @@ def records_to_frequency(records: Sequence[Record], settle: float = 0.5) -> Freq
         if keep.sum() < 16:
             raise InputError(f"record {number}: fewer than 16 steady samples")
         frequency = _frequency_of(t[keep], speed[keep])
+        cycles = frequency * (t[keep][-1] - t[keep][0])
+        if cycles < 2.0:
+            raise InputError(
+                f"record {number}: its steady part holds {cycles:.3g} cycles of "
+                f"{frequency:.4g} Hz; a sine fit needs at least 2"
+            )
         omega = 2 * math.pi * frequency
         V, s_v = _phasor(t[keep], speed[keep], omega)
         F, s_f = _phasor(t[keep], np.asarray(record.force, dtype=float)[keep], omega)
