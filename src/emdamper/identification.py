@@ -340,15 +340,21 @@ def _fit_structure(
 
 def _report(
     result: Any,
-    problem: _Problem,
-    items: list[FrequencyData],
+    problem: Any,
+    n_obs: int,
+    band: tuple[float, float],
     model: str,
     bounds: tuple[Array, Array],
+    points: int,
 ) -> FitResult:
+    """Uncertainty and identifiability of a least-squares fit (module docstring).
+
+    ``problem`` has ``free`` (the fitted names) and ``values(theta)``;
+    ``n_obs`` counts the real residuals and ``band`` is the measured band [Hz].
+    """
     free = problem.free
     values = problem.values(result.x)
-    points = sum(d.frequency_hz.size for d in items)
-    n_obs, p = 2 * points, len(free)
+    p = len(free)
     rss = float(2 * result.cost)
     residual_rms = math.sqrt(rss / n_obs)
     J = result.jac
@@ -392,8 +398,7 @@ def _report(
             flag(name, "sits at a bound")
     fitted = Parameters(**values)
     f_n = math.sqrt(fitted.k_m / fitted.m_eq) / (2 * math.pi)
-    f_all = np.concatenate([d.frequency_hz for d in items])
-    if not f_all.min() <= f_n <= f_all.max():
+    if not band[0] <= f_n <= band[1]:
         for name in ("m_eq", "k_m"):
             flag(name, f"the natural frequency {f_n:.3g} Hz lies outside the measured band")
     return FitResult(
@@ -466,7 +471,9 @@ def fit_frequency(
     aic: dict[str, float] = {}
     for structure in structures:
         result, problem, limits = _fit_structure(items, structure == "rigid", fixed, bounds, start)
-        fits[structure] = _report(result, problem, items, structure, limits)
+        f_all = np.concatenate([d.frequency_hz for d in items])
+        band = (float(f_all.min()), float(f_all.max()))
+        fits[structure] = _report(result, problem, 2 * points, band, structure, limits, points)
         rss = max(2 * float(result.cost), floor)
         aic[structure] = 2 * points * math.log(rss / (2 * points)) + 2 * len(problem.free)
     chosen = min(aic, key=aic.__getitem__)
