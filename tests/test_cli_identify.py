@@ -172,3 +172,40 @@ def test_fit_plot_shows_the_data_over_the_fitted_model(capsys, tmp_path):
     plot = tmp_path / "fit.png"
     code, _, _ = run(capsys, "fit", str(path), "--quantity", "H_v", "--plot", str(plot))
     assert code == 0 and plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_broadband_record_takes_the_direct_route_through_the_cli(capsys, tmp_path):
+    # synth --kind random writes one record of band-limited speed noise; fit
+    # --quantity time sees that it is not a sine test and fits the simulated
+    # force to the measured one. Noise-free: the engine's own data, so the
+    # truth is recovered to 1e-6.
+    record, fitted, plot = tmp_path / "r.csv", tmp_path / "fitted.toml", tmp_path / "fit.svg"
+    code, _, _ = run(
+        capsys, "synth", "rot", "--kind", "random", "--duration", "5", "--output", str(record)
+    )
+    assert code == 0
+    assert record.read_text().splitlines()[0] == "time [s],velocity [m/s],force [N]"
+    code, out, _ = run(
+        capsys,
+        "fit",
+        str(record),
+        "--quantity",
+        "time",
+        "--format",
+        "json",
+        "--output",
+        str(fitted),
+        "--plot",
+        str(plot),
+    )
+    result = json.loads(out)
+    assert code == 0 and result["model"] == "rigid"
+    assert result["parameters"]["c_1"] == "inf"
+    assert result["points"] == len(record.read_text().splitlines()) - 1
+    got = read_device(fitted).parameters
+    for name in ("m_eq", "c_eq", "c_m", "k_m"):
+        assert_allclose(getattr(got, name), getattr(ROT.parameters, name), rtol=1e-6)
+    assert plot.read_text().lstrip().startswith("<?xml")
+    # the frequency route is refused for a broadband record, naming the record
+    code, _, err = run(capsys, "fit", str(record), "--quantity", "time", "--route", "frequency")
+    assert code == 2 and "record 0" in err and err.count("\n") == 1

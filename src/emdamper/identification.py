@@ -71,6 +71,8 @@ Array = NDArray[np.float64]
 NAMES = tuple(FIELDS)  # m_eq, c_eq, c_1, c_m, k_m
 #: A fit whose relative RMS residual is below this counts as exact (AIC floor).
 RESIDUAL_FLOOR = 1e-12
+#: Decades either way of the start that a parameter without bounds may move.
+SEARCH_DECADES = 8.0
 
 
 @dataclass(frozen=True)
@@ -287,17 +289,28 @@ def _solve(problem: _Problem, start: Array, bounds: tuple[Array, Array]) -> Any:
 def _log_bounds(
     free: tuple[str, ...], bounds: Mapping[str, tuple[float, float]], guess: Mapping[str, float]
 ) -> tuple[Array, Array]:
-    """Bounds of the log-parameters; ``c_1`` is capped when the user gives none.
+    """Bounds of the log-parameters where the user gives none.
 
-    A leaky fit of rigid data drives ``c_1`` up without end: the cap is 1e9
-    times the damping scale, where ``c_1`` no longer changes the response.
+    A default window of :data:`SEARCH_DECADES` either way of the start
+    keeps the search among finite numbers (an unbounded step can overflow
+    the model); a parameter that ends at its edge is flagged. ``c_1`` is
+    capped at 1e9 times the damping scale: a leaky fit of rigid data drives
+    it up without end, and beyond that cap it no longer changes the response.
     """
+    window = SEARCH_DECADES * math.log(10.0)
     low = np.array(
-        [math.log(bounds[n][0]) if n in bounds and bounds[n][0] > 0 else -700.0 for n in free]
+        [
+            math.log(bounds[n][0])
+            if n in bounds and bounds[n][0] > 0
+            else math.log(guess[n]) - window
+            for n in free
+        ]
     )
     high = np.array(
         [
-            math.log(bounds[n][1]) if n in bounds and math.isfinite(bounds[n][1]) else 700.0
+            math.log(bounds[n][1])
+            if n in bounds and math.isfinite(bounds[n][1])
+            else math.log(guess[n]) + window
             for n in free
         ]
     )
@@ -415,6 +428,32 @@ def _report(
     )
 
 
+def check_choices(
+    model: str,
+    fixed: Mapping[str, float] | None,
+    bounds: Mapping[str, tuple[float, float]] | None,
+) -> tuple[str, dict[str, float], dict[str, tuple[float, float]]]:
+    """Validate a fit's structure, fixed values and bounds.
+
+    A fixed ``c_1 = inf`` is the rigid structure: it comes back as
+    ``model = "rigid"`` with ``c_1`` removed from ``fixed``.
+    """
+    if model not in ("auto", "leaky", "rigid"):
+        raise InputError(f"model = {model!r} is not allowed: use auto, leaky or rigid")
+    fixed = dict(fixed or {})
+    bounds = dict(bounds or {})
+    for name in [*fixed, *bounds]:
+        if name not in NAMES:
+            raise InputError(f"unknown parameter {name!r}: the parameters are {', '.join(NAMES)}")
+    for name, value in fixed.items():
+        unit, allowed, lower, inclusive, allow_inf = FIELDS[name]
+        fixed[name] = float(validate_value(name, value, unit, allowed, lower, inclusive, allow_inf))
+    if "c_1" in fixed and math.isinf(fixed["c_1"]):
+        model = "rigid"
+        del fixed["c_1"]
+    return model, fixed, bounds
+
+
 def fit_frequency(
     data: FrequencyData | Sequence[FrequencyData],
     model: str = "auto",
@@ -443,19 +482,7 @@ def fit_frequency(
 
     """
     items = _as_list(data)
-    if model not in ("auto", "leaky", "rigid"):
-        raise InputError(f"model = {model!r} is not allowed: use auto, leaky or rigid")
-    fixed = dict(fixed or {})
-    bounds = dict(bounds or {})
-    for name in [*fixed, *bounds]:
-        if name not in NAMES:
-            raise InputError(f"unknown parameter {name!r}: the parameters are {', '.join(NAMES)}")
-    for name, value in fixed.items():
-        unit, allowed, lower, inclusive, allow_inf = FIELDS[name]
-        fixed[name] = float(validate_value(name, value, unit, allowed, lower, inclusive, allow_inf))
-    if "c_1" in fixed and math.isinf(fixed["c_1"]):
-        model = "rigid"
-        del fixed["c_1"]
+    model, fixed, bounds = check_choices(model, fixed, bounds)
     start = {**_initial_guess(items), **dict(guess or {})}
     if all(d.quantity == "H_a" for d in items) and fixed:
         # H_a has no absolute scale (scaling every parameter leaves it
@@ -632,18 +659,19 @@ def synthesize_dyno(
             k: np.concatenate([v[:-1]] * cycles + [v[-1:]]) for k, v in loop.items() if k != "time"
         }
         t = np.arange(pieces["force"].size) * (period / samples_per_cycle)
-
-        def noisy(values: Array) -> Array:
-            scale = noise * math.sqrt(float(np.mean(values**2)))
-            return values + scale * rng.standard_normal(values.size)
-
         records.append(
             Record(
                 t,
-                noisy(pieces["velocity"]),
-                noisy(pieces["displacement"]),
+                noisy(pieces["velocity"], noise, rng),
+                noisy(pieces["displacement"], noise, rng),
                 None,
-                noisy(pieces["force"]),
+                noisy(pieces["force"], noise, rng),
             )
         )
     return records
+
+
+def noisy(values: Array, noise: float, rng: np.random.Generator) -> Array:
+    """``values`` plus Gaussian noise of RMS ``noise`` times their RMS."""
+    scale = noise * math.sqrt(float(np.mean(values**2)))
+    return np.asarray(values + scale * rng.standard_normal(values.shape))

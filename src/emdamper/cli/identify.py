@@ -14,7 +14,6 @@ from emdamper.frequency import frequency_grid
 from emdamper.identification import (
     FitResult,
     fit_frequency,
-    records_to_frequency,
     synthesize_dyno,
     synthesize_frequency,
 )
@@ -23,6 +22,8 @@ from emdamper.io.measurements import frequency_data_to_csv, read_frequency_data
 from emdamper.io.records import read_record, record_to_csv
 from emdamper.network import CLOSURES
 from emdamper.parameters import FIELDS
+from emdamper.signals import band_limited_noise
+from emdamper.time_fit import fit_time, records_data, synthesize_record
 
 __all__ = ["register"]
 
@@ -81,13 +82,17 @@ def _fit(args: argparse.Namespace) -> None:
         else None
     )
     if args.quantity == "time":
-        # Sinusoidal dynamometer records: each gives H_v at its frequency.
-        data = [records_to_frequency([read_record(path) for path in args.data])]
+        # Records: phasors of sinusoidal tests, or the simulated force fitted
+        # to the measured one (emdamper.time_fit); the plot shows the H_v
+        # the records give.
+        records = [read_record(path) for path in args.data]
+        result = fit_time(records, args.model, dict(args.fix or []), route=args.route)
+        data = records_data(records)
     else:
         data = [
             read_frequency_data(path, args.quantity, args.c_a, args.closure) for path in args.data
         ]
-    result = fit_frequency(data, args.model, dict(args.fix or []))
+        result = fit_frequency(data, args.model, dict(args.fix or []))
     if output is not None:
         flagged = [n for n, ok in result.identifiable.items() if not ok]
         note = f" Not identifiable from the data: {', '.join(flagged)}." if flagged else ""
@@ -110,6 +115,7 @@ def _fit(args: argparse.Namespace) -> None:
 _SYNTH_GRID: dict[str, tuple[float, float, int]] = {
     "frequency": (0.1, 1000.0, 200),
     "dyno": (0.5, 40.0, 12),
+    "random": (0.5, 200.0, 0),
 }
 
 
@@ -117,10 +123,9 @@ def _synth(args: argparse.Namespace) -> None:
     lo, hi, n = _SYNTH_GRID[args.kind]
     f_min = lo if args.f_min is None else args.f_min
     f_max = hi if args.f_max is None else args.f_max
-    points = n if args.points is None else args.points
-    f = frequency_grid(f_min, f_max, points)
     if args.kind == "dyno":
         # One record per frequency, in a new directory written all or nothing.
+        f = frequency_grid(f_min, f_max, n if args.points is None else args.points)
         device = load_device(args.device)
         records = synthesize_dyno(device.parameters, args.amplitude, f, args.noise, args.seed)
         width = len(str(len(records)))
@@ -131,6 +136,16 @@ def _synth(args: argparse.Namespace) -> None:
         return
     output = check_new_file(args.output, args.force, (".csv",))
     device = load_device(args.device)
+    if args.kind == "random":
+        # One broadband record: band-limited speed noise over the band,
+        # sampled at ten times its top frequency.
+        motion = band_limited_noise(
+            args.rms, f_min, f_max, args.duration, 1.0 / (10.0 * f_max), args.seed
+        )
+        record = synthesize_record(device.parameters, motion, args.noise, args.seed + 1)
+        write_text(output, record_to_csv(record), args.force)
+        return
+    f = frequency_grid(f_min, f_max, n if args.points is None else args.points)
     data = synthesize_frequency(
         device.parameters, args.quantity, f, args.noise, args.seed, args.c_a, args.closure
     )
@@ -152,20 +167,34 @@ def register(sub: Any) -> None:
     p.add_argument("--plot", metavar="FILE", help="data over the fit, a Bode plot (.png/.svg/.pdf)")
     p.add_argument("--force", action="store_true", help="overwrite FITTED.toml and FILE")
     p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument(
+        "--route",
+        choices=("auto", "direct", "frequency"),
+        default="auto",
+        help="time records: phasors of sine tests, or the simulated force (auto: by the records)",
+    )
     p.set_defaults(handler=_fit)
 
     p = sub.add_parser("synth", help="synthetic test-rig data of a device, with seeded noise")
     p.add_argument("device", metavar="DEVICE")
-    p.add_argument("--kind", choices=("frequency", "dyno"), default="frequency")
+    p.add_argument("--kind", choices=("frequency", "dyno", "random"), default="frequency")
     p.add_argument("--quantity", choices=("H_v", "c_t", "H_a"), default="H_v")
     p.add_argument("--c-a", type=number, default=0.0, metavar="X")
     p.add_argument("--closure", choices=CLOSURES, default="free-end")
     p.add_argument("--noise", type=number, default=0.0, help="relative RMS noise (default 0)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--f-min", type=number, metavar="F", help="[Hz] (0.1; dyno 0.5)")
-    p.add_argument("--f-max", type=number, metavar="F", help="[Hz] (1000; dyno 40)")
+    p.add_argument("--f-min", type=number, metavar="F", help="[Hz] (0.1; dyno, random 0.5)")
+    p.add_argument("--f-max", type=number, metavar="F", help="[Hz] (1000; dyno 40; random 200)")
     p.add_argument("--points", type=int, metavar="N", help="frequencies (200; dyno 12)")
     p.add_argument("--amplitude", type=number, default=0.005, metavar="X", help="dyno stroke/2 [m]")
+    p.add_argument("--rms", type=number, default=0.1, metavar="V", help="random: speed RMS [m/s]")
+    p.add_argument(
+        "--duration",
+        type=number,
+        default=20.0,
+        metavar="T",
+        help="random: length [s] (step 1/(10 f_max))",
+    )
     p.add_argument(
         "--output", required=True, metavar="DATA.csv|DIR", help="a CSV; for dyno a directory"
     )
