@@ -209,3 +209,31 @@ def test_a_broadband_record_takes_the_direct_route_through_the_cli(capsys, tmp_p
     # the frequency route is refused for a broadband record, naming the record
     code, _, err = run(capsys, "fit", str(record), "--quantity", "time", "--route", "frequency")
     assert code == 2 and "record 0" in err and err.count("\n") == 1
+
+
+def test_fit_machine_reports_the_electrical_constants(capsys, tmp_path):
+    # A driven machine's record (current loop, voltage measured), noise-free;
+    # the constants come back to 1e-3 (the current's hold between samples).
+    from emdamper.electrical_fit import synthesize_electrical
+    from emdamper.io.records import record_to_csv
+    from emdamper.machine import Machine
+    from emdamper.signals import band_limited_noise
+
+    machine = Machine(k_t=0.5, k_e=0.5, R=0.8, L=2e-3, tau_m=0.01, bandwidth_hz=200.0)
+    motion = band_limited_noise(0.1, 0.5, 100.0, 1.0, 1e-4, seed=1)
+    command = 200.0 * band_limited_noise(1.0, 0.5, 100.0, 1.0, 1e-4, seed=2).velocity
+    path = tmp_path / "drive.csv"
+    path.write_text(record_to_csv(synthesize_electrical(ROT.parameters, machine, motion, command)))
+    code, out, _ = run(
+        capsys, "fit-machine", "rot", str(path), "--tau-m", "0.01", "--format", "json"
+    )
+    result = json.loads(out)
+    assert code == 0 and result["mode"] == "current"
+    truth = {"K_f": 50.0, "K_e": 50.0, "R": 0.8, "L": 2e-3, "k_t": 0.5, "k_e": 0.5}
+    for name, value in truth.items():
+        assert_allclose(result["values"][name], value, rtol=1e-3, err_msg=name)
+        assert result["identifiable"][name]
+    assert result["units"]["L"] == "H"
+    # a shunt fit without its resistance is one clear line and exit 2
+    code, out, err = run(capsys, "fit-machine", "rot", str(path), "--mode", "shunt")
+    assert code == 2 and out == "" and "R_ext" in err and err.count("\n") == 1

@@ -366,3 +366,8 @@ def test_fast_path_matches_the_full_simulation(hold):
     )
     with pytest.raises(InputError, match="unknown output 'G'"):
         simulate(ROT.parameters, t, velocity=records[0], outputs=["G"])
+
+
+def test_band_limited_noise_refuses_a_band_without_frequencies():
+    with pytest.raises(InputError, match="holds no frequency"):
+        band_limited_noise(0.1, 0.5, 0.6, 4.0, 1e-3)

@@ -39,6 +39,10 @@ class Record:
         Commanded machine force [N], when given.
     force : numpy.ndarray or None
         Measured force at the free end [N], when given (test-rig records).
+    current : numpy.ndarray or None
+        Measured machine current [A], when given.
+    voltage : numpy.ndarray or None
+        Measured terminal voltage [V], when given.
 
     """
 
@@ -47,6 +51,8 @@ class Record:
     displacement: Array | None = None
     actuator_force: Array | None = None
     force: Array | None = None
+    current: Array | None = None
+    voltage: Array | None = None
 
 
 def _positive(name: str, value: float, unit: str) -> float:
@@ -189,7 +195,13 @@ def band_limited_noise(
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     spectrum = np.fft.rfft(rng.standard_normal(t.size))
     f = np.fft.rfftfreq(t.size, dt)
-    spectrum[(f < f_low) | (f > f_high)] = 0.0
+    outside = (f < f_low) | (f > f_high)
+    if np.all(outside):
+        raise InputError(
+            f"the band {f_low!r} to {f_high!r} Hz holds no frequency of a {t[-1]!r} s "
+            f"record (resolution {float(f[1])!r} Hz): widen the band or lengthen the record"
+        )
+    spectrum[outside] = 0.0
     v = np.fft.irfft(spectrum, t.size)
     v *= rms / np.sqrt(np.mean(v**2))
     return Record(t, v)

@@ -1,4 +1,4 @@
-"""Identification commands: ``fit`` and ``synth``."""
+"""Identification commands: ``fit``, ``fit-machine`` and ``synth``."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from typing import Any
 from emdamper.cli.common import check_new_file, number
 from emdamper.comparison import json_number
 from emdamper.device import Device
+from emdamper.electrical_fit import ElectricalFit, fit_electrical
 from emdamper.frequency import frequency_grid
 from emdamper.identification import (
     FitResult,
@@ -112,6 +113,51 @@ def _fit(args: argparse.Namespace) -> None:
     )
 
 
+def _machine_json(result: ElectricalFit) -> dict[str, Any]:
+    return {
+        "mode": result.mode,
+        "values": {k: json_number(v) for k, v in result.values.items()},
+        "units": result.units(),
+        "standard_errors": {k: json_number(v) for k, v in result.standard_errors.items()},
+        "confidence_95": {
+            k: [json_number(a), json_number(b)] for k, (a, b) in result.confidence_95.items()
+        },
+        "identifiable": result.identifiable,
+        "reasons": result.reasons,
+        "residual_rms": result.residual_rms,
+    }
+
+
+def _fit_machine(args: argparse.Namespace) -> None:
+    device = load_device(args.device)
+    records = [read_record(path) for path in args.data]
+    result = fit_electrical(
+        records, device.parameters, args.mode, args.r_ext, args.tau_m, args.assume_equal
+    )
+    if args.format == "json":
+        sys.stdout.write(json.dumps(_machine_json(result), indent=2) + "\n")
+        return
+    units = result.units()
+    lines = [f"machine: {result.mode}"]
+    lines.append(f"{'constant':<12} {'value':>13} {'std. error':>12} {'95 % interval':>29}  unit")
+    for name, value in result.values.items():
+        low, high = result.confidence_95[name]
+        note = result.reasons.get(name, "")
+        mark = (
+            f"  NOT IDENTIFIABLE: {note}"
+            if not result.identifiable[name]
+            else (f"  ({note})" if note else "")
+        )
+        error = result.standard_errors[name]
+        lines.append(
+            f"{name:<12} {value:>13.6g} {error:>12.3g} {low:>14.6g} {high:>14.6g}  "
+            f"{units[name]}{mark}"
+        )
+    rms = ", ".join(f"{k} {v:.3g}" for k, v in result.residual_rms.items())
+    lines.append(f"relative residual RMS: {rms}")
+    sys.stdout.write("\n".join(lines) + "\n")
+
+
 _SYNTH_GRID: dict[str, tuple[float, float, int]] = {
     "frequency": (0.1, 1000.0, 200),
     "dyno": (0.5, 40.0, 12),
@@ -174,6 +220,20 @@ def register(sub: Any) -> None:
         help="time records: phasors of sine tests, or the simulated force (auto: by the records)",
     )
     p.set_defaults(handler=_fit)
+
+    p = sub.add_parser(
+        "fit-machine", help="the electrical constants from records with current (and voltage)"
+    )
+    p.add_argument("device", metavar="DEVICE", help="the fitted device (preset or TOML)")
+    p.add_argument("data", nargs="+", metavar="RECORD.csv")
+    p.add_argument("--mode", choices=("current", "shunt"), default="current")
+    p.add_argument("--r-ext", type=number, metavar="OHM", help="shunt resistance [ohm]")
+    p.add_argument("--tau-m", type=number, metavar="M_PER_RAD", help="transmission [m/rad]")
+    p.add_argument(
+        "--assume-equal", action="store_true", help="shunt: take k_e = k_t (SI) for K_e, R, L"
+    )
+    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.set_defaults(handler=_fit_machine)
 
     p = sub.add_parser("synth", help="synthetic test-rig data of a device, with seeded noise")
     p.add_argument("device", metavar="DEVICE")

@@ -2,7 +2,8 @@
 
 Input: a header row naming the columns, then one row per sample. Required:
 ``time`` [s] and one of ``velocity`` [m/s] or ``displacement`` [m];
-optional: ``actuator_force`` [N] and a measured ``force`` [N]. A header cell may carry its unit in
+optional: ``actuator_force`` [N], a measured ``force`` [N], and the machine's
+measured ``current`` [A] and terminal ``voltage`` [V]. A header cell may carry its unit in
 brackets (``velocity [m/s]``), which must then be the expected one; other
 columns are ignored; lines starting with ``#`` are comments. Every problem
 (a missing column, a blank cell, text in a numeric column, NaN or infinity,
@@ -35,6 +36,8 @@ _INPUT_UNITS = {
     "displacement": "m",
     "actuator_force": "N",
     "force": "N",
+    "current": "A",
+    "voltage": "V",
 }
 
 #: Unit of every simulated signal.
@@ -124,6 +127,8 @@ def record_from_csv(text: str, source: str = "<string>") -> Record:
         displacement=arrays.get("displacement"),
         actuator_force=arrays.get("actuator_force"),
         force=arrays.get("force"),
+        current=arrays.get("current"),
+        voltage=arrays.get("voltage"),
     )
 
 
@@ -154,7 +159,7 @@ def record_to_csv(record: Record) -> str:
     """
     columns: dict[str, np.ndarray] = {"time [s]": record.time}
     motion = "velocity" if record.velocity is not None else "displacement"
-    for name in (motion, "actuator_force", "force"):
+    for name in (motion, "actuator_force", "force", "current", "voltage"):
         values = getattr(record, name)
         if values is not None:
             columns[f"{name} [{_INPUT_UNITS[name]}]"] = np.asarray(values, dtype=float)

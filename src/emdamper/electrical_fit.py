@@ -1,0 +1,477 @@
+"""The electrical constants from test-rig records with measured current or voltage.
+
+A second stage after the mechanical fit: the five lumped parameters are
+known (from :func:`~emdamper.time_fit.fit_time` or
+:func:`~emdamper.identification.fit_frequency` on ``F_a = 0`` tests), and
+records of the machine at work add its current ``i`` [A] and, for a driven
+machine, its terminal voltage ``u`` [V] (:mod:`emdamper.machine` for the
+model). Every equation is linear in the unknowns, so each is an ordinary
+least-squares problem, solved jointly over the records.
+
+What the data determine
+-----------------------
+* **Force constant** ``K_f = k_t / tau_m`` [N/A], from the force: the
+  measured force is the device's response to the motion and to
+  ``F_a = K_f i`` (``-K_f i`` for a shunted machine, whose current the EMF
+  drives), plus the free response of each record's unknown initial state
+  (two more unknowns per record).
+* **Driven machine** (``mode="current"``, with voltage):
+  ``u = R i + L di/dt + K_e v_eq`` gives ``R`` [ohm], ``L`` [H] and the EMF
+  constant ``K_e = k_e / tau_m`` [V s/m], with ``v_eq`` [m/s] simulated
+  from the motion, the fitted force and the initial state.
+* **Shunted machine** (``mode="shunt"``, terminals on a known ``R_ext``):
+  ``K_e v_eq = (R + R_ext) i + L di/dt`` has no absolute scale, because
+  nothing measures the EMF on its own: only the ratios
+  ``(R + R_ext) / K_e`` [ohm m/(V s)] and ``L / K_e`` [H m/(V s)] are
+  identifiable, and with them the shunt's damping
+  ``c_sh(0) = K_f K_e / (R + R_ext)`` [N s/m]. Only with the assumption
+  ``k_e = k_t`` (a lossless conversion in SI units, ``assume_equal=True``)
+  do ``K_e``, ``R`` and ``L`` follow.
+* **Rotary constants**: ``k_t`` [N m/A] and ``k_e`` [V s/rad] only when the
+  transmission's ``tau_m`` [m/rad] is given; the data see the machine
+  through it.
+
+The derivative ``di/dt`` of a sampled, noisy current would amplify its
+noise and bias ``L`` low (an error in a regressor). So the electrical
+equation is fitted after one zero-phase low-pass filter (4th-order
+Butterworth, forward and backward) applied alike to every signal in it,
+which leaves a linear equation exact (a state-variable filter, as in
+continuous-time system identification); the corner is twice the frequency
+below which 99.9 % of the current's power lies, at most 0.4 of the Nyquist
+frequency, and the filter's settling at each end is dropped. Uncertainties
+are conditional on the mechanical parameters and allow for correlated
+residuals (a Newey-West covariance); the same flags as the mechanical
+fit (a flat direction, an interval wider than a factor 3 either way) and a
+value that is not positive mark a constant as not identifiable.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import stats
+
+from emdamper.errors import InputError
+from emdamper.identification import noisy
+from emdamper.machine import Machine
+from emdamper.parameters import Parameters, validate_value
+from emdamper.signals import Record
+from emdamper.simulation import check_time
+
+__all__ = ["ElectricalFit", "fit_electrical", "synthesize_electrical"]
+
+Array = NDArray[np.float64]
+
+#: Unit and meaning of every constant that may be reported.
+CONSTANTS: dict[str, tuple[str, str]] = {
+    "K_f": ("N/A", "force constant k_t / tau_m"),
+    "K_e": ("V s/m", "EMF constant k_e / tau_m"),
+    "R": ("ohm", "winding resistance"),
+    "L": ("H", "winding inductance"),
+    "R_total/K_e": ("ohm m/(V s)", "(R + R_ext) / K_e"),
+    "L/K_e": ("H m/(V s)", "L / K_e"),
+    "c_sh": ("N s/m", "shunt damping at low frequency K_f K_e / (R + R_ext)"),
+    "k_t": ("N m/A", "torque constant K_f tau_m"),
+    "k_e": ("V s/rad", "back-EMF constant K_e tau_m"),
+}
+
+
+@dataclass(frozen=True)
+class ElectricalFit:
+    """The electrical constants (or their combinations) the records determine.
+
+    Attributes
+    ----------
+    mode : {"current", "shunt"}
+        How the machine was run.
+    values : dict of str to float
+        Each identified constant in its unit (:data:`CONSTANTS`).
+    standard_errors : dict of str to float
+        Same units.
+    confidence_95 : dict of str to (float, float)
+        95 % intervals.
+    identifiable : dict of str to bool
+        Whether the data determine each constant.
+    reasons : dict of str to str
+        Why a constant is not identifiable, or which assumption it rests on.
+    residual_rms : dict of str to float
+        RMS residual of each equation relative to the RMS of its target
+        [-]: ``"force"``, and ``"voltage"`` or ``"current"``.
+
+    """
+
+    mode: str
+    values: dict[str, float]
+    standard_errors: dict[str, float]
+    confidence_95: dict[str, tuple[float, float]]
+    identifiable: dict[str, bool]
+    reasons: dict[str, str]
+    residual_rms: dict[str, float]
+
+    def units(self) -> dict[str, str]:
+        """The unit of each reported constant."""
+        return {name: CONSTANTS[name][0] for name in self.values}
+
+
+@dataclass
+class _Linear:
+    """An ordinary least-squares estimate with its covariance."""
+
+    names: tuple[str, ...]
+    values: Array
+    covariance: Array
+    flat: Array  # bool per unknown: in a flat direction
+    residual_rms: float
+    dof: int
+
+
+def _lagged_products(u: Array, lags: int) -> Array:
+    """``G[l] = sum_t u_t u_{t-l}^T`` for ``l = 0..lags``, by FFT; shape ``(lags+1, p, p)``."""
+    n = u.shape[0]
+    spectrum = np.fft.rfft(u, 2 * n, axis=0)
+    cross = np.fft.irfft(spectrum[:, :, None] * np.conj(spectrum[:, None, :]), 2 * n, axis=0)
+    return np.asarray(cross[: lags + 1])
+
+
+def _least_squares(X: Array, y: Array, names: tuple[str, ...]) -> _Linear:
+    """Least squares with a covariance that allows correlated residuals.
+
+    The residuals of these equations are not white: the device filters the
+    noise of the measured motion and current, and the state-variable filter
+    smooths the electrical equation. So the covariance is the Newey-West
+    (Bartlett-kernel) estimate ``(X'X)^-1 S (X'X)^-1``, with ``S`` summing
+    the lagged products of ``x_t e_t`` up to three times the lag where the
+    residual's autocorrelation first falls below 0.05.
+    """
+    # Columns scaled to unit norm: the unknowns span many decades.
+    norms = np.linalg.norm(X, axis=0)
+    norms = np.where(norms > 0, norms, 1.0)
+    Xs = X / norms
+    U, singular, Vt = np.linalg.svd(Xs, full_matrices=False)
+    tolerance = 1e-9 * (singular[0] if singular.size else 1.0)
+    inverse = np.where(singular > tolerance, 1.0 / np.where(singular > tolerance, singular, 1.0), 0)
+    scaled = (Vt.T * inverse) @ (U.T @ y)
+    residual = y - Xs @ scaled
+    dof = max(1, y.size - int(np.sum(singular > tolerance)))
+    n = y.size
+    autocorrelation = _lagged_products(residual[:, None], n - 1)[:, 0, 0]
+    autocorrelation = autocorrelation / max(float(autocorrelation[0]), 1e-300)
+    below = np.flatnonzero(autocorrelation < 0.05)
+    lags = int(min(n // 4, 3 * (below[0] if below.size else n)))
+    G = _lagged_products(Xs * residual[:, None], lags)
+    weights = 1.0 - np.arange(1, lags + 1) / (lags + 1.0)
+    S = G[0] + np.einsum("l,lij->ij", weights, G[1:] + np.swapaxes(G[1:], -1, -2))
+    S = S * n / dof
+    bread = (Vt.T * inverse**2) @ Vt
+    cov = bread @ S @ bread / np.outer(norms, norms)
+    flat = np.zeros(len(norms), dtype=bool)
+    for k in np.flatnonzero(singular <= tolerance):
+        flat |= np.abs(Vt[k]) > 0.1
+    rms = float(np.sqrt(np.mean(residual**2)) / max(np.sqrt(np.mean(y**2)), 1e-300))
+    return _Linear(names, scaled / norms, cov, flat, rms, dof)
+
+
+class _Record:
+    """A record's arrays, checked for what the electrical fit needs."""
+
+    def __init__(self, record: Record, number: int, voltage: bool):
+        if not isinstance(record, Record):
+            raise InputError(f"record {number}: expected a Record, got {type(record).__name__}")
+        missing = [
+            name
+            for name, unit in (("force", "N"), ("current", "A"))
+            + ((("voltage", "V"),) if voltage else ())
+            if getattr(record, name) is None
+        ]
+        if missing:
+            columns = ", ".join(
+                f"{n} [{u}]"
+                for n, u in (("force", "N"), ("current", "A"), ("voltage", "V"))
+                if n in missing
+            )
+            raise InputError(f"record {number}: the electrical fit needs the column(s) {columns}")
+        if record.velocity is None and record.displacement is None:
+            raise InputError(f"record {number}: give its velocity or its displacement")
+        self.time = np.asarray(record.time, dtype=float)
+        check_time(self.time)
+        self.record = record
+        self.force = np.asarray(record.force, dtype=float)
+        self.current = np.asarray(record.current, dtype=float)
+        self.voltage = None if record.voltage is None else np.asarray(record.voltage, dtype=float)
+
+    def runs(self, params: Parameters, sign: float) -> Array:
+        """Force and ``v_eq`` of four runs, shape ``(4, 2, samples)``.
+
+        Runs: the motion alone; ``F_a = sign * i`` alone; the free responses
+        to a unit ``delta`` [m] and a unit ``v_eq`` [m/s].
+        """
+        from emdamper.simulation import simulate  # the compiled engine, loaded on use
+
+        zeros = np.zeros((3, self.time.size))
+        motion = (
+            self.record.velocity if self.record.velocity is not None else self.record.displacement
+        )
+        rows = np.concatenate([np.asarray(motion, dtype=float)[None, :], zeros])
+        force = np.zeros((4, self.time.size))
+        force[1] = sign * self.current
+        run = simulate(
+            params,
+            self.time,
+            velocity=rows if self.record.velocity is not None else None,
+            displacement=rows if self.record.velocity is None else None,
+            actuator_force=force,
+            initial_state=np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]),
+            energy=False,
+            outputs=["F", "v_eq"],
+        )
+        return np.stack([run.signals["F"], run.signals["v_eq"]], axis=1)
+
+
+def _state_variable_filter(
+    time: Array, current: Array, signals: Sequence[Array | None]
+) -> list[Array]:
+    """The filtered current, its derivative and the other signals (module docstring)."""
+    from scipy import signal
+
+    dt = float(time[1] - time[0])
+    nyquist = 0.5 / dt
+    power = np.abs(np.fft.rfft(current - current.mean())) ** 2
+    f = np.fft.rfftfreq(current.size, dt)
+    share = np.cumsum(power) / max(float(power.sum()), 1e-300)
+    corner = min(2.0 * float(f[min(int(np.searchsorted(share, 0.999)), f.size - 1)]), 0.4 * nyquist)
+    corner = max(corner, 4.0 * float(f[1]))
+    sos = signal.butter(4, corner / nyquist, output="sos")
+    out = [signal.sosfiltfilt(sos, np.asarray(x, dtype=float)) for x in signals if x is not None]
+    rate = np.gradient(out[0], time)
+    # Drop the filter's settling, a few of its time constants, at both ends.
+    edge = min(int(3.0 / (corner * dt)), time.size // 10)
+    keep = slice(edge, time.size - edge)
+    return [out[0][keep], rate[keep], *(x[keep] for x in out[1:])]
+
+
+def fit_electrical(
+    records: Record | Sequence[Record],
+    params: Parameters,
+    mode: str = "current",
+    R_ext: float | None = None,
+    tau_m: float | None = None,
+    assume_equal: bool = False,
+) -> ElectricalFit:
+    """Identify the electrical constants (module docstring).
+
+    Parameters
+    ----------
+    records : Record or sequence of Record
+        With the motion, ``force`` [N] and ``current`` [A]; ``voltage`` [V]
+        too for ``mode="current"``. Fitted jointly.
+    params : Parameters
+        The device's five lumped parameters (one device).
+    mode : {"current", "shunt"}
+        A driven machine (``F_a = K_f i``, voltage measured) or one whose
+        terminals are closed on ``R_ext`` (``F_a = -K_f i``).
+    R_ext : float, optional
+        The shunt resistance [ohm], required for ``mode="shunt"``.
+    tau_m : float, optional
+        The transmission [m/rad]; gives ``k_t`` and ``k_e``.
+    assume_equal : bool
+        For a shunt: take ``k_e = k_t`` (SI) to resolve ``K_e``, ``R``, ``L``.
+
+    Returns
+    -------
+    ElectricalFit
+
+    """
+    raw = [records] if isinstance(records, Record) else list(records)
+    if not raw:
+        raise InputError("give at least one record")
+    if mode not in ("current", "shunt"):
+        raise InputError(f"mode = {mode!r} is not allowed: use current or shunt")
+    if not isinstance(params, Parameters) or params.shape != ():
+        raise InputError("params must be one device's Parameters")
+    if mode == "shunt":
+        if R_ext is None:
+            raise InputError("mode = 'shunt' needs R_ext [ohm]")
+        R_ext = float(validate_value("R_ext", R_ext, "ohm", "finite and >= 0", 0.0, True))
+    if tau_m is not None:
+        tau_m = float(validate_value("tau_m", tau_m, "m/rad", "finite and > 0"))
+    checked = [_Record(r, i, mode == "current") for i, r in enumerate(raw)]
+    sign = 1.0 if mode == "current" else -1.0
+    runs = [r.runs(params, sign) for r in checked]
+
+    # 1. The force: K_f and each record's initial state, jointly.
+    n = len(checked)
+    columns, targets = [], []
+    for k, (r, run) in enumerate(zip(checked, runs, strict=True)):
+        block = np.zeros((r.time.size, 1 + 2 * n))
+        block[:, 0] = run[1, 0]
+        block[:, 1 + 2 * k] = run[2, 0]
+        block[:, 2 + 2 * k] = run[3, 0]
+        columns.append(block)
+        targets.append(r.force - run[0, 0])
+    force_fit = _least_squares(np.concatenate(columns), np.concatenate(targets), ("K_f",))
+    K_f = float(force_fit.values[0])
+    estimates: dict[str, tuple[float, float, bool]] = {
+        "K_f": (K_f, math.sqrt(max(force_fit.covariance[0, 0], 0.0)), bool(force_fit.flat[0]))
+    }
+    t_force = float(stats.t.ppf(0.975, force_fit.dof))
+    residual_rms = {"force": force_fit.residual_rms}
+
+    # 2. v_eq of each record from the fitted force constant and initial state.
+    v_eq = []
+    for k, run in enumerate(runs):
+        x0 = force_fit.values[1 + 2 * k : 3 + 2 * k]
+        v_eq.append(run[0, 1] + K_f * run[1, 1] + x0[0] * run[2, 1] + x0[1] * run[3, 1])
+    filtered = [
+        _state_variable_filter(r.time, r.current, [r.current, s, r.voltage])
+        for r, s in zip(checked, v_eq, strict=True)
+    ]
+    i = np.concatenate([f[0] for f in filtered])
+    di = np.concatenate([f[1] for f in filtered])
+    speed = np.concatenate([f[2] for f in filtered])
+
+    # 3. The electrical equation.
+    if mode == "current":
+        u = np.concatenate([f[3] for f in filtered])
+        fit = _least_squares(np.column_stack([i, di, speed]), u, ("R", "L", "K_e"))
+        residual_rms["voltage"] = fit.residual_rms
+    else:
+        fit = _least_squares(np.column_stack([i, di]), speed, ("R_total/K_e", "L/K_e"))
+        residual_rms["current"] = fit.residual_rms
+    t_circuit = float(stats.t.ppf(0.975, fit.dof))
+    for j, name in enumerate(fit.names):
+        estimates[name] = (
+            float(fit.values[j]),
+            math.sqrt(max(fit.covariance[j, j], 0.0)),
+            bool(fit.flat[j]),
+        )
+    assumed: dict[str, str] = {}
+    if mode == "shunt":
+        a, se_a, flat_a = estimates["R_total/K_e"]
+        # c_sh = K_f / a; relative errors add in quadrature (independent fits).
+        c_sh = K_f / a if a != 0 else math.inf
+        rel = math.hypot(estimates["K_f"][1] / abs(K_f), se_a / abs(a)) if a and K_f else math.inf
+        estimates["c_sh"] = (c_sh, abs(c_sh) * rel, flat_a or estimates["K_f"][2])
+        if assume_equal:
+            # k_e = k_t in SI, so K_e = K_f: the ratios become absolute values.
+            b, se_b, flat_b = estimates["L/K_e"]
+            se_K = estimates["K_f"][1]
+            estimates["K_e"] = (K_f, se_K, estimates["K_f"][2])
+            estimates["R"] = (
+                a * K_f - float(R_ext),  # type: ignore[arg-type]
+                math.hypot(se_a * K_f, a * se_K),
+                flat_a,
+            )
+            estimates["L"] = (b * K_f, math.hypot(se_b * K_f, b * se_K), flat_b)
+            for name in ("K_e", "R", "L"):
+                assumed[name] = "assumes k_e = k_t (lossless conversion, SI units)"
+    if tau_m is not None:
+        for rotary, linear in (("k_t", "K_f"), ("k_e", "K_e")):
+            if linear in estimates:
+                value, se, flat = estimates[linear]
+                estimates[rotary] = (value * tau_m, se * tau_m, flat)
+                if linear in assumed:
+                    assumed[rotary] = assumed[linear]
+    return _result(mode, estimates, t_force, t_circuit, assumed, residual_rms)
+
+
+def _result(
+    mode: str,
+    estimates: dict[str, tuple[float, float, bool]],
+    t_force: float,
+    t_circuit: float,
+    assumed: dict[str, str],
+    residual_rms: dict[str, float],
+) -> ElectricalFit:
+    values, errors, intervals, identifiable, reasons = {}, {}, {}, {}, {}
+    for name, (value, se, flat) in estimates.items():
+        t = t_force if name in ("K_f", "k_t") else t_circuit
+        values[name], errors[name] = value, se
+        intervals[name] = (value - t * se, value + t * se)
+        why = ""
+        if flat:
+            why = "lies in a flat direction of the fit"
+        elif not value > 0:
+            why = f"the estimate {value:.3g} {CONSTANTS[name][0]} is not positive"
+        elif t * se > 0.5 * value:
+            # The same rule as the mechanical fit: an interval wider than a factor 3.
+            why = (
+                "its 95 % interval spans more than a factor 3 "
+                f"({intervals[name][0]:.3g} to {intervals[name][1]:.3g})"
+            )
+        identifiable[name] = not why
+        if why:
+            reasons[name] = why
+        elif name in assumed:
+            reasons[name] = assumed[name]
+    return ElectricalFit(mode, values, errors, intervals, identifiable, reasons, residual_rms)
+
+
+def synthesize_electrical(
+    params: Parameters,
+    machine: Machine,
+    motion: Record,
+    command: Array | None = None,
+    mode: str = "current",
+    R_ext: float | None = None,
+    noise: float = 0.0,
+    seed: int | np.random.Generator | None = None,
+) -> Record:
+    """A test-rig record of a device with its machine, with seeded noise.
+
+    Parameters
+    ----------
+    params : Parameters
+        The device.
+    machine : Machine
+        Its machine.
+    motion : Record
+        The free end's motion.
+    command : numpy.ndarray, optional
+        Force command [N] of the current loop (``mode="current"``).
+    mode : {"current", "shunt"}
+        As in :func:`fit_electrical`.
+    R_ext : float, optional
+        Shunt resistance [ohm].
+    noise : float
+        Relative RMS noise [-] on the motion, force, current and voltage.
+    seed : int, Generator or None
+        Seed of the noise.
+
+    Returns
+    -------
+    Record
+        With ``force`` [N], ``current`` [A] and ``voltage`` [V].
+
+    """
+    from emdamper.simulation import simulate  # the compiled engine, loaded on use
+
+    noise = float(validate_value("noise", noise, "-", "finite and >= 0"))
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    run = simulate(
+        params,
+        motion.time,
+        velocity=motion.velocity,
+        displacement=None if motion.velocity is not None else motion.displacement,
+        actuator_force=command if mode == "current" else None,
+        machine=machine,
+        mode=mode,
+        R_ext=R_ext,
+        energy=False,
+    )
+
+    def measured(values: Array | None) -> Array | None:
+        return None if values is None else noisy(np.asarray(values, dtype=float), noise, rng)
+
+    return Record(
+        np.asarray(motion.time, dtype=float),
+        measured(motion.velocity),
+        measured(motion.displacement),
+        None,
+        measured(run.signals["F"]),
+        measured(run.signals["current"]),
+        measured(run.signals["voltage"]),
+    )
