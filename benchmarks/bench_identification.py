@@ -4,7 +4,9 @@
 
 (1) A five-parameter fit of EHA's ``H_v`` on 200 frequency points with 1 %
 noise, from the automatic guess. (2) A joint fit of ten sinusoidal dyno
-records of about 1e4 samples each (sine fits to ``H_v``, then the fit).
+records of about 1e4 samples each (sine fits to ``H_v``, then the fit),
+and the same records by the direct route (the simulated force fitted to
+the measured one).
 
 The peer is ``scipy.optimize.curve_fit`` driving python-control: each model
 evaluation builds a ``control.tf`` from the network's coefficients and
@@ -33,6 +35,7 @@ from emdamper.identification import (
 )
 from emdamper.network import transfer_function
 from emdamper.parameters import Parameters
+from emdamper.time_fit import fit_time
 from timing import best_time
 
 NAMES = ("m_eq", "c_eq", "c_1", "c_m", "k_m")
@@ -106,6 +109,9 @@ def main() -> None:
         f"   error {worst_error(peer_fit(data)):.2%}"
     )
     print(f"    ratio peer / emdamper (leaky): {(phasors + peer) / joint:.1f}x")
+    direct = best_time(lambda: fit_time(records, "leaky", route="direct"), repeat=1)
+    error = worst_error(fit_time(records, "leaky", route="direct").parameters)
+    print(f"    emdamper, direct route (simulated force, leaky) {direct:.2f} s   error {error:.2%}")
 
 
 if __name__ == "__main__":

@@ -234,6 +234,13 @@ def test_fit_machine_reports_the_electrical_constants(capsys, tmp_path):
         assert_allclose(result["values"][name], value, rtol=1e-3, err_msg=name)
         assert result["identifiable"][name]
     assert result["units"]["L"] == "H"
+    # the transmission may come from a machine file instead
+    from emdamper.io.machines import machine_to_toml
+
+    spec = tmp_path / "machine.toml"
+    spec.write_text(machine_to_toml(machine))
+    code, out, _ = run(capsys, "fit-machine", "rot", str(path), "--machine", str(spec))
+    assert code == 0 and "k_t" in out and "N m/A" in out
     # a shunt fit without its resistance is one clear line and exit 2
     code, out, err = run(capsys, "fit-machine", "rot", str(path), "--mode", "shunt")
     assert code == 2 and out == "" and "R_ext" in err and err.count("\n") == 1

@@ -11,6 +11,7 @@ from emdamper.cli.common import check_new_file, number
 from emdamper.comparison import json_number
 from emdamper.device import Device
 from emdamper.electrical_fit import ElectricalFit, fit_electrical
+from emdamper.errors import InputError
 from emdamper.frequency import frequency_grid
 from emdamper.identification import (
     FitResult,
@@ -19,6 +20,7 @@ from emdamper.identification import (
     synthesize_frequency,
 )
 from emdamper.io import device_to_toml, load_device, write_bytes, write_files, write_text
+from emdamper.io.machines import read_machine
 from emdamper.io.measurements import frequency_data_to_csv, read_frequency_data
 from emdamper.io.records import read_record, record_to_csv
 from emdamper.network import CLOSURES
@@ -130,9 +132,15 @@ def _machine_json(result: ElectricalFit) -> dict[str, Any]:
 
 def _fit_machine(args: argparse.Namespace) -> None:
     device = load_device(args.device)
+    tau_m = args.tau_m
+    if args.machine is not None:
+        # The machine file gives the transmission; its constants are what we measure.
+        if tau_m is not None:
+            raise InputError("give --tau-m or --machine, not both")
+        tau_m = read_machine(args.machine).tau_m
     records = [read_record(path) for path in args.data]
     result = fit_electrical(
-        records, device.parameters, args.mode, args.r_ext, args.tau_m, args.assume_equal
+        records, device.parameters, args.mode, args.r_ext, tau_m, args.assume_equal
     )
     if args.format == "json":
         sys.stdout.write(json.dumps(_machine_json(result), indent=2) + "\n")
@@ -229,6 +237,7 @@ def register(sub: Any) -> None:
     p.add_argument("--mode", choices=("current", "shunt"), default="current")
     p.add_argument("--r-ext", type=number, metavar="OHM", help="shunt resistance [ohm]")
     p.add_argument("--tau-m", type=number, metavar="M_PER_RAD", help="transmission [m/rad]")
+    p.add_argument("--machine", metavar="FILE", help="machine TOML file: its tau_m is used")
     p.add_argument(
         "--assume-equal", action="store_true", help="shunt: take k_e = k_t (SI) for K_e, R, L"
     )
