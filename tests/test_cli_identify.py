@@ -41,10 +41,45 @@ def test_synth_then_fit_round_trip(capsys, tmp_path):
     assert_allclose(result["parameters"]["k_m"], ROT.parameters.k_m, rtol=1e-6)
     # The fitted file is accepted by every other command.
     device = read_device(fitted)
-    assert_allclose(device.parameters.m_eq, ROT.parameters.m_eq, rtol=1e-6) and math.isinf(
-        device.parameters.c_1
-    )
-    assert run(capsys, "features", str(fitted), "--format", "json")[0] == 0
+    assert_allclose(device.parameters.m_eq, ROT.parameters.m_eq, rtol=1e-6)
+    assert math.isinf(device.parameters.c_1)
+    for command in (
+        ["features", str(fitted), "--format", "json"],
+        ["response", str(fitted), "--quantity", "H_a", "--format", "json"],
+        [
+            "simulate",
+            str(fitted),
+            "--sine",
+            "0.01,5",
+            "--duration",
+            "0.5",
+            "--dt",
+            "1e-3",
+            "--output",
+            str(tmp_path / "run.csv"),
+        ],
+        ["dyno", str(fitted), "--amplitude", "0.01", "--frequencies", "2", "5", "--format", "json"],
+        [
+            "ride",
+            str(fitted),
+            "--vehicle",
+            "matlab",
+            "--road-class",
+            "C",
+            "--speed",
+            "20",
+            "--c-a",
+            "1000",
+            "--format",
+            "json",
+        ],
+    ):
+        assert run(capsys, *command)[0] == 0, command
+    # the correlation of the fitted log-parameters, a symmetric matrix with unit diagonal
+    matrix = np.array(result["correlation"], dtype=float)
+    assert matrix.shape == (len(result["fitted"]),) * 2
+    assert_allclose(matrix, matrix.T)
+    assert_allclose(np.diag(matrix), 1.0)
     assert run(capsys, "fit", str(data), "--quantity", "H_v", "--output", str(fitted))[0] == 2
 
 

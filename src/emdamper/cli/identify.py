@@ -54,6 +54,9 @@ def _json(result: FitResult) -> dict[str, Any]:
         },
         "identifiable": result.identifiable,
         "reasons": result.reasons,
+        # Of the fitted log-parameters, rows and columns in the order of "fitted".
+        "fitted": list(result.fitted),
+        "correlation": [[json_number(float(x)) for x in row] for row in result.correlation],
         "residual_rms": result.residual_rms,
         "aic": result.aic,
         "points": result.points,
