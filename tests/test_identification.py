@@ -14,18 +14,9 @@ from emdamper.identification import (
 )
 from emdamper.network import evaluate
 from emdamper.signals import Record
+from recovery import NAMES, assert_recovered
 
 F = np.logspace(-1, 3, 200)
-NAMES = ("m_eq", "c_eq", "c_1", "c_m", "k_m")
-
-
-def assert_recovered(result, truth, rtol):
-    for name in NAMES:
-        true, got = getattr(truth, name), getattr(result.parameters, name)
-        if math.isinf(true):
-            assert math.isinf(got), name
-        else:
-            assert_allclose(got, true, rtol=rtol, err_msg=name)
 
 
 @pytest.mark.parametrize(("device", "model"), [(EHA, "leaky"), (ROT, "rigid")], ids=["EHA", "ROT"])

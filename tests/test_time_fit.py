@@ -19,15 +19,7 @@ from emdamper.identification import (
 from emdamper.network import evaluate
 from emdamper.signals import Record, band_limited_noise, sweep
 from emdamper.time_fit import fit_time, record_spectra, records_data, synthesize_record
-
-
-def assert_recovered(result, truth, rtol):
-    for name in NAMES:
-        true, got = getattr(truth, name), getattr(result.parameters, name)
-        if math.isinf(true):
-            assert math.isinf(got), name
-        else:
-            assert_allclose(got, true, rtol=rtol, err_msg=name)
+from recovery import assert_recovered
 
 
 def broadband(f_high=200.0, duration=10.0, seed=1):

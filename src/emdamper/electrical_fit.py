@@ -181,19 +181,14 @@ class _Record:
     def __init__(self, record: Record, number: int, voltage: bool):
         if not isinstance(record, Record):
             raise InputError(f"record {number}: expected a Record, got {type(record).__name__}")
+        needed = {"force": "N", "current": "A"} | ({"voltage": "V"} if voltage else {})
         missing = [
-            name
-            for name, unit in (("force", "N"), ("current", "A"))
-            + ((("voltage", "V"),) if voltage else ())
-            if getattr(record, name) is None
+            f"{name} [{unit}]" for name, unit in needed.items() if getattr(record, name) is None
         ]
         if missing:
-            columns = ", ".join(
-                f"{n} [{u}]"
-                for n, u in (("force", "N"), ("current", "A"), ("voltage", "V"))
-                if n in missing
+            raise InputError(
+                f"record {number}: the electrical fit needs the column(s) {', '.join(missing)}"
             )
-            raise InputError(f"record {number}: the electrical fit needs the column(s) {columns}")
         if record.velocity is None and record.displacement is None:
             raise InputError(f"record {number}: give its velocity or its displacement")
         self.time = np.asarray(record.time, dtype=float)
@@ -463,15 +458,11 @@ def synthesize_electrical(
         energy=False,
     )
 
-    def measured(values: Array | None) -> Array | None:
-        return None if values is None else noisy(np.asarray(values, dtype=float), noise, rng)
-
+    signals = run.signals
     return Record(
         np.asarray(motion.time, dtype=float),
-        measured(motion.velocity),
-        measured(motion.displacement),
+        noisy(motion.velocity, noise, rng),
+        noisy(motion.displacement, noise, rng),
         None,
-        measured(run.signals["F"]),
-        measured(run.signals["current"]),
-        measured(run.signals["voltage"]),
+        *(noisy(signals[name], noise, rng) for name in ("F", "current", "voltage")),
     )

@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -246,19 +246,28 @@ def _initial_guess(items: list[FrequencyData]) -> dict[str, float]:
     return {"m_eq": m_eq, "c_eq": c_eq, "c_1": c_1, "c_m": c_m, "k_m": k_m}
 
 
-class _Problem:
-    """The residual of a fit, in log-parameters of the free names."""
+class LogProblem:
+    """A fit in the logarithms of the free parameters, the others held fixed."""
+
+    def __init__(self, free: tuple[str, ...], fixed: Mapping[str, float]):
+        self.free, self.fixed = free, dict(fixed)
+
+    def values(self, theta: Array) -> dict[str, float]:
+        """Every parameter [SI] for the log-values ``theta`` of the free ones."""
+        values = dict(self.fixed)
+        values.update({name: float(np.exp(t)) for name, t in zip(self.free, theta, strict=True)})
+        return values
+
+
+class _Problem(LogProblem):
+    """The residual of a frequency-response fit."""
 
     def __init__(
         self, items: list[FrequencyData], free: tuple[str, ...], fixed: Mapping[str, float]
     ):
-        self.items, self.free, self.fixed = items, free, dict(fixed)
+        super().__init__(free, fixed)
+        self.items = items
         self.weights = [d.weights() for d in items]
-
-    def values(self, theta: Array) -> dict[str, float]:
-        values = dict(self.fixed)
-        values.update({name: float(np.exp(t)) for name, t in zip(self.free, theta, strict=True)})
-        return values
 
     def residual(self, theta: Array) -> Array:
         p = Parameters(**self.values(theta))
@@ -270,19 +279,25 @@ class _Problem:
         return np.concatenate(parts)
 
 
-def _solve(problem: _Problem, start: Array, bounds: tuple[Array, Array]) -> Any:
+def solve(problem: Any, start: Array, bounds: tuple[Array, Array], max_nfev: int = 2000) -> Any:
+    """Trust-region least squares of ``problem.residual`` from ``start``, within ``bounds``.
+
+    Tolerances at rounding level, so that exact data are fitted exactly; the
+    Jacobian is ``problem.jacobian`` when the problem has one, else 3-point
+    differences.
+    """
     start = np.clip(start, bounds[0] + 1e-9, bounds[1] - 1e-9)
     return optimize.least_squares(
         problem.residual,
         start,
-        jac="3-point",
+        jac=getattr(problem, "jacobian", "3-point"),
         bounds=bounds,
         method="trf",
         x_scale="jac",
         ftol=1e-15,
         xtol=1e-15,
         gtol=1e-15,
-        max_nfev=2000,
+        max_nfev=max_nfev,
     )
 
 
@@ -334,7 +349,7 @@ def _fit_structure(
     problem = _Problem(items, free, fixed)
     low, high = _log_bounds(free, bounds, guess)
     start = np.log(np.array([guess[n] for n in free]))
-    best = _solve(problem, start, (low, high))
+    best = solve(problem, start, (low, high))
     points = sum(d.frequency_hz.size for d in items)
     # Poor: a relative RMS residual above 1e-3, or above 3 standard deviations.
     poor = 3.0 if any(d.sigma is not None for d in items) else 1e-3
@@ -345,7 +360,7 @@ def _fit_structure(
             for name, factor in zip(("m_eq", "k_m"), factors, strict=True):
                 if name in free:
                     trial[free.index(name)] += math.log(factor)
-            result = _solve(problem, trial, (low, high))
+            result = solve(problem, trial, (low, high))
             if result.cost < best.cost:
                 best = result
     return best, problem, (low, high)
@@ -428,6 +443,24 @@ def _report(
     )
 
 
+def akaike(cost: float, n_obs: int, n_params: int) -> float:
+    """Akaike's criterion of a least-squares fit (``cost`` = RSS / 2), RSS floored.
+
+    The floor is :data:`RESIDUAL_FLOOR` per observation, so that two exact
+    fits are told apart by their number of parameters.
+    """
+    rss = max(2.0 * float(cost), n_obs * RESIDUAL_FLOOR**2)
+    return n_obs * math.log(rss / n_obs) + 2 * n_params
+
+
+def check_settle(settle: float) -> float:
+    """A fraction of a record left out [-], in [0, 1)."""
+    value = float(validate_value("settle", settle, "-", "in [0, 1)"))
+    if value >= 1.0:
+        raise InputError(f"settle = {value!r} [-] is not allowed: it must be in [0, 1)")
+    return value
+
+
 def check_choices(
     model: str,
     fixed: Mapping[str, float] | None,
@@ -494,18 +527,16 @@ def fit_frequency(
     structures = ("leaky", "rigid") if model == "auto" else (model,)
     fits: dict[str, FitResult] = {}
     points = sum(d.frequency_hz.size for d in items)
-    floor = 2 * points * RESIDUAL_FLOOR**2
     aic: dict[str, float] = {}
     for structure in structures:
         result, problem, limits = _fit_structure(items, structure == "rigid", fixed, bounds, start)
         f_all = np.concatenate([d.frequency_hz for d in items])
         band = (float(f_all.min()), float(f_all.max()))
         fits[structure] = _report(result, problem, 2 * points, band, structure, limits, points)
-        rss = max(2 * float(result.cost), floor)
-        aic[structure] = 2 * points * math.log(rss / (2 * points)) + 2 * len(problem.free)
+        aic[structure] = akaike(result.cost, 2 * points, len(problem.free))
     chosen = min(aic, key=aic.__getitem__)
     best = fits[chosen]
-    return FitResult(**{**best.__dict__, "aic": aic})
+    return replace(best, aic=aic)
 
 
 def _phasor(t: Array, signal: Array, omega: float) -> tuple[complex, float]:
@@ -567,8 +598,7 @@ def records_to_frequency(records: Sequence[Record], settle: float = 0.5) -> Freq
         than 16 steady samples.
 
     """
-    if not 0.0 <= settle < 1.0:
-        raise InputError(f"settle = {settle!r} is not allowed: it must be in [0, 1)")
+    settle = check_settle(settle)
     frequencies, values, sigmas = [], [], []
     for number, record in enumerate(records):
         if record.force is None:
@@ -671,7 +701,10 @@ def synthesize_dyno(
     return records
 
 
-def noisy(values: Array, noise: float, rng: np.random.Generator) -> Array:
-    """``values`` plus Gaussian noise of RMS ``noise`` times their RMS."""
+def noisy(values: ArrayLike | None, noise: float, rng: np.random.Generator) -> Any:
+    """``values`` plus Gaussian noise of RMS ``noise`` times their RMS; None stays None."""
+    if values is None:
+        return None
+    values = np.asarray(values, dtype=float)
     scale = noise * math.sqrt(float(np.mean(values**2)))
     return np.asarray(values + scale * rng.standard_normal(values.shape))

@@ -39,26 +39,30 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import optimize, signal
+from scipy import signal
 
 from emdamper.errors import InputError
 from emdamper.identification import (
     NAMES,
-    RESIDUAL_FLOOR,
     FitResult,
     FrequencyData,
+    LogProblem,
     _frequency_of,
     _log_bounds,
     _phasor,
     _report,
+    akaike,
     check_choices,
+    check_settle,
     fit_frequency,
     noisy,
     records_to_frequency,
+    solve,
 )
 from emdamper.parameters import Parameters, validate_value
 from emdamper.signals import Record
@@ -135,15 +139,11 @@ class _Steady:
         return np.asarray(run.signals["F"])
 
     def sinusoidal(self) -> bool:
-        """One sine explains 99 % of the steady speed's variance."""
+        """At least 2 steady cycles of one sine that explains 99 % of the speed's variance."""
         t, v = self.time[self.keep], self.speed[self.keep]
-        spectrum = np.abs(np.fft.rfft(v - v.mean()))
-        f = np.fft.rfftfreq(t.size, float(t[1] - t[0]))
-        k = int(np.argmax(spectrum[1:]) + 1)
-        if f[k] * (t[-1] - t[0]) < 2.0:
-            return False
-        _, rest = _phasor(t, v, 2 * math.pi * _frequency_of(t, v))
-        return bool(rest**2 < 0.01 * float(np.var(v)))
+        frequency = _frequency_of(t, v)
+        _, rest = _phasor(t, v, 2 * math.pi * frequency)
+        return bool(frequency * (t[-1] - t[0]) >= 2.0 and rest**2 < 0.01 * float(np.var(v)))
 
 
 def record_spectra(record: Record, settle: float = 0.2) -> FrequencyData:
@@ -225,16 +225,12 @@ def record_spectra(record: Record, settle: float = 0.2) -> FrequencyData:
     )
 
 
-class _TimeProblem:
-    """The force residual of the direct route, in log-parameters of the free names."""
+class _TimeProblem(LogProblem):
+    """The force residual of the direct route."""
 
     def __init__(self, records: list[_Steady], free: tuple[str, ...], fixed: Mapping[str, float]):
-        self.records, self.free, self.fixed = records, free, dict(fixed)
-
-    def values(self, theta: Array) -> dict[str, float]:
-        values = dict(self.fixed)
-        values.update({name: float(np.exp(t)) for name, t in zip(self.free, theta, strict=True)})
-        return values
+        super().__init__(free, fixed)
+        self.records = records
 
     def _family(self, thetas: Array) -> Parameters:
         # Shape (sets, 1): each set runs against the three rows of a record.
@@ -291,14 +287,14 @@ def records_data(records: Record | Sequence[Record]) -> list[FrequencyData]:
     (:func:`record_spectra`, on the last 80 %).
     """
     raw = _records(records)
-    sine = _sinusoidal(raw, SETTLE_PHASOR)
-    items: list[FrequencyData] = []
-    if sine and (len(sine) >= 3 or len(sine) == len(raw)):
-        items.append(records_to_frequency([raw[i] for i in sine], SETTLE_PHASOR))
-    else:
-        sine = []
-    items += [record_spectra(r, SETTLE_SPECTRA) for i, r in enumerate(raw) if i not in sine]
-    return items
+    return _start_data(raw, _sinusoidal(raw, SETTLE_PHASOR))
+
+
+def _start_data(raw: Sequence[Record], sine: list[int]) -> list[FrequencyData]:
+    if not (len(sine) >= 3 or len(sine) == len(raw)):
+        sine = []  # too few phasors to help: every record gives its spectra
+    items = [records_to_frequency([raw[i] for i in sine], SETTLE_PHASOR)] if sine else []
+    return items + [record_spectra(r, SETTLE_SPECTRA) for i, r in enumerate(raw) if i not in sine]
 
 
 def _records(records: Record | Sequence[Record]) -> list[Record]:
@@ -361,30 +357,26 @@ def fit_time(
     if route not in ("auto", "direct", "frequency"):
         raise InputError(f"route = {route!r} is not allowed: use auto, direct or frequency")
     if settle is not None:
-        settle = float(validate_value("settle", settle, "-", "in [0, 1)"))
-        if settle >= 1.0:
-            raise InputError(f"settle = {settle!r} [-] is not allowed: it must be in [0, 1)")
+        settle = check_settle(settle)
     model, fixed, bounds = check_choices(model, fixed, bounds)
-    if route != "direct":
-        phasor_settle = SETTLE_PHASOR if settle is None else settle
-        sine = _sinusoidal(raw, phasor_settle)
-        if route == "frequency" or (len(sine) == len(raw) >= 3):
-            if len(sine) < len(raw):
-                odd = next(i for i in range(len(raw)) if i not in sine)
-                raise InputError(
-                    f"record {odd}: the frequency route needs sinusoidal records "
-                    "without actuator force; use the direct route"
-                )
-            return fit_frequency(
-                records_to_frequency(raw, phasor_settle), model, fixed, bounds, guess
+    phasor_settle = SETTLE_PHASOR if settle is None else settle
+    sine = _sinusoidal(raw, phasor_settle) if route != "direct" else []
+    if route == "frequency" or (route == "auto" and len(sine) == len(raw) >= 3):
+        if len(sine) < len(raw):
+            odd = next(i for i in range(len(raw)) if i not in sine)
+            raise InputError(
+                f"record {odd}: the frequency route needs sinusoidal records "
+                "without actuator force; use the direct route"
             )
+        return fit_frequency(records_to_frequency(raw, phasor_settle), model, fixed, bounds, guess)
     steady = [_Steady(r, i, 0.0 if settle is None else settle) for i, r in enumerate(raw)]
-    spectra = records_data(raw)
+    if route == "direct" or phasor_settle != SETTLE_PHASOR:
+        sine = _sinusoidal(raw, SETTLE_PHASOR)
+    spectra = _start_data(raw, sine)
     band_of = np.concatenate([d.frequency_hz for d in spectra])
     band = (float(band_of.min()), float(band_of.max()))
     structures = ("leaky", "rigid") if model == "auto" else (model,)
     samples = sum(int(r.keep.sum()) for r in steady)
-    floor = samples * RESIDUAL_FLOOR**2
     fits: dict[str, FitResult] = {}
     aic: dict[str, float] = {}
     for structure in structures:
@@ -403,24 +395,10 @@ def fit_time(
         free = tuple(n for n in NAMES if n not in held)
         problem = _TimeProblem(steady, free, held)
         low, high = _log_bounds(free, bounds, begin)
-        theta = np.clip(np.log([begin[n] for n in free]), low + 1e-9, high - 1e-9)
-        result: Any = optimize.least_squares(
-            problem.residual,
-            theta,
-            jac=problem.jacobian,
-            bounds=(low, high),
-            method="trf",
-            x_scale="jac",
-            ftol=1e-15,
-            xtol=1e-15,
-            gtol=1e-15,
-            max_nfev=200,
-        )
+        result = solve(problem, np.log([begin[n] for n in free]), (low, high), max_nfev=200)
         fits[structure] = _report(result, problem, samples, band, structure, (low, high), samples)
-        rss = max(2 * float(result.cost), floor)
-        aic[structure] = samples * math.log(rss / samples) + 2 * len(free)
-    chosen = min(aic, key=aic.__getitem__)
-    return FitResult(**{**fits[chosen].__dict__, "aic": aic})
+        aic[structure] = akaike(result.cost, samples, len(free))
+    return replace(fits[min(aic, key=aic.__getitem__)], aic=aic)
 
 
 def synthesize_record(
@@ -470,15 +448,10 @@ def synthesize_record(
         energy=False,
         outputs=["F"],
     )
-    force = np.asarray(run.signals["F"])
-
-    def measured(values: Array | None) -> Array | None:
-        return None if values is None else noisy(np.asarray(values, dtype=float), noise, rng)
-
     return Record(
         np.asarray(motion.time, dtype=float),
-        measured(motion.velocity),
-        measured(motion.displacement),
+        noisy(motion.velocity, noise, rng),
+        noisy(motion.displacement, noise, rng),
         None if motion.actuator_force is None else np.asarray(motion.actuator_force, float),
-        measured(force),
+        noisy(run.signals["F"], noise, rng),
     )

@@ -43,15 +43,22 @@ def _fix(text: str) -> tuple[str, float]:
         raise argparse.ArgumentTypeError(f"{text!r}: {value!r} is not a number") from None
 
 
+def _uncertainty_json(
+    errors: dict[str, float], intervals: dict[str, tuple[float, float]]
+) -> dict[str, Any]:
+    # Infinite bounds (an undetermined parameter) become JSON-safe strings.
+    return {
+        "standard_errors": {k: json_number(v) for k, v in errors.items()},
+        "confidence_95": {k: [json_number(a), json_number(b)] for k, (a, b) in intervals.items()},
+    }
+
+
 def _json(result: FitResult) -> dict[str, Any]:
     # c_1 of a rigid fit is written as the string "inf" (JSON has no infinity).
     return {
         "model": result.model,
         "parameters": {k: json_number(float(v)) for k, v in result.parameters.as_dict().items()},
-        "standard_errors": {k: json_number(v) for k, v in result.standard_errors.items()},
-        "confidence_95": {
-            k: [json_number(a), json_number(b)] for k, (a, b) in result.confidence_95.items()
-        },
+        **_uncertainty_json(result.standard_errors, result.confidence_95),
         "identifiable": result.identifiable,
         "reasons": result.reasons,
         # Of the fitted log-parameters, rows and columns in the order of "fitted".
@@ -123,10 +130,7 @@ def _machine_json(result: ElectricalFit) -> dict[str, Any]:
         "mode": result.mode,
         "values": {k: json_number(v) for k, v in result.values.items()},
         "units": result.units(),
-        "standard_errors": {k: json_number(v) for k, v in result.standard_errors.items()},
-        "confidence_95": {
-            k: [json_number(a), json_number(b)] for k, (a, b) in result.confidence_95.items()
-        },
+        **_uncertainty_json(result.standard_errors, result.confidence_95),
         "identifiable": result.identifiable,
         "reasons": result.reasons,
         "residual_rms": result.residual_rms,
