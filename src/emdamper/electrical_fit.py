@@ -49,18 +49,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy import stats
 
 from emdamper.errors import InputError
-from emdamper.identification import noisy
 from emdamper.machine import Machine
 from emdamper.parameters import Parameters, validate_value
 from emdamper.signals import Record
 from emdamper.simulation import check_time
+from emdamper.time_fit import synthesize_record
 
 __all__ = ["ElectricalFit", "fit_electrical", "synthesize_electrical"]
 
@@ -442,27 +442,7 @@ def synthesize_electrical(
         With ``force`` [N], ``current`` [A] and ``voltage`` [V].
 
     """
-    from emdamper.simulation import simulate  # the compiled engine, loaded on use
-
-    noise = float(validate_value("noise", noise, "-", "finite and >= 0"))
-    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-    run = simulate(
-        params,
-        motion.time,
-        velocity=motion.velocity,
-        displacement=None if motion.velocity is not None else motion.displacement,
-        actuator_force=command if mode == "current" else None,
-        machine=machine,
-        mode=mode,
-        R_ext=R_ext,
-        energy=False,
-    )
-
-    signals = run.signals
-    return Record(
-        np.asarray(motion.time, dtype=float),
-        noisy(motion.velocity, noise, rng),
-        noisy(motion.displacement, noise, rng),
-        None,
-        *(noisy(signals[name], noise, rng) for name in ("F", "current", "voltage")),
-    )
+    # The command drives the current loop; the record holds what is measured.
+    driven = Record(motion.time, motion.velocity, motion.displacement, command)
+    record = synthesize_record(params, driven, noise, seed, machine, mode, R_ext)
+    return replace(record, actuator_force=None)

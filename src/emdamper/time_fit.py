@@ -64,6 +64,7 @@ from emdamper.identification import (
     records_to_frequency,
     solve,
 )
+from emdamper.machine import Machine
 from emdamper.parameters import Parameters, validate_value
 from emdamper.signals import Record
 from emdamper.simulation import check_time
@@ -406,6 +407,9 @@ def synthesize_record(
     motion: Record,
     noise: float = 0.0,
     seed: int | np.random.Generator | None = None,
+    machine: Machine | None = None,
+    mode: str = "ideal",
+    R_ext: float | None = None,
 ) -> Record:
     """A test-rig record of a device driven by any motion, with seeded noise.
 
@@ -413,6 +417,7 @@ def synthesize_record(
     the motion's ``actuator_force``, when it has one), and Gaussian noise of
     RMS ``noise`` relative to each signal's RMS is added to the measured
     motion and force (not to the actuator force, a command known exactly).
+    With a machine, its current and terminal voltage are measured too.
 
     Parameters
     ----------
@@ -421,16 +426,24 @@ def synthesize_record(
     motion : Record
         The free end's ``velocity`` [m/s] or ``displacement`` [m], e.g.
         from :func:`emdamper.signals.band_limited_noise` or
-        :func:`emdamper.signals.sweep`.
+        :func:`emdamper.signals.sweep`; its ``actuator_force`` [N] is the
+        force command.
     noise : float
         Relative RMS noise [-].
     seed : int, Generator or None
         Seed of the noise.
+    machine : Machine, optional
+        The machine, for ``mode="current"`` or ``"shunt"``.
+    mode : {"ideal", "current", "shunt"}
+        As in :func:`emdamper.simulation.simulate`.
+    R_ext : float, optional
+        Shunt resistance [ohm].
 
     Returns
     -------
     Record
-        The motion as given (noisy) with ``force`` [N].
+        The motion as given (noisy) with ``force`` [N], and with a machine
+        ``current`` [A] and ``voltage`` [V].
 
     """
     from emdamper.simulation import simulate  # the compiled engine, loaded on use
@@ -445,13 +458,17 @@ def synthesize_record(
         velocity=motion.velocity,
         displacement=None if motion.velocity is not None else motion.displacement,
         actuator_force=motion.actuator_force,
+        machine=machine,
+        mode=mode,
+        R_ext=R_ext,
         energy=False,
-        outputs=["F"],
+        outputs=None if machine is not None else ["F"],
     )
+    electrical = ("current", "voltage") if machine is not None else ()
     return Record(
         np.asarray(motion.time, dtype=float),
         noisy(motion.velocity, noise, rng),
         noisy(motion.displacement, noise, rng),
         None if motion.actuator_force is None else np.asarray(motion.actuator_force, float),
-        noisy(run.signals["F"], noise, rng),
+        *(noisy(run.signals[name], noise, rng) for name in ("F", *electrical)),
     )
