@@ -168,3 +168,60 @@ def test_half_car_files_and_checks(tmp_path):
         half_car("bus")
     assert_allclose(sum(car.static_loads), (1200 + 45 + 40) * 9.80665, rtol=1e-12)
     assert math.isclose(car.wheelbase, 2.7)
+
+
+def test_limited_machines_at_both_axles():
+    from emdamper.ride_simulation import simulate_ride
+    from emdamper.road import random_road
+    from emdamper.simulation import Limits
+
+    car = half_car("passenger-half")
+    model = build_half_ride(car, ROT.parameters, EHA.parameters, V, Law("skyhook", 2500.0))
+    loop = model.open_loop
+    assert loop.suffixes == ("", "_rear") and loop.laws.shape == (2, model.A.shape[0])
+    # The open loop with both laws closed again is the loop itself, exactly.
+    k = model.B.shape[1]
+    assert_allclose(
+        loop.A + loop.B[:, k::2] @ loop.laws, model.A, rtol=0, atol=1e-12 * np.abs(model.A).max()
+    )
+    road = random_road("C", V, 10.0, 1e-3, seed=2)
+    limited = simulate_ride(model, road, limits=Limits(force=150.0, power=300.0, coulomb=10.0))
+    for suffix in ("", "_rear"):
+        force = limited.signals["actuator_force" + suffix]
+        assert np.max(np.abs(force)) <= 150.0
+        assert np.max(np.abs(force)) == pytest.approx(150.0)  # the limit is reached
+        friction = np.abs(limited.signals["friction_force" + suffix])
+        assert np.max(friction) <= 10.0
+    # Unlimited, the engine converges to the linear run at second order, at
+    # both axles and in pitch (the rear road delayed exactly as in the linear run).
+    errors = []
+    for dt in (1e-3, 5e-4):
+        r = random_road("C", V, 10.0, dt, seed=2, n_band=(0.011, 2.0))
+        linear = simulate_ride(model, r).signals
+        free = simulate_ride(model, r, limits=Limits(force=1e12)).signals
+        errors.append(
+            [
+                np.max(np.abs(free[key] - linear[key]))
+                for key in ("pitch_acceleration", "actuator_force", "actuator_force_rear")
+            ]
+        )
+    assert np.all(np.array(errors[0]) / np.array(errors[1]) > 3)
+    assert np.max(errors[1][0]) < 1e-3 * np.max(np.abs(linear["pitch_acceleration"]))
+
+
+def test_a_half_car_with_one_absorber_limits_only_that_machine():
+    from emdamper.ride_simulation import simulate_ride
+    from emdamper.road import random_road
+    from emdamper.simulation import Limits
+
+    car = half_car("passenger-half")
+    model = build_half_ride(car, "ideal", ROT.parameters, V, Law("viscous", 1500.0))
+    assert model.open_loop.suffixes == ("_rear",)
+    run = simulate_ride(model, random_road("C", V, 5.0, 1e-3, seed=3), limits=Limits(force=100.0))
+    assert np.max(np.abs(run.signals["actuator_force_rear"])) <= 100.0
+    # The ideal front actuator is not a limited machine: it asks more.
+    assert np.max(np.abs(run.signals["actuator_force"])) > 100.0
+    # A vehicle without absorbers has no machine to limit.
+    passive = build_half_ride(car, None, None, V)
+    with pytest.raises(InputError, match="limits need a vehicle with an absorber"):
+        simulate_ride(passive, random_road("C", V, 1.0, 1e-3, seed=3), limits=Limits(force=1.0))

@@ -219,7 +219,7 @@ def test_limited_machine_in_the_vehicle():
     loop = model.open_loop
     # The open loop with the law closed again is the loop itself, exactly.
     assert_allclose(
-        loop.A + np.outer(loop.B[:, 1], loop.law),
+        loop.A + loop.B[:, 1::2] @ loop.laws,
         model.A,
         rtol=0,
         atol=1e-12 * np.abs(model.A).max(),

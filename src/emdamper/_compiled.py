@@ -279,17 +279,19 @@ def _limited(
 def _request(
     law_state: NDArray[np.float64],
     law_input: NDArray[np.float64],
+    a: int,
     x: NDArray[np.float64],
     U: NDArray[np.float64],
     r: int,
     k: int,
 ) -> float:  # pragma: no cover
-    # The force the law asks for: law_state . x + law_input . (external inputs at k).
+    # The force machine a's law asks for: law_state[a] . x + law_input[a] .
+    # (inputs at k), indexed in place (a slice per step costs more than the sum).
     acc = 0.0
     for j in range(x.size):
-        acc += law_state[j] * x[j]
-    for j in range(3):
-        acc += law_input[j] * U[r, k, j]
+        acc += law_state[a, j] * x[j]
+    for j in range(U.shape[2]):
+        acc += law_input[a, j] * U[r, k, j]
     return acc
 
 
@@ -305,7 +307,7 @@ def nonlinear_states(
     record: NDArray[np.int64],
     law_state: NDArray[np.float64],
     law_input: NDArray[np.float64],
-    v_eq: int,
+    v_eq: NDArray[np.int64],
     force_limit: float,
     power_limit: float,
     coulomb: float,
@@ -314,59 +316,75 @@ def nonlinear_states(
     inputs: NDArray[np.float64],
     slopes: NDArray[np.float64],
 ) -> None:  # pragma: no cover - compiled
-    """Step the plant with the nonlinear machine force and friction.
+    """Step the plant with the nonlinear machine forces and frictions.
 
-    Input column 0 is an external speed record, column 1 the machine force
-    and column 2 the friction force. At each sample the machine force is
-    ``limited(law_state . x + law_input . U_k)`` (the law: ``F_cmd - c_a v``
-    for an absorber, any linear law of a vehicle's states), with the power
-    limit on ``|F v_eq|``, ``v_eq`` being state ``v_eq``; the friction is
-    ``-coulomb tanh(v_eq / coulomb_speed)``. Over a step both are held
-    linearly between their values at the start and at the end; the end value
-    comes from a predictor step with them held constant, the state from the
-    corrector step with them held linearly (second order in the step). The
-    inputs and slopes actually used are written to ``inputs`` and ``slopes``
-    for the exact energy accounting.
+    The plant has ``q = e + 2 m`` input columns for ``m`` machines: ``e``
+    external records (speeds), then for machine ``a`` its force (column
+    ``e + 2a``) and its friction (``e + 2a + 1``). At each sample machine
+    ``a``'s force is ``limited(law_state[a] . x + law_input[a] . U_k)`` (the
+    law: ``F_cmd - c_a v`` for an absorber, any linear law of a vehicle's
+    states), with the power limit on ``|F v_eq|``, ``v_eq`` being state
+    ``v_eq[a]``; its friction is ``-coulomb tanh(v_eq / coulomb_speed)``.
+    Over a step both are held linearly between their values at the start and
+    at the end; the end value comes from a predictor step with them held
+    constant, the state from the corrector step with them held linearly
+    (second order in the step). The inputs and slopes actually used are
+    written to ``inputs`` and ``slopes`` for the exact energy accounting.
     """
     n = Phi.shape[1]
     steps = U.shape[1]
+    q = U.shape[2]
+    m = v_eq.size
+    e = q - 2 * m
     x = np.empty(n)
     guess = np.empty(n)
-    u = np.empty(3)
-    d = np.empty(3)
+    u = np.empty(q)
+    d = np.empty(q)
     for b in range(X.shape[0]):
         dv = device[b]
         r = record[b]
+        # This row's device, as 2-D views taken once (not per step).
+        P, Gu, Gd = Phi[dv], G_u[dv], G_d[dv]
+        laws, law_inputs = law_state[dv], law_input[dv]
         for i in range(n):
             x[i] = x0[b, i]
         for k in range(steps):
-            u[0] = U[r, k, 0]
-            request = _request(law_state[dv], law_input[dv], x, U, r, k)
-            u[1] = _limited(request, x[v_eq], force_limit, power_limit)
-            u[2] = -coulomb * np.tanh(x[v_eq] / coulomb_speed)
+            for j in range(e):
+                u[j] = U[r, k, j]
+            for a in range(m):
+                request = _request(laws, law_inputs, a, x, U, r, k)
+                speed = x[v_eq[a]]
+                u[e + 2 * a] = _limited(request, speed, force_limit, power_limit)
+                u[e + 2 * a + 1] = -coulomb * np.tanh(speed / coulomb_speed)
             for i in range(n):
                 X[b, k, i] = x[i]
-            for j in range(3):
+            for j in range(q):
                 inputs[b, k, j] = u[j]
                 slopes[b, k, j] = 0.0
             if k == steps - 1:
                 break
-            d[0] = U[r, k + 1, 0] - u[0] if foh else 0.0
-            d[1] = 0.0
-            d[2] = 0.0
+            for j in range(e):
+                d[j] = U[r, k + 1, j] - u[j] if foh else 0.0
+            for j in range(e, q):
+                d[j] = 0.0
             for stage in range(2):  # predictor, then corrector
                 for i in range(n):
                     acc = 0.0
                     for j in range(n):
-                        acc += Phi[dv, i, j] * x[j]
-                    for j in range(3):
-                        acc += G_u[dv, i, j] * u[j] + G_d[dv, i, j] * d[j]
+                        acc += P[i, j] * x[j]
+                    for j in range(q):
+                        acc += Gu[i, j] * u[j] + Gd[i, j] * d[j]
                     guess[i] = acc
                 if stage == 0:
-                    request = _request(law_state[dv], law_input[dv], guess, U, r, k + 1)
-                    d[1] = _limited(request, guess[v_eq], force_limit, power_limit) - u[1]
-                    d[2] = -coulomb * np.tanh(guess[v_eq] / coulomb_speed) - u[2]
-            for j in range(3):
+                    for a in range(m):
+                        request = _request(laws, law_inputs, a, guess, U, r, k + 1)
+                        speed = guess[v_eq[a]]
+                        force = _limited(request, speed, force_limit, power_limit)
+                        d[e + 2 * a] = force - u[e + 2 * a]
+                        d[e + 2 * a + 1] = (
+                            -coulomb * np.tanh(speed / coulomb_speed) - u[e + 2 * a + 1]
+                        )
+            for j in range(q):
                 slopes[b, k, j] = d[j]
             for i in range(n):
                 x[i] = guess[i]

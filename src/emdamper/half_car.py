@@ -26,14 +26,26 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
+from numpy.typing import NDArray
 
 from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.parameters import Parameters, validate_value
-from emdamper.ride import Law, RideModel, _corner, _element_plant, _outer, _unit
+from emdamper.ride import (
+    Law,
+    RideModel,
+    _corner,
+    _element_plant,
+    _Limited,
+    _open_loop,
+    _outer,
+    _unit,
+)
 from emdamper.vehicle import GRAVITY
 
 __all__ = ["HALF_CARS", "HalfCar", "build_half_ride", "half_car"]
+
+Array = NDArray[np.float64]
 
 # State indices.
 _DF, _DR, _VZ, _W, _TF, _TR, _UF, _UR = range(8)
@@ -243,6 +255,34 @@ def build_half_ride(
         **{f"{k}_rear": v for k, v in corners[1].forms.items()},
     }
     harvests = [c.harvest for c in corners if c.harvest is not None]
+    # For limited runs: the loop with each absorber's machine force left open.
+    directions = (
+        _unit(n, _VZ) / car.m_s + car.a * _unit(n, _W) / car.I_y - _unit(n, _UF) / car.m_uf,
+        _unit(n, _VZ) / car.m_s - car.b * _unit(n, _W) / car.I_y - _unit(n, _UR) / car.m_ur,
+    )
+    limited = [
+        _Limited(corner, offset, direction, suffix)
+        for corner, offset, direction, suffix in zip(
+            corners, offsets, directions, ("", "_rear"), strict=True
+        )
+        if corner.law is not None and mode != "shunt"
+    ]
+
+    def open_outputs(A_open: Array, B_open: Array) -> dict[str, tuple[Array, Array]]:
+        # The closed outputs, widened to the open inputs; the accelerations
+        # are rows of the open equations (the limited forces are added by
+        # _open_loop).
+        width = B_open.shape[1]
+        widened = {}
+        for name, (C, D) in outputs.items():
+            padded = np.zeros(width)
+            padded[: D.size] = D
+            widened[name] = (C, padded)
+        widened["body_acceleration"] = (A_open[_VZ].copy(), B_open[_VZ].copy())
+        widened["pitch_acceleration"] = (A_open[_W].copy(), B_open[_W].copy())
+        return widened
+
+    open_loop = _open_loop(A, B, limited, open_outputs) if limited else None
     weights = np.zeros(n)
     weights[:8] = 0.5 * np.array(
         [car.k_sf, car.k_sr, car.m_s, car.I_y, car.k_tf, car.k_tr, car.m_uf, car.m_ur]
@@ -258,4 +298,5 @@ def build_half_ride(
         delays=(0.0, car.wheelbase / speed),
         static_load=car.static_loads[0],
         energy_weights=weights,
+        open_loop=open_loop,
     )

@@ -13,7 +13,7 @@ rounding.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -44,34 +44,41 @@ def run_nonlinear(
     limits: Limits,
     progress: Callable[[float], None] | None,
     law_state: Array | None = None,
-    v_eq: int = 1,
+    v_eq: int | Sequence[int] = 1,
 ) -> tuple[Array, Array, Array]:
     """States, applied inputs and their per-step slopes, batch row by batch row.
 
     The law is the absorber's ``F_cmd - c_a v`` (closure ``free-end``) or
-    ``F_cmd - c_a v_eq`` (``machine``); ``law_state`` (a row over the states,
-    ``F_cmd`` still added) replaces it, for a vehicle's laws. ``v_eq`` is the
-    index of the state the power limit and the friction act on.
+    ``F_cmd - c_a v_eq`` (``machine``), for a plant with the input columns
+    ``[v, F_a, F_f]``. For a vehicle, ``law_state`` (a row over the states,
+    or one row per machine, shape ``(m, n)``) replaces it, and ``v_eq`` is
+    the index of each machine's ``v_eq`` state (where its power limit and
+    friction act); the plant's input columns are then the external ones
+    followed by each machine's ``[F_a, F_f]`` (:func:`~emdamper._compiled.nonlinear_states`).
     """
     from emdamper._compiled import nonlinear_states
     from emdamper.simulation import segments
 
     Phi, G_u, G_d = discrete.flat()
-    batch, samples = len(device), U.shape[1]
+    batch, samples, q = len(device), U.shape[1], U.shape[2]
     n = plant.n_states
     rows = Phi.shape[0]
-    state = np.zeros((rows, n))
-    inputs_row = np.zeros((rows, 3))
-    inputs_row[:, 1] = 1.0  # the command F_cmd, sampled in column 1
+    machines = np.atleast_1d(np.asarray(v_eq, dtype=np.int64))
+    m = machines.size
+    state = np.zeros((rows, m, n))
+    inputs_row = np.zeros((rows, m, q))
     if law_state is not None:
-        state[:] = law_state
-    elif closure == "free-end":
-        inputs_row[:, 0] = -c_a
+        state[:] = np.reshape(law_state, (m, n))
     else:
-        state[:, 1] = -c_a
+        # The absorber: its command F_cmd is sampled in column 1.
+        inputs_row[:, 0, 1] = 1.0
+        if closure == "free-end":
+            inputs_row[:, 0, 0] = -c_a
+        else:
+            state[:, 0, 1] = -c_a
     X = np.empty((batch, samples, n))
-    inputs = np.empty((batch, samples, 3))
-    slopes = np.empty((batch, samples, 3))
+    inputs = np.empty((batch, samples, q))
+    slopes = np.empty((batch, samples, q))
     for rows_, times_, done in segments(batch, samples):
         start = X[rows_, times_.start] if times_.start else x0[rows_]
         nonlinear_states(
@@ -85,7 +92,7 @@ def run_nonlinear(
             record[rows_],
             state,
             inputs_row,
-            v_eq,
+            machines,
             limits.force,
             limits.power,
             limits.coulomb,

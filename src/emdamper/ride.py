@@ -102,19 +102,23 @@ class Law:
 
 @dataclass(frozen=True)
 class OpenLoop:
-    """The loop with the machine force and the friction as inputs, for limited runs.
+    """The loop with each machine's force and friction as inputs, for limited runs.
 
-    ``x' = A x + B [dz_r/dt, F_in, F_f]``; ``law . x`` is the force the law
-    asks of the machine (before its limits); ``v_eq`` indexes the absorber's
-    ``v_eq`` state (where the power limit and the friction act); each output
-    is ``C x + D . [dz_r/dt, F_in, F_f]``.
+    ``x' = A x + B [road inputs, F_in_1, F_f_1, F_in_2, F_f_2, ...]`` with
+    one pair of columns per limited machine (after the model's ``k`` road
+    columns); ``laws[a] . x`` is the force the law asks of machine ``a``
+    (before its limits); ``v_eq[a]`` indexes its absorber's ``v_eq`` state
+    (where the power limit and the friction act); ``suffixes[a]`` names its
+    signals (``""`` front or single, ``"_rear"``); each output is
+    ``C x + D . inputs``.
     """
 
     A: Array
     B: Array
     outputs: dict[str, tuple[Array, Array]]
-    law: Array
-    v_eq: int
+    laws: Array
+    v_eq: tuple[int, ...]
+    suffixes: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -359,38 +363,91 @@ def build_ride(
     )
 
 
+@dataclass(frozen=True)
+class _Limited:
+    """A corner whose machine the limited run steps: where it sits and pushes."""
+
+    corner: _Corner
+    offset: int  # index of its first state
+    direction: Array  # (n,): how a unit force of it enters x' (body +, wheel -)
+    suffix: str
+
+
+def _open_form(closed: Array, B: Array, limited: list[_Limited]) -> tuple[Array, Array]:
+    """``A`` and ``B`` of :class:`OpenLoop` from the closed loop (law folded in).
+
+    Each limited corner's equations are replaced by their open form, and its
+    force on body and wheel by the open force, whose ``F_in``, ``F_f``
+    columns follow the road columns.
+    """
+    n, k = B.shape
+    A = closed.copy()
+    Bo = np.zeros((n, k + 2 * len(limited)))
+    Bo[:, :k] = B
+    for a, item in enumerate(limited):
+        c = item.corner
+        assert c.open_rows is not None and c.open_inputs is not None
+        assert c.open_force is not None and c.open_force_inputs is not None
+        rows, columns = (
+            slice(item.offset, item.offset + c.open_rows.shape[-2]),
+            slice(k + 2 * a, k + 2 * a + 2),
+        )
+        A[rows] = c.open_rows
+        Bo[rows, columns] = c.open_inputs
+        A += np.outer(item.direction, c.open_force - c.force)
+        Bo[:, columns] += np.outer(item.direction, c.open_force_inputs)
+    return A, Bo
+
+
+def _open_forces(limited: list[_Limited], n: int, width: int, k: int) -> dict[str, Any]:
+    """The absorber and actuator forces of the limited corners, as open outputs."""
+    outputs = {}
+    for a, item in enumerate(limited):
+        c = item.corner
+        assert c.open_force is not None and c.open_force_inputs is not None
+        assert c.open_actuator is not None and c.open_actuator_inputs is not None
+        for name, row, direct in (
+            ("absorber_force", c.open_force, c.open_force_inputs),
+            ("actuator_force", c.open_actuator, c.open_actuator_inputs),
+        ):
+            D = np.zeros(width)
+            D[k + 2 * a : k + 2 * a + 2] = direct
+            outputs[name + item.suffix] = (row, D)
+    return outputs
+
+
+def _open_loop(closed: Array, B: Array, limited: list[_Limited], outputs: Any) -> OpenLoop:
+    """Assemble :class:`OpenLoop`; ``outputs(A, B)`` gives the car's other outputs."""
+    A, Bo = _open_form(closed, B, limited)
+    n, k = B.shape
+    laws = np.array([item.corner.law for item in limited])
+    return OpenLoop(
+        A=A,
+        B=Bo,
+        outputs={**outputs(A, Bo), **_open_forces(limited, n, Bo.shape[1], k)},
+        laws=laws,
+        v_eq=tuple(item.offset + 1 for item in limited),
+        suffixes=tuple(item.suffix for item in limited),
+    )
+
+
 def _open_quarter_car(q: QuarterCar, corner: _Corner, n: int, B: Array, closed: Array) -> OpenLoop:
     """The quarter car with F_in and F_f as inputs (see :class:`OpenLoop`)."""
-    assert corner.open_rows is not None and corner.open_inputs is not None
-    assert corner.open_force is not None and corner.open_force_inputs is not None
-    assert corner.open_actuator is not None and corner.open_actuator_inputs is not None
-    assert corner.law is not None
-    A = closed.copy()
-    Bo = np.zeros((n, 3))
-    Bo[:, 0] = B[:, 0]
-    A[4:] = corner.open_rows
-    Bo[4:, 1:] = corner.open_inputs
-    # The element's force enters the body and wheel equations: swap the
-    # closed-loop force for the open one and its input columns.
-    swap = corner.open_force - corner.force
-    A[_VS] += swap / q.m_s
-    A[_VU] -= swap / q.m_u
-    Bo[_VS, 1:] += corner.open_force_inputs / q.m_s
-    Bo[_VU, 1:] -= corner.open_force_inputs / q.m_u
-    zero = np.zeros(3)
-    load = -(q.k_t * _unit(n, _TD) + q.c_tyre * _unit(n, _VU))
-    outputs = {
-        "body_acceleration": (A[_VS].copy(), Bo[_VS].copy()),
-        "suspension_deflection": (_unit(n, _SD), zero),
-        "tyre_deflection": (_unit(n, _TD), zero),
-        "dynamic_tyre_load": (load, np.array([q.c_tyre, 0.0, 0.0])),
-        "absorber_force": (corner.open_force, np.concatenate([[0.0], corner.open_force_inputs])),
-        "actuator_force": (
-            corner.open_actuator,
-            np.concatenate([[0.0], corner.open_actuator_inputs]),
-        ),
-    }
-    return OpenLoop(A=A, B=Bo, outputs=outputs, law=corner.law, v_eq=4 + 1)
+    direction = _unit(n, _VS) / q.m_s - _unit(n, _VU) / q.m_u
+    limited = [_Limited(corner, 4, direction, "")]
+
+    def outputs(A: Array, Bo: Array) -> dict[str, tuple[Array, Array]]:
+        zero = np.zeros(Bo.shape[1])
+        load = np.zeros(Bo.shape[1])
+        load[0] = q.c_tyre
+        return {
+            "body_acceleration": (A[_VS].copy(), Bo[_VS].copy()),
+            "suspension_deflection": (_unit(n, _SD), zero),
+            "tyre_deflection": (_unit(n, _TD), zero),
+            "dynamic_tyre_load": (-(q.k_t * _unit(n, _TD) + q.c_tyre * _unit(n, _VU)), load),
+        }
+
+    return _open_loop(closed, B, limited, outputs)
 
 
 def _unit(n: int, index: int) -> Array:

@@ -1,4 +1,4 @@
-"""Time-domain ride runs: the quarter car over a road record.
+"""Time-domain ride runs: the quarter or half car over a road record.
 
 The closed loop of :func:`emdamper.ride.build_ride`, extended with the
 ISO 2631-1 ``Wk`` filter so that the weighted body acceleration is a signal
@@ -72,12 +72,12 @@ def _plant(model: RideModel) -> tuple[Plant, list[str]]:
     n, n_model, k = A.shape[0], model.A.shape[0], B.shape[1]
     names = [*model.outputs, "weighted_body_acceleration"]
     C = np.zeros((len(names), n))
-    D = np.zeros((len(names), 3))
+    D = np.zeros((len(names), max(3, k)))
     for i, name in enumerate(model.outputs):
         C[i, :n_model], D[i, :k] = model.outputs[name]
     C[-1], D[-1, :k] = C_w, D_w
-    B3 = np.zeros((n, 3))
-    B3[:, :k] = B  # one column per road input (front, rear)
+    B3 = np.zeros((n, max(3, k)))
+    B3[:, :k] = B  # one column per input: roads (front, rear), then machine forces
     stored = np.zeros((n, n))
     # Energy weights of the vehicle's states: they scale the discretisation.
     if model.energy_weights is not None:
@@ -122,9 +122,9 @@ def simulate_ride(
         is zero before the record starts.
     limits : Limits, optional
         The machine's force and power limits and a Coulomb friction, for a
-        quarter car with an absorber: the law's force is limited at every
-        step by the nonlinear engine of :mod:`emdamper.nonlinear` (a
-        machine's current limit is one of them).
+        vehicle with absorbers (each machine of a half car has them): the
+        law's force is limited at every step by the nonlinear engine of
+        :mod:`emdamper.nonlinear` (a machine's current limit is one of them).
 
     """
     from emdamper._compiled import linear_states
@@ -143,20 +143,13 @@ def simulate_ride(
     speed = np.asarray(road.velocity, dtype=float)
     if not np.all(np.isfinite(speed)):
         raise InputError("the road speed has a value that is not finite [m/s]")
+    roads = _road_inputs(model, road, speed, rear)
     if limits is not None and limits.active:
-        return _limited_run(model, road, speed, dt, hold, limits)
+        return _limited_run(model, road, roads, dt, hold, limits)
     plant, names = _plant(model)
     discrete = discretize(plant, dt, energy=False, integrals=False)
-    U = np.zeros((1, speed.size, 3))
-    U[0, :, 0] = speed
-    if model.B.shape[1] == 2:
-        t = np.asarray(road.time, dtype=float)
-        if rear is not None:
-            if rear.velocity is None or rear.velocity.shape != speed.shape:
-                raise InputError("the rear road record must have the front's samples")
-            U[0, :, 1] = rear.velocity
-        else:
-            U[0, :, 1] = np.interp(t - model.delays[1], t, speed, left=0.0)
+    U = np.zeros((1, speed.size, plant.B.shape[1]))
+    U[0, :, : roads.shape[1]] = roads
     index = np.zeros(1, dtype=np.int64)
     X = np.empty((1, speed.size, plant.n_states))
     Phi, G_u, G_d = discrete.flat()
@@ -172,35 +165,58 @@ def simulate_ride(
     return RideRun(time=np.asarray(road.time, dtype=float), signals=signals, power=power)
 
 
+def _road_inputs(model: RideModel, road: Record, speed: Array, rear: Record | None) -> Array:
+    """The road speed under each wheel, shape ``(samples, k)`` (module docstring)."""
+    roads = np.zeros((speed.size, model.B.shape[1]))
+    roads[:, 0] = speed
+    if roads.shape[1] == 2:
+        t = np.asarray(road.time, dtype=float)
+        if rear is not None:
+            if rear.velocity is None or rear.velocity.shape != speed.shape:
+                raise InputError("the rear road record must have the front's samples")
+            roads[:, 1] = rear.velocity
+        else:
+            roads[:, 1] = np.interp(t - model.delays[1], t, speed, left=0.0)
+    return roads
+
+
 def _limited_run(
-    model: RideModel, road: Record, speed: Array, dt: float, hold: str, limits: Limits
+    model: RideModel, road: Record, roads: Array, dt: float, hold: str, limits: Limits
 ) -> RideRun:
-    """A quarter car whose machine force is limited at every step."""
+    """A vehicle whose machines' forces are limited at every step."""
     from emdamper.nonlinear import run_nonlinear
 
     loop = model.open_loop
     if loop is None:
-        raise InputError("limits need a quarter car with an absorber (not shunted)")
-    open_model = replace(model, A=loop.A, B=loop.B, outputs=loop.outputs, delays=(0.0, 0.0, 0.0))
+        raise InputError("limits need a vehicle with an absorber (not shunted)")
+    k = roads.shape[1]
+    open_model = replace(
+        model, A=loop.A, B=loop.B, outputs=loop.outputs, delays=(0.0,) * loop.B.shape[1]
+    )
     plant, names = _plant(open_model)
     discrete = discretize(plant, dt, energy=False, integrals=False)
-    U = np.zeros((1, speed.size, 3))
-    U[0, :, 0] = speed
+    U = np.zeros((1, roads.shape[0], loop.B.shape[1]))
+    U[0, :, :k] = roads
     index = np.zeros(1, dtype=np.int64)
-    law = np.zeros(plant.n_states)
-    law[: loop.law.size] = loop.law
+    laws = np.zeros((len(loop.v_eq), plant.n_states))
+    laws[:, : loop.laws.shape[1]] = loop.laws
     x0 = np.zeros((1, plant.n_states))
     X, inputs, _ = run_nonlinear(
-        discrete, plant, U, hold, x0, index, index, 0.0, "free-end", limits, None, law, loop.v_eq
+        discrete, plant, U, hold, x0, index, index, 0.0, "free-end", limits, None, laws, loop.v_eq
     )
     states, applied = X[0], inputs[0]
     Y = states @ plant.C.T + applied @ plant.D.T
-    signals = {"road_velocity": speed, **{name: Y[:, i] for i, name in enumerate(names)}}
-    signals["friction_force"] = applied[:, 2]
+    signals = {"road_velocity": roads[:, 0], **{name: Y[:, i] for i, name in enumerate(names)}}
     n_model = model.A.shape[0]
     x = np.ascontiguousarray(states[:, :n_model])
     power = {name: np.sum((x @ Q) * x, axis=1) for name, Q in model.powers.items()}
-    # What the machine takes from the mechanics, -F_a v_eq, with the applied force.
-    power["harvest"] = -signals["actuator_force"] * x[:, loop.v_eq]
-    power["friction"] = -applied[:, 2] * x[:, loop.v_eq]
+    # What each machine takes from the mechanics, -F_a v_eq, with the applied
+    # force; the corners' shares add up.
+    power["harvest"] = np.zeros(roads.shape[0])
+    power["friction"] = np.zeros(roads.shape[0])
+    for a, (v_eq, suffix) in enumerate(zip(loop.v_eq, loop.suffixes, strict=True)):
+        friction = applied[:, k + 2 * a + 1]
+        signals["friction_force" + suffix] = friction
+        power["harvest"] -= signals["actuator_force" + suffix] * x[:, v_eq]
+        power["friction"] -= friction * x[:, v_eq]
     return RideRun(time=np.asarray(road.time, dtype=float), signals=signals, power=power)
