@@ -399,7 +399,7 @@ def _open_form(closed: Array, B: Array, limited: list[_Limited]) -> tuple[Array,
     return A, Bo
 
 
-def _open_forces(limited: list[_Limited], n: int, width: int, k: int) -> dict[str, Any]:
+def _open_forces(limited: list[_Limited], width: int, k: int) -> dict[str, Any]:
     """The absorber and actuator forces of the limited corners, as open outputs."""
     outputs = {}
     for a, item in enumerate(limited):
@@ -419,12 +419,12 @@ def _open_forces(limited: list[_Limited], n: int, width: int, k: int) -> dict[st
 def _open_loop(closed: Array, B: Array, limited: list[_Limited], outputs: Any) -> OpenLoop:
     """Assemble :class:`OpenLoop`; ``outputs(A, B)`` gives the car's other outputs."""
     A, Bo = _open_form(closed, B, limited)
-    n, k = B.shape
+    k = B.shape[1]
     laws = np.array([item.corner.law for item in limited])
     return OpenLoop(
         A=A,
         B=Bo,
-        outputs={**outputs(A, Bo), **_open_forces(limited, n, Bo.shape[1], k)},
+        outputs={**outputs(A, Bo), **_open_forces(limited, Bo.shape[1], k)},
         laws=laws,
         v_eq=tuple(item.offset + 1 for item in limited),
         suffixes=tuple(item.suffix for item in limited),
