@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from emdamper.errors import InputError
+from emdamper.forms import QuadraticForm
 from emdamper.machine import Machine
 from emdamper.parameters import Parameters, validate_value
 from emdamper.ride import (
@@ -38,7 +39,6 @@ from emdamper.ride import (
     _element_plant,
     _Limited,
     _open_loop,
-    _outer,
     _unit,
 )
 from emdamper.vehicle import GRAVITY
@@ -248,9 +248,9 @@ def build_half_ride(
         "actuator_force": (corners[0].actuator, none),
         "actuator_force_rear": (corners[1].actuator, none),
     }
-    powers = {
-        "passive_damper": car.c_sf * _outer(v_front, v_front),
-        "passive_damper_rear": car.c_sr * _outer(v_rear, v_rear),
+    forms = {
+        "passive_damper": QuadraticForm.product(v_front, v_front, car.c_sf),
+        "passive_damper_rear": QuadraticForm.product(v_rear, v_rear, car.c_sr),
         **{f"{k}_front": v for k, v in corners[0].forms.items()},
         **{f"{k}_rear": v for k, v in corners[1].forms.items()},
     }
@@ -291,8 +291,8 @@ def build_half_ride(
         A=A,
         B=B,
         outputs=outputs,
-        powers=powers,
-        harvest=sum(harvests) if harvests else None,  # type: ignore[arg-type]
+        forms=forms,
+        harvest_form=sum(harvests[1:], harvests[0]) if harvests else None,
         vehicle=car,
         label=label,
         delays=(0.0, car.wheelbase / speed),

@@ -24,6 +24,7 @@ rigid).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -31,6 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from emdamper.errors import InputError
+from emdamper.forms import QuadraticForm
 from emdamper.machine import Machine
 from emdamper.network import Closure, check_closure, check_gain
 from emdamper.parameters import Parameters
@@ -61,8 +63,9 @@ class Plant:
         Names of the states and of the output rows.
     stored : numpy.ndarray
         ``S``, shape ``(..., n, n)``: stored energy ``x^T S x`` [J].
-    powers : dict of str to numpy.ndarray
-        Power terms [W] as symmetric ``(..., n + 3, n + 3)`` forms in ``w``.
+    forms : dict of str to QuadraticForm
+        Power terms [W] as quadratic forms in ``w`` (:mod:`emdamper.forms`);
+        :attr:`powers` gives their matrices.
     balance : dict of str to float
         The sign of each power term in ``dE/dt`` (0 for terms that are only
         reported, such as the electrical input of a current-loop drive).
@@ -76,8 +79,13 @@ class Plant:
     states: tuple[str, ...]
     outputs: tuple[str, ...]
     stored: Array
-    powers: dict[str, Array]
+    forms: dict[str, QuadraticForm]
     balance: dict[str, float]
+
+    @functools.cached_property
+    def powers(self) -> dict[str, Array]:
+        """Power terms [W] as symmetric ``(..., n + 3, n + 3)`` matrices in ``w``."""
+        return {name: form.matrix() for name, form in self.forms.items()}
 
     @property
     def n_states(self) -> int:
@@ -88,19 +96,6 @@ class Plant:
         """The ``C`` and ``D`` rows of one output."""
         index = self.outputs.index(name)
         return self.C[..., index, :], self.D[..., index, :]
-
-
-def _form(alpha: Array, beta: Array) -> Array:
-    """Symmetric matrix of the product ``(alpha . w)(beta . w)``."""
-    outer = alpha[..., :, None] * beta[..., None, :]
-    return 0.5 * (outer + np.swapaxes(outer, -1, -2))
-
-
-def _form_matrix(S_w: Array, rate: Array) -> Array:
-    """Symmetric form of ``2 w^T S_w R w`` where ``x' = R w`` (rows of ``R`` are states)."""
-    n = rate.shape[-2]
-    product = S_w[..., :, :n] @ rate  # (size, size): S x' in w
-    return product + np.swapaxes(product, -1, -2)
 
 
 def build_plant(
@@ -182,8 +177,9 @@ def build_plant(
         law[..., V if closure == "free-end" else 1] -= gain
     else:
         law[..., F_IN] = 1.0
-    powers: dict[str, Array] = {}
+    forms: dict[str, QuadraticForm] = {}
     balance: dict[str, float] = {}
+    product = QuadraticForm.product
     outputs: dict[str, Array] = {}
     stored_rows: list[tuple[int, Any]] = [(0, 0.5 * k), (1, 0.5 * m)]
     machine_state = n - 1
@@ -212,8 +208,8 @@ def build_plant(
         current_rate = rate[..., machine_state, :] / machine.force_constant
         voltage = machine.R * current + machine.L * current_rate + machine.emf_constant * v_eq
         outputs["current"], outputs["voltage"] = current, voltage
-        powers["copper"] = machine.R * _form(current, current)
-        powers["electrical_input"] = _form(voltage, current)
+        forms["copper"] = product(current, current, machine.R)
+        forms["electrical_input"] = product(voltage, current)
         balance.update(copper=0.0, electrical_input=0.0)
     elif mode == "shunt":
         assert machine is not None
@@ -224,21 +220,21 @@ def build_plant(
         emf = machine.emf_constant * v_eq
         rate[..., machine_state, :] = (emf - (machine.R + R_ext) * current) / machine.L
         outputs["current"], outputs["voltage"] = current, R_ext * current
-        powers["electromotive"] = _form(emf, current)
-        powers["copper"] = machine.R * _form(current, current)
-        powers["harvested"] = R_ext * _form(current, current)
+        forms["electromotive"] = product(emf, current)
+        forms["copper"] = product(current, current, machine.R)
+        forms["harvested"] = product(current, current, R_ext)
         balance.update(electromotive=1.0, copper=-1.0, harvested=-1.0)
         stored_rows.append((machine_state, 0.5 * machine.L))
 
-    powers["suspension"] = -_form(force, v)
-    powers["machine"] = _form(actuator, v_eq)
-    powers["friction"] = _form(friction, v_eq)
-    powers["dissipated_eq"] = c_eq[..., None, None] * _form(v_eq, v_eq)
+    forms["suspension"] = product(force, v, -1.0)
+    forms["machine"] = product(actuator, v_eq)
+    forms["friction"] = product(friction, v_eq)
+    forms["dissipated_eq"] = product(v_eq, v_eq, c_eq)
     # c_1 (v1 - v_eq)^2 written in g: c_1 ((1 - a)(v - v_eq) + b delta)^2
     # = g a^2 (c_m (v - v_eq) + k delta)^2, exactly 0 for a rigid device.
     leak = spring_force  # a (c_m (v - v_eq) + k delta)
-    powers["dissipated_leakage"] = g[..., None, None] * _form(leak, leak)
-    powers["dissipated_compliance"] = c_m[..., None, None] * _form(delta_rate, delta_rate)
+    forms["dissipated_leakage"] = product(leak, leak, g)
+    forms["dissipated_compliance"] = product(delta_rate, delta_rate, c_m)
     balance.update(
         suspension=1.0,
         machine=1.0,
@@ -262,11 +258,10 @@ def build_plant(
     for index, weight in stored_rows:
         stored[..., index, index] = weight
     del zero
-    # dE/dt = 2 x^T S x' = 2 x^T S (A x + B u), as a form in w: reported
+    # dE/dt = 2 x^T S x' = sum_i 2 S_ii x_i (R_i . w) with x' = R w: reported
     # (weight 0), since it is the left-hand side of the balance.
-    S_w = np.zeros((*shape, size, size))
-    S_w[..., :n, :n] = stored
-    powers["stored_rate"] = _form_matrix(S_w, rate)
+    rates = [product(np.eye(size)[i], rate[..., i, :], 2.0 * weight) for i, weight in stored_rows]
+    forms["stored_rate"] = sum(rates[1:], rates[0])
     balance["stored_rate"] = 0.0
     return Plant(
         A=np.ascontiguousarray(rate[..., :n]),
@@ -276,6 +271,6 @@ def build_plant(
         states=states,
         outputs=tuple(outputs),
         stored=stored,
-        powers=powers,
+        forms=forms,
         balance=balance,
     )

@@ -26,6 +26,8 @@ The closed loop's stationary response to a random road is computed by
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -34,6 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from emdamper.errors import InputError
+from emdamper.forms import QuadraticForm
 from emdamper.machine import Machine
 from emdamper.network import check_closure, check_gain
 from emdamper.parameters import Parameters
@@ -134,10 +137,13 @@ class RideModel:
     outputs : dict of str to (numpy.ndarray, numpy.ndarray)
         Name -> ``(C row, D)``: the output is ``C x + D . u`` with ``D`` of
         shape ``(k,)``.
-    powers : dict of str to numpy.ndarray
-        Mean-power forms on ``x`` (``(n, n)``): dissipations are positive.
-    harvest : numpy.ndarray or None
-        Form of the power the machine(s) take from the mechanics.
+    forms : dict of str to QuadraticForm
+        Power dissipated in each element, as a quadratic form in ``x``
+        (:mod:`emdamper.forms`): dissipations are positive. :attr:`powers`
+        gives their ``(..., n, n)`` matrices.
+    harvest_form : QuadraticForm or None
+        The power the machine(s) take from the mechanics; :attr:`harvest`
+        gives its matrix.
     vehicle : QuarterCar or HalfCar
     label : str
     delays : tuple of float
@@ -153,14 +159,24 @@ class RideModel:
     A: Array
     B: Array
     outputs: dict[str, tuple[Array, Array]]
-    powers: dict[str, Array]
-    harvest: Array | None
+    forms: dict[str, QuadraticForm]
+    harvest_form: QuadraticForm | None
     vehicle: Any
     label: str
     delays: tuple[float, ...] = (0.0,)
     static_load: float = math.nan
     energy_weights: Array | None = None
     open_loop: OpenLoop | None = None
+
+    @functools.cached_property
+    def powers(self) -> dict[str, Array]:
+        """Power forms as symmetric ``(..., n, n)`` matrices in ``x``."""
+        return {name: form.matrix() for name, form in self.forms.items()}
+
+    @functools.cached_property
+    def harvest(self) -> Array | None:
+        """Matrix of the power the machine(s) take from the mechanics, if any."""
+        return None if self.harvest_form is None else self.harvest_form.matrix()
 
     def poles(self) -> NDArray[np.complex128]:
         """Closed-loop eigenvalues [rad/s] (per design for a batch)."""
@@ -211,8 +227,10 @@ class _Corner:
     rows: Array | None  # (..., na, n): the element's own equations, None if it has no states
     force: Array  # (..., n): its force on the body
     actuator: Array  # (..., n): the force its machine applies
-    forms: dict[str, Array]  # dissipation forms (..., n, n)
-    harvest: Array | None  # what its machine (or an ideal actuator) takes from the mechanics
+    forms: dict[str, QuadraticForm]  # dissipations, in x
+    harvest: (
+        QuadraticForm | None
+    )  # what its machine (or an ideal actuator) takes from the mechanics
     # The same with the machine force F_in and the friction F_f left as inputs
     # (the law not folded in): rows and forces over x, and their input columns.
     open_rows: Array | None = None  # (..., na, n)
@@ -238,7 +256,8 @@ def _corner(
     v_row = body - wheel  # the free-end speed v = body - wheel
     if plant is None:
         force = np.zeros(n) if element is None else _law_row(law, body, wheel, None)
-        harvest = None if element is None else -_outer(force, v_row)  # -F v, ideal actuator
+        # -F v, ideal actuator
+        harvest = None if element is None else QuadraticForm.product(force, v_row, -1.0)
         return _Corner(None, force, force, {}, harvest)
     na = plant.n_states
     law_row = _law_row(law, body, wheel, offset + 1)
@@ -248,31 +267,31 @@ def _corner(
     T[na] = v_row
     if mode != "shunt":
         T[na + 1] = law_row
-    rows = np.concatenate([plant.A, plant.B], axis=-1) @ T
+    equations = np.concatenate([plant.A, plant.B], axis=-1)
     C_F, D_F = plant.output("F")
     C_A, D_A = plant.output("F_a")
+    F_row, A_row = np.concatenate([C_F, D_F], axis=-1), np.concatenate([C_A, D_A], axis=-1)
+    forms = {
+        name: form.substituted(T)
+        for name, form in plant.forms.items()
+        if plant.balance.get(name, 0) < 0
+    }
+    # The machine takes -F_a v_eq from the mechanics (harvested, if shunted).
+    harvest = (
+        plant.forms["harvested"].substituted(T)
+        if mode == "shunt"
+        else -plant.forms["machine"].substituted(T)
+    )
+    corner = _Corner(_times(equations, T), _times(F_row, T), _times(A_row, T), forms, harvest)
+    if plant.A.ndim > 2:
+        return corner  # a sweep: limited runs (the open form) take one device
     # Open form: F_in and F_f are inputs; T_open maps x, T_in maps (F_in, F_f).
     T_open = T.copy()
     T_open[na + 1] = 0.0
     T_in = np.zeros((na + 3, 2))
     T_in[na + 1, 0], T_in[na + 2, 1] = 1.0, 1.0
-    equations = np.concatenate([plant.A, plant.B], axis=-1)
-    F_row, A_row = np.concatenate([C_F, D_F], axis=-1), np.concatenate([C_A, D_A], axis=-1)
-    forms = {
-        name: T.T @ Q @ T for name, Q in plant.powers.items() if plant.balance.get(name, 0) < 0
-    }
-    # The machine takes -F_a v_eq from the mechanics (harvested, if shunted).
-    harvest = (
-        T.T @ plant.powers["harvested"] @ T
-        if mode == "shunt"
-        else -(T.T @ plant.powers["machine"] @ T)
-    )
-    return _Corner(
-        rows,
-        F_row @ T,
-        A_row @ T,
-        forms,
-        harvest,
+    return dataclasses.replace(
+        corner,
         open_rows=equations @ T_open,
         open_inputs=equations @ T_in,
         open_force=F_row @ T_open,
@@ -281,6 +300,11 @@ def _corner(
         open_actuator_inputs=A_row @ T_in,
         law=law_row,
     )
+
+
+def _times(X: Array, T: Array) -> Array:
+    """``X @ T`` for a stack ``X`` (..., k) and one ``T`` (k, n), as a single product."""
+    return (X.reshape(-1, X.shape[-1]) @ T).reshape(*X.shape[:-1], T.shape[-1])
 
 
 def _element_plant(
@@ -344,7 +368,7 @@ def build_ride(
         "absorber_force": (force, zero),
         "actuator_force": (corner.actuator, zero),
     }
-    powers = {"passive_damper": q.c_s * _outer(v_row, v_row), **corner.forms}
+    forms = {"passive_damper": QuadraticForm.product(v_row, v_row, q.c_s), **corner.forms}
     weights = np.zeros(n)
     weights[[_SD, _VS, _TD, _VU]] = 0.5 * np.array([q.k_s, q.m_s, q.k_t, q.m_u])
     limited = corner.law is not None and shape == () and mode != "shunt"
@@ -353,8 +377,8 @@ def build_ride(
         A=A,
         B=B,
         outputs=outputs,
-        powers=powers,
-        harvest=corner.harvest,
+        forms=forms,
+        harvest_form=corner.harvest,
         vehicle=vehicle,
         label=label,
         static_load=q.static_tyre_load,
@@ -454,11 +478,6 @@ def _unit(n: int, index: int) -> Array:
     row = np.zeros(n)
     row[index] = 1.0
     return row
-
-
-def _outer(a: Array, b: Array) -> Array:
-    product = np.outer(a, b)
-    return 0.5 * (product + product.T)
 
 
 def transmissibility(

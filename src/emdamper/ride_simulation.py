@@ -90,7 +90,7 @@ def _plant(model: RideModel) -> tuple[Plant, list[str]]:
         states=tuple(f"x{i}" for i in range(n)),
         outputs=tuple(names),
         stored=stored,
-        powers={},
+        forms={},
         balance={},
     )
     return plant, names
