@@ -18,6 +18,7 @@ import math
 import time
 
 import control
+import numba
 import numpy as np
 
 from emdamper import ROT, Parameters
@@ -85,7 +86,12 @@ def main() -> None:
     count, peer_count = (1000, 50) if args.quick else (10_000, 200)
     family = designs(count)
     ride_metrics(build_ride(car, family[:2], law), "C", 20.0)
+    threads = numba.get_num_threads()
     ours = best_time(lambda: ride_metrics(build_ride(car, family, law), "C", 20.0))
+    numba.set_num_threads(1)
+    ours_serial = best_time(lambda: ride_metrics(build_ride(car, family, law), "C", 20.0))
+    numba.set_num_threads(threads)
+    stable = int(np.sum(ride_metrics(build_ride(car, family, law), "C", 20.0).stable))
     singles = [family[i] for i in range(peer_count)]
     start = time.perf_counter()
     for p in singles:
@@ -99,9 +105,10 @@ def main() -> None:
     for p in singles:
         naive_spectral(car, p, law)
     spectral_time = (time.perf_counter() - start) * count / peer_count
-    print(f"\n(2) a sweep over {count} device designs")
+    print(f"\n(2) a sweep over {count} device designs ({stable} with a stable loop)")
     rows = [
-        ("emdamper, one call on the family (every metric)", ours, ""),
+        (f"emdamper, one call on the family ({threads} threads)", ours, "every metric"),
+        ("emdamper, one call on the family (1 thread)", ours_serial, "every metric"),
         ("emdamper, looped design by design", loop, f"measured on {peer_count}"),
         ("python-control lyap, looped (Wk only)", control_time, f"measured on {peer_count}"),
         (
@@ -112,6 +119,7 @@ def main() -> None:
     ]
     for name, seconds, note in rows:
         print(f"  {name:<50} {seconds:9.3f} s  ({seconds / ours:6.1f}x)  {note}")
+    print("  (ratios against the default call; the peers run on one thread)")
 
     road = random_road("C", 20.0, 500.0, 1e-3, seed=1)
     simulate_ride(model, random_road("C", 20.0, 1.0, 1e-3, seed=1))
@@ -129,6 +137,7 @@ def main() -> None:
     for name, peer in (("looping python-control", control_time), ("naive spectral", spectral_time)):
         print(
             f"  (2) >= 100x faster than {name}: {peer / ours:.1f}x -> {verdict[peer / ours >= 100]}"
+            f" ({threads} threads; {peer / ours_serial:.1f}x on 1 thread)"
         )
     print(f"  (3) >= 1000x real time: {factor:.0f}x -> {verdict[factor >= 1000]}")
 

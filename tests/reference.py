@@ -45,3 +45,37 @@ def values(p):
 
 def jw(f_hz):
     return 2j * np.pi * np.asarray(f_hz, dtype=float)
+
+
+def variance_40_digits(A, b, intensity, c):
+    """``c P c^T`` with ``A P + P A^T + intensity b b^T = 0``, in 40-digit arithmetic (mpmath).
+
+    The upper triangle of ``P`` as unknowns, solved by mpmath's LU: slow,
+    but free of the rounding that a stiff ``A`` amplifies in double
+    precision.
+    """
+    import mpmath as mp
+
+    with mp.workdps(40):
+        n = A.shape[0]
+        pairs = [(i, j) for i in range(n) for j in range(i, n)]
+        where = {pair: k for k, pair in enumerate(pairs)}
+
+        def unknown(i, j):
+            return where[(i, j) if i <= j else (j, i)]
+
+        M = mp.zeros(len(pairs), len(pairs))
+        rhs = mp.zeros(len(pairs), 1)
+        for row, (i, j) in enumerate(pairs):
+            for k in range(n):
+                M[row, unknown(k, j)] += mp.mpf(float(A[i, k]))
+                M[row, unknown(i, k)] += mp.mpf(float(A[j, k]))
+            rhs[row] = -mp.mpf(float(intensity)) * mp.mpf(float(b[i])) * mp.mpf(float(b[j]))
+        x = mp.lu_solve(M, rhs)
+        return float(
+            mp.fsum(
+                mp.mpf(float(c[i])) * x[unknown(i, j)] * mp.mpf(float(c[j]))
+                for i in range(n)
+                for j in range(n)
+            )
+        )

@@ -91,3 +91,12 @@ def test_comfort_bands_overlap_as_in_the_standard():
     assert comfort_band(3.0) == "extremely uncomfortable"
     with pytest.raises(InputError, match="Wz"):
         weighting("Wz")
+
+
+def test_comfort_bands_of_a_sweep_are_those_of_each_value():
+    values = np.array([[0.2, 0.55, 0.9], [1.3, 3.0, np.nan]])
+    bands = comfort_band(values)
+    assert bands.shape == values.shape
+    for index in np.ndindex(values.shape):
+        assert bands[index] == comfort_band(float(values[index]))
+    assert comfort_band(float("inf")) == ""  # no stationary value

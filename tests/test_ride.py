@@ -179,8 +179,10 @@ def test_events_and_refusals_in_the_time_domain():
     "law", [Law("viscous", 1500.0), Law("skyhook", 2500.0), Law("hybrid", 2000.0, alpha=0.7)]
 )
 def test_a_batch_of_designs_matches_single_designs(law):
-    # The modal, block-triangular route of a sweep against the balanced
-    # Bartels-Stewart route of one design.
+    # The compiled route of a sweep (one Lyapunov equation per design, the
+    # weightings through their modes) against the balanced Bartels-Stewart
+    # route of one design with the weighting filters' states appended; the
+    # family mixes stable and unstable loops.
     rng = np.random.default_rng(4)
     count = 40
     family = Parameters(
@@ -253,3 +255,83 @@ def test_mode_estimates_of_the_quarter_car():
     exact = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * np.pi)
     assert_allclose([q.body_frequency_hz, q.wheel_frequency_hz], exact, rtol=3e-2)
     assert 1.0 < q.body_frequency_hz < 1.5 and 9.0 < q.wheel_frequency_hz < 15.0
+
+
+@pytest.mark.parametrize("mode", ["current", "shunt"])
+def test_a_batch_with_a_machine_stiff_devices_and_tyre_damping_matches_single_designs(mode):
+    # Machine states (a current loop, or a shunt's current), compliance modes
+    # far above the vehicle's (up to about 15 kHz), a damped tyre and a 2-D
+    # batch: each design of the compiled batch route against the scipy route
+    # of one design, which appends the weighting filters' states instead of
+    # using their modes. The scipy route loses digits on the stiffest designs
+    # (next test), hence 1e-6.
+    from emdamper.machine import Machine
+
+    rng = np.random.default_rng(8)
+    shape = (3, 5)
+    family = Parameters(
+        m_eq=10 ** rng.uniform(-1.0, 1.5, shape),
+        c_eq=10 ** rng.uniform(2, 3, shape),
+        c_1=math.inf,
+        c_m=10 ** rng.uniform(0, 2, shape),
+        k_m=10 ** rng.uniform(5, 11, shape),
+    )
+    car = QuarterCar(m_s=300.0, m_u=60.0, k_s=16e3, k_t=190e3, c_s=300.0, c_tyre=150.0)
+    machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=3.0)
+    law = Law("skyhook", 2000.0) if mode == "current" else None
+    R_ext = 0.5 if mode == "shunt" else None
+    batch = ride_metrics(build_ride(car, family, law, machine, mode, R_ext), "C", 20.0)
+    assert batch.body_acceleration_rms.shape == shape
+    assert np.all(np.isinf(batch.dynamic_tyre_load_rms))  # the damped tyre passes white road speed
+    for index in np.ndindex(shape):
+        single = ride_metrics(build_ride(car, family[index], law, machine, mode, R_ext), "C", 20.0)
+        assert bool(batch.stable[index]) == single.stable
+        assert batch.comfort[index] == single.comfort
+        for key in (
+            "body_acceleration_rms",
+            "weighted_body_acceleration_rms",
+            "weighted_body_acceleration_rms_wd",
+            "suspension_deflection_rms",
+            "absorber_force_rms",
+            "mean_power_dissipated",
+            "mean_power_harvestable",
+        ):
+            assert_allclose(
+                getattr(batch, key)[index],
+                getattr(single, key),
+                rtol=1e-6,
+                equal_nan=True,
+                err_msg=key,
+            )
+
+
+def test_the_batch_route_holds_its_digits_on_a_stiff_design():
+    # A compliance mode at about 16 kHz over a 1 Hz body mode: against a
+    # 40-digit Lyapunov solution (tests/reference.py) of the loop and of the
+    # loop with the Wk filter's states appended, the compiled batch route
+    # stays within 1e-10. scipy's balanced Bartels-Stewart route of one
+    # design was off by 1e-9 here and by 3e-8 on the family of the test
+    # above, which is why that test allows 1e-6.
+    from emdamper.machine import Machine
+    from emdamper.ride_metrics import _weighted
+    from reference import variance_40_digits
+
+    car = QuarterCar(m_s=300.0, m_u=60.0, k_s=16e3, k_t=190e3, c_s=300.0)
+    machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=3.0)
+    family = Parameters(m_eq=[0.2, 5.0], c_eq=300.0, c_1=math.inf, c_m=10.0, k_m=[2e9, 1e5])
+    model = build_ride(car, family, Law("skyhook", 2000.0), machine, "current")
+    batch = ride_metrics(model, "C", 20.0)
+    single = build_ride(car, family[0], Law("skyhook", 2000.0), machine, "current")
+    assert np.max(np.abs(single.poles())) / (2 * math.pi) > 1e4
+    intensity = 2 * math.pi**2 * 256e-6 * 0.1**2 * 20.0  # G_v / 2, class C at 20 m/s
+    for name, key in (
+        ("body_acceleration", "body_acceleration_rms"),
+        ("absorber_force", "absorber_force_rms"),
+    ):
+        exact = math.sqrt(
+            variance_40_digits(single.A, single.B[:, 0], intensity, single.outputs[name][0])
+        )
+        assert_allclose(getattr(batch, key)[0], exact, rtol=1e-10, err_msg=key)
+    A, B, rows = _weighted(single, ("Wk",))
+    exact = math.sqrt(variance_40_digits(A, B[:, 0], intensity, rows["Wk"][0]))
+    assert_allclose(batch.weighted_body_acceleration_rms[0], exact, rtol=1e-10)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -47,12 +48,28 @@ COMFORT_BANDS: tuple[tuple[float, float, str], ...] = (
 )
 
 
-def comfort_band(weighted_rms: float) -> str:
-    """The ISO 2631-1 reaction(s) for a weighted RMS acceleration [m/s^2], joined by " / "."""
-    if not math.isfinite(weighted_rms):
-        return ""  # no stationary value (an unstable loop)
-    labels = [label for low, high, label in COMFORT_BANDS if low <= weighted_rms < high]
-    return " / ".join(labels)
+def comfort_band(weighted_rms: Any) -> Any:
+    """The ISO 2631-1 reaction(s) for a weighted RMS acceleration [m/s^2], joined by " / ".
+
+    A float gives a str ("" when not finite: an unstable loop has no
+    stationary value); an array (a sweep) gives an object array of str.
+    """
+    values = np.asarray(weighted_rms, dtype=float)
+    # One bit per band the value falls in; each distinct set is labelled once.
+    code = np.zeros(values.shape, dtype=np.int64)
+    for bit, (low, high, _) in enumerate(COMFORT_BANDS):
+        code |= ((low <= values) & (values < high)).astype(np.int64) << bit
+    distinct, where = np.unique(code, return_inverse=True)
+    labels = np.array(
+        [
+            " / ".join(label for bit, (_, _, label) in enumerate(COMFORT_BANDS) if c >> bit & 1)
+            for c in distinct
+        ],
+        dtype=object,
+    )
+    if values.ndim == 0:
+        return str(labels[0])
+    return labels[where.reshape(values.shape)]
 
 
 @dataclass(frozen=True)

@@ -12,10 +12,19 @@ transpose, with ``A X_ij + X_ij A^T + W B_i B_j^T = 0``: still exact. For any
 over the road's band is evaluated on a dense logarithmic grid. A closed loop
 with an eigenvalue in the right half-plane is reported as unstable, with its
 modes, and no stationary metric is computed for it.
+
+A batch of designs (a sweep) takes one compiled pass over the designs
+(:func:`emdamper._compiled.stationary_moments`): each design's Lyapunov
+equation, a second one with ``B W B^T = I`` whose positive definite solution
+certifies stability (Lyapunov's theorem; unstable designs get NaN), and the
+weighted accelerations through the weighting filters' modes rather than
+their appended states (:func:`_filter_constants`). The designs run in
+parallel on numba's threads.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -26,6 +35,7 @@ from scipy.linalg import expm, matrix_balance, solve_continuous_lyapunov
 
 from emdamper.comfort import comfort_band, weighting
 from emdamper.errors import InputError
+from emdamper.forms import bilinear
 from emdamper.parameters import validate_value
 from emdamper.ride import RideModel, response, state_response
 from emdamper.road import N0, _roughness, _waviness, velocity_psd
@@ -196,11 +206,7 @@ def ride_metrics(
         rms = {k: np.where(stable, v, np.nan) for k, v in rms.items()}
         mean = {k: np.where(stable, v, np.nan) for k, v in mean.items()}
         weighted = {name: rms[name] for name in ("Wk", "Wd")}
-    comfort: Any = (
-        np.vectorize(comfort_band, otypes=[object])(weighted["Wk"])
-        if batch
-        else comfort_band(weighted["Wk"])
-    )
+    comfort = comfort_band(weighted["Wk"])
     return RideMetrics(
         body_acceleration_rms=rms["body_acceleration"],
         weighted_body_acceleration_rms=weighted["Wk"],
@@ -212,7 +218,7 @@ def ride_metrics(
         dynamic_load_ratio=rms["dynamic_tyre_load"] / model.static_load,
         absorber_force_rms=rms["absorber_force"],
         actuator_force_rms=rms["actuator_force"],
-        mean_power_dissipated=sum(mean[k] for k in model.powers),
+        mean_power_dissipated=sum(mean[k] for k in model.forms),
         mean_power_harvestable=mean.get("harvest", 0.0),
         stable=stable,
         method=method,
@@ -246,95 +252,106 @@ def _covariance(A: Array, B: Array, intensity: float, delays: tuple[float, ...] 
     return np.asarray(Pt * scale[:, None] * scale[None, :])
 
 
-def _balance(A: Array, sweeps: int = 6) -> Array:
-    """Osborne's diagonal balancing of a batch: ``d`` giving ``D^-1 A D`` equal row/column norms."""
-    n = A.shape[-1]
-    scale = np.ones(A.shape[:-1])
-    off = ~np.eye(n, dtype=bool)
-    for _ in range(sweeps):
-        At = np.where(off, A / scale[..., :, None] * scale[..., None, :], 0.0)
-        columns = np.sqrt(np.sum(At**2, axis=-2))
-        rows = np.sqrt(np.sum(At**2, axis=-1))
-        usable = (columns > 0) & (rows > 0)
-        # Column i grows with d_i and row i shrinks with it: equalise them.
-        scale = scale * np.where(usable, np.sqrt(rows / np.where(usable, columns, 1.0)), 1.0)
-    return scale
+@functools.cache
+def _filter_constants(
+    names: tuple[str, ...],
+) -> tuple[NDArray[np.complex128], NDArray[np.complex128], Array]:
+    """Constants that give each weighted variance from the loop's covariance alone.
+
+    A filter ``z' = A_f z + B_f y``, ``y_w = D_f y + C_f z`` driven by the
+    output ``y = c x`` of the loop (covariance ``P``) has
+    ``var(y_w) = D_f^2 c P c^T + 2 g^T X c^T``, where ``X = E[z x^T]`` solves
+    ``A_f X + X A^T + B_f c P = 0`` and ``g = D_f C_f^T + Q_o B_f`` with the
+    filter's observability Gramian ``Q_o`` (``C_f P_z C_f^T`` follows from
+    ``X`` by ``tr(Q_o (A_f P_z + P_z A_f^T)) = -C_f P_z C_f^T``). In the
+    filter's modes ``mu_r`` (``A_f = V diag(mu) V^-1``, ``beta = V^-1 B_f``)
+    ``g^T X c^T = sum_r kappa_r c (mu_r I + A)^-1 P c^T`` with
+    ``kappa_r = -(g^T V)_r beta_r``. Conjugate modes give conjugate terms, so
+    only the modes with ``Im mu >= 0`` are kept, shared between the
+    weightings, their pair's two terms folded into one ``kappa``.
+
+    Returns ``modes`` (r,), ``kappa`` (len(names), r) and ``direct = D_f^2``.
+    """
+    modes: list[complex] = []
+    terms: list[list[tuple[complex, complex]]] = []
+    direct = np.zeros(len(names))
+    for w, name in enumerate(names):
+        Af, Bf, Cf, Df = weighting(name).state_space()
+        mu, V = np.linalg.eig(Af)
+        beta = np.linalg.solve(V, Bf[:, 0].astype(complex))
+        Qo = solve_continuous_lyapunov(Af.T, -Cf.T @ Cf)
+        g = Df[0, 0] * Cf[0] + Qo @ Bf[:, 0]
+        direct[w] = Df[0, 0] ** 2
+        kept = mu.imag >= 0
+        # The conjugate partner's term is the conjugate: fold both into one.
+        weight = np.where(np.abs(mu.imag) > 0, 2.0, 1.0)
+        terms.append(list(zip(mu[kept], (-(g @ V) * beta * weight)[kept], strict=True)))
+        modes.extend(z for z in mu[kept] if not any(abs(z - y) <= 1e-9 * abs(z) for y in modes))
+    kappa = np.zeros((len(names), len(modes)), dtype=complex)
+    for w, pairs in enumerate(terms):
+        for z, k in pairs:
+            kappa[w, int(np.argmin(np.abs(np.asarray(modes) - z)))] += k
+    return np.asarray(modes), kappa, direct
 
 
 def _lyapunov_batch(
     model: RideModel, intensity: float
 ) -> tuple[dict[str, Any], dict[str, Any], Any]:
-    """Exact stationary metrics of a batch of loops, in modal coordinates.
+    """Exact stationary metrics of a batch of loops, one compiled pass per design.
 
-    With ``A = V diag(lambda) V^-1`` (after balancing) and modal inputs
-    ``g = V^-1 B``, a white input of intensity ``W`` gives the modal
-    covariance ``-W g_i conj(g_j) / (lambda_i + conj(lambda_j))``. The
-    weighting filters are driven by the loop and never act back, so the
-    augmented system is block triangular: its modes are the loop's (with
-    eigenvectors extended by ``(lambda I - A_f)^-1 B_f C_acc v``) and the
-    filter's own. Every variance is then a sum over pairs of modes, with a
-    6x6 eigendecomposition per design instead of a 20x20 one.
+    Each design's covariance solves its Lyapunov equation (and a second one
+    certifies stability); every output, power and weighted acceleration then
+    follows from it (:func:`_filter_constants`), without appending the
+    filters' states (:func:`emdamper._compiled.stationary_moments`).
     """
-    scale = _balance(model.A)
-    A = model.A / scale[..., :, None] * scale[..., None, :]
-    values, V = np.linalg.eig(A)
-    g = np.linalg.solve(V, (model.B[:, 0] / scale).astype(complex)[..., None])[..., 0]
-    pair = values[..., :, None] + np.conj(values[..., None, :])
-    modal = -intensity * g[..., :, None] * np.conj(g[..., None, :]) / pair
-    P = (
-        np.real(V @ modal @ np.conj(np.swapaxes(V, -1, -2)))
-        * scale[..., :, None]
-        * scale[..., None, :]
-    )
+    import numba
 
-    def variance(a: Array, total_pair: Array) -> Array:
-        # -W sum_ij a_i conj(a_j) / (Lambda_i + conj(Lambda_j)), real part.
-        terms = a[..., :, None] * np.conj(a[..., None, :]) / total_pair
-        return np.asarray(np.maximum(0.0, -intensity * np.real(np.sum(terms, axis=(-2, -1)))))
+    from emdamper._compiled import stationary_moments
 
-    rms: dict[str, Any] = {}
-    for name, (C, D) in model.outputs.items():
-        rms[name] = (
-            math.inf
-            if np.any(D != 0)
-            else np.sqrt(np.maximum(0.0, np.einsum("...i,...ij,...j->...", C, P, C)))
-        )
+    A = np.ascontiguousarray(model.A, dtype=float)
+    shape, n = A.shape[:-2], A.shape[-1]
+    A = A.reshape(-1, n, n)
+    count = A.shape[0]
     C_acc, D_acc = model.outputs["body_acceleration"]
-    c_loop = (
-        (C_acc * scale) @ V
-        if np.ndim(C_acc) == 1
-        else np.einsum("...i,...ij->...j", C_acc * scale, V)
+    modes, kappa, direct = _filter_constants(("Wk", "Wd"))
+    P = np.empty((count, n, n))
+    weighted = np.empty((count, 2))
+    stable = np.empty(count, dtype=bool)
+    stationary_moments(
+        A,
+        np.ascontiguousarray(model.B[:, 0], dtype=float),
+        intensity,
+        np.ascontiguousarray(np.broadcast_to(C_acc, (*shape, n)), dtype=float).reshape(-1, n),
+        modes,
+        kappa,
+        direct,
+        max(1, min(count, 8 * numba.get_num_threads())),
+        P,
+        weighted,
+        stable,
     )
-    for name in ("Wk", "Wd"):
-        Af, Bf, Cf, Df = weighting(name).state_space()
-        mu, Vf = np.linalg.eig(Af)
-        bf = np.linalg.solve(Vf, Bf[:, 0].astype(complex))
-        # Filter part of each loop mode's eigenvector, in the filter's modes:
-        # (lambda - mu)^-1 bf * (C_acc v), then the input's filter components.
-        response = bf / (values[..., :, None] - mu)  # (..., n, m)
-        x_modal = response * c_loop[..., :, None]
-        g_filter = -np.einsum("...im,...i->...m", x_modal, g)
-        a = np.concatenate(
-            [
-                (Df[0, 0] * c_loop + np.einsum("m,...im->...i", Cf[0] @ Vf, x_modal)) * g,
-                (Cf[0] @ Vf) * g_filter,
-            ],
-            axis=-1,
-        )
-        everything = np.concatenate(
-            [values, np.broadcast_to(mu, (*values.shape[:-1], mu.size))], axis=-1
-        )
-        total_pair = everything[..., :, None] + np.conj(everything[..., None, :])
-        rms[name] = np.sqrt(variance(a, total_pair)) if not np.any(D_acc != 0) else math.inf
-    mean = {
-        k: np.einsum("...ij,...ji->...", np.broadcast_to(Q, P.shape), P)
-        for k, Q in model.powers.items()
+    P = P.reshape(*shape, n, n)
+    rms: dict[str, Any] = {
+        name: _rms(bilinear(C, P, C), D) for name, (C, D) in model.outputs.items()
     }
-    if model.harvest is not None:
-        mean["harvest"] = np.einsum("...ij,...ji->...", model.harvest, P)
-    scale_of_poles = np.maximum(1.0, np.max(np.abs(values), axis=-1))
-    stable = np.all(values.real < -1e-12 * scale_of_poles[..., None], axis=-1)
-    return rms, mean, stable
+    for w, name in enumerate(("Wk", "Wd")):
+        rms[name] = _rms(weighted[:, w].reshape(shape), D_acc)
+    return rms, _means(model, P), stable.reshape(shape)
+
+
+def _rms(variance: Any, D: Array) -> Any:
+    """RMS from a variance; infinite when white noise reaches the output directly."""
+    if np.any(D != 0):
+        return math.inf
+    return _plain(np.sqrt(np.maximum(0.0, variance)))
+
+
+def _means(model: RideModel, P: Array) -> dict[str, Any]:
+    """Mean of each power (and of the harvest) for the state covariance ``P``."""
+    mean = {name: _plain(form.mean(P)) for name, form in model.forms.items()}
+    if model.harvest_form is not None:
+        mean["harvest"] = _plain(model.harvest_form.mean(P))
+    return mean
 
 
 def _lyapunov(model: RideModel, intensity: float) -> tuple[dict[str, Any], dict[str, Any], Any]:
@@ -348,20 +365,11 @@ def _lyapunov(model: RideModel, intensity: float) -> tuple[dict[str, Any], dict[
     P = P_full[..., :n, :n]
 
     def rms_of(C: Array, D: Array, covariance: Array) -> Any:
-        if np.any(D != 0):
-            return math.inf
-        variance = np.einsum("...i,...ij,...j->...", C, covariance, C)
-        return _plain(np.sqrt(np.maximum(0.0, variance)))
-
-    def mean_of(Q: Array) -> Any:
-        return _plain(np.einsum("...ij,...ji->...", np.broadcast_to(Q, P.shape), P))
+        return _rms(np.einsum("...i,...ij,...j->...", C, covariance, C), D)
 
     rms = {name: rms_of(C, D, P) for name, (C, D) in model.outputs.items()}
     rms.update({name: rms_of(C, D, P_full) for name, (C, D) in weighted.items()})
-    mean = {name: mean_of(Q) for name, Q in model.powers.items()}
-    if model.harvest is not None:
-        mean["harvest"] = mean_of(model.harvest)
-    return rms, mean, True
+    return rms, _means(model, P), True
 
 
 def _plain(value: Any) -> Any:
