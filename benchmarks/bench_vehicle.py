@@ -5,8 +5,12 @@
 
 (1) The stationary metrics of one configuration (ROT on the MATLAB quarter
 car, class C at 20 m/s). (2) A sweep over design variants, against looping
-python-control (``control.lyap`` on each closed loop) and a naive per-design
-spectral integration; the peers are timed on a subset and multiplied out.
+python-control (each design's loop assembled from ``control.ss`` blocks by
+``control.feedback`` and ``control.series`` with the Wk filter, then
+``control.lyap``; the solver's own share is printed too) and a naive
+per-design spectral integration; the peers run on one thread, are timed on
+a subset and multiplied out. Ours runs on numba's threads (and is also
+timed on one).
 (3) The time simulation of 10 km of class C road at 20 m/s sampled at 1 kHz,
 as a factor of real time.
 """
@@ -22,8 +26,10 @@ import numba
 import numpy as np
 
 from emdamper import ROT, Parameters
+from emdamper.comfort import weighting
+from emdamper.plant import build_plant
 from emdamper.ride import Law, build_ride
-from emdamper.ride_metrics import _weighted, ride_metrics
+from emdamper.ride_metrics import ride_metrics
 from emdamper.ride_simulation import simulate_ride
 from emdamper.road import random_road
 from emdamper.vehicle import quarter_car
@@ -41,13 +47,57 @@ def designs(count: int) -> Parameters:
     )
 
 
-def with_control(car, p, law) -> float:
-    """The peer: python-control's Lyapunov solver on the same augmented loop."""
-    model = build_ride(car, p, law)
-    A, B, weighted = _weighted(model, ("Wk",))
-    P = control.lyap(A, B @ B.T * (2 * math.pi**2 * 256e-6 * 0.01 * 20.0))
-    C, _ = weighted["Wk"]
-    return float(np.sqrt(C @ P @ C))
+INTENSITY = 2 * math.pi**2 * 256e-6 * 0.01 * 20.0  # G_v / 2 of class C at 20 m/s
+
+
+def vehicle_ss(q) -> control.StateSpace:
+    """The quarter car in python-control.
+
+    Inputs (road speed, absorber force), outputs (v, body acceleration).
+    """
+    A = np.array(
+        [
+            [0.0, 1.0, 0.0, -1.0],
+            [-q.k_s / q.m_s, -q.c_s / q.m_s, 0.0, q.c_s / q.m_s],
+            [0.0, 0.0, 0.0, 1.0],
+            [q.k_s / q.m_u, q.c_s / q.m_u, -q.k_t / q.m_u, -(q.c_s + q.c_tyre) / q.m_u],
+        ]
+    )
+    B = np.array([[0.0, 0.0], [0.0, 1.0 / q.m_s], [-1.0, 0.0], [q.c_tyre / q.m_u, -1.0 / q.m_u]])
+    C = np.array([[0.0, 1.0, 0.0, -1.0], A[1]])
+    D = np.array([[0.0, 0.0], [0.0, 1.0 / q.m_s]])
+    return control.ss(A, B, C, D)
+
+
+def device_ss(p, law) -> control.StateSpace:
+    """One absorber with its viscous law, from v to the force on the body, wired as feedback.
+
+    Inputs (v, body acc) and outputs (road speed, force), so that it closes
+    the vehicle's loop from v to the force.
+    """
+    plant = build_plant(p, law.gain, "free-end")
+    C_F, D_F = plant.output("F")
+    B = plant.B[:, :1] @ np.array([[1.0, 0.0]])
+    C = np.vstack([np.zeros_like(C_F), C_F])
+    D = np.array([[0.0, 0.0], [D_F[0], 0.0]])
+    return control.ss(plant.A, B, C, D)
+
+
+def control_loop(car, p, law, wk) -> control.StateSpace:
+    """The peer's assembly of one design: feedback of vehicle and absorber, then Wk in series."""
+    closed = control.feedback(vehicle_ss(car), device_ss(p, law), sign=1)
+    return control.series(closed[1, 0], wk)
+
+
+def lyap_rms(system) -> float:
+    """python-control's Lyapunov solver on one loop: the RMS of its output."""
+    P = control.lyap(system.A, system.B @ system.B.T * INTENSITY)
+    return float(np.sqrt(system.C @ P @ system.C.T)[0, 0])
+
+
+def with_control(car, p, law, wk) -> float:
+    """The peer: each design's loop assembled in python-control, then ``control.lyap``."""
+    return lyap_rms(control_loop(car, p, law, wk))
 
 
 def naive_spectral(car, p, law) -> float:
@@ -97,10 +147,24 @@ def main() -> None:
     for p in singles:
         ride_metrics(build_ride(car, p, law), "C", 20.0)
     loop = (time.perf_counter() - start) * count / peer_count
+    wk = control.ss(*weighting("Wk").state_space())
+    reference = ride_metrics(build_ride(car, family[:peer_count], law), "C", 20.0)
     start = time.perf_counter()
-    for p in singles:
-        with_control(car, p, law)
+    peer = [with_control(car, p, law, wk) for p in singles]
     control_time = (time.perf_counter() - start) * count / peer_count
+    # The peer computes the same number (where the loop is stable).
+    stable_peers = reference.stable
+    agreement = np.max(
+        np.abs(
+            np.array(peer)[stable_peers] / reference.weighted_body_acceleration_rms[stable_peers]
+            - 1
+        )
+    )
+    systems = [control_loop(car, p, law, wk) for p in singles]
+    start = time.perf_counter()
+    for system in systems:
+        lyap_rms(system)
+    lyap_time = (time.perf_counter() - start) * count / peer_count
     start = time.perf_counter()
     for p in singles:
         naive_spectral(car, p, law)
@@ -110,7 +174,8 @@ def main() -> None:
         (f"emdamper, one call on the family ({threads} threads)", ours, "every metric"),
         ("emdamper, one call on the family (1 thread)", ours_serial, "every metric"),
         ("emdamper, looped design by design", loop, f"measured on {peer_count}"),
-        ("python-control lyap, looped (Wk only)", control_time, f"measured on {peer_count}"),
+        ("python-control, looped (Wk only)", control_time, f"measured on {peer_count}"),
+        ("  of which lyap alone (loops prebuilt)", lyap_time, f"measured on {peer_count}"),
         (
             "naive spectral integration, looped (body only)",
             spectral_time,
@@ -120,6 +185,7 @@ def main() -> None:
     for name, seconds, note in rows:
         print(f"  {name:<50} {seconds:9.3f} s  ({seconds / ours:6.1f}x)  {note}")
     print("  (ratios against the default call; the peers run on one thread)")
+    print(f"  python-control's Wk RMS against ours, stable designs: {agreement:.1e} relative")
 
     road = random_road("C", 20.0, 500.0, 1e-3, seed=1)
     simulate_ride(model, random_road("C", 20.0, 1.0, 1e-3, seed=1))
