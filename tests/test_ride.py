@@ -335,3 +335,48 @@ def test_the_batch_route_holds_its_digits_on_a_stiff_design():
     A, B, rows = _weighted(single, ("Wk",))
     exact = math.sqrt(variance_40_digits(A, B[:, 0], intensity, rows["Wk"][0]))
     assert_allclose(batch.weighted_body_acceleration_rms[0], exact, rtol=1e-10)
+
+
+def test_a_vehicle_family_broadcasts_against_a_device_family():
+    # Suspension designs (c_s, m_u, with tyre damping, so the road enters
+    # each design differently) times absorber designs, in one call; each
+    # against the single design it indexes.
+    vehicles = QuarterCar(
+        m_s=300.0,
+        m_u=np.array([35.0, 50.0, 65.0, 80.0]),
+        k_s=16e3,
+        k_t=190e3,
+        c_s=np.array([[0.0], [500.0], [1500.0]]),
+        c_tyre=200.0,
+    )
+    assert vehicles.shape == (3, 4)
+    devices = Parameters(m_eq=[[5.0], [20.0], [40.0]], c_eq=300.0, c_1=math.inf, c_m=50.0, k_m=3e5)
+    law = Law("viscous", 1000.0)
+    batch = ride_metrics(build_ride(vehicles, devices, law), "C", 20.0)
+    assert batch.weighted_body_acceleration_rms.shape == (3, 4)
+    for index in np.ndindex(3, 4):
+        single = ride_metrics(build_ride(vehicles[index], devices[index[0], 0], law), "C", 20.0)
+        assert bool(batch.stable[index]) == single.stable
+        for key in (
+            "body_acceleration_rms",
+            "weighted_body_acceleration_rms",
+            "suspension_deflection_rms",
+            "dynamic_load_ratio",
+            "mean_power_dissipated",
+            "mean_power_harvestable",
+        ):
+            assert_allclose(
+                getattr(batch, key)[index], getattr(single, key), rtol=1e-9, err_msg=key
+            )
+    # The passive vehicles alone, a family without a device.
+    passive = ride_metrics(build_ride(vehicles, None), "C", 20.0)
+    one = ride_metrics(build_ride(vehicles[2, 3], None), "C", 20.0)
+    assert_allclose(passive.body_acceleration_rms[2, 3], one.body_acceleration_rms, rtol=1e-9)
+    with pytest.raises(InputError, match=r"shape \(3,\) and a vehicle family of shape \(3, 4\)"):
+        build_ride(
+            vehicles, Parameters(m_eq=[1.0, 2.0, 3.0], c_eq=1.0, c_1=math.inf, c_m=1.0, k_m=1e5)
+        )
+    with pytest.raises(InputError, match=r"m_u = -1.0 kg"):
+        QuarterCar(m_s=300.0, m_u=[40.0, -1.0], k_s=16e3, k_t=190e3)
+    with pytest.raises(InputError, match="do not broadcast"):
+        QuarterCar(m_s=[300.0, 400.0], m_u=[40.0, 50.0, 60.0], k_s=16e3, k_t=190e3)

@@ -696,11 +696,12 @@ def stationary_moments(
     weighted: NDArray[np.float64],
     stable: NDArray[np.bool_],
 ) -> None:  # pragma: no cover - compiled
-    """Stationary covariance of ``x' = A_k x + b w`` for white ``w``, design by design.
+    """Stationary covariance of ``x' = A_k x + b_k w`` for white ``w``, design by design.
 
     For each design ``k`` the covariance ``P_out[k]`` solves
     ``A P + P A^T + intensity b b^T = 0``, and for each weighting ``w`` of
-    the output ``y = c_k x``,
+    the output ``y = c_k x`` (``b`` and ``c`` have a leading axis of the
+    batch or of 1, shared),
     ``weighted[k, w] = direct_w y P y^T + 2 Re sum_r kappa[w, r]
     y (modes_r I + A)^-1 P y^T`` is the weighted output's variance (the
     constants of the fixed filters, see
@@ -740,8 +741,9 @@ def stationary_moments(
             # Balanced coordinates x = D x~ (At = D^-1 A D), where the
             # Lyapunov equations are solved: At keeps A's zeros.
             _balance(A[k], At, d, scratch)
+            kb = k if b.shape[0] > 1 else 0
             for i in range(n):
-                bt[i] = b[i] / d[i]
+                bt[i] = b[kb, i] / d[i]
             ok = _lyapunov(At, bt, intensity, packed, M, rhs, P, P_identity)
             stable[k] = ok and _positive_definite(P_identity, L)
             if not stable[k]:
@@ -749,8 +751,9 @@ def stationary_moments(
                 weighted[k, :] = np.nan
                 continue
             base = 0.0
+            kc = k if c.shape[0] > 1 else 0
             for i in range(n):
-                y[i] = c[k, i] * d[i]
+                y[i] = c[kc, i] * d[i]
             for i in range(n):
                 total = 0.0
                 for j in range(n):

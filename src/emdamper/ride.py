@@ -132,8 +132,10 @@ class RideModel:
     ----------
     A, B : numpy.ndarray
         ``(..., n, n)`` and ``(n, k)``; leading axes index designs of a
-        sweep; column ``i`` of ``B`` takes the road speed delayed by
-        ``delays[i]`` (a quarter car has one column, a half car two).
+        sweep (``B`` has them too when a vehicle family varies the tyre's
+        damping over the wheel's mass); column ``i`` of ``B`` takes the road
+        speed delayed by ``delays[i]`` (a quarter car has one column, a half
+        car two).
     outputs : dict of str to (numpy.ndarray, numpy.ndarray)
         Name -> ``(C row, D)``: the output is ``C x + D . u`` with ``D`` of
         shape ``(k,)``.
@@ -148,8 +150,9 @@ class RideModel:
     label : str
     delays : tuple of float
         Delay of each input column [s].
-    static_load : float
-        Static load of the (front) tyre [N], for the dynamic load ratio.
+    static_load : float or numpy.ndarray
+        Static load of the (front) tyre [N], for the dynamic load ratio (per
+        design for a vehicle family).
     energy_weights : numpy.ndarray
         Per state, the weight of its square in the stored energy (0 when it
         stores none): they scale the time discretisation.
@@ -164,7 +167,7 @@ class RideModel:
     vehicle: Any
     label: str
     delays: tuple[float, ...] = (0.0,)
-    static_load: float = math.nan
+    static_load: Any = math.nan
     energy_weights: Array | None = None
     open_loop: OpenLoop | None = None
 
@@ -328,12 +331,21 @@ def build_ride(
 ) -> RideModel:
     """Assemble the quarter car with its force element and law (module docstring).
 
-    A family of devices (array :class:`~emdamper.parameters.Parameters`)
-    gives a batch of loops along leading axes, for design sweeps.
+    A family of devices (array :class:`~emdamper.parameters.Parameters`), of
+    vehicles (array :class:`~emdamper.vehicle.QuarterCar` fields), or both
+    broadcast together, gives a batch of loops along leading axes, for
+    design sweeps.
     """
     law = law if law is not None else Law()
     plant = _element_plant(element, machine, mode, R_ext)
-    shape = element.shape if isinstance(element, Parameters) else ()
+    devices = element.shape if isinstance(element, Parameters) else ()
+    try:
+        shape = np.broadcast_shapes(devices, vehicle.shape)
+    except ValueError:
+        raise InputError(
+            f"a device family of shape {devices} and a vehicle family of shape "
+            f"{vehicle.shape} do not broadcast together"
+        ) from None
     n = 4 + (plant.n_states if plant is not None else 0)
     corner = _corner(element, law, _unit(n, _VS), _unit(n, _VU), 4, plant, mode)
     v_row = _unit(n, _VS) - _unit(n, _VU)
@@ -342,35 +354,38 @@ def build_ride(
         A[..., 4:, :] = corner.rows
     force = corner.force
     q = vehicle
+    # The vehicle's values as columns, so that a family broadcasts against the rows.
+    m_s, m_u, k_s, k_t, c_s, c_tyre = (
+        np.asarray(getattr(q, name))[..., None]
+        for name in ("m_s", "m_u", "k_s", "k_t", "c_s", "c_tyre")
+    )
     A[..., _SD, :] = v_row
-    A[..., _VS, :] = (-q.k_s * _unit(n, _SD) - q.c_s * v_row + force) / q.m_s
+    A[..., _VS, :] = (-k_s * _unit(n, _SD) - c_s * v_row + force) / m_s
     A[..., _TD, _VU] = 1.0
     A[..., _VU, :] = (
-        q.k_s * _unit(n, _SD)
-        + q.c_s * v_row
-        - force
-        - q.k_t * _unit(n, _TD)
-        - q.c_tyre * _unit(n, _VU)
-    ) / q.m_u
-    B = np.zeros((n, 1))
-    B[_TD, 0] = -1.0
-    B[_VU, 0] = q.c_tyre / q.m_u
+        k_s * _unit(n, _SD) + c_s * v_row - force - k_t * _unit(n, _TD) - c_tyre * _unit(n, _VU)
+    ) / m_u
+    # The road speed enters through the tyre: per design only if its damping
+    # over the wheel's mass varies.
+    tyre = np.asarray(q.c_tyre / q.m_u)
+    B = np.zeros((*tyre.shape, n, 1))
+    B[..., _TD, 0] = -1.0
+    B[..., _VU, 0] = tyre
     zero = np.zeros(1)
     outputs = {
-        "body_acceleration": (A[..., _VS, :].copy(), B[_VS].copy()),
+        "body_acceleration": (A[..., _VS, :].copy(), B[..., _VS, :].copy()),
         "suspension_deflection": (_unit(n, _SD), zero),
         "tyre_deflection": (_unit(n, _TD), zero),
         # More load on the road is positive: -(k_t (z_u - z_r) + c_tyre (dz_u - dz_r)).
-        "dynamic_tyre_load": (
-            -(q.k_t * _unit(n, _TD) + q.c_tyre * _unit(n, _VU)),
-            np.array([q.c_tyre]),
-        ),
+        "dynamic_tyre_load": (-(k_t * _unit(n, _TD) + c_tyre * _unit(n, _VU)), c_tyre),
         "absorber_force": (force, zero),
         "actuator_force": (corner.actuator, zero),
     }
-    forms = {"passive_damper": QuadraticForm.product(v_row, v_row, q.c_s), **corner.forms}
-    weights = np.zeros(n)
-    weights[[_SD, _VS, _TD, _VU]] = 0.5 * np.array([q.k_s, q.m_s, q.k_t, q.m_u])
+    forms = {"passive_damper": QuadraticForm.product(v_row, v_row, c_s[..., 0]), **corner.forms}
+    weights = None  # time runs take one design
+    if shape == ():
+        weights = np.zeros(n)
+        weights[[_SD, _VS, _TD, _VU]] = 0.5 * np.array([q.k_s, q.m_s, q.k_t, q.m_u])
     limited = corner.law is not None and shape == () and mode != "shunt"
     open_loop = _open_quarter_car(q, corner, n, B, A) if limited else None
     return RideModel(

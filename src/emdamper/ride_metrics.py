@@ -181,7 +181,7 @@ def ride_metrics(
     if method == "lyapunov" and w != 2.0:
         raise InputError("the Lyapunov route needs w = 2 (a white road speed)")
     batch = model.A.ndim > 2
-    if batch and model.B.shape[1] != 1:
+    if batch and model.B.shape[-1] != 1:
         raise InputError("a batch of designs takes a quarter car (one road input)")
     if batch and method != "lyapunov":
         raise InputError("a batch of designs takes the Lyapunov route (w = 2)")
@@ -319,9 +319,9 @@ def _lyapunov_batch(
     stable = np.empty(count, dtype=bool)
     stationary_moments(
         A,
-        np.ascontiguousarray(model.B[:, 0], dtype=float),
+        _per_design(model.B[..., 0], shape, n),
         intensity,
-        np.ascontiguousarray(np.broadcast_to(C_acc, (*shape, n)), dtype=float).reshape(-1, n),
+        _per_design(C_acc, shape, n),
         modes,
         kappa,
         direct,
@@ -337,6 +337,13 @@ def _lyapunov_batch(
     for w, name in enumerate(("Wk", "Wd")):
         rms[name] = _rms(weighted[:, w].reshape(shape), D_acc)
     return rms, _means(model, P), stable.reshape(shape)
+
+
+def _per_design(row: Array, shape: tuple[int, ...], n: int) -> Array:
+    """A row shared by the designs as ``(1, n)``, else one per design as ``(count, n)``."""
+    if np.ndim(row) == 1:
+        return np.ascontiguousarray(row, dtype=float).reshape(1, n)
+    return np.ascontiguousarray(np.broadcast_to(row, (*shape, n)), dtype=float).reshape(-1, n)
 
 
 def _rms(variance: Any, D: Array) -> Any:

@@ -17,9 +17,11 @@ speed ``dz_r/dt`` [m/s] (white for an ISO 8608 road with ``w = 2``).
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from types import MappingProxyType
+from typing import Any
+
+import numpy as np
 
 from emdamper.errors import InputError
 from emdamper.parameters import validate_value
@@ -29,23 +31,37 @@ __all__ = ["QUARTER_CARS", "QuarterCar", "quarter_car"]
 GRAVITY = 9.80665  # [m/s^2], standard gravity, for the static tyre load
 
 
-@dataclass(frozen=True, kw_only=True)
+_PHYSICAL = {
+    "m_s": "kg",
+    "m_u": "kg",
+    "k_s": "N/m",
+    "k_t": "N/m",
+    "c_s": "N s/m",
+    "c_tyre": "N s/m",
+}
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
 class QuarterCar:
-    """A quarter-car model.
+    """A quarter-car model, or a family of them for a design sweep.
+
+    Array fields broadcast against each other (and, in
+    :func:`emdamper.ride.build_ride`, against a device family): each element
+    is one vehicle design.
 
     Parameters
     ----------
-    m_s : float
+    m_s : float or array_like
         Sprung mass [kg], > 0.
-    m_u : float
+    m_u : float or array_like
         Unsprung mass [kg], > 0.
-    k_s : float
+    k_s : float or array_like
         Suspension spring stiffness [N/m], > 0.
-    k_t : float
+    k_t : float or array_like
         Tyre vertical stiffness [N/m], > 0.
-    c_s : float
+    c_s : float or array_like
         Passive damper in parallel with the absorber [N s/m], >= 0.
-    c_tyre : float
+    c_tyre : float or array_like
         Tyre damping [N s/m], >= 0.
     name : str
         For tables and legends.
@@ -54,52 +70,69 @@ class QuarterCar:
 
     """
 
-    m_s: float
-    m_u: float
-    k_s: float
-    k_t: float
-    c_s: float = 0.0
-    c_tyre: float = 0.0
+    m_s: Any
+    m_u: Any
+    k_s: Any
+    k_t: Any
+    c_s: Any = 0.0
+    c_tyre: Any = 0.0
     name: str = "quarter car"
     description: str = ""
 
     def __post_init__(self) -> None:
-        units = {
-            "m_s": "kg",
-            "m_u": "kg",
-            "k_s": "N/m",
-            "k_t": "N/m",
-            "c_s": "N s/m",
-            "c_tyre": "N s/m",
-        }
-        for name, unit in units.items():
+        for name, unit in _PHYSICAL.items():
             strict = name in ("m_s", "m_u", "k_s", "k_t")
             allowed = "finite and > 0" if strict else "finite and >= 0"
             value = validate_value(name, getattr(self, name), unit, allowed, 0.0, not strict)
-            object.__setattr__(self, name, float(value))
+            object.__setattr__(self, name, value)
+        try:
+            np.broadcast_shapes(*(np.shape(getattr(self, k)) for k in _PHYSICAL))
+        except ValueError:
+            shapes = ", ".join(f"{k} {np.shape(getattr(self, k))}" for k in _PHYSICAL)
+            raise InputError(f"the vehicle's fields do not broadcast together: {shapes}") from None
 
     @property
-    def static_tyre_load(self) -> float:
+    def shape(self) -> tuple[int, ...]:
+        """Broadcast shape of the fields; ``()`` for a single vehicle."""
+        return np.broadcast_shapes(*(np.shape(getattr(self, k)) for k in _PHYSICAL))
+
+    def __getitem__(self, index: Any) -> QuarterCar:
+        """One vehicle (or a sub-family) of a family, by NumPy index."""
+        values = np.broadcast_arrays(*(np.asarray(getattr(self, k)) for k in _PHYSICAL))
+        picked = {k: v[index] for k, v in zip(_PHYSICAL, values, strict=True)}
+        return QuarterCar(**picked, name=self.name, description=self.description)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, QuarterCar):
+            return NotImplemented
+        return (self.name, self.description) == (other.name, other.description) and all(
+            np.array_equal(getattr(self, k), getattr(other, k)) for k in _PHYSICAL
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    @property
+    def static_tyre_load(self) -> Any:
         """``(m_s + m_u) g`` [N]."""
         return (self.m_s + self.m_u) * GRAVITY
 
     @property
-    def body_frequency_hz(self) -> float:
+    def body_frequency_hz(self) -> Any:
         """Undamped body mode ``sqrt(k_s k_t / (k_s + k_t) / m_s) / 2 pi`` [Hz]."""
-        return math.sqrt(self.k_s * self.k_t / (self.k_s + self.k_t) / self.m_s) / (2 * math.pi)
+        return _plain(np.sqrt(self.k_s * self.k_t / (self.k_s + self.k_t) / self.m_s) / (2 * np.pi))
 
     @property
-    def wheel_frequency_hz(self) -> float:
+    def wheel_frequency_hz(self) -> Any:
         """Undamped wheel-hop mode ``sqrt((k_s + k_t) / m_u) / 2 pi`` [Hz]."""
-        return math.sqrt((self.k_s + self.k_t) / self.m_u) / (2 * math.pi)
+        return _plain(np.sqrt((self.k_s + self.k_t) / self.m_u) / (2 * np.pi))
 
-    def parameters(self) -> dict[str, float]:
+    def parameters(self) -> dict[str, Any]:
         """The physical fields by name [SI]."""
-        return {
-            f.name: getattr(self, f.name)
-            for f in fields(self)
-            if f.name not in ("name", "description")
-        }
+        return {k: getattr(self, k) for k in _PHYSICAL}
+
+
+def _plain(value: Any) -> Any:
+    return float(value) if np.ndim(value) == 0 else value
 
 
 _MATLAB = QuarterCar(
