@@ -32,7 +32,7 @@ from emdamper.ride import Law, build_ride
 from emdamper.ride_metrics import ride_metrics
 from emdamper.ride_simulation import simulate_ride
 from emdamper.road import random_road
-from emdamper.vehicle import quarter_car
+from emdamper.vehicle import QuarterCar, quarter_car
 from timing import best_time
 
 
@@ -187,6 +187,30 @@ def main() -> None:
     print("  (ratios against the default call; the peers run on one thread)")
     print(f"  python-control's Wk RMS against ours, stable designs: {agreement:.1e} relative")
 
+    # (2b) the same against python-control for suspension designs (one device).
+    rng = np.random.default_rng(1)
+    vehicles = QuarterCar(
+        m_s=300.0,
+        m_u=rng.uniform(30.0, 80.0, count),
+        k_s=rng.uniform(12e3, 30e3, count),
+        k_t=190e3,
+        c_s=rng.uniform(0.0, 2000.0, count),
+    )
+    ride_metrics(build_ride(vehicles[:2], ROT.parameters, law), "C", 20.0)
+    ours_vehicles = best_time(
+        lambda: ride_metrics(build_ride(vehicles, ROT.parameters, law), "C", 20.0)
+    )
+    start = time.perf_counter()
+    for i in range(peer_count):
+        lyap_rms(control_loop(vehicles[i], ROT.parameters, law, wk))
+    control_vehicles = (time.perf_counter() - start) * count / peer_count
+    print(f"\n(2b) a sweep over {count} vehicle designs (m_u, k_s, c_s) with the ROT")
+    print(f"  emdamper, one call ({threads} threads): {ours_vehicles:.3f} s")
+    print(
+        f"  python-control, looped (Wk only): {control_vehicles:.3f} s "
+        f"({control_vehicles / ours_vehicles:.1f}x), measured on {peer_count}"
+    )
+
     road = random_road("C", 20.0, 500.0, 1e-3, seed=1)
     simulate_ride(model, random_road("C", 20.0, 1.0, 1e-3, seed=1))
     simulation = best_time(lambda: simulate_ride(model, road))
@@ -200,11 +224,19 @@ def main() -> None:
     )
     factor = 500.0 / simulation
     print(f"  (1) well under 1 ms: {1e3 * single:.2f} ms -> {verdict[single < 1e-3]}")
-    for name, peer in (("looping python-control", control_time), ("naive spectral", spectral_time)):
+    for name, peer in (
+        ("looping python-control", control_time),
+        ("naive spectral", spectral_time),
+    ):
         print(
             f"  (2) >= 100x faster than {name}: {peer / ours:.1f}x -> {verdict[peer / ours >= 100]}"
             f" ({threads} threads; {peer / ours_serial:.1f}x on 1 thread)"
         )
+    ratio = control_vehicles / ours_vehicles
+    print(
+        f"  (2b) vehicle designs, >= 100x faster than looping python-control: {ratio:.1f}x"
+        f" -> {verdict[ratio >= 100]}"
+    )
     print(f"  (3) >= 1000x real time: {factor:.0f}x -> {verdict[factor >= 1000]}")
 
 
