@@ -83,7 +83,9 @@ def test_a_constant_current_leaves_the_inductance_undetermined():
     record = synthesize_electrical(P, MACHINE, motion(4.0), steady, noise=0.01, seed=4)
     result = fit_electrical(record, P)
     assert not result.identifiable["L"]
-    assert "L" in result.reasons
+    # Its interval alone would not say so: the noisy regressor pulls the
+    # estimate towards 0 with a small error. Its term in the voltage does.
+    assert "cannot tell it from noise" in result.reasons["L"]
     assert all(result.identifiable[name] for name in ("K_f", "R", "K_e"))
     assert relative(result.values["R"], MACHINE.R) < 5e-3
 
@@ -110,3 +112,31 @@ def test_errors_name_what_is_missing():
         fit_electrical(record, P, tau_m=-1.0)
     with pytest.raises(InputError, match="at least one record"):
         fit_electrical([], P)
+
+
+def test_the_intervals_hold_with_noise_on_every_channel():
+    # 1 % noise on the measured motion, force, current and voltage, over 60
+    # seeds: the spread of each constant against its stated standard error,
+    # and how often the 95 % interval holds the truth. (A Newey-West
+    # covariance with a short lag window gave K_f a spread of 2.5 times its
+    # standard error here.) L and R read high by about one standard error,
+    # as the filtered derivative of the noisy current is still a noisy
+    # regressor, hence their lower coverage (about 0.85 over 200 seeds,
+    # against 0.92 for K_f and 0.97 for K_e).
+    truth = {"K_f": K_F, "K_e": K_E, "R": MACHINE.R, "L": MACHINE.L}
+    values = {name: [] for name in truth}
+    errors = {name: [] for name in truth}
+    covered = {name: 0 for name in truth}
+    seeds = 60
+    for seed in range(seeds):
+        record = synthesize_electrical(P, MACHINE, motion(), command(), noise=0.01, seed=100 + seed)
+        result = fit_electrical(record, P)
+        for name, value in truth.items():
+            values[name].append(result.values[name])
+            errors[name].append(result.standard_errors[name])
+            low, high = result.confidence_95[name]
+            covered[name] += low <= value <= high
+    for name in truth:
+        ratio = np.std(values[name], ddof=1) / np.mean(errors[name])
+        assert 0.6 < ratio < 1.4, (name, ratio)
+        assert covered[name] / seeds >= (0.7 if name in ("L", "R") else 0.8), (name, covered[name])

@@ -39,10 +39,11 @@ which leaves a linear equation exact (a state-variable filter, as in
 continuous-time system identification); the corner is twice the frequency
 below which 99.9 % of the current's power lies, at most 0.4 of the Nyquist
 frequency, and the filter's settling at each end is dropped. Uncertainties
-are conditional on the mechanical parameters and allow for correlated
-residuals (a Newey-West covariance); the same flags as the mechanical
-fit (a flat direction, an interval wider than a factor 3 either way) and a
-value that is not positive mark a constant as not identifiable.
+are conditional on the mechanical parameters and allow for coloured
+residuals (a covariance estimated in the frequency domain, see
+:func:`_least_squares`); the same flags as the mechanical fit (a flat
+direction, an interval wider than a factor 3 either way) and a value that
+is not positive mark a constant as not identifiable.
 """
 
 from __future__ import annotations
@@ -124,28 +125,22 @@ class _Linear:
     names: tuple[str, ...]
     values: Array
     covariance: Array
-    flat: Array  # bool per unknown: in a flat direction
+    doubts: list[str]  # per unknown: why the data may not determine it, "" if they do
     residual_rms: float
     dof: int
 
 
-def _lagged_products(u: Array, lags: int) -> Array:
-    """``G[l] = sum_t u_t u_{t-l}^T`` for ``l = 0..lags``, by FFT; shape ``(lags+1, p, p)``."""
-    n = u.shape[0]
-    spectrum = np.fft.rfft(u, 2 * n, axis=0)
-    cross = np.fft.irfft(spectrum[:, :, None] * np.conj(spectrum[:, None, :]), 2 * n, axis=0)
-    return np.asarray(cross[: lags + 1])
-
-
 def _least_squares(X: Array, y: Array, names: tuple[str, ...]) -> _Linear:
-    """Least squares with a covariance that allows correlated residuals.
+    """Least squares with a covariance that allows coloured residuals.
 
-    The residuals of these equations are not white: the device filters the
-    noise of the measured motion and current, and the state-variable filter
-    smooths the electrical equation. So the covariance is the Newey-West
-    (Bartlett-kernel) estimate ``(X'X)^-1 S (X'X)^-1``, with ``S`` summing
-    the lagged products of ``x_t e_t`` up to three times the lag where the
-    residual's autocorrelation first falls below 0.05.
+    The residuals of these equations are far from white: the device filters
+    the noise of the measured motion and current (the force equation), and
+    the state-variable filter smooths the electrical one. Their correlation
+    is small at every lag but long, and the regressors are band-limited, so
+    a lag-window (Newey-West) estimate with a short window misses most of
+    it: at 1 % noise on every channel the spread of ``K_f`` was 2.5 times
+    such a standard error. So the covariance is ``(X'X)^-1 S (X'X)^-1`` with
+    ``S = Var(X'e)`` from the frequency domain (:func:`_frequency_sandwich`).
     """
     # Columns scaled to unit norm: the unknowns span many decades.
     norms = np.linalg.norm(X, axis=0)
@@ -157,22 +152,50 @@ def _least_squares(X: Array, y: Array, names: tuple[str, ...]) -> _Linear:
     scaled = (Vt.T * inverse) @ (U.T @ y)
     residual = y - Xs @ scaled
     dof = max(1, y.size - int(np.sum(singular > tolerance)))
-    n = y.size
-    autocorrelation = _lagged_products(residual[:, None], n - 1)[:, 0, 0]
-    autocorrelation = autocorrelation / max(float(autocorrelation[0]), 1e-300)
-    below = np.flatnonzero(autocorrelation < 0.05)
-    lags = int(min(n // 4, 3 * (below[0] if below.size else n)))
-    G = _lagged_products(Xs * residual[:, None], lags)
-    weights = 1.0 - np.arange(1, lags + 1) / (lags + 1.0)
-    S = G[0] + np.einsum("l,lij->ij", weights, G[1:] + np.swapaxes(G[1:], -1, -2))
-    S = S * n / dof
+    S = _frequency_sandwich(Xs, residual) * y.size / dof
     bread = (Vt.T * inverse**2) @ Vt
     cov = bread @ S @ bread / np.outer(norms, norms)
     flat = np.zeros(len(norms), dtype=bool)
     for k in np.flatnonzero(singular <= tolerance):
         flat |= np.abs(Vt[k]) > 0.1
+    # A term far below the residual cannot be told from noise, whatever its
+    # interval says: a regressor that is itself mostly noise (di/dt of a
+    # constant current) is fitted with a value near 0 and a small error.
+    faint = np.sqrt(np.mean((Xs * scaled) ** 2, axis=0)) < 0.1 * np.sqrt(np.mean(residual**2))
+    doubts = [
+        "lies in a flat direction of the fit"
+        if flat[j]
+        else "its term is below a tenth of the residual: the data cannot tell it from noise"
+        if faint[j]
+        else ""
+        for j in range(len(norms))
+    ]
     rms = float(np.sqrt(np.mean(residual**2)) / max(np.sqrt(np.mean(y**2)), 1e-300))
-    return _Linear(names, scaled / norms, cov, flat, rms, dof)
+    return _Linear(names, scaled / norms, cov, doubts, rms, dof)
+
+
+def _frequency_sandwich(X: Array, residual: Array, half_width: int = 8) -> Array:
+    """``Var(X'e)`` for a stationary residual ``e``, independent of ``X``, with a smooth spectrum.
+
+    ``Var(X'e) = sum_{t,s} x_t x_s^T gamma(t - s)``, which with ``2n``-point
+    transforms (zero padding, so no wrap-around) is exactly
+    ``(1 / 2n) sum_k Re(X_k^H X_k) S_k``, ``S_k`` being the transform of
+    the autocovariance ``gamma``. Its estimate is the residual's
+    periodogram ``|E_k|^2 / n``, smoothed over ``2 half_width + 1`` bins (a
+    Daniell window) so that each bin averages several.
+    """
+    n = residual.size
+    E = np.fft.rfft(residual, 2 * n)
+    Xf = np.fft.rfft(X, 2 * n, axis=0)
+    power = np.abs(E) ** 2 / n
+    # Mirrored ends keep the smoothed periodogram's length and level there.
+    padded = np.concatenate([power[half_width:0:-1], power, power[-2 : -half_width - 2 : -1]])
+    window = np.full(2 * half_width + 1, 1.0 / (2 * half_width + 1))
+    smooth = np.convolve(padded, window, "valid")
+    weight = np.full(E.size, 2.0)  # each inner rfft bin stands for its negative twin too
+    weight[0] = weight[-1] = 1.0
+    weighted = Xf * np.sqrt(weight * smooth / (2 * n))[:, None]
+    return np.asarray(np.real(np.conj(weighted).T @ weighted))
 
 
 class _Record:
@@ -309,8 +332,8 @@ def fit_electrical(
         targets.append(r.force - run[0, 0])
     force_fit = _least_squares(np.concatenate(columns), np.concatenate(targets), ("K_f",))
     K_f = float(force_fit.values[0])
-    estimates: dict[str, tuple[float, float, bool]] = {
-        "K_f": (K_f, math.sqrt(max(force_fit.covariance[0, 0], 0.0)), bool(force_fit.flat[0]))
+    estimates: dict[str, tuple[float, float, str]] = {
+        "K_f": (K_f, math.sqrt(max(force_fit.covariance[0, 0], 0.0)), force_fit.doubts[0])
     }
     t_force = float(stats.t.ppf(0.975, force_fit.dof))
     residual_rms = {"force": force_fit.residual_rms}
@@ -341,33 +364,33 @@ def fit_electrical(
         estimates[name] = (
             float(fit.values[j]),
             math.sqrt(max(fit.covariance[j, j], 0.0)),
-            bool(fit.flat[j]),
+            fit.doubts[j],
         )
     assumed: dict[str, str] = {}
     if mode == "shunt":
-        a, se_a, flat_a = estimates["R_total/K_e"]
+        a, se_a, doubt_a = estimates["R_total/K_e"]
         # c_sh = K_f / a; relative errors add in quadrature (independent fits).
         c_sh = K_f / a if a != 0 else math.inf
         rel = math.hypot(estimates["K_f"][1] / abs(K_f), se_a / abs(a)) if a and K_f else math.inf
-        estimates["c_sh"] = (c_sh, abs(c_sh) * rel, flat_a or estimates["K_f"][2])
+        estimates["c_sh"] = (c_sh, abs(c_sh) * rel, doubt_a or estimates["K_f"][2])
         if assume_equal:
             # k_e = k_t in SI, so K_e = K_f: the ratios become absolute values.
-            b, se_b, flat_b = estimates["L/K_e"]
+            b, se_b, doubt_b = estimates["L/K_e"]
             se_K = estimates["K_f"][1]
             estimates["K_e"] = (K_f, se_K, estimates["K_f"][2])
             estimates["R"] = (
                 a * K_f - float(R_ext),  # type: ignore[arg-type]
                 math.hypot(se_a * K_f, a * se_K),
-                flat_a,
+                doubt_a,
             )
-            estimates["L"] = (b * K_f, math.hypot(se_b * K_f, b * se_K), flat_b)
+            estimates["L"] = (b * K_f, math.hypot(se_b * K_f, b * se_K), doubt_b)
             for name in ("K_e", "R", "L"):
                 assumed[name] = "assumes k_e = k_t (lossless conversion, SI units)"
     if tau_m is not None:
         for rotary, linear in (("k_t", "K_f"), ("k_e", "K_e")):
             if linear in estimates:
-                value, se, flat = estimates[linear]
-                estimates[rotary] = (value * tau_m, se * tau_m, flat)
+                value, se, doubt = estimates[linear]
+                estimates[rotary] = (value * tau_m, se * tau_m, doubt)
                 if linear in assumed:
                     assumed[rotary] = assumed[linear]
     return _result(mode, estimates, t_force, t_circuit, assumed, residual_rms)
@@ -375,20 +398,20 @@ def fit_electrical(
 
 def _result(
     mode: str,
-    estimates: dict[str, tuple[float, float, bool]],
+    estimates: dict[str, tuple[float, float, str]],
     t_force: float,
     t_circuit: float,
     assumed: dict[str, str],
     residual_rms: dict[str, float],
 ) -> ElectricalFit:
     values, errors, intervals, identifiable, reasons = {}, {}, {}, {}, {}
-    for name, (value, se, flat) in estimates.items():
+    for name, (value, se, doubt) in estimates.items():
         t = t_force if name in ("K_f", "k_t") else t_circuit
         values[name], errors[name] = value, se
         intervals[name] = (value - t * se, value + t * se)
         why = ""
-        if flat:
-            why = "lies in a flat direction of the fit"
+        if doubt:
+            why = doubt
         elif not value > 0:
             why = f"the estimate {value:.3g} {CONSTANTS[name][0]} is not positive"
         elif t * se > 0.5 * value:
