@@ -380,3 +380,24 @@ def test_a_vehicle_family_broadcasts_against_a_device_family():
         QuarterCar(m_s=300.0, m_u=[40.0, -1.0], k_s=16e3, k_t=190e3)
     with pytest.raises(InputError, match="do not broadcast"):
         QuarterCar(m_s=[300.0, 400.0], m_u=[40.0, 50.0, 60.0], k_s=16e3, k_t=190e3)
+
+
+def test_transmissibilities_of_a_batch_are_those_of_each_design():
+    # A vehicle family (per-design road entry, through the tyre damping)
+    # against a device family: every design's response at once, frequencies
+    # last; fewer designs than frequencies and as many, which a wrong
+    # broadcast would mix up silently.
+    vehicles = QuarterCar(m_s=300.0, m_u=[40.0, 60.0, 80.0], k_s=16e3, k_t=190e3, c_tyre=100.0)
+    devices = Parameters(m_eq=[[5.0], [30.0]], c_eq=300.0, c_1=math.inf, c_m=50.0, k_m=2e5)
+    model = build_ride(vehicles, devices, Law("groundhook", 800.0))
+    for frequencies in ([0.5, 2.0, 11.0], np.logspace(-1, 2, 7)):
+        for quantity in ("body_acceleration", "dynamic_tyre_load", "absorber_force"):
+            batch = transmissibility(model, quantity, frequencies)
+            assert batch.shape == (2, 3, len(frequencies))
+            for index in np.ndindex(2, 3):
+                single = build_ride(
+                    vehicles[index[1]], devices[index[0], 0], Law("groundhook", 800.0)
+                )
+                assert_allclose(
+                    batch[index], transmissibility(single, quantity, frequencies), rtol=1e-12
+                )

@@ -502,6 +502,7 @@ def transmissibility(
 
     ``H(s) = s sum_i (C (sI - A)^-1 B_i + D_i) e^{-s tau_i}``: the road
     displacement's derivative is the input, met at each delay ``tau_i``.
+    Shape ``(f,)``, or ``(..., f)`` for a batch of designs.
     """
     if quantity not in model.outputs:
         allowed = ", ".join(model.outputs)
@@ -515,20 +516,26 @@ def state_response(
 ) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
     """The state per unit road speed, delays included, and the inputs' delay factors.
 
-    Returns ``x`` of shape ``(f, n)``, ``sum_i (sI - A)^-1 B_i e^{-s tau_i}``,
-    and ``e^{-s tau_i}`` of shape ``(f, k)`` (one design).
+    Returns ``x`` of shape ``(..., f, n)``, ``sum_i (sI - A)^-1 B_i e^{-s tau_i}``
+    (the leading axes those of a batch of designs), and ``e^{-s tau_i}`` of
+    shape ``(f, k)``.
     """
     s = 2j * np.pi * np.atleast_1d(np.asarray(frequency_hz, dtype=float))
-    n, k = model.B.shape
-    per_input = np.linalg.solve(
-        s[:, None, None] * np.eye(n) - model.A, np.broadcast_to(model.B, (s.size, n, k))
-    )
+    n, k = model.B.shape[-2:]
+    # One (n, n) system per design and frequency: designs lead, frequencies next.
+    M = s[:, None, None] * np.eye(n) - model.A[..., None, :, :]
+    B = model.B[..., None, :, :] if model.B.ndim > 2 else model.B
+    per_input = np.linalg.solve(M, np.broadcast_to(B, (*M.shape[:-1], k)))
     delay = np.exp(-s[:, None] * np.asarray(model.delays)[None, :])
-    return np.einsum("fnk,fk->fn", per_input, delay), delay
+    return np.einsum("...fnk,fk->...fn", per_input, delay), delay
 
 
 def response(model: RideModel, quantity: str, frequency_hz: ArrayLike) -> NDArray[np.complex128]:
-    """Response of ``quantity`` per unit road speed, delays included (one design)."""
+    """Response of ``quantity`` per unit road speed, delays included, shape ``(..., f)``."""
     C, D = model.outputs[quantity]
     x, delay = state_response(model, frequency_hz)
-    return np.asarray(x @ C + delay @ D, dtype=np.complex128)
+    # C and D may be shared (n,), (k,) or per design (..., n), (..., k).
+    direct = np.sum(delay * np.asarray(D)[..., None, :], axis=-1)
+    return np.asarray(
+        np.sum(x * np.asarray(C)[..., None, :], axis=-1) + direct, dtype=np.complex128
+    )
