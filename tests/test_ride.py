@@ -376,6 +376,9 @@ def test_a_vehicle_family_broadcasts_against_a_device_family():
         build_ride(
             vehicles, Parameters(m_eq=[1.0, 2.0, 3.0], c_eq=1.0, c_1=math.inf, c_m=1.0, k_m=1e5)
         )
+    assert np.array_equal(build_ride(vehicles, devices, law).stable(), batch.stable)
+    with pytest.raises(InputError, match="unstable_modes takes one design"):
+        build_ride(vehicles, devices, law).unstable_modes()
     with pytest.raises(InputError, match=r"m_u = -1.0 kg"):
         QuarterCar(m_s=300.0, m_u=[40.0, -1.0], k_s=16e3, k_t=190e3)
     with pytest.raises(InputError, match="do not broadcast"):

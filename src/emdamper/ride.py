@@ -194,8 +194,14 @@ class RideModel:
     def unstable_modes(self) -> list[dict[str, float]]:
         """Modes with a non-negative real part: frequency [Hz] and growth rate [1/s].
 
-        A complex pair is one mode (reported once, from its upper pole).
+        A complex pair is one mode (reported once, from its upper pole). One
+        design; a batch takes :meth:`stable`.
         """
+        if self.A.ndim > 2:
+            raise InputError(
+                f"unstable_modes takes one design, not a batch of shape {self.A.shape[:-2]}: "
+                "use stable() for a batch, or index the family"
+            )
         poles = self.poles()
         scale = max(1.0, float(np.max(np.abs(poles))))
         return [
