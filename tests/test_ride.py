@@ -404,3 +404,40 @@ def test_transmissibilities_of_a_batch_are_those_of_each_design():
                 assert_allclose(
                     batch[index], transmissibility(single, quantity, frequencies), rtol=1e-12
                 )
+
+
+def test_the_compiled_covariance_of_dense_random_loops():
+    # Away from the vehicle's sparsity: dense random loops of 3 to 8 states,
+    # stable (spectrum shifted left) and unstable, against scipy's
+    # Bartels-Stewart solution and against the Wk filter's states appended.
+    from scipy.linalg import solve_continuous_lyapunov
+
+    from emdamper._compiled import stationary_moments
+    from emdamper.comfort import weighting
+    from emdamper.ride_metrics import _filter_constants
+
+    rng = np.random.default_rng(11)
+    modes, kappa, direct = _filter_constants(("Wk", "Wd"))
+    Af, Bf, Cf, Df = weighting("Wk").state_space()
+    for n in range(3, 9):
+        count = 12
+        A = rng.normal(size=(count, n, n)) * 10 ** rng.uniform(0, 2, size=(count, 1, 1))
+        shift = np.max(np.linalg.eigvals(A).real, axis=-1) + rng.uniform(-1, 1, count)
+        A -= shift[:, None, None] * np.eye(n)  # about half of them stable
+        b, c = rng.normal(size=(count, n)), rng.normal(size=(count, n))
+        P = np.empty((count, n, n))
+        weighted = np.empty((count, 2))
+        stable = np.empty(count, dtype=bool)
+        stationary_moments(A, b, 0.7, c, modes, kappa, direct, 3, P, weighted, stable)
+        expected = np.all(np.linalg.eigvals(A).real < 0, axis=-1)
+        assert np.array_equal(stable, expected)
+        assert 0 < stable.sum() < count
+        for k in np.flatnonzero(stable):
+            exact = solve_continuous_lyapunov(A[k], -0.7 * np.outer(b[k], b[k]))
+            assert_allclose(P[k], exact, rtol=1e-7, atol=1e-9 * np.max(np.abs(exact)))
+            big = np.block([[A[k], np.zeros((n, Af.shape[0]))], [Bf @ c[k][None, :], Af]])
+            B_big = np.concatenate([b[k], np.zeros(Af.shape[0])])
+            C_big = np.concatenate([Df[0, 0] * c[k], Cf[0]])
+            full = solve_continuous_lyapunov(big, -0.7 * np.outer(B_big, B_big))
+            assert_allclose(weighted[k, 0], C_big @ full @ C_big, rtol=1e-7)
+        assert np.all(np.isnan(P[~stable])) and np.all(np.isnan(weighted[~stable]))
