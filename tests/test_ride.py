@@ -441,3 +441,59 @@ def test_the_compiled_covariance_of_dense_random_loops():
             full = solve_continuous_lyapunov(big, -0.7 * np.outer(B_big, B_big))
             assert_allclose(weighted[k, 0], C_big @ full @ C_big, rtol=1e-7)
         assert np.all(np.isnan(P[~stable])) and np.all(np.isnan(weighted[~stable]))
+
+
+def test_indexing_a_batch_gives_the_single_design():
+    vehicles = QuarterCar(m_s=300.0, m_u=[40.0, 60.0, 80.0], k_s=16e3, k_t=190e3, c_tyre=100.0)
+    devices = Parameters(m_eq=[[5.0], [30.0]], c_eq=300.0, c_1=math.inf, c_m=50.0, k_m=2e5)
+    law = Law("viscous", 3000.0)
+    batch = build_ride(vehicles, devices, law)
+    for index in np.ndindex(2, 3):
+        picked = batch[index]
+        single = build_ride(vehicles[index[1]], devices[index[0], 0], law)
+        for name in ("A", "B", "energy_weights", "static_load", "harvest"):
+            assert_allclose(getattr(picked, name), getattr(single, name), err_msg=name)
+        for name, (C, D) in single.outputs.items():
+            assert_allclose(picked.outputs[name][0], C, err_msg=name)
+            assert_allclose(picked.outputs[name][1], D, err_msg=name)
+        for name, Q in single.powers.items():
+            assert_allclose(picked.powers[name], Q, err_msg=name)
+        assert picked.unstable_modes() == single.unstable_modes()
+    assert batch[1].A.shape == (3, 6, 6)
+    with pytest.raises(InputError, match="one design"):
+        batch[0, 0][0]
+
+
+def test_a_batch_on_a_road_of_any_waviness(monkeypatch):
+    # w != 2: the spectral route over the batch (one solve per design and
+    # frequency) against each design's own; also when the batch is too
+    # large to hold at once and is taken along its first axis.
+    import emdamper.ride_metrics as ride_metrics_module
+
+    vehicles = QuarterCar(m_s=300.0, m_u=[40.0, 60.0, 80.0], k_s=16e3, k_t=190e3, c_s=300.0)
+    devices = Parameters(m_eq=[[5.0], [30.0]], c_eq=300.0, c_1=math.inf, c_m=50.0, k_m=2e5)
+    law = Law("skyhook", 1500.0)
+    model = build_ride(vehicles, devices, law)
+    batch = ride_metrics(model, "C", 20.0, w=2.5)
+    assert batch.method == "spectral" and batch.body_acceleration_rms.shape == (2, 3)
+    monkeypatch.setattr(ride_metrics_module, "_SPECTRAL_BUDGET", 1.0)
+    taken = ride_metrics(model, "C", 20.0, w=2.5)
+    for index in np.ndindex(2, 3):
+        single = ride_metrics(
+            build_ride(vehicles[index[1]], devices[index[0], 0], law), "C", 20.0, w=2.5
+        )
+        assert bool(batch.stable[index]) == single.stable
+        for key in (
+            "body_acceleration_rms",
+            "weighted_body_acceleration_rms",
+            "weighted_body_acceleration_rms_wd",
+            "dynamic_load_ratio",
+            "mean_power_dissipated",
+            "mean_power_harvestable",
+        ):
+            assert_allclose(
+                getattr(batch, key)[index], getattr(single, key), rtol=1e-10, err_msg=key
+            )
+            assert_allclose(
+                getattr(taken, key)[index], getattr(single, key), rtol=1e-10, err_msg=key
+            )

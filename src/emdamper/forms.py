@@ -15,6 +15,7 @@ transforming 1e4 matrices per power.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -63,6 +64,27 @@ class QuadraticForm:
             aT = a @ T
             terms.append((c, aT, aT if b is a else b @ T))  # squares stay squares
         return QuadraticForm(tuple(terms))
+
+    def select(self, take: Callable[[Any, int], Any]) -> QuadraticForm:
+        """The form with ``take(x, tail)`` applied to each weight (``tail = 0``) and row (1).
+
+        ``tail`` is the number of trailing axes that belong to one design,
+        so that ``take`` can index the designs' axes (``RideModel[...]``).
+        """
+        return QuadraticForm(tuple((take(c, 0), take(a, 1), take(b, 1)) for c, a, b in self.terms))
+
+    def hermitian(self, x: Any) -> Any:
+        """``Re(x^H Q x)`` at each frequency, for phasors ``x`` of shape ``(..., f, size)``.
+
+        With ``x`` the variables per unit input, this integrated against the
+        input's PSD gives the mean power.
+        """
+        total: Any = 0.0
+        for c, a, b in self.terms:
+            total = total + np.asarray(c)[..., None] * np.real(
+                np.conj(np.sum(x * a[..., None, :], -1)) * np.sum(x * b[..., None, :], -1)
+            )
+        return total
 
     def matrix(self) -> Array:
         """The symmetric ``Q`` with ``p = w^T Q w``, shape ``(..., size, size)``."""

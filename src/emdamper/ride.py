@@ -155,7 +155,9 @@ class RideModel:
         design for a vehicle family).
     energy_weights : numpy.ndarray
         Per state, the weight of its square in the stored energy (0 when it
-        stores none): they scale the time discretisation.
+        stores none): they scale the time discretisation. ``(..., n)``.
+
+    A batch indexes like an array: ``model[i]`` is design ``i``.
 
     """
 
@@ -170,6 +172,35 @@ class RideModel:
     static_load: Any = math.nan
     energy_weights: Array | None = None
     open_loop: OpenLoop | None = None
+
+    def __getitem__(self, index: Any) -> RideModel:
+        """One design (or a sub-batch) of a batch, by NumPy index on the designs' axes."""
+        shape = self.A.shape[:-2]
+        if not shape:
+            raise InputError("this model is one design: there are no designs to index")
+
+        def take(x: Any, tail: int) -> Any:
+            # Arrays shared by the designs have no leading axes: keep them.
+            x = np.asarray(x)
+            if x.ndim <= tail:
+                return x
+            return np.broadcast_to(x, (*shape, *x.shape[x.ndim - tail :]))[index]
+
+        vehicle = self.vehicle
+        if getattr(vehicle, "shape", ()) != ():
+            fields = {k: take(v, 0) for k, v in vehicle.parameters().items()}
+            vehicle = type(vehicle)(**fields, name=vehicle.name, description=vehicle.description)
+        return dataclasses.replace(
+            self,
+            A=take(self.A, 2),
+            B=take(self.B, 2),
+            outputs={name: (take(C, 1), take(D, 1)) for name, (C, D) in self.outputs.items()},
+            forms={name: form.select(take) for name, form in self.forms.items()},
+            harvest_form=None if self.harvest_form is None else self.harvest_form.select(take),
+            vehicle=vehicle,
+            static_load=take(self.static_load, 0),
+            energy_weights=None if self.energy_weights is None else take(self.energy_weights, 1),
+        )
 
     @functools.cached_property
     def powers(self) -> dict[str, Array]:
@@ -388,10 +419,9 @@ def build_ride(
         "actuator_force": (corner.actuator, zero),
     }
     forms = {"passive_damper": QuadraticForm.product(v_row, v_row, c_s[..., 0]), **corner.forms}
-    weights = None  # time runs take one design
-    if shape == ():
-        weights = np.zeros(n)
-        weights[[_SD, _VS, _TD, _VU]] = 0.5 * np.array([q.k_s, q.m_s, q.k_t, q.m_u])
+    weights = np.zeros((*shape, n))
+    for index, value in zip((_SD, _VS, _TD, _VU), (k_s, m_s, k_t, m_u), strict=True):
+        weights[..., index] = 0.5 * value[..., 0]
     limited = corner.law is not None and shape == () and mode != "shunt"
     open_loop = _open_quarter_car(q, corner, n, B, A) if limited else None
     return RideModel(

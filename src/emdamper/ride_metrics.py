@@ -37,7 +37,7 @@ from emdamper.comfort import comfort_band, weighting
 from emdamper.errors import InputError
 from emdamper.forms import bilinear
 from emdamper.parameters import validate_value
-from emdamper.ride import RideModel, response, state_response
+from emdamper.ride import RideModel, state_response
 from emdamper.road import N0, _roughness, _waviness, velocity_psd
 
 __all__ = ["RideMetrics", "ride_metrics"]
@@ -183,8 +183,6 @@ def ride_metrics(
     batch = model.A.ndim > 2
     if batch and model.B.shape[-1] != 1:
         raise InputError("a batch of designs takes a quarter car (one road input)")
-    if batch and method != "lyapunov":
-        raise InputError("a batch of designs takes the Lyapunov route (w = 2)")
     unstable = [] if batch else model.unstable_modes()
     if unstable:
         nan = math.nan
@@ -199,10 +197,11 @@ def ride_metrics(
         rms, mean = _spectral(
             model, lambda f: velocity_psd(f, speed, G0, w), (n_band[0] * speed, n_band[1] * speed)
         )
+        if batch:
+            stable = model.stable()
     weighted = {name: rms[name] for name in ("Wk", "Wd")}
     if batch:
-        # Designs with an unstable loop have no stationary metrics (the modal
-        # route has their poles already).
+        # Designs with an unstable loop have no stationary metrics.
         rms = {k: np.where(stable, v, np.nan) for k, v in rms.items()}
         mean = {k: np.where(stable, v, np.nan) for k, v in mean.items()}
         weighted = {name: rms[name] for name in ("Wk", "Wd")}
@@ -384,31 +383,48 @@ def _plain(value: Any) -> Any:
     return float(array) if array.ndim == 0 else array
 
 
+#: The most complex numbers the spectral route of a batch holds at once
+#: (about 1 GB); a larger batch is taken along its first axis.
+_SPECTRAL_BUDGET = 6e7
+
+
 def _spectral(
     model: RideModel, psd: Any, band: tuple[float, float]
-) -> tuple[dict[str, float], dict[str, float]]:
+) -> tuple[dict[str, Any], dict[str, Any]]:
     # int g(f) df = int g(f) f d(ln f) on a log grid fine enough to resolve
     # resonances with damping ratios down to ~1e-3 (200 points per decade).
     f = np.logspace(
         math.log10(band[0]), math.log10(band[1]), int(200 * math.log10(band[1] / band[0])) + 2
     )
+    shape, n = model.A.shape[:-2], model.A.shape[-1]
+    if shape and math.prod(shape) * f.size * n * n > _SPECTRAL_BUDGET:
+        parts = [_spectral(model[i], psd, band) for i in range(shape[0])]
+        return tuple(  # type: ignore[return-value]
+            {name: np.stack([part[k][name] for part in parts]) for name in parts[0][k]}
+            for k in range(2)
+        )
     G = psd(f)
 
-    def integral(values: Array) -> float:
-        return float(np.trapezoid(values * G * f, np.log(f)))
+    def integral(values: Array) -> Any:
+        return _plain(np.trapezoid(values * G * f, np.log(f), axis=-1))
+
+    # One solve per design and frequency; every output is a combination.
+    x, delay = state_response(model, f)
+
+    def output(C: Array, D: Array) -> Any:
+        return np.sum(x * np.asarray(C)[..., None, :], -1) + np.sum(
+            delay * np.asarray(D)[..., None, :], -1
+        )
 
     rms = {
-        name: math.sqrt(integral(np.abs(response(model, name, f)) ** 2)) for name in model.outputs
+        name: np.sqrt(integral(np.abs(output(C, D)) ** 2)) for name, (C, D) in model.outputs.items()
     }
-    acc = response(model, "body_acceleration", f)
+    acc = output(*model.outputs["body_acceleration"])
     for name in ("Wk", "Wd"):
-        rms[name] = math.sqrt(integral(np.abs(acc * weighting(name)(f)) ** 2))
-    x, _ = state_response(model, f)
-    # Mean of x^T Q x for a real symmetric Q: int Re(x^H Q x) G df.
-    mean = {
-        name: integral(np.real(np.einsum("fi,ij,fj->f", np.conj(x), Q, x)))
-        for name, Q in model.powers.items()
-    }
-    if model.harvest is not None:
-        mean["harvest"] = integral(np.real(np.einsum("fi,ij,fj->f", np.conj(x), model.harvest, x)))
+        rms[name] = np.sqrt(integral(np.abs(acc * weighting(name)(f)) ** 2))
+    rms = {name: _plain(value) for name, value in rms.items()}
+    # Mean of a power: int Re(x^H Q x) G df.
+    mean = {name: integral(form.hermitian(x)) for name, form in model.forms.items()}
+    if model.harvest_form is not None:
+        mean["harvest"] = integral(model.harvest_form.hermitian(x))
     return rms, mean
