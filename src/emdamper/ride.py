@@ -50,6 +50,7 @@ __all__ = [
     "OpenLoop",
     "RideModel",
     "build_ride",
+    "output_response",
     "response",
     "state_response",
     "transmissibility",
@@ -418,10 +419,10 @@ def build_ride(
         "absorber_force": (force, zero),
         "actuator_force": (corner.actuator, zero),
     }
-    forms = {"passive_damper": QuadraticForm.product(v_row, v_row, c_s[..., 0]), **corner.forms}
+    forms = {"passive_damper": QuadraticForm.product(v_row, v_row, q.c_s), **corner.forms}
     weights = np.zeros((*shape, n))
-    for index, value in zip((_SD, _VS, _TD, _VU), (k_s, m_s, k_t, m_u), strict=True):
-        weights[..., index] = 0.5 * value[..., 0]
+    for index, value in zip((_SD, _VS, _TD, _VU), (q.k_s, q.m_s, q.k_t, q.m_u), strict=True):
+        weights[..., index] = 0.5 * value
     limited = corner.law is not None and shape == () and mode != "shunt"
     open_loop = _open_quarter_car(q, corner, n, B, A) if limited else None
     return RideModel(
@@ -568,9 +569,16 @@ def state_response(
 
 def response(model: RideModel, quantity: str, frequency_hz: ArrayLike) -> NDArray[np.complex128]:
     """Response of ``quantity`` per unit road speed, delays included, shape ``(..., f)``."""
-    C, D = model.outputs[quantity]
     x, delay = state_response(model, frequency_hz)
-    # C and D may be shared (n,), (k,) or per design (..., n), (..., k).
+    return output_response(x, delay, *model.outputs[quantity])
+
+
+def output_response(x: Any, delay: Any, C: Array, D: Array) -> NDArray[np.complex128]:
+    """``C x + D . delay`` at each frequency, from :func:`state_response`'s two results.
+
+    ``C`` and ``D`` may be shared (``(n,)``, ``(k,)``) or per design
+    (``(..., n)``, ``(..., k)``); the result has shape ``(..., f)``.
+    """
     direct = np.sum(delay * np.asarray(D)[..., None, :], axis=-1)
     return np.asarray(
         np.sum(x * np.asarray(C)[..., None, :], axis=-1) + direct, dtype=np.complex128

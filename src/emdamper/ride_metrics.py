@@ -37,7 +37,7 @@ from emdamper.comfort import comfort_band, weighting
 from emdamper.errors import InputError
 from emdamper.forms import bilinear
 from emdamper.parameters import validate_value
-from emdamper.ride import RideModel, state_response
+from emdamper.ride import RideModel, output_response, state_response
 from emdamper.road import N0, _roughness, _waviness, velocity_psd
 
 __all__ = ["RideMetrics", "ride_metrics"]
@@ -410,16 +410,11 @@ def _spectral(
 
     # One solve per design and frequency; every output is a combination.
     x, delay = state_response(model, f)
-
-    def output(C: Array, D: Array) -> Any:
-        return np.sum(x * np.asarray(C)[..., None, :], -1) + np.sum(
-            delay * np.asarray(D)[..., None, :], -1
-        )
-
     rms = {
-        name: np.sqrt(integral(np.abs(output(C, D)) ** 2)) for name, (C, D) in model.outputs.items()
+        name: np.sqrt(integral(np.abs(output_response(x, delay, C, D)) ** 2))
+        for name, (C, D) in model.outputs.items()
     }
-    acc = output(*model.outputs["body_acceleration"])
+    acc = output_response(x, delay, *model.outputs["body_acceleration"])
     for name in ("Wk", "Wd"):
         rms[name] = np.sqrt(integral(np.abs(acc * weighting(name)(f)) ** 2))
     rms = {name: _plain(value) for name, value in rms.items()}
