@@ -27,15 +27,15 @@ from scipy import optimize
 
 from emdamper import EHA
 from emdamper.identification import (
-    _initial_guess,
     fit_frequency,
+    fit_time,
     records_to_frequency,
     synthesize_dyno,
     synthesize_frequency,
 )
+from emdamper.identification.frequency_fit import _initial_guess
 from emdamper.network import transfer_function
 from emdamper.parameters import Parameters
-from emdamper.time_fit import fit_time
 from timing import best_time
 
 NAMES = ("m_eq", "c_eq", "c_1", "c_m", "k_m")

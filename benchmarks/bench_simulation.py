@@ -20,9 +20,7 @@ import numpy as np
 from scipy import signal
 
 from emdamper import ROT, Parameters, state_space
-from emdamper.discretization import discretize
-from emdamper.plant import build_plant
-from emdamper.simulation import Limits, simulate
+from emdamper.simulation import Limits, build_plant, discretize, simulate
 from timing import best_time
 
 
@@ -118,8 +116,7 @@ def bench_batch(devices: int, samples: int) -> float:
 
 
 def bench_nonlinear(samples: int) -> float:
-    from emdamper.nonlinear import run_nonlinear
-    from emdamper.simulation import _run_linear
+    from emdamper.simulation.engine import run_linear, run_nonlinear
 
     p = ROT.parameters
     t = np.arange(samples) * 1e-4
@@ -133,7 +130,7 @@ def bench_nonlinear(samples: int) -> float:
     U[0, :, 0] = v
     index, x0 = np.zeros(1, dtype=np.int64), np.zeros((1, 2))
     args = (U, "foh", x0, index, index)
-    linear_engine = best_time(lambda: _run_linear(discrete, *args, None))
+    linear_engine = best_time(lambda: run_linear(discrete, *args, None))
     nonlinear_engine = best_time(
         lambda: run_nonlinear(discrete, plant, *args, 3000.0, "free-end", limits, None)
     )

@@ -26,13 +26,17 @@ import numba
 import numpy as np
 
 from emdamper import ROT, Parameters
-from emdamper.comfort import weighting
-from emdamper.plant import build_plant
-from emdamper.ride import Law, build_ride
-from emdamper.ride_metrics import ride_metrics
-from emdamper.ride_simulation import simulate_ride
-from emdamper.road import random_road
-from emdamper.vehicle import QuarterCar, quarter_car
+from emdamper.simulation import build_plant
+from emdamper.vehicle import (
+    Law,
+    QuarterCar,
+    build_ride,
+    quarter_car,
+    random_road,
+    ride_metrics,
+    simulate_ride,
+    weighting,
+)
 from timing import best_time
 
 

@@ -249,10 +249,10 @@ def test_a_broadband_record_takes_the_direct_route_through_the_cli(capsys, tmp_p
 def test_fit_machine_reports_the_electrical_constants(capsys, tmp_path):
     # A driven machine's record (current loop, voltage measured), noise-free;
     # the constants come back to 1e-3 (the current's hold between samples).
-    from emdamper.electrical_fit import synthesize_electrical
+    from emdamper.identification import synthesize_electrical
     from emdamper.io.records import record_to_csv
     from emdamper.machine import Machine
-    from emdamper.signals import band_limited_noise
+    from emdamper.simulation import band_limited_noise
 
     machine = Machine(k_t=0.5, k_e=0.5, R=0.8, L=2e-3, tau_m=0.01, bandwidth_hz=200.0)
     motion = band_limited_noise(0.1, 0.5, 100.0, 1.0, 1e-4, seed=1)

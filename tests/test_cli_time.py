@@ -6,9 +6,7 @@ from numpy.testing import assert_allclose
 
 from emdamper import ROT
 from emdamper.cli import main
-from emdamper.dyno import dyno
-from emdamper.signals import sine
-from emdamper.simulation import simulate
+from emdamper.simulation import dyno, simulate, sine
 
 SUMMARY = {
     "peak_force",

@@ -7,9 +7,7 @@ from numpy.testing import assert_allclose
 from emdamper import ROT, InputError
 from emdamper.cli import main
 from emdamper.io.vehicles import load_vehicle, vehicle_from_toml
-from emdamper.ride import Law, build_ride, transmissibility
-from emdamper.ride_metrics import ride_metrics
-from emdamper.vehicle import quarter_car
+from emdamper.vehicle import Law, build_ride, quarter_car, ride_metrics, transmissibility
 
 CONTRACT = {
     "body_acceleration_rms",

@@ -3,7 +3,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from emdamper import InputError
-from emdamper.comfort import comfort_band, weighting
+from emdamper.vehicle import comfort_band, weighting
 from tolerances import PUBLISHED
 
 # ISO 2631-1:1997, Table 3: weighting factors x 1000 at the one-third-octave

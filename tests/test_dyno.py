@@ -5,9 +5,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from emdamper import EHA, ROT, InputError, evaluate
-from emdamper.dyno import dyno, sinusoidal_power
 from emdamper.machine import Machine, shunted_impedance
-from emdamper.simulation import Limits
+from emdamper.simulation import Limits, dyno, sinusoidal_power
 
 FREQUENCIES = [0.5, 2.0, 5.0, 12.0]
 

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from emdamper import ROT
-from emdamper.electrical_fit import fit_electrical, synthesize_electrical
 from emdamper.errors import InputError
+from emdamper.identification import fit_electrical, synthesize_electrical
 from emdamper.io.records import record_from_csv, record_to_csv
 from emdamper.machine import Machine
-from emdamper.signals import Record, band_limited_noise
+from emdamper.simulation import Record, band_limited_noise
 
 P = ROT.parameters
 MACHINE = Machine(k_t=0.5, k_e=0.5, R=0.8, L=2e-3, tau_m=0.01, bandwidth_hz=200.0)

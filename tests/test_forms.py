@@ -1,7 +1,8 @@
 import numpy as np
 from numpy.testing import assert_allclose
 
-from emdamper.forms import QuadraticForm, bilinear
+from emdamper.simulation import QuadraticForm
+from emdamper.simulation.forms import bilinear
 
 
 def random_form(rng, shape=(), size=5):

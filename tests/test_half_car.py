@@ -5,11 +5,17 @@ import pytest
 from numpy.testing import assert_allclose
 
 from emdamper import EHA, ROT, InputError
-from emdamper.half_car import HalfCar, build_half_ride, half_car
 from emdamper.io.vehicles import vehicle_from_toml
-from emdamper.ride import Law, build_ride, transmissibility
-from emdamper.ride_metrics import ride_metrics
-from emdamper.vehicle import QuarterCar
+from emdamper.vehicle import (
+    HalfCar,
+    Law,
+    QuarterCar,
+    build_half_ride,
+    build_ride,
+    half_car,
+    ride_metrics,
+    transmissibility,
+)
 
 V = 20.0
 DECOUPLED = HalfCar(
@@ -127,8 +133,7 @@ def test_heave_cancels_where_the_wheelbase_is_half_a_wavelength():
 
 
 def test_time_domain_half_car_with_the_exact_rear_road():
-    from emdamper.ride_simulation import simulate_ride
-    from emdamper.road import random_road
+    from emdamper.vehicle import random_road, simulate_ride
 
     car = half_car("passenger-half")
     model = build_half_ride(car, ROT.parameters, ROT.parameters, V, Law("viscous", 1000.0))
@@ -171,9 +176,8 @@ def test_half_car_files_and_checks(tmp_path):
 
 
 def test_limited_machines_at_both_axles():
-    from emdamper.ride_simulation import simulate_ride
-    from emdamper.road import random_road
     from emdamper.simulation import Limits
+    from emdamper.vehicle import random_road, simulate_ride
 
     car = half_car("passenger-half")
     model = build_half_ride(car, ROT.parameters, EHA.parameters, V, Law("skyhook", 2500.0))
@@ -210,9 +214,8 @@ def test_limited_machines_at_both_axles():
 
 
 def test_a_half_car_with_one_absorber_limits_only_that_machine():
-    from emdamper.ride_simulation import simulate_ride
-    from emdamper.road import random_road
     from emdamper.simulation import Limits
+    from emdamper.vehicle import random_road, simulate_ride
 
     car = half_car("passenger-half")
     model = build_half_ride(car, "ideal", ROT.parameters, V, Law("viscous", 1500.0))

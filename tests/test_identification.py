@@ -13,7 +13,7 @@ from emdamper.identification import (
     synthesize_frequency,
 )
 from emdamper.network import evaluate
-from emdamper.signals import Record
+from emdamper.simulation import Record
 from recovery import NAMES, assert_recovered
 
 F = np.logspace(-1, 3, 200)

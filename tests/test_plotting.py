@@ -58,10 +58,7 @@ def test_plotting_never_touches_pyplot():
 
 def test_time_histories_of_a_ride_run():
     from emdamper import EHA as device
-    from emdamper.ride import Law, build_ride
-    from emdamper.ride_simulation import simulate_ride
-    from emdamper.road import bump
-    from emdamper.vehicle import quarter_car
+    from emdamper.vehicle import Law, build_ride, bump, quarter_car, simulate_ride
 
     run = simulate_ride(
         build_ride(quarter_car("matlab"), device.parameters, Law("viscous", 800.0)),

@@ -7,8 +7,7 @@ from emdamper import ROT, InputError
 from emdamper.io.machines import machine_from_toml, machine_to_toml, read_machine
 from emdamper.io.records import read_record, record_from_csv, record_to_csv, simulation_to_csv
 from emdamper.machine import Machine
-from emdamper.signals import sine
-from emdamper.simulation import simulate
+from emdamper.simulation import simulate, sine
 
 GOOD = "time,velocity,actuator_force\n0.0,0.1,5\n0.001,0.2,6\n0.002,0.3,7\n"
 

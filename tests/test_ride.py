@@ -5,9 +5,14 @@ import pytest
 from numpy.testing import assert_allclose
 
 from emdamper import EHA, ROT, InputError, Parameters, features
-from emdamper.ride import Law, build_ride, transmissibility
-from emdamper.ride_metrics import ride_metrics
-from emdamper.vehicle import QuarterCar, quarter_car
+from emdamper.vehicle import (
+    Law,
+    QuarterCar,
+    build_ride,
+    quarter_car,
+    ride_metrics,
+    transmissibility,
+)
 
 CAR = quarter_car("matlab")
 
@@ -130,8 +135,7 @@ def test_bad_ride_inputs():
 
 
 def test_time_domain_run_reproduces_the_stationary_metrics():
-    from emdamper.ride_simulation import simulate_ride
-    from emdamper.road import random_road
+    from emdamper.vehicle import random_road, simulate_ride
 
     model = build_ride(CAR, ROT.parameters, Law("viscous", 1500.0))
     exact = ride_metrics(model, "C", 20.0)
@@ -154,8 +158,7 @@ def test_time_domain_run_reproduces_the_stationary_metrics():
 
 
 def test_events_and_refusals_in_the_time_domain():
-    from emdamper.ride_simulation import simulate_ride
-    from emdamper.road import bump
+    from emdamper.vehicle import bump, simulate_ride
 
     model = build_ride(CAR, EHA.parameters, Law("skyhook", 2000.0))
     run = simulate_ride(model, bump(0.05, 0.5, 10.0, 8.0, 1e-4))
@@ -166,7 +169,7 @@ def test_events_and_refusals_in_the_time_domain():
         < 1e-4 * np.abs(run.signals["suspension_deflection"]).max()
     )
     # A sine sweep of the road: the suspension follows the transmissibility.
-    from emdamper.signals import sweep
+    from emdamper.simulation import sweep
 
     swept = simulate_ride(model, sweep(0.005, 0.5, 20.0, 20.0, 1e-3, kind="logarithmic"))
     assert np.max(np.abs(swept.signals["suspension_deflection"])) > 0
@@ -213,9 +216,8 @@ def test_a_batch_of_designs_matches_single_designs(law):
 
 def test_limited_machine_in_the_vehicle():
     from emdamper.machine import Machine
-    from emdamper.ride_simulation import simulate_ride
-    from emdamper.road import random_road
     from emdamper.simulation import Limits
+    from emdamper.vehicle import random_road, simulate_ride
 
     model = build_ride(CAR, ROT.parameters, Law("skyhook", 2500.0))
     loop = model.open_loop
@@ -313,7 +315,7 @@ def test_the_batch_route_holds_its_digits_on_a_stiff_design():
     # design was off by 1e-9 here and by 3e-8 on the family of the test
     # above, which is why that test allows 1e-6.
     from emdamper.machine import Machine
-    from emdamper.ride_metrics import _weighted
+    from emdamper.vehicle.metrics import _weighted
     from reference import variance_40_digits
 
     car = QuarterCar(m_s=300.0, m_u=60.0, k_s=16e3, k_t=190e3, c_s=300.0)
@@ -412,9 +414,9 @@ def test_the_compiled_covariance_of_dense_random_loops():
     # Bartels-Stewart solution and against the Wk filter's states appended.
     from scipy.linalg import solve_continuous_lyapunov
 
-    from emdamper._compiled import stationary_moments
-    from emdamper.comfort import weighting
-    from emdamper.ride_metrics import _filter_constants
+    from emdamper.vehicle import weighting
+    from emdamper.vehicle._kernels import stationary_moments
+    from emdamper.vehicle.metrics import _filter_constants
 
     rng = np.random.default_rng(11)
     modes, kappa, direct = _filter_constants(("Wk", "Wd"))
@@ -468,7 +470,7 @@ def test_a_batch_on_a_road_of_any_waviness(monkeypatch):
     # w != 2: the spectral route over the batch (one solve per design and
     # frequency) against each design's own; also when the batch is too
     # large to hold at once and is taken along its first axis.
-    import emdamper.ride_metrics as ride_metrics_module
+    import emdamper.vehicle.metrics as ride_metrics_module
 
     vehicles = QuarterCar(m_s=300.0, m_u=[40.0, 60.0, 80.0], k_s=16e3, k_t=190e3, c_s=300.0)
     devices = Parameters(m_eq=[[5.0], [30.0]], c_eq=300.0, c_1=math.inf, c_m=50.0, k_m=2e5)

@@ -6,7 +6,7 @@ from numpy.testing import assert_allclose
 from scipy import integrate, signal
 
 from emdamper import InputError
-from emdamper.road import (
+from emdamper.vehicle import (
     bump,
     class_roughness,
     displacement_psd,

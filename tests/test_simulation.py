@@ -9,8 +9,17 @@ from scipy import signal
 
 from emdamper import EHA, ROT, InputError, Parameters, evaluate, state_space
 from emdamper.machine import Machine, shunted_impedance
-from emdamper.signals import band_limited_noise, multisine, ramp, sine, step, sweep
-from emdamper.simulation import Limits, check_time, simulate
+from emdamper.simulation import (
+    Limits,
+    band_limited_noise,
+    check_time,
+    multisine,
+    ramp,
+    simulate,
+    sine,
+    step,
+    sweep,
+)
 from strategies import log_uniform, parameters
 from tolerances import NUMERIC, SIMULATION
 

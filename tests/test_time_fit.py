@@ -11,14 +11,17 @@ from numpy.testing import assert_allclose
 from emdamper import EHA, ROT, Parameters
 from emdamper.errors import InputError
 from emdamper.identification import (
-    NAMES,
     fit_frequency,
+    fit_time,
+    record_spectra,
+    records_data,
     records_to_frequency,
     synthesize_dyno,
+    synthesize_record,
 )
+from emdamper.identification.fitting import NAMES
 from emdamper.network import evaluate
-from emdamper.signals import Record, band_limited_noise, sweep
-from emdamper.time_fit import fit_time, record_spectra, records_data, synthesize_record
+from emdamper.simulation import Record, band_limited_noise, sweep
 from recovery import assert_recovered
 
 

@@ -1,13 +1,18 @@
 """emdamper: dynamics of electromagnetic shock absorbers.
 
-The generalized five-parameter model of ``MODEL.md``: an equivalent mass and
-damping, a leakage damping and a compliant transmission between an ideal
-force source and the suspension. The pipeline::
+The generalized five-parameter model: an equivalent mass and damping, a
+leakage damping and a compliant transmission between an ideal force source
+and the suspension. The device core is at the top of the package; the wings
+are subpackages, loaded on first use as attributes of the package::
 
-    parameters -> network -> frequency | features -> comparison -> plotting | io -> report -> cli
+    parameters -> network -> frequency | features | machine -> comparison
+        -> simulation/ (the absorber in time)
+        -> vehicle/ (the absorber in the car) | identification/ (from rig data)
+        -> plotting | io/ -> report -> cli/
 
 Everything is in SI units; frequencies in hertz carry the suffix ``_hz``.
-``import emdamper`` does not import matplotlib, pint, sympy or python-control.
+``import emdamper`` does not import matplotlib, pint, sympy, numba or
+python-control.
 
 Examples
 --------
@@ -19,6 +24,12 @@ Examples
 
 """
 
+import importlib
+import sys
+from types import ModuleType
+
+from emdamper._moved import FINDER as _OLD_PATHS
+from emdamper._version import __version__
 from emdamper.comparison import Comparison, compare
 from emdamper.device import Device
 from emdamper.errors import InputError
@@ -40,8 +51,6 @@ from emdamper.transmission import (
     tau_to_modelica_ratio,
     tau_to_simscape_lead,
 )
-
-__version__ = "0.1.0"
 
 __all__ = [
     "EHA",
@@ -77,3 +86,30 @@ __all__ = [
     "tau_to_simscape_lead",
     "transfer_function",
 ]
+
+#: Modules loaded on first use as attributes (PEP 562): the wings and the
+#: modules that need optional or heavy libraries.
+_LAZY = (
+    "cli",
+    "identification",
+    "interop",
+    "io",
+    "plotting",
+    "report",
+    "simulation",
+    "symbolic",
+    "vehicle",
+)
+
+if _OLD_PATHS not in sys.meta_path:
+    sys.meta_path.append(_OLD_PATHS)
+
+
+def __getattr__(name: str) -> ModuleType:
+    if name in _LAZY:
+        return importlib.import_module(f"emdamper.{name}")
+    raise AttributeError(f"module 'emdamper' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*__all__, *_LAZY])

@@ -24,9 +24,6 @@ from numpy.typing import ArrayLike, NDArray
 from emdamper.network import Closure, check_closure, check_gain, transfer_function
 from emdamper.parameters import Parameters
 from emdamper.rational import (
-    MAGNITUDE,
-    NEGATIVE_REAL_PART,
-    PHASE_DEG,
     Rational,
     level_crossing,
     phase_stationary,
@@ -154,7 +151,7 @@ def _hz(u: Array) -> Array:
     return np.sqrt(u) / TWO_PI
 
 
-def _best_maximum(derivative: Array, kind: int, tf: Rational) -> tuple[Array, Array]:
+def _best_maximum(derivative: Array, kind: str, tf: Rational) -> tuple[Array, Array]:
     """Per device, the largest interior maximum of a function of ``u = omega^2``.
 
     ``derivative`` (a quadratic or cubic in ``u``) has the sign of the
@@ -163,7 +160,7 @@ def _best_maximum(derivative: Array, kind: int, tf: Rational) -> tuple[Array, Ar
     positive roots where it falls from + to -. Returns ``(u, value)``, NaN
     where no such root exists.
     """
-    from emdamper._compiled import best_maximum
+    from emdamper._kernels import KINDS, best_maximum
 
     shape = np.broadcast_shapes(derivative.shape[:-1], tf.shape)
     padded = np.zeros((*shape, 4))
@@ -176,7 +173,7 @@ def _best_maximum(derivative: Array, kind: int, tf: Rational) -> tuple[Array, Ar
 
     u = np.empty(padded[..., 0].size)
     value = np.empty_like(u)
-    best_maximum(rows(padded), kind, rows(tf.numerator), rows(tf.denominator), u, value)
+    best_maximum(rows(padded), KINDS[kind], rows(tf.numerator), rows(tf.denominator), u, value)
     return u.reshape(shape), value.reshape(shape)
 
 
@@ -219,11 +216,11 @@ def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-
 
     # |H_a|: peak where d|H_a|^2/du changes sign + to -.
     num_a, den_a = h_a.squared_magnitude()
-    u_a, peak_a = _best_maximum(quotient_stationary(num_a, den_a), MAGNITUDE, h_a)
+    u_a, peak_a = _best_maximum(quotient_stationary(num_a, den_a), "magnitude", h_a)
     static_force = np.abs(h_a.numerator[..., 2] / h_a.denominator[..., 2])
 
     num_v, den_v = h_v.squared_magnitude()
-    u_v, peak_v = _best_maximum(quotient_stationary(num_v, den_v), MAGNITUDE, h_v)
+    u_v, peak_v = _best_maximum(quotient_stationary(num_v, den_v), "magnitude", h_v)
     static_impedance = np.abs(h_v.numerator[..., 2] / h_v.denominator[..., 2])
 
     # Im(H_v num * conj D)/omega is linear in u; the generic coefficients
@@ -242,7 +239,7 @@ def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-
     )
     # The phase of F/v = -H_v on its -180 deg branch is arg(H_v) - 180, and
     # arg(H_v) is the principal angle because Re H_v >= 0 (passivity).
-    u_p, phase_peak = _best_maximum(phase_stationary(h_v.real_part(), imaginary), PHASE_DEG, h_v)
+    u_p, phase_peak = _best_maximum(phase_stationary(h_v.real_part(), imaginary), "phase_deg", h_v)
     phase_peak = phase_peak - 180.0
 
     # -3 dB: |H_a|^2 = |H_a(0)|^2 / 2, i.e. N(u) D(0) - N(0) D(u) / 2 = 0.
@@ -302,7 +299,7 @@ def _active_band(c_t: Rational) -> dict[str, Array]:
     stationary = quotient_stationary(real, den)
 
     # The minimum of Re c_t is the maximum of -Re c_t: the same search.
-    u_min, negative_min = _best_maximum(-stationary, NEGATIVE_REAL_PART, c_t)
+    u_min, negative_min = _best_maximum(-stationary, "negative_real_part", c_t)
     inside = exists & np.isfinite(u_min) & (negative_min > 0)
     return {
         "active_band_start_hz": _hz(start),

@@ -7,7 +7,7 @@ reflects its constants to the linear domain:
     F_a = (k_t / tau_m) i        (force constant [N/A])
     e   = (k_e / tau_m) v_eq     (EMF constant [V s/m])
 
-Two ways to run it (:mod:`emdamper.plant`):
+Two ways to run it (:mod:`emdamper.simulation.plant`):
 
 * **current-controlled** — a drive makes ``i`` follow a reference through a
   first-order loop of bandwidth ``bandwidth_hz`` (default 1 kHz), limited to

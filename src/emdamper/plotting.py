@@ -21,7 +21,8 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from emdamper.frequency import PlotQuantity
-    from emdamper.identification import FitResult, FrequencyData
+    from emdamper.identification.fitting import FitResult
+    from emdamper.identification.frequency_fit import FrequencyData
     from emdamper.network import Closure
 
 __all__ = ["BodePlot", "bode", "dyno_loops", "figure_bytes", "fit_plot", "time_histories"]
@@ -173,7 +174,7 @@ def dyno_loops(result: Any, title: str | None = None) -> Figure:
 
     Parameters
     ----------
-    result : emdamper.dyno.DynoResult
+    result : emdamper.simulation.dyno.DynoResult
         One steady cycle per frequency.
     title : str, optional
         Figure title.

@@ -19,9 +19,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
-    "MAGNITUDE",
-    "NEGATIVE_REAL_PART",
-    "PHASE_DEG",
     "Rational",
     "level_crossing",
     "phase_stationary",
@@ -30,9 +27,6 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-
-#: What a peak search evaluates at ``s = j omega`` (see ``features``).
-MAGNITUDE, PHASE_DEG, NEGATIVE_REAL_PART = 0, 1, 2
 
 
 @dataclass(frozen=True)
@@ -84,7 +78,7 @@ class Rational:
             of a design sweep, and of a single response).
 
         """
-        from emdamper._compiled import rational_on_imaginary_axis
+        from emdamper._kernels import rational_on_imaginary_axis
 
         w = np.asarray(omega, dtype=np.float64)
         if w.ndim > 1:
@@ -154,7 +148,7 @@ def real_roots(c: ArrayLike) -> Array:
         decades apart (compiled, one device at a time).
 
     """
-    from emdamper._compiled import real_roots as kernel
+    from emdamper._kernels import real_roots as kernel
 
     coefficients = np.asarray(c, dtype=np.float64)
     size = coefficients.shape[-1]

@@ -3,8 +3,10 @@
 Every subcommand returns an exit code: 0 on success, 2 on bad input (one line
 on stderr, no traceback, nothing written). DEVICE is a preset name (``eha``,
 ``rot``, any case) or the path of a TOML device file (:mod:`emdamper.io`).
-Frequency-domain commands are in :mod:`emdamper.cli.frequency`, time-domain
-ones in :mod:`emdamper.cli.time`.
+Each module fronts one part of the library: :mod:`emdamper.cli.core` the
+device core (``report``, ``show``, ``features``, ``response``, ``bode``),
+:mod:`emdamper.cli.simulation`, :mod:`emdamper.cli.vehicle` and
+:mod:`emdamper.cli.identification` the wings of those names.
 """
 
 from __future__ import annotations
@@ -12,8 +14,8 @@ from __future__ import annotations
 import sys
 from collections.abc import Sequence
 
-from emdamper import __version__
-from emdamper.cli import frequency, identify, time, vehicle
+from emdamper._version import __version__
+from emdamper.cli import core, identification, simulation, vehicle
 from emdamper.cli.common import Parser
 from emdamper.errors import InputError
 
@@ -24,10 +26,10 @@ def _parser() -> Parser:
     parser = Parser(prog="emdamper", description="Dynamics of electromagnetic shock absorbers.")
     parser.add_argument("--version", action="version", version=f"emdamper {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    frequency.register(sub)
-    time.register(sub)
+    core.register(sub)
+    simulation.register(sub)
     vehicle.register(sub)
-    identify.register(sub)
+    identification.register(sub)
     return parser
 
 

@@ -11,15 +11,16 @@ import numpy as np
 
 from emdamper.cli.common import add_frequencies, check_new_file, emit, frequencies, number
 from emdamper.comparison import format_number, json_number
-from emdamper.half_car import HalfCar, build_half_ride
 from emdamper.io import load_device, write_bytes
 from emdamper.io.machines import read_machine
 from emdamper.io.vehicles import load_vehicle
 from emdamper.network import CLOSURES
 from emdamper.parameters import Parameters
-from emdamper.ride import LAWS, QUANTITIES, Law, RideModel, build_ride, transmissibility
-from emdamper.ride_metrics import ride_metrics
-from emdamper.road import CLASSES
+from emdamper.vehicle.half_car import HalfCar, build_half_ride
+from emdamper.vehicle.loop import LAWS, QUANTITIES, Law, RideModel, transmissibility
+from emdamper.vehicle.metrics import ride_metrics
+from emdamper.vehicle.quarter_car import build_ride
+from emdamper.vehicle.road import CLASSES
 
 __all__ = ["register"]
 

@@ -1,7 +1,7 @@
 """Device TOML files.
 
 Two layouts, both with an optional top-level ``name`` and ``description``.
-Values are numbers in SI units or strings with a unit (:mod:`emdamper.units`);
+Values are numbers in SI units or strings with a unit (:mod:`emdamper.io.units`);
 ``c_1 = inf`` is valid TOML for a leak-free transmission.
 
 Lumped::
@@ -45,6 +45,7 @@ import tomli_w
 
 from emdamper.device import Device
 from emdamper.errors import InputError
+from emdamper.io.units import Unit, to_si
 from emdamper.parameters import FIELDS, Parameters
 from emdamper.presets import PRESETS, preset
 from emdamper.transmission import (
@@ -53,7 +54,6 @@ from emdamper.transmission import (
     tau_from_lever,
     tau_from_pump,
 )
-from emdamper.units import Unit, to_si
 
 __all__ = ["device_from_toml", "device_to_toml", "load_device", "read_device"]
 

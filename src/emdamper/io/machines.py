@@ -22,8 +22,8 @@ import tomllib
 from pathlib import Path
 
 from emdamper.errors import InputError
+from emdamper.io.units import Unit, to_si
 from emdamper.machine import Machine
-from emdamper.units import Unit, to_si
 
 __all__ = ["machine_from_toml", "machine_to_toml", "read_machine"]
 

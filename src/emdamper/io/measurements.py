@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from emdamper.errors import InputError
-from emdamper.identification import FrequencyData
+from emdamper.identification.frequency_fit import FrequencyData
 
 __all__ = ["frequency_data_from_csv", "frequency_data_to_csv", "read_frequency_data"]
 

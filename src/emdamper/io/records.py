@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from emdamper.errors import InputError
-from emdamper.signals import Record
-from emdamper.simulation import UNIFORM_TOLERANCE, Simulation
+from emdamper.simulation.absorber import Simulation
+from emdamper.simulation.signals import UNIFORM_TOLERANCE, Record
 
 __all__ = ["SIGNAL_UNITS", "read_record", "record_from_csv", "record_to_csv", "simulation_to_csv"]
 

@@ -10,7 +10,7 @@
     c_s = "1.5 kN s/m"       # optional, default 0
     c_tyre = 0               # optional, default 0
 
-A half car (:class:`~emdamper.half_car.HalfCar`) has ``m_s``, ``I_y``
+A half car (:class:`~emdamper.vehicle.half_car.HalfCar`) has ``m_s``, ``I_y``
 [kg m^2], ``a``, ``b`` [m] and per axle ``m_uf``/``m_ur``,
 ``k_sf``/``k_sr``, ``k_tf``/``k_tr``, optionally ``c_sf``/``c_sr`` and
 ``c_tf``/``c_tr``; a file with ``I_y`` is read as a half car.
@@ -24,9 +24,9 @@ import tomllib
 from pathlib import Path
 
 from emdamper.errors import InputError
-from emdamper.half_car import HALF_CARS, HalfCar, half_car
-from emdamper.units import Unit, to_si
-from emdamper.vehicle import QUARTER_CARS, QuarterCar, quarter_car
+from emdamper.io.units import Unit, to_si
+from emdamper.vehicle.half_car import HALF_CARS, HalfCar, half_car
+from emdamper.vehicle.quarter_car import QUARTER_CARS, QuarterCar, quarter_car
 
 __all__ = ["load_vehicle", "vehicle_from_toml"]
 

@@ -14,15 +14,16 @@ from typing import Any
 
 from emdamper.cli.common import Progress, add_law, check_new_file, number
 from emdamper.comparison import json_number
-from emdamper.discretization import HOLDS
-from emdamper.dyno import DynoResult, dyno
 from emdamper.errors import InputError
 from emdamper.io import load_device, write_files, write_text
 from emdamper.io.machines import read_machine
 from emdamper.io.records import read_record, simulation_to_csv
 from emdamper.machine import Machine
-from emdamper.signals import Record, band_limited_noise, sine, step, sweep
-from emdamper.simulation import Limits, simulate
+from emdamper.simulation.absorber import simulate
+from emdamper.simulation.discretization import HOLDS
+from emdamper.simulation.dyno import DynoResult, dyno
+from emdamper.simulation.engine import Limits
+from emdamper.simulation.signals import Record, band_limited_noise, sine, step, sweep
 
 __all__ = ["register"]
 

@@ -1,7 +1,7 @@
 """Stationary ride metrics on an ISO 8608 road, computed exactly.
 
 For ``w = 2`` the road speed is white and the state covariance of the closed
-loop (:mod:`emdamper.ride`) solves the Lyapunov equation
+loop (:mod:`emdamper.vehicle.loop`) solves the Lyapunov equation
 ``A P + P A^T + B W B^T = 0`` with ``W = G_v / 2`` (the two-sided intensity
 of the one-sided road-speed PSD ``G_v``). A loop fed by the same road at
 several delays (a half car's rear wheel meets the front's road ``L/V``
@@ -14,7 +14,7 @@ with an eigenvalue in the right half-plane is reported as unstable, with its
 modes, and no stationary metric is computed for it.
 
 A batch of designs (a sweep) takes one compiled pass over the designs
-(:func:`emdamper._compiled.stationary_moments`): each design's Lyapunov
+(:func:`emdamper.vehicle._kernels.stationary_moments`): each design's Lyapunov
 equation, a second one with ``B W B^T = I`` whose positive definite solution
 certifies stability (Lyapunov's theorem; unstable designs get NaN), and the
 weighted accelerations through the weighting filters' modes rather than
@@ -33,12 +33,12 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import expm, matrix_balance, solve_continuous_lyapunov
 
-from emdamper.comfort import comfort_band, weighting
 from emdamper.errors import InputError
-from emdamper.forms import bilinear
 from emdamper.parameters import validate_value
-from emdamper.ride import RideModel, output_response, state_response
-from emdamper.road import N0, _roughness, _waviness, velocity_psd
+from emdamper.simulation.forms import bilinear
+from emdamper.vehicle.comfort import comfort_band, weighting
+from emdamper.vehicle.loop import RideModel, output_response, state_response
+from emdamper.vehicle.road import N0, _roughness, _waviness, velocity_psd
 
 __all__ = ["RideMetrics", "ride_metrics"]
 
@@ -301,11 +301,11 @@ def _lyapunov_batch(
     Each design's covariance solves its Lyapunov equation (and a second one
     certifies stability); every output, power and weighted acceleration then
     follows from it (:func:`_filter_constants`), without appending the
-    filters' states (:func:`emdamper._compiled.stationary_moments`).
+    filters' states (:func:`emdamper.vehicle._kernels.stationary_moments`).
     """
     import numba
 
-    from emdamper._compiled import stationary_moments
+    from emdamper.vehicle._kernels import stationary_moments
 
     A = np.ascontiguousarray(model.A, dtype=float)
     shape, n = A.shape[:-2], A.shape[-1]

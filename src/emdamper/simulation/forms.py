@@ -112,7 +112,7 @@ def bilinear(a: Array, P: Array, b: Array) -> Any:
     """
     if P.ndim < 3:
         return np.einsum("...i,...ij,...j->...", a, P, b)
-    from emdamper._compiled import bilinear as kernel
+    from emdamper.simulation._kernels import bilinear as kernel
 
     shape = np.broadcast_shapes(a.shape[:-1], P.shape[:-2], b.shape[:-1])
     flat = [

@@ -12,8 +12,8 @@ States: ``suspension_deflection`` front and rear [m], body heave speed
 rear [m], wheel speeds front and rear [m/s], then the front absorber's and
 the rear absorber's states. Inputs: the road speed under the front wheel
 and, ``(a + b) / V`` later, the same road under the rear wheel (the model's
-``delays``), so a stationary analysis (:mod:`emdamper.ride_metrics`) and a
-time run (:mod:`emdamper.ride_simulation`) both treat the delay exactly.
+``delays``), so a stationary analysis (:mod:`emdamper.vehicle.metrics`) and a
+time run (:mod:`emdamper.vehicle.simulation`) both treat the delay exactly.
 
 When ``I_y = m_s a b`` the two corners decouple into quarter cars of sprung
 masses ``m_s b/(a + b)`` (front) and ``m_s a/(a + b)`` (rear): a classical
@@ -29,19 +29,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from emdamper.errors import InputError
-from emdamper.forms import QuadraticForm
 from emdamper.machine import Machine
 from emdamper.parameters import Parameters, validate_value
-from emdamper.ride import (
-    Law,
-    RideModel,
-    _corner,
-    _element_plant,
-    _Limited,
-    _open_loop,
-    _unit,
-)
-from emdamper.vehicle import GRAVITY
+from emdamper.simulation.forms import QuadraticForm
+from emdamper.vehicle.corner import LimitedCorner, build_open_loop, couple, element_plant, pick
+from emdamper.vehicle.loop import Law, RideModel
+from emdamper.vehicle.quarter_car import GRAVITY
 
 __all__ = ["HALF_CARS", "HalfCar", "build_half_ride", "half_car"]
 
@@ -189,7 +182,7 @@ def build_half_ride(
         The front law, and the rear one (the front's by default). Skyhook
         feeds back the body's speed at that axle's mount.
     machine, mode, R_ext
-        As for :func:`emdamper.ride.build_ride`, at both axles.
+        As for :func:`emdamper.vehicle.quarter_car.build_ride`, at both axles.
     label : str
         For tables.
 
@@ -197,33 +190,33 @@ def build_half_ride(
     speed = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
     law = law if law is not None else Law()
     rear_law = rear_law if rear_law is not None else law
-    plants = [_element_plant(e, machine, mode, R_ext) for e in (front, rear)]
+    plants = [element_plant(e, machine, mode, R_ext) for e in (front, rear)]
     for element in (front, rear):
         if isinstance(element, Parameters) and element.shape != ():
             raise InputError("the half car takes one device per axle")
     sizes = [p.n_states if p is not None else 0 for p in plants]
     n = 8 + sum(sizes)
     offsets = (8, 8 + sizes[0])
-    body_front = _unit(n, _VZ) + car.a * _unit(n, _W)
-    body_rear = _unit(n, _VZ) - car.b * _unit(n, _W)
+    body_front = pick(n, _VZ) + car.a * pick(n, _W)
+    body_rear = pick(n, _VZ) - car.b * pick(n, _W)
     corners = [
-        _corner(front, law, body_front, _unit(n, _UF), offsets[0], plants[0], mode),
-        _corner(rear, rear_law, body_rear, _unit(n, _UR), offsets[1], plants[1], mode),
+        couple(front, law, body_front, pick(n, _UF), offsets[0], plants[0], mode),
+        couple(rear, rear_law, body_rear, pick(n, _UR), offsets[1], plants[1], mode),
     ]
     A = np.zeros((n, n))
     for corner, offset, size in zip(corners, offsets, sizes, strict=True):
         if corner.rows is not None:
             A[offset : offset + size] = corner.rows
-    v_front, v_rear = body_front - _unit(n, _UF), body_rear - _unit(n, _UR)
+    v_front, v_rear = body_front - pick(n, _UF), body_rear - pick(n, _UR)
     # Forces of each suspension on the body (springs, passive dampers, absorbers).
-    F_front = -car.k_sf * _unit(n, _DF) - car.c_sf * v_front + corners[0].force
-    F_rear = -car.k_sr * _unit(n, _DR) - car.c_sr * v_rear + corners[1].force
+    F_front = -car.k_sf * pick(n, _DF) - car.c_sf * v_front + corners[0].force
+    F_rear = -car.k_sr * pick(n, _DR) - car.c_sr * v_rear + corners[1].force
     A[_DF], A[_DR] = v_front, v_rear
     A[_VZ] = (F_front + F_rear) / car.m_s
     A[_W] = (car.a * F_front - car.b * F_rear) / car.I_y
     A[_TF, _UF], A[_TR, _UR] = 1.0, 1.0
-    A[_UF] = (-F_front - car.k_tf * _unit(n, _TF) - car.c_tf * _unit(n, _UF)) / car.m_uf
-    A[_UR] = (-F_rear - car.k_tr * _unit(n, _TR) - car.c_tr * _unit(n, _UR)) / car.m_ur
+    A[_UF] = (-F_front - car.k_tf * pick(n, _TF) - car.c_tf * pick(n, _UF)) / car.m_uf
+    A[_UR] = (-F_rear - car.k_tr * pick(n, _TR) - car.c_tr * pick(n, _UR)) / car.m_ur
     B = np.zeros((n, 2))
     B[_TF, 0], B[_TR, 1] = -1.0, -1.0
     B[_UF, 0], B[_UR, 1] = car.c_tf / car.m_uf, car.c_tr / car.m_ur
@@ -231,16 +224,16 @@ def build_half_ride(
     outputs = {
         "body_acceleration": (A[_VZ].copy(), B[_VZ].copy()),
         "pitch_acceleration": (A[_W].copy(), B[_W].copy()),
-        "suspension_deflection": (_unit(n, _DF), none),
-        "suspension_deflection_rear": (_unit(n, _DR), none),
-        "tyre_deflection": (_unit(n, _TF), none),
-        "tyre_deflection_rear": (_unit(n, _TR), none),
+        "suspension_deflection": (pick(n, _DF), none),
+        "suspension_deflection_rear": (pick(n, _DR), none),
+        "tyre_deflection": (pick(n, _TF), none),
+        "tyre_deflection_rear": (pick(n, _TR), none),
         "dynamic_tyre_load": (
-            -(car.k_tf * _unit(n, _TF) + car.c_tf * _unit(n, _UF)),
+            -(car.k_tf * pick(n, _TF) + car.c_tf * pick(n, _UF)),
             np.array([car.c_tf, 0.0]),
         ),
         "dynamic_tyre_load_rear": (
-            -(car.k_tr * _unit(n, _TR) + car.c_tr * _unit(n, _UR)),
+            -(car.k_tr * pick(n, _TR) + car.c_tr * pick(n, _UR)),
             np.array([0.0, car.c_tr]),
         ),
         "absorber_force": (corners[0].force, none),
@@ -257,11 +250,11 @@ def build_half_ride(
     harvests = [c.harvest for c in corners if c.harvest is not None]
     # For limited runs: the loop with each absorber's machine force left open.
     directions = (
-        _unit(n, _VZ) / car.m_s + car.a * _unit(n, _W) / car.I_y - _unit(n, _UF) / car.m_uf,
-        _unit(n, _VZ) / car.m_s - car.b * _unit(n, _W) / car.I_y - _unit(n, _UR) / car.m_ur,
+        pick(n, _VZ) / car.m_s + car.a * pick(n, _W) / car.I_y - pick(n, _UF) / car.m_uf,
+        pick(n, _VZ) / car.m_s - car.b * pick(n, _W) / car.I_y - pick(n, _UR) / car.m_ur,
     )
     limited = [
-        _Limited(corner, offset, direction, suffix)
+        LimitedCorner(corner, offset, direction, suffix)
         for corner, offset, direction, suffix in zip(
             corners, offsets, directions, ("", "_rear"), strict=True
         )
@@ -282,7 +275,7 @@ def build_half_ride(
         widened["pitch_acceleration"] = (A_open[_W].copy(), B_open[_W].copy())
         return widened
 
-    open_loop = _open_loop(A, B, limited, open_outputs) if limited else None
+    open_loop = build_open_loop(A, B, limited, open_outputs) if limited else None
     weights = np.zeros(n)
     weights[:8] = 0.5 * np.array(
         [car.k_sf, car.k_sr, car.m_s, car.I_y, car.k_tf, car.k_tr, car.m_uf, car.m_ur]

@@ -18,9 +18,23 @@ from numpy.typing import ArrayLike, NDArray
 from emdamper.errors import InputError
 from emdamper.parameters import validate_value
 
-__all__ = ["Record", "band_limited_noise", "multisine", "ramp", "sine", "step", "sweep", "times"]
+__all__ = [
+    "UNIFORM_TOLERANCE",
+    "Record",
+    "band_limited_noise",
+    "check_time",
+    "multisine",
+    "ramp",
+    "sine",
+    "step",
+    "sweep",
+    "times",
+]
 
 Array = NDArray[np.float64]
+
+#: Relative tolerance on the uniformity of the time samples.
+UNIFORM_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -53,6 +67,41 @@ class Record:
     force: Array | None = None
     current: Array | None = None
     voltage: Array | None = None
+
+
+def check_time(time: ArrayLike) -> float:
+    """Validate sample times [s] and return the step [s].
+
+    Raises
+    ------
+    InputError
+        Unless there are at least two finite, increasing samples with steps
+        equal to within ``UNIFORM_TOLERANCE`` of the step; the message names
+        the first offending sample.
+
+    """
+    from emdamper.simulation._kernels import first_irregular_sample
+
+    t = np.ascontiguousarray(time, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise InputError(f"time must be a 1-D array of at least 2 samples, got shape {t.shape}")
+    h = float(t[1] - t[0])
+    if np.isfinite(h) and not h > 0:
+        raise InputError(f"time must increase: time[1] = {t[1]!r} s follows time[0] = {t[0]!r} s")
+    index = int(first_irregular_sample(t, UNIFORM_TOLERANCE))
+    if index >= 0:
+        if not np.isfinite(t[index]) or not np.isfinite(h):
+            bad = (
+                index if not np.isfinite(t[index]) else int(np.flatnonzero(~np.isfinite(t[:2]))[0])
+            )
+            raise InputError(f"time[{bad}] = {float(t[bad])!r} s is not finite")
+        i = index - 1
+        raise InputError(
+            f"time is not uniform: the step from time[{i}] = {float(t[i])!r} s to time[{i + 1}] = "
+            f"{float(t[i + 1])!r} s differs from the first step {h!r} s "
+            f"by more than {UNIFORM_TOLERANCE:g} of it"
+        )
+    return float((t[-1] - t[0]) / (t.size - 1))
 
 
 def _positive(name: str, value: float, unit: str) -> float:

@@ -10,23 +10,25 @@ from typing import Any
 from emdamper.cli.common import check_new_file, number
 from emdamper.comparison import json_number
 from emdamper.device import Device
-from emdamper.electrical_fit import ElectricalFit, fit_electrical
 from emdamper.errors import InputError
 from emdamper.frequency import frequency_grid
-from emdamper.identification import (
-    FitResult,
-    fit_frequency,
+from emdamper.identification.electrical_fit import ElectricalFit, fit_electrical
+from emdamper.identification.fitting import FitResult
+from emdamper.identification.frequency_fit import fit_frequency
+from emdamper.identification.spectra import records_data
+from emdamper.identification.synthesis import (
     synthesize_dyno,
     synthesize_frequency,
+    synthesize_record,
 )
+from emdamper.identification.time_fit import fit_time
 from emdamper.io import device_to_toml, load_device, write_bytes, write_files, write_text
 from emdamper.io.machines import read_machine
 from emdamper.io.measurements import frequency_data_to_csv, read_frequency_data
 from emdamper.io.records import read_record, record_to_csv
 from emdamper.network import CLOSURES
 from emdamper.parameters import FIELDS
-from emdamper.signals import band_limited_noise
-from emdamper.time_fit import fit_time, records_data, synthesize_record
+from emdamper.simulation.signals import band_limited_noise
 
 __all__ = ["register"]
 
@@ -96,7 +98,7 @@ def _fit(args: argparse.Namespace) -> None:
     )
     if args.quantity == "time":
         # Records: phasors of sinusoidal tests, or the simulated force fitted
-        # to the measured one (emdamper.time_fit); the plot shows the H_v
+        # to the measured one (emdamper.identification.time_fit); the plot shows the H_v
         # the records give.
         records = [read_record(path) for path in args.data]
         result = fit_time(records, args.model, dict(args.fix or []), route=args.route)

@@ -32,10 +32,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from emdamper.errors import InputError
-from emdamper.forms import QuadraticForm
 from emdamper.machine import Machine
 from emdamper.network import Closure, check_closure, check_gain
 from emdamper.parameters import Parameters
+from emdamper.simulation.forms import QuadraticForm
 
 __all__ = ["INPUTS", "MODES", "Plant", "build_plant"]
 
@@ -64,7 +64,7 @@ class Plant:
     stored : numpy.ndarray
         ``S``, shape ``(..., n, n)``: stored energy ``x^T S x`` [J].
     forms : dict of str to QuadraticForm
-        Power terms [W] as quadratic forms in ``w`` (:mod:`emdamper.forms`);
+        Power terms [W] as quadratic forms in ``w`` (:mod:`emdamper.simulation.forms`);
         :attr:`powers` gives their matrices.
     balance : dict of str to float
         The sign of each power term in ``dE/dt`` (0 for terms that are only

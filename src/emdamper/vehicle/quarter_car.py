@@ -22,13 +22,30 @@ from types import MappingProxyType
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from emdamper.errors import InputError
-from emdamper.parameters import validate_value
+from emdamper.machine import Machine
+from emdamper.parameters import Parameters, validate_value
+from emdamper.simulation.forms import QuadraticForm
+from emdamper.vehicle.corner import (
+    Corner,
+    LimitedCorner,
+    build_open_loop,
+    couple,
+    element_plant,
+    pick,
+)
+from emdamper.vehicle.loop import Law, OpenLoop, RideModel
 
-__all__ = ["QUARTER_CARS", "QuarterCar", "quarter_car"]
+__all__ = ["GRAVITY", "QUARTER_CARS", "QuarterCar", "build_ride", "quarter_car"]
 
-GRAVITY = 9.80665  # [m/s^2], standard gravity, for the static tyre load
+Array = NDArray[np.float64]
+
+#: Standard gravity [m/s^2], for the static tyre loads.
+GRAVITY = 9.80665
+
+_SD, _VS, _TD, _VU = 0, 1, 2, 3  # vehicle state indices
 
 
 _PHYSICAL = {
@@ -46,7 +63,7 @@ class QuarterCar:
     """A quarter-car model, or a family of them for a design sweep.
 
     Array fields broadcast against each other (and, in
-    :func:`emdamper.ride.build_ride`, against a device family): each element
+    :func:`emdamper.vehicle.quarter_car.build_ride`, against a device family): each element
     is one vehicle design.
 
     Parameters
@@ -169,3 +186,103 @@ def quarter_car(name: str) -> QuarterCar:
         raise InputError(
             f"unknown vehicle {name!r}: valid presets are {', '.join(QUARTER_CARS)}"
         ) from None
+
+
+def build_ride(
+    vehicle: QuarterCar,
+    element: Parameters | str | None,
+    law: Law | None = None,
+    machine: Machine | None = None,
+    mode: str = "ideal",
+    R_ext: float | None = None,
+    label: str = "",
+) -> RideModel:
+    """Assemble the quarter car with its force element and law (module docstring).
+
+    A family of devices (array :class:`~emdamper.parameters.Parameters`), of
+    vehicles (array :class:`~emdamper.vehicle.quarter_car.QuarterCar` fields), or both
+    broadcast together, gives a batch of loops along leading axes, for
+    design sweeps.
+    """
+    law = law if law is not None else Law()
+    plant = element_plant(element, machine, mode, R_ext)
+    devices = element.shape if isinstance(element, Parameters) else ()
+    try:
+        shape = np.broadcast_shapes(devices, vehicle.shape)
+    except ValueError:
+        raise InputError(
+            f"a device family of shape {devices} and a vehicle family of shape "
+            f"{vehicle.shape} do not broadcast together"
+        ) from None
+    n = 4 + (plant.n_states if plant is not None else 0)
+    corner = couple(element, law, pick(n, _VS), pick(n, _VU), 4, plant, mode)
+    v_row = pick(n, _VS) - pick(n, _VU)
+    A = np.zeros((*shape, n, n))
+    if corner.rows is not None:
+        A[..., 4:, :] = corner.rows
+    force = corner.force
+    q = vehicle
+    # The vehicle's values as columns, so that a family broadcasts against the rows.
+    m_s, m_u, k_s, k_t, c_s, c_tyre = (
+        np.asarray(getattr(q, name))[..., None]
+        for name in ("m_s", "m_u", "k_s", "k_t", "c_s", "c_tyre")
+    )
+    A[..., _SD, :] = v_row
+    A[..., _VS, :] = (-k_s * pick(n, _SD) - c_s * v_row + force) / m_s
+    A[..., _TD, _VU] = 1.0
+    A[..., _VU, :] = (
+        k_s * pick(n, _SD) + c_s * v_row - force - k_t * pick(n, _TD) - c_tyre * pick(n, _VU)
+    ) / m_u
+    # The road speed enters through the tyre: per design only if its damping
+    # over the wheel's mass varies.
+    tyre = np.asarray(q.c_tyre / q.m_u)
+    B = np.zeros((*tyre.shape, n, 1))
+    B[..., _TD, 0] = -1.0
+    B[..., _VU, 0] = tyre
+    zero = np.zeros(1)
+    outputs = {
+        "body_acceleration": (A[..., _VS, :].copy(), B[..., _VS, :].copy()),
+        "suspension_deflection": (pick(n, _SD), zero),
+        "tyre_deflection": (pick(n, _TD), zero),
+        # More load on the road is positive: -(k_t (z_u - z_r) + c_tyre (dz_u - dz_r)).
+        "dynamic_tyre_load": (-(k_t * pick(n, _TD) + c_tyre * pick(n, _VU)), c_tyre),
+        "absorber_force": (force, zero),
+        "actuator_force": (corner.actuator, zero),
+    }
+    forms = {"passive_damper": QuadraticForm.product(v_row, v_row, q.c_s), **corner.forms}
+    weights = np.zeros((*shape, n))
+    for index, value in zip((_SD, _VS, _TD, _VU), (q.k_s, q.m_s, q.k_t, q.m_u), strict=True):
+        weights[..., index] = 0.5 * value
+    limited = corner.law is not None and shape == () and mode != "shunt"
+    open_loop = _open_quarter_car(q, corner, n, B, A) if limited else None
+    return RideModel(
+        A=A,
+        B=B,
+        outputs=outputs,
+        forms=forms,
+        harvest_form=corner.harvest,
+        vehicle=vehicle,
+        label=label,
+        static_load=q.static_tyre_load,
+        energy_weights=weights,
+        open_loop=open_loop,
+    )
+
+
+def _open_quarter_car(q: QuarterCar, corner: Corner, n: int, B: Array, closed: Array) -> OpenLoop:
+    """The quarter car with F_in and F_f as inputs (see :class:`OpenLoop`)."""
+    direction = pick(n, _VS) / q.m_s - pick(n, _VU) / q.m_u
+    limited = [LimitedCorner(corner, 4, direction, "")]
+
+    def outputs(A: Array, Bo: Array) -> dict[str, tuple[Array, Array]]:
+        zero = np.zeros(Bo.shape[1])
+        load = np.zeros(Bo.shape[1])
+        load[0] = q.c_tyre
+        return {
+            "body_acceleration": (A[_VS].copy(), Bo[_VS].copy()),
+            "suspension_deflection": (pick(n, _SD), zero),
+            "tyre_deflection": (pick(n, _TD), zero),
+            "dynamic_tyre_load": (-(q.k_t * pick(n, _TD) + q.c_tyre * pick(n, _VU)), load),
+        }
+
+    return build_open_loop(closed, B, limited, outputs)

@@ -1,8 +1,8 @@
 """The electrical constants from test-rig records with measured current or voltage.
 
 A second stage after the mechanical fit: the five lumped parameters are
-known (from :func:`~emdamper.time_fit.fit_time` or
-:func:`~emdamper.identification.fit_frequency` on ``F_a = 0`` tests), and
+known (from :func:`~emdamper.identification.time_fit.fit_time` or
+:func:`~emdamper.identification.frequency_fit.fit_frequency` on ``F_a = 0`` tests), and
 records of the machine at work add its current ``i`` [A] and, for a driven
 machine, its terminal voltage ``u`` [V] (:mod:`emdamper.machine` for the
 model). Every equation is linear in the unknowns, so each is an ordinary
@@ -50,20 +50,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy import stats
 
 from emdamper.errors import InputError
-from emdamper.machine import Machine
 from emdamper.parameters import Parameters, validate_value
-from emdamper.signals import Record
-from emdamper.simulation import check_time
-from emdamper.time_fit import synthesize_record
+from emdamper.simulation.absorber import simulate
+from emdamper.simulation.signals import Record, check_time
 
-__all__ = ["ElectricalFit", "fit_electrical", "synthesize_electrical"]
+__all__ = ["CONSTANTS", "ElectricalFit", "fit_electrical"]
 
 Array = NDArray[np.float64]
 
@@ -227,8 +225,6 @@ class _Record:
         Runs: the motion alone; ``F_a = sign * i`` alone; the free responses
         to a unit ``delta`` [m] and a unit ``v_eq`` [m/s].
         """
-        from emdamper.simulation import simulate  # the compiled engine, loaded on use
-
         zeros = np.zeros((3, self.time.size))
         motion = (
             self.record.velocity if self.record.velocity is not None else self.record.displacement
@@ -426,46 +422,3 @@ def _result(
         elif name in assumed:
             reasons[name] = assumed[name]
     return ElectricalFit(mode, values, errors, intervals, identifiable, reasons, residual_rms)
-
-
-def synthesize_electrical(
-    params: Parameters,
-    machine: Machine,
-    motion: Record,
-    command: Array | None = None,
-    mode: str = "current",
-    R_ext: float | None = None,
-    noise: float = 0.0,
-    seed: int | np.random.Generator | None = None,
-) -> Record:
-    """A test-rig record of a device with its machine, with seeded noise.
-
-    Parameters
-    ----------
-    params : Parameters
-        The device.
-    machine : Machine
-        Its machine.
-    motion : Record
-        The free end's motion.
-    command : numpy.ndarray, optional
-        Force command [N] of the current loop (``mode="current"``).
-    mode : {"current", "shunt"}
-        As in :func:`fit_electrical`.
-    R_ext : float, optional
-        Shunt resistance [ohm].
-    noise : float
-        Relative RMS noise [-] on the motion, force, current and voltage.
-    seed : int, Generator or None
-        Seed of the noise.
-
-    Returns
-    -------
-    Record
-        With ``force`` [N], ``current`` [A] and ``voltage`` [V].
-
-    """
-    # The command drives the current loop; the record holds what is measured.
-    driven = Record(motion.time, motion.velocity, motion.displacement, command)
-    record = synthesize_record(params, driven, noise, seed, machine, mode, R_ext)
-    return replace(record, actuator_force=None)

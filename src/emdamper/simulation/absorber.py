@@ -3,8 +3,8 @@
 The free end is driven by a sampled speed (or displacement) record; the
 machine applies a sampled force, a damping law, or both (``F_a = F_cmd - c_a
 v`` or ``- c_a v_eq``), optionally through a current loop or as a shunted
-machine (:mod:`emdamper.plant`). The linear model is stepped exactly
-(:mod:`emdamper.discretization`); with force, power or friction limits the
+machine (:mod:`emdamper.simulation.plant`). The linear model is stepped exactly
+(:mod:`emdamper.simulation.discretization`); with force, power or friction limits the
 nonlinear engine steps the same exact update with the nonlinear force held
 linearly over each step (a predictor-corrector, second order in the step).
 
@@ -29,74 +29,19 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from emdamper.discretization import HOLDS, Discrete, discretize
 from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.network import Closure, check_closure, check_gain
-from emdamper.parameters import Parameters, validate_value
-from emdamper.plant import Plant, build_plant
+from emdamper.parameters import Parameters
+from emdamper.simulation.discretization import HOLDS, Discrete, discretize
+from emdamper.simulation.engine import Limits, run_linear, run_nonlinear, run_outputs
+from emdamper.simulation.plant import Plant, build_plant
+from emdamper.simulation.signals import check_time
 
-__all__ = ["Limits", "Simulation", "check_time", "segments", "simulate"]
+__all__ = ["Simulation", "simulate"]
 
 Array = NDArray[np.float64]
 Index = NDArray[np.int64]
-
-#: Relative tolerance on the uniformity of the time samples.
-UNIFORM_TOLERANCE = 1e-6
-
-
-@dataclass(frozen=True, kw_only=True)
-class Limits:
-    """Nonlinear limits of the drive and of the device.
-
-    Parameters
-    ----------
-    force : float
-        Largest actuator force magnitude [N] (the current limit times the
-        force constant); ``inf`` for none.
-    power : float
-        Largest mechanical power magnitude of the machine ``|F_a v_eq|`` [W];
-        ``inf`` for none.
-    coulomb : float
-        Coulomb friction force on the equivalent mass [N], >= 0, in addition
-        to ``c_eq``.
-    coulomb_speed : float
-        Regularisation speed [m/s]: the friction force is
-        ``-coulomb tanh(v_eq / coulomb_speed)``, smooth through zero speed,
-        within 1 % of ``coulomb`` above 2.65 ``coulomb_speed``.
-
-    """
-
-    force: float = math.inf
-    power: float = math.inf
-    coulomb: float = 0.0
-    coulomb_speed: float = 1e-3
-
-    def __post_init__(self) -> None:
-        for name, unit, inf in (("force", "N", True), ("power", "W", True)):
-            allowed = "> 0, or inf for no limit"
-            object.__setattr__(
-                self,
-                name,
-                float(validate_value(name, getattr(self, name), unit, allowed, 0.0, False, inf)),
-            )
-        object.__setattr__(
-            self, "coulomb", float(validate_value("coulomb", self.coulomb, "N", "finite and >= 0"))
-        )
-        object.__setattr__(
-            self,
-            "coulomb_speed",
-            float(
-                validate_value(
-                    "coulomb_speed", self.coulomb_speed, "m/s", "finite and > 0", 0.0, False
-                )
-            ),
-        )
-
-    @property
-    def active(self) -> bool:
-        """Whether any limit is set (so that the nonlinear engine is needed)."""
-        return math.isfinite(self.force) or math.isfinite(self.power) or self.coulomb > 0
 
 
 @dataclass(frozen=True)
@@ -206,41 +151,6 @@ def _plain(value: Any) -> Any:
     return array.item() if array.ndim == 0 else array
 
 
-def check_time(time: ArrayLike) -> float:
-    """Validate sample times [s] and return the step [s].
-
-    Raises
-    ------
-    InputError
-        Unless there are at least two finite, increasing samples with steps
-        equal to within ``UNIFORM_TOLERANCE`` of the step; the message names
-        the first offending sample.
-
-    """
-    from emdamper._compiled import first_irregular_sample
-
-    t = np.ascontiguousarray(time, dtype=float)
-    if t.ndim != 1 or t.size < 2:
-        raise InputError(f"time must be a 1-D array of at least 2 samples, got shape {t.shape}")
-    h = float(t[1] - t[0])
-    if np.isfinite(h) and not h > 0:
-        raise InputError(f"time must increase: time[1] = {t[1]!r} s follows time[0] = {t[0]!r} s")
-    index = int(first_irregular_sample(t, UNIFORM_TOLERANCE))
-    if index >= 0:
-        if not np.isfinite(t[index]) or not np.isfinite(h):
-            bad = (
-                index if not np.isfinite(t[index]) else int(np.flatnonzero(~np.isfinite(t[:2]))[0])
-            )
-            raise InputError(f"time[{bad}] = {float(t[bad])!r} s is not finite")
-        i = index - 1
-        raise InputError(
-            f"time is not uniform: the step from time[{i}] = {float(t[i])!r} s to time[{i + 1}] = "
-            f"{float(t[i + 1])!r} s differs from the first step {h!r} s "
-            f"by more than {UNIFORM_TOLERANCE:g} of it"
-        )
-    return float((t[-1] - t[0]) / (t.size - 1))
-
-
 def _speed(displacement: Array, dt: float, hold: str) -> Array:
     if hold == "zoh":
         speed = np.empty_like(displacement)
@@ -331,12 +241,12 @@ def simulate(
     closure : {"free-end", "machine"}
         The speed the law feeds back.
     hold : {"foh", "zoh"}
-        How inputs are held between samples (:mod:`emdamper.discretization`).
+        How inputs are held between samples (:mod:`emdamper.simulation.discretization`).
     machine : Machine, optional
         For ``mode="current"`` (current loop; its current limit applies) and
         ``mode="shunt"``.
     mode : {"ideal", "current", "shunt"}
-        How the machine is represented (:mod:`emdamper.plant`).
+        How the machine is represented (:mod:`emdamper.simulation.plant`).
     R_ext : float, optional
         Shunt resistance [ohm] for ``mode="shunt"``.
     limits : Limits, optional
@@ -399,9 +309,14 @@ def simulate(
         lean = set(outputs) <= set(plant.outputs)
         if lean and not nonlinear and not energy and force is None:
             fast = discretize(plant, dt, energy=False, integrals=False, columns=slice(0, 1))
-            return _run_lean(
-                plant, fast, t, speed, shape, device, record, x0, hold, list(outputs), progress
+            Y = run_outputs(
+                plant, fast, speed.reshape(-1, t.size), hold, x0, device, record, outputs
             )
+            if progress is not None:
+                progress(1.0)
+            signals = {name: Y[:, i].reshape(*shape, t.size) for i, name in enumerate(outputs)}
+            signals["velocity"] = np.broadcast_to(speed, (*shape, t.size))
+            return Simulation(time=t, signals=signals, balance=dict(plant.balance), hold=hold)
     discrete = discretize(plant, dt, energy=energy)
     U = np.zeros((*speed.shape, 3))
     U[..., 0] = speed
@@ -409,101 +324,14 @@ def simulate(
         U[..., 1] = force
     flat_U = U.reshape(-1, t.size, 3)
     if nonlinear:
-        from emdamper.nonlinear import run_nonlinear
-
         X, inputs, slopes = run_nonlinear(
             discrete, plant, flat_U, hold, x0, device, record, gain, closure, limits, progress
         )
     else:
-        X, inputs, slopes = _run_linear(discrete, flat_U, hold, x0, device, record, progress)
+        X, inputs, slopes = run_linear(discrete, flat_U, hold, x0, device, record, progress)
     return _assemble(
         plant, discrete, t, shape, device, X, inputs, slopes, hold, measured_displacement, energy
     )
-
-
-def _run_lean(
-    plant: Plant,
-    discrete: Discrete,
-    time: Array,
-    speed: Array,
-    shape: tuple[int, ...],
-    device: Index,
-    record: Index,
-    x0: Array,
-    hold: str,
-    names: list[str],
-    progress: Callable[[float], None] | None,
-) -> Simulation:
-    from emdamper._compiled import linear_outputs
-
-    index = [plant.outputs.index(name) for name in names]
-    C = np.ascontiguousarray(plant.C[..., index, :].reshape(-1, len(index), plant.n_states))
-    d = np.ascontiguousarray(plant.D[..., index, 0].reshape(C.shape[0], len(index)))
-    V = np.ascontiguousarray(speed.reshape(-1, time.size))
-    Y = np.empty((len(device), len(index), time.size))
-    Phi, G_u, G_d = discrete.flat()
-    g_u, g_d = np.ascontiguousarray(G_u[..., 0]), np.ascontiguousarray(G_d[..., 0])
-    linear_outputs(Phi, g_u, g_d, C, d, V, hold == "foh", x0, device, record, Y)
-    if progress is not None:
-        progress(1.0)
-    signals = {name: Y[:, i].reshape(*shape, time.size) for i, name in enumerate(names)}
-    signals["velocity"] = np.broadcast_to(speed, (*shape, time.size))
-    return Simulation(time=time, signals=signals, balance=dict(plant.balance), hold=hold)
-
-
-def _run_linear(
-    discrete: Discrete,
-    U: Array,
-    hold: str,
-    x0: Array,
-    device: Index,
-    record: Index,
-    progress: Callable[[float], None] | None,
-) -> tuple[Array, Array, Array]:
-    from emdamper._compiled import linear_states
-
-    Phi, G_u, G_d = discrete.flat()
-    X = np.empty((len(device), U.shape[1], Phi.shape[-1]))
-    for rows_, times_, done in segments(len(device), U.shape[1]):
-        start = X[rows_, times_.start] if times_.start else x0[rows_]
-        linear_states(
-            Phi,
-            G_u,
-            G_d,
-            U[:, times_],
-            hold == "foh",
-            np.ascontiguousarray(start),
-            device[rows_],
-            record[rows_],
-            X[rows_, times_],
-        )
-        if progress is not None:
-            progress(done)
-    inputs = U[record]
-    slopes = np.zeros_like(inputs)
-    if hold == "foh":
-        slopes[:, :-1] = np.diff(inputs, axis=1)
-    return X, inputs, slopes
-
-
-def segments(batch: int, samples: int, size: int = 2_000_000) -> Any:
-    """Blocks of batch rows and of time for a kernel, about ``size`` samples each.
-
-    Yields ``(rows, times, done)``: slices, and the fraction of the work done
-    after the block. Successive time blocks share their boundary sample, so
-    the state there carries over.
-    """
-    per_row = max(1, size // max(1, samples))
-    length = max(2, size) if samples > size else samples
-    total = batch * (samples - 1) or 1
-    done = 0
-    for first in range(0, batch, per_row):
-        rows = slice(first, min(batch, first + per_row))
-        count = rows.stop - rows.start
-        for begin in range(0, max(1, samples - 1), length - 1):
-            times = slice(begin, min(samples, begin + length))
-            done += count * (times.stop - times.start - 1)
-            yield rows, times, done / total
 
 
 def _assemble(

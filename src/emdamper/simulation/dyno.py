@@ -26,8 +26,9 @@ from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.network import Closure, evaluate
 from emdamper.parameters import Parameters, validate_value
-from emdamper.plant import build_plant
-from emdamper.simulation import Limits, simulate
+from emdamper.simulation.absorber import simulate
+from emdamper.simulation.engine import Limits
+from emdamper.simulation.plant import build_plant
 
 __all__ = ["DynoResult", "SinusoidalPower", "dyno", "sinusoidal_power"]
 

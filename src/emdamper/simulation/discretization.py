@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from emdamper.errors import InputError
-from emdamper.plant import Plant
+from emdamper.simulation.plant import Plant
 
 __all__ = ["HOLDS", "Discrete", "discretize"]
 

@@ -21,7 +21,7 @@ PSD ``(2 pi f)^2 G_z(f)``, which for ``w = 2`` is the constant
 Lyapunov equation.
 
 Deterministic events: :func:`bump`, :func:`pothole`, :func:`road_step`; a sine
-sweep of the road is :func:`emdamper.signals.sweep` (a displacement sweep of
+sweep of the road is :func:`emdamper.simulation.signals.sweep` (a displacement sweep of
 constant amplitude, whose record serves as a road as it stands).
 """
 
@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from emdamper.errors import InputError
 from emdamper.parameters import validate_value
-from emdamper.signals import Record, times
+from emdamper.simulation.signals import Record, times
 
 __all__ = [
     "CLASSES",

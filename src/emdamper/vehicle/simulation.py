@@ -1,11 +1,11 @@
 """Time-domain ride runs: the quarter or half car over a road record.
 
-The closed loop of :func:`emdamper.ride.build_ride`, extended with the
+The closed loop of :func:`emdamper.vehicle.quarter_car.build_ride`, extended with the
 ISO 2631-1 ``Wk`` filter so that the weighted body acceleration is a signal
-too, is stepped with the exact update of :mod:`emdamper.discretization`
+too, is stepped with the exact update of :mod:`emdamper.simulation.discretization`
 (the road speed held linearly between samples by default) and the compiled
 recursion of the absorber's simulation. A run over a long random road
-estimates the stationary metrics that :func:`emdamper.ride.ride_metrics`
+estimates the stationary metrics that :func:`emdamper.vehicle.metrics.ride_metrics`
 computes exactly (a cross-check, with the statistical error of a finite
 record); a run over an event gives its transient.
 """
@@ -17,13 +17,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from emdamper.discretization import HOLDS, discretize
 from emdamper.errors import InputError
-from emdamper.plant import Plant
-from emdamper.ride import RideModel
-from emdamper.ride_metrics import _weighted
-from emdamper.signals import Record
-from emdamper.simulation import Limits, check_time
+from emdamper.simulation.discretization import HOLDS, discretize
+from emdamper.simulation.engine import Limits, run_linear, run_nonlinear
+from emdamper.simulation.plant import Plant
+from emdamper.simulation.signals import Record, check_time
+from emdamper.vehicle.loop import RideModel
+from emdamper.vehicle.metrics import _weighted
 
 __all__ = ["RideRun", "simulate_ride"]
 
@@ -103,7 +103,7 @@ def simulate_ride(
     rear: Record | None = None,
     limits: Limits | None = None,
 ) -> RideRun:
-    """Drive ``model`` over a road record (:mod:`emdamper.road` builds them).
+    """Drive ``model`` over a road record (:mod:`emdamper.vehicle.road` builds them).
 
     Parameters
     ----------
@@ -116,7 +116,7 @@ def simulate_ride(
         How the road speed is held between samples.
     rear : Record, optional
         For a half car, the road under the rear wheel (the builders of
-        :mod:`emdamper.road` give it exactly with their ``delay``). Without
+        :mod:`emdamper.vehicle.road` give it exactly with their ``delay``). Without
         it, the front record is shifted by the model's delay with linear
         interpolation (exact when the delay is a whole number of steps) and
         is zero before the record starts.
@@ -124,11 +124,9 @@ def simulate_ride(
         The machine's force and power limits and a Coulomb friction, for a
         vehicle with absorbers (each machine of a half car has them): the
         law's force is limited at every step by the nonlinear engine of
-        :mod:`emdamper.nonlinear` (a machine's current limit is one of them).
+        :mod:`emdamper.simulation.engine` (a machine's current limit is one of them).
 
     """
-    from emdamper._compiled import linear_states
-
     if hold not in HOLDS:
         raise InputError(f"hold = {hold!r} is not allowed: hold must be one of {', '.join(HOLDS)}")
     unstable = model.unstable_modes()
@@ -151,9 +149,7 @@ def simulate_ride(
     U = np.zeros((1, speed.size, plant.B.shape[1]))
     U[0, :, : roads.shape[1]] = roads
     index = np.zeros(1, dtype=np.int64)
-    X = np.empty((1, speed.size, plant.n_states))
-    Phi, G_u, G_d = discrete.flat()
-    linear_states(Phi, G_u, G_d, U, hold == "foh", np.zeros((1, plant.n_states)), index, index, X)
+    X, _, _ = run_linear(discrete, U, hold, np.zeros((1, plant.n_states)), index, index)
     states = X[0]
     Y = states @ plant.C.T + U[0] @ plant.D.T
     signals = {"road_velocity": speed, **{name: Y[:, i] for i, name in enumerate(names)}}
@@ -184,8 +180,6 @@ def _limited_run(
     model: RideModel, road: Record, roads: Array, dt: float, hold: str, limits: Limits
 ) -> RideRun:
     """A vehicle whose machines' forces are limited at every step."""
-    from emdamper.nonlinear import run_nonlinear
-
     loop = model.open_loop
     if loop is None:
         raise InputError("limits need a vehicle with an absorber (not shunted)")

@@ -1,0 +1,301 @@
+"""What every fit of the wing shares: the parameters as logarithms, the solver, AIC, the report.
+
+A fit (:mod:`~emdamper.identification.frequency_fit` of frequency-response
+data, :mod:`~emdamper.identification.time_fit` of time records) is a
+residual in the logarithms of the free parameters, solved by trust-region
+least squares; this module holds what they do alike.
+
+* **Parameters** are fitted as logarithms, so that values many decades
+  apart are equally well conditioned; any subset can be fixed, and bounds
+  apply in SI units. The rigid structure (``c_1 = inf``) simply has no
+  ``c_1`` to fit. Where the user gives no bounds, a window of
+  :data:`SEARCH_DECADES` either way of the start keeps the search finite.
+* **Model selection** between the leaky and the rigid structures is by
+  Akaike's criterion ``AIC = N ln(RSS/N) + 2 p``. The RSS is floored at
+  rounding level (a relative residual of 1e-12), so that two fits that are
+  both exact are told apart by their number of parameters.
+* **Uncertainty**: ``Cov(log p) = s^2 (J^T J)^-1`` with
+  ``s^2 = RSS/(N - p)``; 95 % intervals ``exp(log p +/- t sigma)`` (Student's
+  ``t``). Standard errors follow by the delta method.
+* **Identifiability**: a parameter is flagged, never presented as a
+  confident number, when any of these holds:
+
+  * it lies in a flat direction of ``J`` (singular value below 1e-7 of the
+    largest);
+  * its interval spans more than a factor of 3 either way;
+  * it sits at a bound;
+  * it is ``m_eq`` or ``k_m`` and the fitted natural frequency lies
+    outside the measured band.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import optimize, stats
+
+from emdamper.errors import InputError
+from emdamper.parameters import FIELDS, Parameters, validate_value
+
+__all__ = [
+    "NAMES",
+    "RESIDUAL_FLOOR",
+    "SEARCH_DECADES",
+    "FitResult",
+    "LogProblem",
+    "akaike",
+    "check_choices",
+    "check_settle",
+    "log_bounds",
+    "report",
+    "solve",
+]
+
+Array = NDArray[np.float64]
+NAMES = tuple(FIELDS)  # m_eq, c_eq, c_1, c_m, k_m
+#: A fit whose relative RMS residual is below this counts as exact (AIC floor).
+RESIDUAL_FLOOR = 1e-12
+#: Decades either way of the start that a parameter without bounds may move.
+SEARCH_DECADES = 8.0
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """The identified device and what the data could tell about it.
+
+    Attributes
+    ----------
+    model : {"leaky", "rigid"}
+        The structure chosen (by AIC when both were fitted).
+    parameters : Parameters
+        The fitted (and fixed) values; ``c_1 = inf`` for the rigid model.
+    standard_errors : dict of str to float
+        Per fitted parameter [its unit]; 0 for fixed ones.
+    confidence_95 : dict of str to (float, float)
+        95 % intervals [its unit].
+    correlation : numpy.ndarray
+        Correlation of the fitted log-parameters, in the order of
+        ``fitted``.
+    fitted : tuple of str
+        The parameters that were fitted.
+    identifiable : dict of str to bool
+        Whether the data determine each parameter (module docstring).
+    reasons : dict of str to str
+        Why a parameter is not identifiable.
+    residual_rms : float
+        RMS of the weighted residual (real and imaginary parts): relative
+        [-] without ``sigma``, in standard deviations with it (about
+        ``1/sqrt(2)`` for a right model).
+    aic : dict of str to float
+        The criterion of each structure fitted.
+    points : int
+        Number of complex samples.
+
+    """
+
+    model: str
+    parameters: Parameters
+    standard_errors: dict[str, float]
+    confidence_95: dict[str, tuple[float, float]]
+    correlation: Array
+    fitted: tuple[str, ...]
+    identifiable: dict[str, bool]
+    reasons: dict[str, str]
+    residual_rms: float
+    aic: dict[str, float] = field(default_factory=dict)
+    points: int = 0
+
+
+class LogProblem:
+    """A fit in the logarithms of the free parameters, the others held fixed."""
+
+    def __init__(self, free: tuple[str, ...], fixed: Mapping[str, float]):
+        self.free, self.fixed = free, dict(fixed)
+
+    def values(self, theta: Array) -> dict[str, float]:
+        """Every parameter [SI] for the log-values ``theta`` of the free ones."""
+        values = dict(self.fixed)
+        values.update({name: float(np.exp(t)) for name, t in zip(self.free, theta, strict=True)})
+        return values
+
+
+def solve(problem: Any, start: Array, bounds: tuple[Array, Array], max_nfev: int = 2000) -> Any:
+    """Trust-region least squares of ``problem.residual`` from ``start``, within ``bounds``.
+
+    Tolerances at rounding level, so that exact data are fitted exactly; the
+    Jacobian is ``problem.jacobian`` when the problem has one, else 3-point
+    differences.
+    """
+    start = np.clip(start, bounds[0] + 1e-9, bounds[1] - 1e-9)
+    return optimize.least_squares(
+        problem.residual,
+        start,
+        jac=getattr(problem, "jacobian", "3-point"),
+        bounds=bounds,
+        method="trf",
+        x_scale="jac",
+        ftol=1e-15,
+        xtol=1e-15,
+        gtol=1e-15,
+        max_nfev=max_nfev,
+    )
+
+
+def log_bounds(
+    free: tuple[str, ...], bounds: Mapping[str, tuple[float, float]], guess: Mapping[str, float]
+) -> tuple[Array, Array]:
+    """Bounds of the log-parameters where the user gives none.
+
+    A default window of :data:`SEARCH_DECADES` either way of the start
+    keeps the search among finite numbers (an unbounded step can overflow
+    the model); a parameter that ends at its edge is flagged. ``c_1`` is
+    capped at 1e9 times the damping scale: a leaky fit of rigid data drives
+    it up without end, and beyond that cap it no longer changes the response.
+    """
+    window = SEARCH_DECADES * math.log(10.0)
+    low = np.array(
+        [
+            math.log(bounds[n][0])
+            if n in bounds and bounds[n][0] > 0
+            else math.log(guess[n]) - window
+            for n in free
+        ]
+    )
+    high = np.array(
+        [
+            math.log(bounds[n][1])
+            if n in bounds and math.isfinite(bounds[n][1])
+            else math.log(guess[n]) + window
+            for n in free
+        ]
+    )
+    if "c_1" in free and "c_1" not in bounds:
+        scale = max(guess["c_eq"], math.sqrt(guess["k_m"] * guess["m_eq"]))
+        high[free.index("c_1")] = math.log(1e9 * scale)
+    return low, high
+
+
+def report(
+    result: Any,
+    problem: Any,
+    n_obs: int,
+    band: tuple[float, float],
+    model: str,
+    bounds: tuple[Array, Array],
+    points: int,
+) -> FitResult:
+    """Uncertainty and identifiability of a least-squares fit (module docstring).
+
+    ``problem`` has ``free`` (the fitted names) and ``values(theta)``;
+    ``n_obs`` counts the real residuals and ``band`` is the measured band [Hz].
+    """
+    free = problem.free
+    values = problem.values(result.x)
+    p = len(free)
+    rss = float(2 * result.cost)
+    residual_rms = math.sqrt(rss / n_obs)
+    J = result.jac
+    _, singular, Vt = np.linalg.svd(J, full_matrices=False)
+    dof = max(1, n_obs - p)
+    s2 = rss / dof
+    tolerance = 1e-7 * (singular[0] if singular.size else 1.0)
+    inverse = np.where(
+        singular > tolerance, 1.0 / np.where(singular > tolerance, singular, 1.0) ** 2, 0.0
+    )
+    cov = (Vt.T * inverse) @ Vt * s2
+    sigma_log = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    t = float(stats.t.ppf(0.975, dof))
+    standard_errors = {n: 0.0 for n in NAMES}
+    confidence: dict[str, tuple[float, float]] = {n: (values[n], values[n]) for n in NAMES}
+    for i, name in enumerate(free):
+        standard_errors[name] = values[name] * sigma_log[i]
+        # An unidentifiable parameter's interval may be unbounded: inf, not an error.
+        spread = float(np.exp(min(t * sigma_log[i], 700.0)))
+        confidence[name] = (values[name] / spread, values[name] * spread)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        correlation = cov / np.outer(sigma_log, sigma_log)
+    identifiable = {n: True for n in NAMES}
+    reasons: dict[str, str] = {}
+
+    def flag(name: str, why: str) -> None:
+        if name in free and identifiable[name]:
+            identifiable[name], reasons[name] = False, why
+
+    for k in np.flatnonzero(singular <= tolerance):
+        for j in np.flatnonzero(np.abs(Vt[k]) > 0.1):
+            flag(free[int(j)], "lies in a flat direction of the fit")
+    for i, name in enumerate(free):
+        if t * sigma_log[i] > math.log(3.0):
+            flag(
+                name,
+                "its 95 % interval spans more than a factor 3 "
+                f"({confidence[name][0]:.3g} to {confidence[name][1]:.3g})",
+            )
+        if result.x[i] <= bounds[0][i] + 1e-6 or result.x[i] >= bounds[1][i] - 1e-6:
+            flag(name, "sits at a bound")
+    fitted = Parameters(**values)
+    f_n = math.sqrt(fitted.k_m / fitted.m_eq) / (2 * math.pi)
+    if not band[0] <= f_n <= band[1]:
+        for name in ("m_eq", "k_m"):
+            flag(name, f"the natural frequency {f_n:.3g} Hz lies outside the measured band")
+    return FitResult(
+        model=model,
+        parameters=fitted,
+        standard_errors=standard_errors,
+        confidence_95=confidence,
+        correlation=correlation,
+        fitted=free,
+        identifiable=identifiable,
+        reasons=reasons,
+        residual_rms=residual_rms,
+        points=points,
+    )
+
+
+def akaike(cost: float, n_obs: int, n_params: int) -> float:
+    """Akaike's criterion of a least-squares fit (``cost`` = RSS / 2), RSS floored.
+
+    The floor is :data:`RESIDUAL_FLOOR` per observation, so that two exact
+    fits are told apart by their number of parameters.
+    """
+    rss = max(2.0 * float(cost), n_obs * RESIDUAL_FLOOR**2)
+    return n_obs * math.log(rss / n_obs) + 2 * n_params
+
+
+def check_settle(settle: float) -> float:
+    """A fraction of a record left out [-], in [0, 1)."""
+    value = float(validate_value("settle", settle, "-", "in [0, 1)"))
+    if value >= 1.0:
+        raise InputError(f"settle = {value!r} [-] is not allowed: it must be in [0, 1)")
+    return value
+
+
+def check_choices(
+    model: str,
+    fixed: Mapping[str, float] | None,
+    bounds: Mapping[str, tuple[float, float]] | None,
+) -> tuple[str, dict[str, float], dict[str, tuple[float, float]]]:
+    """Validate a fit's structure, fixed values and bounds.
+
+    A fixed ``c_1 = inf`` is the rigid structure: it comes back as
+    ``model = "rigid"`` with ``c_1`` removed from ``fixed``.
+    """
+    if model not in ("auto", "leaky", "rigid"):
+        raise InputError(f"model = {model!r} is not allowed: use auto, leaky or rigid")
+    fixed = dict(fixed or {})
+    bounds = dict(bounds or {})
+    for name in [*fixed, *bounds]:
+        if name not in NAMES:
+            raise InputError(f"unknown parameter {name!r}: the parameters are {', '.join(NAMES)}")
+    for name, value in fixed.items():
+        unit, allowed, lower, inclusive, allow_inf = FIELDS[name]
+        fixed[name] = float(validate_value(name, value, unit, allowed, lower, inclusive, allow_inf))
+    if "c_1" in fixed and math.isinf(fixed["c_1"]):
+        model = "rigid"
+        del fixed["c_1"]
+    return model, fixed, bounds

@@ -1,0 +1,242 @@
+"""Identification from time records: the direct route.
+
+The transfer-function route (:func:`emdamper.identification.spectra.records_to_frequency`)
+reduces each sinusoidal record to one phasor; it is the better conditioned
+route for a classic dynamometer test. Records of any other motion (a sweep,
+band-limited noise, a measured road input) and records with a known
+actuator force are fitted directly: the force simulated for the measured
+motion (and actuator force) is compared with the measured force, sample by
+sample.
+
+The fit
+-------
+* **Start**: the frequency route gives the starting point — phasors of the
+  sinusoidal records without actuator force, and for the others the ``H1``
+  estimate of ``H_v`` (Welch spectra; with an actuator force the
+  two-input estimate that separates ``H_v`` from ``H_a``), kept where the
+  (multiple) coherence exceeds 0.9. So no user guess is needed.
+* **Residual**: ``(F_sim - F_meas) / rms(F_meas)`` over each record's
+  samples, after the free response of the record's unknown initial state
+  has been projected out: a real device does not start at rest, and its
+  force is linear in the initial state (``delta``, ``v_eq``), so that state
+  is solved for by linear least squares inside every residual evaluation
+  (variable projection). No settling time needs to be thrown away; a
+  ``settle`` fraction can still be left out. Every record counts by its
+  relative error, whatever its force level.
+* **Parameters** as logarithms, fixed subsets, bounds, the two structures
+  and AIC exactly as in :mod:`emdamper.identification`; the Jacobian is a
+  central difference computed in one batched simulation per record.
+* **Uncertainty** and **identifiability** as there, with one observation
+  per sample; the "measured band" of the resonance check is the band the
+  start used (where the records carry coherent excitation).
+
+Noise on the force is what the least squares assumes; noise on the measured
+motion is an error in the input, which biases any output-error fit a little
+(it acts like extra force noise filtered by the device).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from emdamper.errors import InputError
+from emdamper.identification.fitting import (
+    NAMES,
+    FitResult,
+    LogProblem,
+    akaike,
+    check_choices,
+    check_settle,
+    log_bounds,
+    report,
+    solve,
+)
+from emdamper.identification.frequency_fit import fit_frequency
+from emdamper.identification.spectra import (
+    SETTLE_PHASOR,
+    Steady,
+    as_records,
+    records_to_frequency,
+    sinusoidal_records,
+    start_data,
+)
+from emdamper.parameters import Parameters
+from emdamper.simulation.absorber import simulate
+from emdamper.simulation.signals import Record
+
+__all__ = ["fit_time"]
+
+Array = NDArray[np.float64]
+#: Relative step of the central-difference Jacobian, in log-parameters.
+STEP = 1e-5
+
+
+def _responses(record: Steady, params: Parameters) -> Array:
+    """Forced and free responses [N] of a record, shape ``params.shape + (3, samples)``.
+
+    Row 0 is the force for the record's inputs from rest; rows 1 and 2
+    the free responses to a unit initial ``delta`` [m] and ``v_eq``
+    [m/s]. ``params`` is a family of shape ``(N, 1)``.
+    """
+
+    def with_free_runs(values: Array | None) -> Array | None:
+        if values is None:
+            return None
+        return np.concatenate([values[None, :], np.zeros((2, values.size))])
+
+    run = simulate(
+        params,
+        record.time,
+        velocity=with_free_runs(record.velocity),
+        displacement=None if record.velocity is not None else with_free_runs(record.displacement),
+        actuator_force=with_free_runs(record.actuator_force),
+        initial_state=np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]),
+        energy=False,
+        outputs=["F"],
+    )
+    return np.asarray(run.signals["F"])
+
+
+class _TimeProblem(LogProblem):
+    """The force residual of the direct route."""
+
+    def __init__(self, records: list[Steady], free: tuple[str, ...], fixed: Mapping[str, float]):
+        super().__init__(free, fixed)
+        self.records = records
+
+    def _family(self, thetas: Array) -> Parameters:
+        # Shape (sets, 1): each set runs against the three rows of a record.
+        columns = {name: np.full((thetas.shape[0], 1), value) for name, value in self.fixed.items()}
+        for i, name in enumerate(self.free):
+            columns[name] = np.exp(thetas[:, i : i + 1])
+        return Parameters(**columns)
+
+    def _errors(self, thetas: Array) -> Array:
+        """Residual rows for each parameter set, shape ``(sets, observations)``."""
+        family = self._family(thetas)
+        parts = []
+        for r in self.records:
+            runs = _responses(r, family)[..., r.keep]
+            error = (runs[:, 0] - r.force[r.keep]) / r.scale
+            # Project out the free responses (the unknown initial state),
+            # columns normalised so that micrometres and metres per second
+            # weigh alike.
+            free = np.swapaxes(runs[:, 1:], -1, -2)
+            free = free / np.maximum(np.linalg.norm(free, axis=-2, keepdims=True), 1e-300)
+            Q, _ = np.linalg.qr(free)
+            error = error - np.einsum("nki,ni->nk", Q, np.einsum("nki,nk->ni", Q, error))
+            parts.append(error)
+        return np.concatenate(parts, axis=1)
+
+    def residual(self, theta: Array) -> Array:
+        return np.asarray(self._errors(np.asarray(theta)[None, :])[0])
+
+    def jacobian(self, theta: Array, *_: Any) -> Array:
+        # Central differences for every free parameter, in one batch per record.
+        p = len(self.free)
+        steps = STEP * np.eye(p)
+        rows = self._errors(np.concatenate([theta + steps, theta - steps]))
+        return np.asarray((rows[:p] - rows[p:]).T / (2 * STEP))
+
+
+def fit_time(
+    records: Record | Sequence[Record],
+    model: str = "auto",
+    fixed: Mapping[str, float] | None = None,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    guess: Mapping[str, float] | None = None,
+    settle: float | None = None,
+    route: str = "auto",
+) -> FitResult:
+    """Identify the lumped parameters from time records.
+
+    Parameters
+    ----------
+    records : Record or sequence of Record
+        Test-rig records with ``force`` [N], the motion (``velocity`` [m/s]
+        or ``displacement`` [m]) and optionally ``actuator_force`` [N];
+        fitted jointly. Uniform steps; each record may have its own.
+    model : {"auto", "leaky", "rigid"}
+        The structure; ``auto`` fits both and keeps the lower AIC.
+    fixed : mapping, optional
+        Parameters held at given values [SI].
+    bounds : mapping, optional
+        ``name -> (low, high)`` [SI].
+    guess : mapping, optional
+        Starting values replacing those of the frequency route [SI].
+    settle : float, optional
+        Fraction of each record left out [-], in [0, 1). By default 0.5 on
+        the frequency route (phasors need the steady state) and 0 on the
+        direct route (it solves for the initial state).
+    route : {"auto", "direct", "frequency"}
+        ``direct`` fits the simulated force to the measured one;
+        ``frequency`` fits the phasors of sinusoidal records (better
+        conditioned for a classic dynamometer test, and much faster);
+        ``auto`` takes ``frequency`` when every record is a sinusoid
+        without actuator force and there are at least 3, else ``direct``.
+
+    Returns
+    -------
+    FitResult
+        ``points`` and ``residual_rms`` count samples; the residual is
+        relative to each record's RMS force [-].
+
+    Raises
+    ------
+    InputError
+        For a record without force or motion, too short, or without
+        coherent excitation; and as :func:`~emdamper.identification.frequency_fit.fit_frequency`.
+
+    """
+    raw = as_records(records)
+    if route not in ("auto", "direct", "frequency"):
+        raise InputError(f"route = {route!r} is not allowed: use auto, direct or frequency")
+    if settle is not None:
+        settle = check_settle(settle)
+    model, fixed, bounds = check_choices(model, fixed, bounds)
+    phasor_settle = SETTLE_PHASOR if settle is None else settle
+    sine = sinusoidal_records(raw, phasor_settle) if route != "direct" else []
+    if route == "frequency" or (route == "auto" and len(sine) == len(raw) >= 3):
+        if len(sine) < len(raw):
+            odd = next(i for i in range(len(raw)) if i not in sine)
+            raise InputError(
+                f"record {odd}: the frequency route needs sinusoidal records "
+                "without actuator force; use the direct route"
+            )
+        return fit_frequency(records_to_frequency(raw, phasor_settle), model, fixed, bounds, guess)
+    steady = [Steady(r, i, 0.0 if settle is None else settle) for i, r in enumerate(raw)]
+    if route == "direct" or phasor_settle != SETTLE_PHASOR:
+        sine = sinusoidal_records(raw, SETTLE_PHASOR)
+    spectra = start_data(raw, sine)
+    band_of = np.concatenate([d.frequency_hz for d in spectra])
+    band = (float(band_of.min()), float(band_of.max()))
+    structures = ("leaky", "rigid") if model == "auto" else (model,)
+    samples = sum(int(r.keep.sum()) for r in steady)
+    fits: dict[str, FitResult] = {}
+    aic: dict[str, float] = {}
+    for structure in structures:
+        held = dict(fixed)
+        if structure == "rigid":
+            held["c_1"] = math.inf
+        start = fit_frequency(spectra, structure, fixed, bounds).parameters
+        begin = {n: float(getattr(start, n)) for n in NAMES}
+        scale = max(begin["c_eq"], math.sqrt(begin["k_m"] * begin["m_eq"]))
+        if structure == "leaky" and begin["c_1"] > 1e6 * scale:
+            # The start could not see the leakage (c_1 went to its cap):
+            # begin the direct fit from a moderate leak instead, so that
+            # the search window around the start still holds small c_1.
+            begin["c_1"] = 30.0 * scale
+        begin.update(dict(guess or {}))
+        free = tuple(n for n in NAMES if n not in held)
+        problem = _TimeProblem(steady, free, held)
+        low, high = log_bounds(free, bounds, begin)
+        result = solve(problem, np.log([begin[n] for n in free]), (low, high), max_nfev=200)
+        fits[structure] = report(result, problem, samples, band, structure, (low, high), samples)
+        aic[structure] = akaike(result.cost, samples, len(free))
+    return replace(fits[min(aic, key=aic.__getitem__)], aic=aic)

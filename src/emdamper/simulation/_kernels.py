@@ -1,0 +1,291 @@
+"""Compiled loops (numba) of the time domain: exact stepping and power means.
+
+Imported lazily by the functions that need them, so importing the wing does
+not pay for numba's start-up; cached on disk after the first compilation.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "bilinear",
+    "first_irregular_sample",
+    "linear_outputs",
+    "linear_states",
+    "nonlinear_states",
+]
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def linear_states(
+    Phi: NDArray[np.float64],
+    G_u: NDArray[np.float64],
+    G_d: NDArray[np.float64],
+    U: NDArray[np.float64],
+    foh: bool,
+    x0: NDArray[np.float64],
+    device: NDArray[np.int64],
+    record: NDArray[np.int64],
+    X: NDArray[np.float64],
+) -> None:  # pragma: no cover - compiled
+    """``X[b, k] = x_k`` of ``x_{k+1} = Phi x_k + G_u u_k + G_d d_k`` for each batch row.
+
+    Batch row ``b`` pairs device ``device[b]`` (``Phi``, ``G_u``, ``G_d``)
+    with input record ``record[b]`` (``U[r]``, shape ``(K, m)``) and starts
+    from ``x0[b]``; ``d_k = u_{k+1} - u_k`` under a first-order hold, 0 under
+    a zero-order hold. ``X[b, 0] = x0[b]``.
+    """
+    n = Phi.shape[1]
+    m = U.shape[2]
+    steps = U.shape[1]
+    x = np.empty(n)
+    new = np.empty(n)
+    for b in range(X.shape[0]):
+        d = device[b]
+        r = record[b]
+        for i in range(n):
+            x[i] = x0[b, i]
+        for k in range(steps):
+            for i in range(n):
+                X[b, k, i] = x[i]
+            if k == steps - 1:
+                break
+            for i in range(n):
+                acc = 0.0
+                for j in range(n):
+                    acc += Phi[d, i, j] * x[j]
+                for j in range(m):
+                    u = U[r, k, j]
+                    acc += G_u[d, i, j] * u
+                    if foh:
+                        acc += G_d[d, i, j] * (U[r, k + 1, j] - u)
+                new[i] = acc
+            for i in range(n):
+                x[i] = new[i]
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _limited(
+    request: float, v_eq: float, force_limit: float, power_limit: float
+) -> float:  # pragma: no cover
+    # The force limit, then the power limit |F v_eq| <= P, as a force limit
+    # P/|v_eq| that relaxes as the speed falls.
+    force = min(force_limit, max(-force_limit, request))
+    if power_limit < np.inf and v_eq != 0.0:
+        cap = power_limit / np.abs(v_eq)
+        force = min(cap, max(-cap, force))
+    return force
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _request(
+    law_state: NDArray[np.float64],
+    law_input: NDArray[np.float64],
+    a: int,
+    x: NDArray[np.float64],
+    U: NDArray[np.float64],
+    r: int,
+    k: int,
+) -> float:  # pragma: no cover
+    # The force machine a's law asks for: law_state[a] . x + law_input[a] .
+    # (inputs at k), indexed in place (a slice per step costs more than the sum).
+    acc = 0.0
+    for j in range(x.size):
+        acc += law_state[a, j] * x[j]
+    for j in range(U.shape[2]):
+        acc += law_input[a, j] * U[r, k, j]
+    return acc
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def nonlinear_states(
+    Phi: NDArray[np.float64],
+    G_u: NDArray[np.float64],
+    G_d: NDArray[np.float64],
+    U: NDArray[np.float64],
+    foh: bool,
+    x0: NDArray[np.float64],
+    device: NDArray[np.int64],
+    record: NDArray[np.int64],
+    law_state: NDArray[np.float64],
+    law_input: NDArray[np.float64],
+    v_eq: NDArray[np.int64],
+    force_limit: float,
+    power_limit: float,
+    coulomb: float,
+    coulomb_speed: float,
+    X: NDArray[np.float64],
+    inputs: NDArray[np.float64],
+    slopes: NDArray[np.float64],
+) -> None:  # pragma: no cover - compiled
+    """Step the plant with the nonlinear machine forces and frictions.
+
+    The plant has ``q = e + 2 m`` input columns for ``m`` machines: ``e``
+    external records (speeds), then for machine ``a`` its force (column
+    ``e + 2a``) and its friction (``e + 2a + 1``). At each sample machine
+    ``a``'s force is ``limited(law_state[a] . x + law_input[a] . U_k)`` (the
+    law: ``F_cmd - c_a v`` for an absorber, any linear law of a vehicle's
+    states), with the power limit on ``|F v_eq|``, ``v_eq`` being state
+    ``v_eq[a]``; its friction is ``-coulomb tanh(v_eq / coulomb_speed)``.
+    Over a step both are held linearly between their values at the start and
+    at the end; the end value comes from a predictor step with them held
+    constant, the state from the corrector step with them held linearly
+    (second order in the step). The inputs and slopes actually used are
+    written to ``inputs`` and ``slopes`` for the exact energy accounting.
+    """
+    n = Phi.shape[1]
+    steps = U.shape[1]
+    q = U.shape[2]
+    m = v_eq.size
+    e = q - 2 * m
+    x = np.empty(n)
+    guess = np.empty(n)
+    u = np.empty(q)
+    d = np.empty(q)
+    for b in range(X.shape[0]):
+        dv = device[b]
+        r = record[b]
+        # This row's device, as 2-D views taken once (not per step).
+        P, Gu, Gd = Phi[dv], G_u[dv], G_d[dv]
+        laws, law_inputs = law_state[dv], law_input[dv]
+        for i in range(n):
+            x[i] = x0[b, i]
+        for k in range(steps):
+            for j in range(e):
+                u[j] = U[r, k, j]
+            for a in range(m):
+                request = _request(laws, law_inputs, a, x, U, r, k)
+                speed = x[v_eq[a]]
+                u[e + 2 * a] = _limited(request, speed, force_limit, power_limit)
+                u[e + 2 * a + 1] = -coulomb * np.tanh(speed / coulomb_speed)
+            for i in range(n):
+                X[b, k, i] = x[i]
+            for j in range(q):
+                inputs[b, k, j] = u[j]
+                slopes[b, k, j] = 0.0
+            if k == steps - 1:
+                break
+            for j in range(e):
+                d[j] = U[r, k + 1, j] - u[j] if foh else 0.0
+            for j in range(e, q):
+                d[j] = 0.0
+            for stage in range(2):  # predictor, then corrector
+                for i in range(n):
+                    acc = 0.0
+                    for j in range(n):
+                        acc += P[i, j] * x[j]
+                    for j in range(q):
+                        acc += Gu[i, j] * u[j] + Gd[i, j] * d[j]
+                    guess[i] = acc
+                if stage == 0:
+                    for a in range(m):
+                        request = _request(laws, law_inputs, a, guess, U, r, k + 1)
+                        speed = guess[v_eq[a]]
+                        force = _limited(request, speed, force_limit, power_limit)
+                        d[e + 2 * a] = force - u[e + 2 * a]
+                        d[e + 2 * a + 1] = (
+                            -coulomb * np.tanh(speed / coulomb_speed) - u[e + 2 * a + 1]
+                        )
+            for j in range(q):
+                slopes[b, k, j] = d[j]
+            for i in range(n):
+                x[i] = guess[i]
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def linear_outputs(
+    Phi: NDArray[np.float64],
+    g_u: NDArray[np.float64],
+    g_d: NDArray[np.float64],
+    C: NDArray[np.float64],
+    d: NDArray[np.float64],
+    V: NDArray[np.float64],
+    foh: bool,
+    x0: NDArray[np.float64],
+    device: NDArray[np.int64],
+    record: NDArray[np.int64],
+    Y: NDArray[np.float64],
+) -> None:  # pragma: no cover - compiled
+    """``Y[b, o, k] = C[o] x_k + d[o] v_k`` for a plant driven by the speed alone.
+
+    The lean path of :func:`linear_states`: the single input column ``g_u``,
+    ``g_d`` of the speed record ``V[r]`` (shape ``(K,)``), and only the
+    requested output rows are written, batch rows in parallel; two-state
+    plants (an ideal force source) take an unrolled loop.
+    """
+    n = Phi.shape[1]
+    steps = V.shape[1]
+    outputs = C.shape[1]
+    for b in numba.prange(Y.shape[0]):
+        dv = device[b]
+        r = record[b]
+        if n == 2:
+            p00, p01, p10, p11 = Phi[dv, 0, 0], Phi[dv, 0, 1], Phi[dv, 1, 0], Phi[dv, 1, 1]
+            u0, u1, e0, e1 = g_u[dv, 0], g_u[dv, 1], g_d[dv, 0], g_d[dv, 1]
+            a, c = x0[b, 0], x0[b, 1]
+            c0, c1, dd = C[dv, 0, 0], C[dv, 0, 1], d[dv, 0]
+            for k in range(steps):
+                v = V[r, k]
+                Y[b, 0, k] = c0 * a + c1 * c + dd * v
+                for o in range(1, outputs):
+                    Y[b, o, k] = C[dv, o, 0] * a + C[dv, o, 1] * c + d[dv, o] * v
+                if k < steps - 1:
+                    slope = V[r, k + 1] - v if foh else 0.0
+                    a, c = (
+                        p00 * a + p01 * c + u0 * v + e0 * slope,
+                        p10 * a + p11 * c + u1 * v + e1 * slope,
+                    )
+        else:
+            x = x0[b].copy()
+            new = np.empty(n)
+            for k in range(steps):
+                v = V[r, k]
+                for o in range(outputs):
+                    acc = d[dv, o] * v
+                    for j in range(n):
+                        acc += C[dv, o, j] * x[j]
+                    Y[b, o, k] = acc
+                if k < steps - 1:
+                    slope = V[r, k + 1] - v if foh else 0.0
+                    for i in range(n):
+                        acc = g_u[dv, i] * v + g_d[dv, i] * slope
+                        for j in range(n):
+                            acc += Phi[dv, i, j] * x[j]
+                        new[i] = acc
+                    x[:] = new
+
+
+@numba.njit(cache=True, nogil=True)
+def first_irregular_sample(time: NDArray[np.float64], tolerance: float) -> int:  # pragma: no cover
+    """Index of the first sample that is not finite or breaks the uniform step, else -1.
+
+    The step is ``time[1] - time[0]``; sample ``k`` breaks it when
+    ``|time[k] - time[k-1] - step| > tolerance * step``. One pass, no
+    temporary arrays (a record may hold 1e7 samples).
+    """
+    step = time[1] - time[0]
+    for k in range(time.size):
+        if not np.isfinite(time[k]):
+            return k
+        if k > 0 and not np.abs(time[k] - time[k - 1] - step) <= tolerance * step:
+            return k
+    return -1
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def bilinear(
+    a: NDArray[np.float64], P: NDArray[np.float64], b: NDArray[np.float64], out: NDArray[np.float64]
+) -> None:  # pragma: no cover - compiled
+    """``out[k] = a[k] P[k] b[k]^T`` over a batch; ``a`` and ``b`` may be broadcast views."""
+    n = P.shape[1]
+    for k in numba.prange(P.shape[0]):
+        total = 0.0
+        for i in range(n):
+            row = 0.0
+            for j in range(n):
+                row += P[k, i, j] * b[k, j]
+            total += a[k, i] * row
+        out[k] = total

@@ -1,0 +1,83 @@
+"""The absorber in the car: roads, comfort, car models, the closed loop, its metrics and runs.
+
+The pipeline of the wing, one module each::
+
+    road (ISO 8608) | comfort (ISO 2631-1)
+    loop (Law, RideModel) -> corner -> quarter_car | half_car
+        -> metrics (exact stationary values) | simulation (time runs)
+
+* :mod:`~emdamper.vehicle.road` — ISO 8608 spectra in both conventions,
+  seeded realisations and events;
+* :mod:`~emdamper.vehicle.comfort` — the ISO 2631-1 weightings and comfort
+  bands;
+* :mod:`~emdamper.vehicle.loop` — control laws, the closed loop
+  :class:`RideModel` and its transmissibilities;
+* :mod:`~emdamper.vehicle.corner` — a force element between a body mount
+  and a wheel, coupled into the car's state;
+* :mod:`~emdamper.vehicle.quarter_car`, :mod:`~emdamper.vehicle.half_car` —
+  the car models, their presets and their assembly;
+* :mod:`~emdamper.vehicle.metrics` — stationary metrics on a random road,
+  by Lyapunov equations or spectral integrals, for one design or a sweep;
+* :mod:`~emdamper.vehicle.simulation` — time runs over road records, with
+  limited machines.
+"""
+
+from emdamper.vehicle.comfort import COMFORT_BANDS, WEIGHTINGS, Weighting, comfort_band, weighting
+from emdamper.vehicle.half_car import HALF_CARS, HalfCar, build_half_ride, half_car
+from emdamper.vehicle.loop import LAWS, QUANTITIES, Law, OpenLoop, RideModel, transmissibility
+from emdamper.vehicle.metrics import RideMetrics, ride_metrics
+from emdamper.vehicle.quarter_car import GRAVITY, QUARTER_CARS, QuarterCar, build_ride, quarter_car
+from emdamper.vehicle.road import (
+    CLASSES,
+    N0,
+    OMEGA0,
+    bump,
+    class_roughness,
+    displacement_psd,
+    displacement_psd_angular,
+    pothole,
+    random_road,
+    road_step,
+    temporal_psd,
+    velocity_psd,
+)
+from emdamper.vehicle.simulation import RideRun, simulate_ride
+
+__all__ = [
+    "CLASSES",
+    "COMFORT_BANDS",
+    "GRAVITY",
+    "HALF_CARS",
+    "LAWS",
+    "N0",
+    "OMEGA0",
+    "QUANTITIES",
+    "QUARTER_CARS",
+    "WEIGHTINGS",
+    "HalfCar",
+    "Law",
+    "OpenLoop",
+    "QuarterCar",
+    "RideMetrics",
+    "RideModel",
+    "RideRun",
+    "Weighting",
+    "build_half_ride",
+    "build_ride",
+    "bump",
+    "class_roughness",
+    "comfort_band",
+    "displacement_psd",
+    "displacement_psd_angular",
+    "half_car",
+    "pothole",
+    "quarter_car",
+    "random_road",
+    "ride_metrics",
+    "road_step",
+    "simulate_ride",
+    "temporal_psd",
+    "transmissibility",
+    "velocity_psd",
+    "weighting",
+]

@@ -1,0 +1,291 @@
+"""The closed loop of a car with its force elements and laws, and its frequency response.
+
+A car model (:mod:`~emdamper.vehicle.quarter_car`,
+:mod:`~emdamper.vehicle.half_car`) puts a force element between each body
+mount and its wheel (:mod:`~emdamper.vehicle.corner`), one of
+
+* ``None`` — the vehicle's own passive damper only;
+* ``"ideal"`` — an ideal actuator that applies the law's force exactly (with
+  the viscous law: an ideal viscous damper of the same ``c_a``);
+* an absorber's :class:`~emdamper.parameters.Parameters` — the law commands
+  the machine force ``F_a``, and the absorber's inertia, compliance and
+  leakage shape the force ``F`` that reaches the suspension
+  (:mod:`emdamper.simulation.plant`; optionally through a machine's current
+  loop or as a shunt).
+
+Control laws (the force the law asks for, upward on the body):
+
+* ``viscous`` — ``-c_a v`` with ``v = v_s - v_u`` (closure ``free-end``) or
+  ``-c_a v_eq`` (closure ``machine``, absorbers only);
+* ``skyhook`` — ``-c_a v_s``;
+* ``groundhook`` — ``+c_a v_u`` (the wheel feels ``-c_a v_u``);
+* ``hybrid`` — ``-c_a (alpha v_s - (1 - alpha) v_u)``.
+
+The result is a :class:`RideModel`; its stationary response to a random
+road is computed by :mod:`~emdamper.vehicle.metrics`, its time response by
+:mod:`~emdamper.vehicle.simulation`, its transmissibilities here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from emdamper.errors import InputError
+from emdamper.network import check_closure, check_gain
+from emdamper.simulation.forms import QuadraticForm
+
+__all__ = [
+    "LAWS",
+    "QUANTITIES",
+    "Law",
+    "OpenLoop",
+    "RideModel",
+    "output_response",
+    "response",
+    "state_response",
+    "transmissibility",
+]
+
+Array = NDArray[np.float64]
+LAWS = ("viscous", "skyhook", "groundhook", "hybrid")
+
+#: Transmissibility outputs and their units (per unit road displacement, the unit over m).
+QUANTITIES = {
+    "body_acceleration": "m/s^2",
+    "suspension_deflection": "m",
+    "tyre_deflection": "m",
+    "dynamic_tyre_load": "N",
+    "absorber_force": "N",
+    "actuator_force": "N",
+}
+
+
+@dataclass(frozen=True)
+class Law:
+    """A control law for the force element.
+
+    Parameters
+    ----------
+    kind : {"viscous", "skyhook", "groundhook", "hybrid"}
+    gain : float
+        ``c_a`` [N s/m], >= 0.
+    closure : {"free-end", "machine"}
+        For the viscous law: the speed it feeds back.
+    alpha : float
+        Hybrid blend in [0, 1]: 1 is skyhook, 0 groundhook.
+
+    """
+
+    kind: str = "viscous"
+    gain: float = 0.0
+    closure: str = "free-end"
+    alpha: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.kind not in LAWS:
+            raise InputError(
+                f"law = {self.kind!r} is not allowed: law must be one of {', '.join(LAWS)}"
+            )
+        object.__setattr__(self, "gain", float(check_gain(self.gain)))
+        check_closure(self.closure)
+        if not 0.0 <= self.alpha <= 1.0:
+            raise InputError(f"alpha = {self.alpha!r} is not allowed: alpha must be in [0, 1]")
+
+
+@dataclass(frozen=True)
+class OpenLoop:
+    """The loop with each machine's force and friction as inputs, for limited runs.
+
+    ``x' = A x + B [road inputs, F_in_1, F_f_1, F_in_2, F_f_2, ...]`` with
+    one pair of columns per limited machine (after the model's ``k`` road
+    columns); ``laws[a] . x`` is the force the law asks of machine ``a``
+    (before its limits); ``v_eq[a]`` indexes its absorber's ``v_eq`` state
+    (where the power limit and the friction act); ``suffixes[a]`` names its
+    signals (``""`` front or single, ``"_rear"``); each output is
+    ``C x + D . inputs``.
+    """
+
+    A: Array
+    B: Array
+    outputs: dict[str, tuple[Array, Array]]
+    laws: Array
+    v_eq: tuple[int, ...]
+    suffixes: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class RideModel:
+    """The closed loop ``x' = A x + sum_i B_i dz_r(t - tau_i)/dt``, outputs and power forms.
+
+    Attributes
+    ----------
+    A, B : numpy.ndarray
+        ``(..., n, n)`` and ``(n, k)``; leading axes index designs of a
+        sweep (``B`` has them too when a vehicle family varies the tyre's
+        damping over the wheel's mass); column ``i`` of ``B`` takes the road
+        speed delayed by ``delays[i]`` (a quarter car has one column, a half
+        car two).
+    outputs : dict of str to (numpy.ndarray, numpy.ndarray)
+        Name -> ``(C row, D)``: the output is ``C x + D . u`` with ``D`` of
+        shape ``(k,)``.
+    forms : dict of str to QuadraticForm
+        Power dissipated in each element, as a quadratic form in ``x``
+        (:mod:`emdamper.simulation.forms`): dissipations are positive. :attr:`powers`
+        gives their ``(..., n, n)`` matrices.
+    harvest_form : QuadraticForm or None
+        The power the machine(s) take from the mechanics; :attr:`harvest`
+        gives its matrix.
+    vehicle : QuarterCar or HalfCar
+    label : str
+    delays : tuple of float
+        Delay of each input column [s].
+    static_load : float or numpy.ndarray
+        Static load of the (front) tyre [N], for the dynamic load ratio (per
+        design for a vehicle family).
+    energy_weights : numpy.ndarray
+        Per state, the weight of its square in the stored energy (0 when it
+        stores none): they scale the time discretisation. ``(..., n)``.
+
+    A batch indexes like an array: ``model[i]`` is design ``i``.
+
+    """
+
+    A: Array
+    B: Array
+    outputs: dict[str, tuple[Array, Array]]
+    forms: dict[str, QuadraticForm]
+    harvest_form: QuadraticForm | None
+    vehicle: Any
+    label: str
+    delays: tuple[float, ...] = (0.0,)
+    static_load: Any = math.nan
+    energy_weights: Array | None = None
+    open_loop: OpenLoop | None = None
+
+    def __getitem__(self, index: Any) -> RideModel:
+        """One design (or a sub-batch) of a batch, by NumPy index on the designs' axes."""
+        shape = self.A.shape[:-2]
+        if not shape:
+            raise InputError("this model is one design: there are no designs to index")
+
+        def take(x: Any, tail: int) -> Any:
+            # Arrays shared by the designs have no leading axes: keep them.
+            x = np.asarray(x)
+            if x.ndim <= tail:
+                return x
+            return np.broadcast_to(x, (*shape, *x.shape[x.ndim - tail :]))[index]
+
+        vehicle = self.vehicle
+        if getattr(vehicle, "shape", ()) != ():
+            fields = {k: take(v, 0) for k, v in vehicle.parameters().items()}
+            vehicle = type(vehicle)(**fields, name=vehicle.name, description=vehicle.description)
+        return dataclasses.replace(
+            self,
+            A=take(self.A, 2),
+            B=take(self.B, 2),
+            outputs={name: (take(C, 1), take(D, 1)) for name, (C, D) in self.outputs.items()},
+            forms={name: form.select(take) for name, form in self.forms.items()},
+            harvest_form=None if self.harvest_form is None else self.harvest_form.select(take),
+            vehicle=vehicle,
+            static_load=take(self.static_load, 0),
+            energy_weights=None if self.energy_weights is None else take(self.energy_weights, 1),
+        )
+
+    @functools.cached_property
+    def powers(self) -> dict[str, Array]:
+        """Power forms as symmetric ``(..., n, n)`` matrices in ``x``."""
+        return {name: form.matrix() for name, form in self.forms.items()}
+
+    @functools.cached_property
+    def harvest(self) -> Array | None:
+        """Matrix of the power the machine(s) take from the mechanics, if any."""
+        return None if self.harvest_form is None else self.harvest_form.matrix()
+
+    def poles(self) -> NDArray[np.complex128]:
+        """Closed-loop eigenvalues [rad/s] (per design for a batch)."""
+        return np.asarray(np.linalg.eigvals(self.A), dtype=np.complex128)
+
+    def stable(self) -> Any:
+        """Whether every pole is in the open left half-plane (per design)."""
+        poles = self.poles()
+        scale = np.maximum(1.0, np.max(np.abs(poles), axis=-1))
+        return np.all(poles.real < -1e-12 * scale[..., None], axis=-1)
+
+    def unstable_modes(self) -> list[dict[str, float]]:
+        """Modes with a non-negative real part: frequency [Hz] and growth rate [1/s].
+
+        A complex pair is one mode (reported once, from its upper pole). One
+        design; a batch takes :meth:`stable`.
+        """
+        if self.A.ndim > 2:
+            raise InputError(
+                f"unstable_modes takes one design, not a batch of shape {self.A.shape[:-2]}: "
+                "use stable() for a batch, or index the family"
+            )
+        poles = self.poles()
+        scale = max(1.0, float(np.max(np.abs(poles))))
+        return [
+            {"frequency_hz": float(p.imag) / (2 * math.pi), "growth_rate": float(p.real)}
+            for p in poles
+            if p.real >= -1e-12 * scale and p.imag >= 0
+        ]
+
+
+def transmissibility(
+    model: RideModel, quantity: str, frequency_hz: ArrayLike
+) -> NDArray[np.complex128]:
+    """Response of ``quantity`` per unit road displacement [unit/m] at ``frequency_hz``.
+
+    ``H(s) = s sum_i (C (sI - A)^-1 B_i + D_i) e^{-s tau_i}``: the road
+    displacement's derivative is the input, met at each delay ``tau_i``.
+    Shape ``(f,)``, or ``(..., f)`` for a batch of designs.
+    """
+    if quantity not in model.outputs:
+        allowed = ", ".join(model.outputs)
+        raise InputError(f"quantity = {quantity!r} is not allowed: use one of {allowed}")
+    s = 2j * np.pi * np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+    return np.asarray(s * response(model, quantity, frequency_hz), dtype=np.complex128)
+
+
+def state_response(
+    model: RideModel, frequency_hz: ArrayLike
+) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+    """The state per unit road speed, delays included, and the inputs' delay factors.
+
+    Returns ``x`` of shape ``(..., f, n)``, ``sum_i (sI - A)^-1 B_i e^{-s tau_i}``
+    (the leading axes those of a batch of designs), and ``e^{-s tau_i}`` of
+    shape ``(f, k)``.
+    """
+    s = 2j * np.pi * np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+    n, k = model.B.shape[-2:]
+    # One (n, n) system per design and frequency: designs lead, frequencies next.
+    M = s[:, None, None] * np.eye(n) - model.A[..., None, :, :]
+    B = model.B[..., None, :, :] if model.B.ndim > 2 else model.B
+    per_input = np.linalg.solve(M, np.broadcast_to(B, (*M.shape[:-1], k)))
+    delay = np.exp(-s[:, None] * np.asarray(model.delays)[None, :])
+    return np.einsum("...fnk,fk->...fn", per_input, delay), delay
+
+
+def response(model: RideModel, quantity: str, frequency_hz: ArrayLike) -> NDArray[np.complex128]:
+    """Response of ``quantity`` per unit road speed, delays included, shape ``(..., f)``."""
+    x, delay = state_response(model, frequency_hz)
+    return output_response(x, delay, *model.outputs[quantity])
+
+
+def output_response(x: Any, delay: Any, C: Array, D: Array) -> NDArray[np.complex128]:
+    """``C x + D . delay`` at each frequency, from :func:`state_response`'s two results.
+
+    ``C`` and ``D`` may be shared (``(n,)``, ``(k,)``) or per design
+    (``(..., n)``, ``(..., k)``); the result has shape ``(..., f)``.
+    """
+    direct = np.sum(delay * np.asarray(D)[..., None, :], axis=-1)
+    return np.asarray(
+        np.sum(x * np.asarray(C)[..., None, :], axis=-1) + direct, dtype=np.complex128
+    )
