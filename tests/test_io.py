@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from emdamper import EHA, ROT, Device, InputError, RotaryDesign, tau_from_ball_screw, tau_from_pump
+from emdamper.cli import main
 from emdamper.io import (
     device_from_toml,
     device_to_toml,
@@ -16,6 +17,10 @@ from emdamper.io import (
     write_files,
     write_text,
 )
+from emdamper.io.machines import read_machine
+from emdamper.io.measurements import read_frequency_data
+from emdamper.io.records import read_record
+from emdamper.io.vehicles import load_vehicle
 from strategies import log_uniform, parameters
 from tolerances import ALGEBRAIC
 
@@ -181,3 +186,41 @@ def test_failure_while_writing_leaves_no_directory(tmp_path):
     with pytest.raises(TypeError):
         write_files(tmp_path / "r", {"a.txt": b"a", "b.txt": "not bytes"})  # type: ignore[dict-item]
     assert list(tmp_path.iterdir()) == []
+
+
+# Every input file goes through one reader: the same refusals for every kind.
+_READERS = {
+    "device": (read_device, ".toml"),
+    "machine": (read_machine, ".toml"),
+    "vehicle": (load_vehicle, ".toml"),
+    "record": (read_record, ".csv"),
+    "data": (lambda path: read_frequency_data(path, "H_v"), ".csv"),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(_READERS))
+def test_every_reader_refuses_a_file_that_is_not_utf8(kind, tmp_path):
+    read, suffix = _READERS[kind]
+    path = tmp_path / f"latin1{suffix}"
+    path.write_bytes("# r\xe9sum\xe9 of a test\n".encode("latin-1"))
+    with pytest.raises(InputError, match=rf"^{kind} file '.*latin1\{suffix}' is not UTF-8 text"):
+        read(path)
+
+
+@pytest.mark.parametrize("kind", sorted(_READERS))
+def test_every_reader_refuses_a_missing_file_and_a_directory(kind, tmp_path):
+    read, suffix = _READERS[kind]
+    with pytest.raises(InputError, match=rf"^cannot read {kind} file '.*missing\{suffix}'"):
+        read(tmp_path / f"missing{suffix}")
+    folder = tmp_path / f"folder{suffix}"
+    folder.mkdir()
+    with pytest.raises(InputError, match=rf"^cannot read {kind} file '.*folder\{suffix}'"):
+        read(folder)
+
+
+def test_a_latin1_vehicle_file_is_one_line_and_exit_2(tmp_path, capsys):
+    path = tmp_path / "car.toml"
+    path.write_bytes('name = "Citro\xebn"\nm_s = 300\n'.encode("latin-1"))
+    code = main(["ride", "rot", "--vehicle", str(path), "--road-class", "C", "--speed", "20"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "is not UTF-8 text" in err

@@ -45,6 +45,7 @@ import tomli_w
 
 from emdamper.device import Device
 from emdamper.errors import InputError
+from emdamper.io.files import read_text
 from emdamper.io.units import Unit, to_si
 from emdamper.parameters import FIELDS, Parameters
 from emdamper.presets import PRESETS, preset
@@ -216,24 +217,31 @@ def device_to_toml(device: Device) -> str:
 def read_device(path: str | os.PathLike[str]) -> Device:
     """Read a device file; its name defaults to the file's stem."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise InputError(f"cannot read device file {str(path)!r}: {error.strerror}") from None
-    except UnicodeDecodeError:
-        raise InputError(f"device file {str(path)!r} is not UTF-8 text") from None
-    return device_from_toml(text, default_name=path.stem, source=str(path))
+    return device_from_toml(read_text(path, "device"), default_name=path.stem, source=str(path))
 
 
-def load_device(spec: str) -> Device:
-    """A preset name (any case) or the path of a TOML device file.
+def load_device(spec: str | os.PathLike[str]) -> Device:
+    """A preset or a device file.
+
+    Parameters
+    ----------
+    spec : str or path
+        A preset name (any case: ``eha``, ``rot``) or the path of a TOML
+        device file.
+
+    Returns
+    -------
+    Device
+        The device; a file's name defaults to its stem.
 
     Raises
     ------
     InputError
-        If ``spec`` is neither; the message lists the presets.
+        If ``spec`` is neither (the message lists the presets), or the file
+        is unreadable or invalid (the message names the key).
 
     """
+    spec = os.fspath(spec)
     if spec.upper() in PRESETS:
         return preset(spec)
     path = Path(spec)

@@ -1,8 +1,12 @@
-"""Atomic outputs: nothing half-written, nothing overwritten without ``force``.
+"""Reading input files and writing outputs, the same way for every format.
 
-Every output is written to a temporary name in the target directory and then
-renamed, so a reader never sees a half-written file; an existing file or a
-non-empty directory is replaced only when ``force`` is given.
+* Inputs: :func:`read_text` reads every input file (devices, machines,
+  vehicles, records, measurements), so each kind refuses a missing file, a
+  directory or text that is not UTF-8 with the same one-line message.
+* Outputs: every output is written to a temporary name in the target
+  directory and then renamed, so a reader never sees a half-written file;
+  an existing file or a non-empty directory is replaced only when ``force``
+  is given.
 """
 
 from __future__ import annotations
@@ -15,7 +19,42 @@ from pathlib import Path
 
 from emdamper.errors import InputError
 
-__all__ = ["write_bytes", "write_files", "write_text"]
+__all__ = ["read_text", "write_bytes", "write_files", "write_text"]
+
+
+def read_text(path: str | os.PathLike[str], kind: str) -> str:
+    """The text of an input file, decoded as UTF-8.
+
+    Parameters
+    ----------
+    path : path
+        The file.
+    kind : str
+        What the file holds (``"device"``, ``"record"``, ...), for messages.
+
+    Returns
+    -------
+    str
+        Its text.
+
+    Raises
+    ------
+    InputError
+        ``cannot read <kind> file '<path>': <reason>`` when it is missing, a
+        directory or unreadable; ``<kind> file '<path>' is not UTF-8 text``
+        when it cannot be decoded.
+
+    """
+    path = Path(path)
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+        raise InputError(f"cannot read {kind} file {str(path)!r}: {reason}") from None
+    except UnicodeDecodeError as error:
+        raise InputError(
+            f"{kind} file {str(path)!r} is not UTF-8 text (byte {error.start} is not valid UTF-8)"
+        ) from None
 
 
 def _umask() -> int:

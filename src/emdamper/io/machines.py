@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import os
 import tomllib
-from pathlib import Path
 
 from emdamper.errors import InputError
+from emdamper.io.files import read_text
 from emdamper.io.units import Unit, to_si
 from emdamper.machine import Machine
 
@@ -75,9 +75,4 @@ def machine_to_toml(machine: Machine) -> str:
 
 def read_machine(path: str | os.PathLike[str]) -> Machine:
     """Read a machine file."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise InputError(f"cannot read machine file {str(path)!r}: {error.strerror}") from None
-    return machine_from_toml(text, str(path))
+    return machine_from_toml(read_text(path, "machine"), str(path))

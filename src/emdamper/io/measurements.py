@@ -16,12 +16,12 @@ import csv
 import io
 import math
 import os
-from pathlib import Path
 
 import numpy as np
 
 from emdamper.errors import InputError
 from emdamper.identification.frequency_fit import FrequencyData
+from emdamper.io.files import read_text
 
 __all__ = ["frequency_data_from_csv", "frequency_data_to_csv", "read_frequency_data"]
 
@@ -82,12 +82,7 @@ def read_frequency_data(
     path: str | os.PathLike[str], quantity: str, c_a: float = 0.0, closure: str = "free-end"
 ) -> FrequencyData:
     """Read a frequency-response CSV file."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise InputError(f"cannot read data file {str(path)!r}: {error.strerror}") from None
-    return frequency_data_from_csv(text, quantity, c_a, closure, str(path))
+    return frequency_data_from_csv(read_text(path, "data"), quantity, c_a, closure, str(path))
 
 
 def frequency_data_to_csv(data: FrequencyData) -> str:

@@ -20,11 +20,11 @@ import csv
 import io
 import math
 import os
-from pathlib import Path
 
 import numpy as np
 
 from emdamper.errors import InputError
+from emdamper.io.files import read_text
 from emdamper.simulation.absorber import Simulation
 from emdamper.simulation.signals import UNIFORM_TOLERANCE, Record
 
@@ -134,12 +134,7 @@ def record_from_csv(text: str, source: str = "<string>") -> Record:
 
 def read_record(path: str | os.PathLike[str]) -> Record:
     """Read a CSV record (a record of ``displacement`` has no ``velocity``)."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise InputError(f"cannot read record {str(path)!r}: {error.strerror}") from None
-    return record_from_csv(text, str(path))
+    return record_from_csv(read_text(path, "record"), str(path))
 
 
 def _csv(columns: dict[str, np.ndarray]) -> str:

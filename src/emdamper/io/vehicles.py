@@ -20,10 +20,12 @@ Values are SI numbers or strings with a unit, as in device files.
 
 from __future__ import annotations
 
+import os
 import tomllib
 from pathlib import Path
 
 from emdamper.errors import InputError
+from emdamper.io.files import read_text
 from emdamper.io.units import Unit, to_si
 from emdamper.vehicle.half_car import HALF_CARS, HalfCar, half_car
 from emdamper.vehicle.quarter_car import QUARTER_CARS, QuarterCar, quarter_car
@@ -83,8 +85,28 @@ def vehicle_from_toml(
         raise InputError(f"{source}: {error}") from None
 
 
-def load_vehicle(spec: str) -> QuarterCar | HalfCar:
-    """A vehicle preset name (any case) or the path of a vehicle TOML file."""
+def load_vehicle(spec: str | os.PathLike[str]) -> QuarterCar | HalfCar:
+    """A vehicle preset or a vehicle file.
+
+    Parameters
+    ----------
+    spec : str or path
+        A preset name (any case: ``matlab``, ``passenger``,
+        ``passenger-half``) or the path of a vehicle TOML file.
+
+    Returns
+    -------
+    QuarterCar or HalfCar
+        The vehicle; a file with ``I_y`` is a half car.
+
+    Raises
+    ------
+    InputError
+        If ``spec`` is neither (the message lists the presets), or the file
+        is unreadable or invalid (the message names the key).
+
+    """
+    spec = os.fspath(spec)
     if spec.lower() in QUARTER_CARS:
         return quarter_car(spec)
     if spec.lower() in HALF_CARS:
@@ -93,8 +115,4 @@ def load_vehicle(spec: str) -> QuarterCar | HalfCar:
     if path.suffix.lower() != ".toml" and not path.exists():
         presets = ", ".join([*QUARTER_CARS, *HALF_CARS])
         raise InputError(f"vehicle {spec!r} is neither a preset ({presets}) nor a TOML file")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise InputError(f"cannot read vehicle file {spec!r}: {error.strerror}") from None
-    return vehicle_from_toml(text, path.stem, spec)
+    return vehicle_from_toml(read_text(path, "vehicle"), path.stem, str(path))
