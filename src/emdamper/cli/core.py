@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 from typing import Any
 
 from emdamper.cli.common import (
@@ -19,9 +18,14 @@ from emdamper.cli.common import (
 )
 from emdamper.comparison import FORMATS, compare, json_number
 from emdamper.device import Device
-from emdamper.errors import InputError
 from emdamper.frequency import response
-from emdamper.io import device_to_toml, load_device, write_bytes, write_files
+from emdamper.io import (
+    check_output_directory,
+    device_to_toml,
+    load_device,
+    write_bytes,
+    write_files,
+)
 from emdamper.network import CLOSURES, QUANTITIES
 from emdamper.parameters import FIELDS
 
@@ -98,11 +102,7 @@ def _report(args: argparse.Namespace) -> None:
     from emdamper.report import build_report
 
     devices = [load_device(d) for d in args.device]
-    output = Path(args.output)
-    if output.is_dir() and any(output.iterdir()) and not args.force:
-        raise InputError(
-            f"output directory {args.output!r} is not empty; use --force to write into it"
-        )
+    output = check_output_directory(args.output, args.force)
     progress = Progress("report")
     rendered = build_report(devices, closure=args.closure, progress=progress.message)
     progress.close()

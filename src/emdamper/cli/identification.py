@@ -22,7 +22,14 @@ from emdamper.identification.synthesis import (
     synthesize_record,
 )
 from emdamper.identification.time_fit import fit_time
-from emdamper.io import device_to_toml, load_device, write_bytes, write_files, write_text
+from emdamper.io import (
+    check_output_directory,
+    device_to_toml,
+    load_device,
+    write_bytes,
+    write_files,
+    write_text,
+)
 from emdamper.io.machines import read_machine
 from emdamper.io.measurements import frequency_data_to_csv, read_frequency_data
 from emdamper.io.records import read_record, record_to_csv
@@ -188,6 +195,7 @@ def _synth(args: argparse.Namespace) -> None:
     f_max = hi if args.f_max is None else args.f_max
     if args.kind == "dyno":
         # One record per frequency, in a new directory written all or nothing.
+        check_output_directory(args.output, args.force)
         f = frequency_grid(f_min, f_max, n if args.points is None else args.points)
         device = load_device(args.device)
         records = synthesize_dyno(device.parameters, args.amplitude, f, args.noise, args.seed)

@@ -9,13 +9,12 @@ import json
 import math
 import sys
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 from emdamper.cli.common import Progress, add_law, check_new_file, number
 from emdamper.comparison import json_number
 from emdamper.errors import InputError
-from emdamper.io import load_device, write_files, write_text
+from emdamper.io import check_output_directory, load_device, write_files, write_text
 from emdamper.io.machines import read_machine
 from emdamper.io.records import read_record, simulation_to_csv
 from emdamper.machine import Machine
@@ -180,11 +179,7 @@ def _dyno_files(result: DynoResult, name: str) -> dict[str, bytes]:
 def _dyno(args: argparse.Namespace) -> None:
     device = load_device(args.device)
     if args.output:
-        target = Path(args.output)
-        if target.is_dir() and any(target.iterdir()) and not args.force:
-            raise InputError(
-                f"output directory {args.output!r} is not empty; use --force to write into it"
-            )
+        check_output_directory(args.output, args.force)
     options = _machine_options(args)
     result = dyno(
         device.parameters, args.amplitude, args.frequencies, args.c_a, args.closure, **options

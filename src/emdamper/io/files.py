@@ -19,7 +19,7 @@ from pathlib import Path
 
 from emdamper.errors import InputError
 
-__all__ = ["read_text", "write_bytes", "write_files", "write_text"]
+__all__ = ["check_output_directory", "read_text", "write_bytes", "write_files", "write_text"]
 
 
 def read_text(path: str | os.PathLike[str], kind: str) -> str:
@@ -100,6 +100,43 @@ def write_bytes(path: str | os.PathLike[str], data: bytes, force: bool = False) 
     return path
 
 
+def check_output_directory(directory: str | os.PathLike[str], force: bool = False) -> Path:
+    """Check that :func:`write_files` may write into ``directory``, before any work is done.
+
+    Parameters
+    ----------
+    directory : path
+        The output directory.
+    force : bool
+        Allow a non-empty directory.
+
+    Returns
+    -------
+    pathlib.Path
+        The directory.
+
+    Raises
+    ------
+    InputError
+        If it exists and is not a directory, is not empty (without
+        ``force``), or its parent does not exist.
+
+    """
+    directory = Path(directory)
+    if directory.exists() and not directory.is_dir():
+        raise InputError(f"output {str(directory)!r} exists and is not a directory")
+    if directory.is_dir():
+        if any(directory.iterdir()) and not force:
+            raise InputError(
+                f"output directory {str(directory)!r} is not empty; use --force to write into it"
+            )
+    elif not directory.parent.is_dir():
+        raise InputError(
+            f"parent directory {str(directory.parent)!r} of {str(directory)!r} does not exist"
+        )
+    return directory
+
+
 def write_files(
     directory: str | os.PathLike[str], files: Mapping[str, bytes], force: bool = False
 ) -> Path:
@@ -127,21 +164,14 @@ def write_files(
         parent does not exist.
 
     """
-    directory = Path(directory)
-    if directory.exists() and not directory.is_dir():
-        raise InputError(f"output {str(directory)!r} exists and is not a directory")
+    directory = check_output_directory(directory, force)
     if directory.is_dir():
-        if any(directory.iterdir()) and not force:
-            raise InputError(
-                f"output directory {str(directory)!r} is not empty; use --force to write into it"
-            )
         for name, data in files.items():
             _replace_atomically(directory / name, data)
         return directory
-    parent = directory.parent
-    if not parent.is_dir():
-        raise InputError(f"parent directory {str(parent)!r} of {str(directory)!r} does not exist")
-    staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{directory.name}.", suffix=".tmp"))
+    staging = Path(
+        tempfile.mkdtemp(dir=directory.parent, prefix=f".{directory.name}.", suffix=".tmp")
+    )
     try:
         for name, data in files.items():
             (staging / name).write_bytes(data)

@@ -1,0 +1,71 @@
+"""Every command that writes a directory checks its target once, the same way, before the work.
+
+The three directory outputs (``report``, ``dyno --output``, ``synth --kind
+dyno``) refuse a target that is a file, or a non-empty directory without
+``--force``, before they compute anything: a refusal after several seconds
+of rendering would waste them, and the rule is the one of
+:func:`emdamper.io.write_files`.
+"""
+
+import pytest
+
+import emdamper.cli.identification
+import emdamper.cli.simulation
+import emdamper.report
+from emdamper.cli import main
+from emdamper.errors import InputError
+from emdamper.io import check_output_directory, write_files
+
+COMMANDS = {
+    "report": (["report", "--output"], emdamper.report, "build_report"),
+    "dyno": (
+        ["dyno", "rot", "--amplitude", "0.01", "--frequencies", "2", "--output"],
+        emdamper.cli.simulation,
+        "dyno",
+    ),
+    "synth": (
+        ["synth", "rot", "--kind", "dyno", "--output"],
+        emdamper.cli.identification,
+        "synthesize_dyno",
+    ),
+}
+
+
+def _never(*args, **kwargs):
+    raise AssertionError("the work ran before the target was checked")
+
+
+@pytest.mark.parametrize("command", sorted(COMMANDS))
+@pytest.mark.parametrize("target", ["file", "full directory"])
+def test_a_bad_target_is_refused_before_the_work(command, target, tmp_path, capsys, monkeypatch):
+    argv, module, work = COMMANDS[command]
+    monkeypatch.setattr(module, work, _never)
+    path = tmp_path / "out"
+    if target == "file":
+        path.write_text("keep me")
+    else:
+        path.mkdir()
+        (path / "keep.txt").write_text("keep me")
+    code = main([*argv, str(path)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1
+    expected = "exists and is not a directory" if target == "file" else "is not empty"
+    assert expected in err
+    assert (path.read_text() if target == "file" else (path / "keep.txt").read_text()) == "keep me"
+
+
+def test_the_check_is_the_writer_s_own(tmp_path):
+    # The early check and write_files refuse the same targets with the same words.
+    full = tmp_path / "full"
+    full.mkdir()
+    (full / "a").write_text("")
+    afile = tmp_path / "afile"
+    afile.write_text("")
+    orphan = tmp_path / "no" / "such"
+    for target in (full, afile, orphan):
+        with pytest.raises(InputError) as early:
+            check_output_directory(target, force=False)
+        with pytest.raises(InputError) as late:
+            write_files(target, {"x.txt": b"x"}, force=False)
+        assert str(early.value) == str(late.value)
+    assert check_output_directory(full, force=True) == full
