@@ -69,3 +69,51 @@ def test_the_check_is_the_writer_s_own(tmp_path):
             write_files(target, {"x.txt": b"x"}, force=False)
         assert str(early.value) == str(late.value)
     assert check_output_directory(full, force=True) == full
+
+
+def test_every_frequency_response_csv_has_one_layout(tmp_path, capsys):
+    # response, transmissibility and synth write the same columns and number
+    # format (full repr), and the measurement reader reads each back exactly.
+    import numpy as np
+
+    from emdamper import EHA, frequency_grid, response
+    from emdamper.identification import FrequencyData
+    from emdamper.io.measurements import frequency_data_to_csv, read_frequency_data
+    from emdamper.vehicle import build_ride, quarter_car, transmissibility
+
+    f = frequency_grid(0.5, 50.0, 7)
+    main(
+        ["response", "eha", "--quantity", "H_v", "--f-min", "0.5", "--f-max", "50", "--points", "7"]
+    )
+    from_response = capsys.readouterr().out
+    main(
+        [
+            "synth",
+            "eha",
+            "--f-min",
+            "0.5",
+            "--f-max",
+            "50",
+            "--points",
+            "7",
+            "--output",
+            str(tmp_path / "s.csv"),
+        ]
+    )
+    from_synth = (tmp_path / "s.csv").read_text()
+    argv = ["transmissibility", "eha", "--vehicle", "matlab", "--quantity", "body_acceleration"]
+    main([*argv, "--f-min", "0.5", "--f-max", "50", "--points", "7"])
+    from_ride = capsys.readouterr().out
+    header = "frequency_hz,real,imag,magnitude,phase_deg"
+    assert {t.splitlines()[0] for t in (from_response, from_synth, from_ride)} == {header}
+    exact = response(EHA.parameters, "H_v", f).response
+    expected = frequency_data_to_csv(FrequencyData(f, exact, "H_v"))
+    assert from_response == expected
+    (tmp_path / "r.csv").write_text(from_response)
+    back = read_frequency_data(tmp_path / "r.csv", "H_v")
+    assert np.array_equal(back.frequency_hz, f) and np.array_equal(back.response, exact)
+    ride = transmissibility(
+        build_ride(quarter_car("matlab"), EHA.parameters), "body_acceleration", f
+    )
+    rows = np.array([[float(x) for x in line.split(",")] for line in from_ride.splitlines()[1:]])
+    assert np.array_equal(rows[:, 1] + 1j * rows[:, 2], ride)

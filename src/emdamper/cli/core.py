@@ -26,6 +26,7 @@ from emdamper.io import (
     write_bytes,
     write_files,
 )
+from emdamper.io.responses import response_to_csv, response_to_json
 from emdamper.network import CLOSURES, QUANTITIES
 from emdamper.parameters import FIELDS
 
@@ -67,19 +68,15 @@ def _show(device: Device, fmt: str) -> str:
 def _response_text(device: Device, args: argparse.Namespace) -> str:
     r = response(device.parameters, args.quantity, frequencies(args), args.c_a, args.closure)
     if args.format == "json":
-        data = {"device": device.name, **r.as_dict()}
-        return json.dumps(data) + "\n"
-    rows = [
-        f"{f!r},{z.real!r},{z.imag!r},{m!r},{p!r}"
-        for f, z, m, p in zip(
-            r.frequency_hz.tolist(),
-            r.response.tolist(),
-            r.magnitude.tolist(),
-            r.phase_deg.tolist(),
-            strict=True,
-        )
-    ]
-    return "\n".join(["frequency_hz,real,imag,magnitude,phase_deg", *rows]) + "\n"
+        header = {
+            "device": device.name,
+            "quantity": r.quantity,
+            "unit": r.unit,
+            "c_a": r.c_a,
+            "closure": r.closure,
+        }
+        return response_to_json(r.frequency_hz, r.response, r.phase_deg, header)
+    return response_to_csv(r.frequency_hz, r.response, r.phase_deg)
 
 
 def _bode(args: argparse.Namespace) -> None:

@@ -13,6 +13,7 @@ from emdamper.cli.common import add_frequencies, check_new_file, emit, frequenci
 from emdamper.comparison import format_number, json_number
 from emdamper.io import load_device, write_bytes
 from emdamper.io.machines import read_machine
+from emdamper.io.responses import response_to_csv, response_to_json
 from emdamper.io.vehicles import load_vehicle
 from emdamper.network import CLOSURES
 from emdamper.parameters import Parameters
@@ -136,23 +137,14 @@ def _transmissibility(args: argparse.Namespace) -> None:
     # Phase on the branch of the lowest frequency's principal value, unwrapped.
     phase = np.degrees(np.unwrap(np.angle(values)))
     if args.format == "json":
-        data = {
+        header = {
             "device": model.label,
             "quantity": args.quantity,
             "unit": f"{QUANTITIES[args.quantity]} per m",
-            "frequency_hz": f.tolist(),
-            "real": values.real.tolist(),
-            "imag": values.imag.tolist(),
-            "magnitude": np.abs(values).tolist(),
-            "phase_deg": phase.tolist(),
         }
-        emit(json.dumps(data) + "\n", args)
+        emit(response_to_json(f, values, phase, header), args)
         return
-    rows = [
-        f"{a!r},{z.real!r},{z.imag!r},{abs(z)!r},{p!r}"
-        for a, z, p in zip(f.tolist(), values.tolist(), phase.tolist(), strict=True)
-    ]
-    emit("\n".join(["frequency_hz,real,imag,magnitude,phase_deg", *rows]) + "\n", args)
+    emit(response_to_csv(f, values, phase), args)
 
 
 def _add_common(p: argparse.ArgumentParser) -> None:

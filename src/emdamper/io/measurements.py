@@ -22,6 +22,7 @@ import numpy as np
 from emdamper.errors import InputError
 from emdamper.identification.frequency_fit import FrequencyData
 from emdamper.io.files import read_text
+from emdamper.io.responses import response_to_csv
 
 __all__ = ["frequency_data_from_csv", "frequency_data_to_csv", "read_frequency_data"]
 
@@ -86,17 +87,19 @@ def read_frequency_data(
 
 
 def frequency_data_to_csv(data: FrequencyData) -> str:
-    """CSV of a data set, readable by :func:`frequency_data_from_csv`."""
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    header = ["frequency_hz", "real", "imag", "magnitude", "phase_deg"]
-    if data.sigma is not None:
-        header.append("sigma")
-    writer.writerow(header)
+    """CSV of a data set, readable by :func:`frequency_data_from_csv`.
+
+    Parameters
+    ----------
+    data : FrequencyData
+        The samples; their phase is written as the principal angle.
+
+    Returns
+    -------
+    str
+        The layout of :mod:`emdamper.io.responses`, with ``sigma`` when the
+        data carry it.
+
+    """
     z = data.response
-    table = [data.frequency_hz, z.real, z.imag, np.abs(z), np.degrees(np.angle(z))]
-    if data.sigma is not None:
-        table.append(data.sigma)
-    for row in np.column_stack(table).tolist():
-        writer.writerow([repr(float(x)) for x in row])
-    return buffer.getvalue()
+    return response_to_csv(data.frequency_hz, z, np.degrees(np.angle(z)), data.sigma)
