@@ -120,3 +120,55 @@ def test_a_written_record_reads_back_with_its_force_column():
     for name in ("time", "velocity", "force"):
         assert_allclose(getattr(again, name), getattr(record, name), rtol=0, atol=0)
     assert again.actuator_force is None and again.displacement is None
+
+
+# A Record validates itself on construction, so every consumer (simulate_ride,
+# the fits, the writers) meets only good records and the same messages.
+T = [0.0, 0.001, 0.002, 0.003]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"time": [0.0, 0.001, 0.003, 0.004]}, r"time is not uniform: the step from time\[1\]"),
+        ({"time": [0.0, 0.0, 0.001, 0.002]}, "time must increase"),
+        ({"time": [0.0, 0.001, float("nan"), 0.003]}, r"time\[2\] = nan s is not finite"),
+        ({"time": [0.0]}, "at least 2 samples"),
+        (
+            {"velocity": None},
+            r"needs the free end's motion: velocity \[m/s\] or displacement \[m\]",
+        ),
+        ({"velocity": [0.1, 0.2, 0.3]}, r"velocity has 3 samples; time has 4"),
+        ({"velocity": [[0.1, 0.2, 0.3, 0.4]]}, r"velocity has shape \(1, 4\); time has 4 samples"),
+        ({"force": [1.0, 2.0, float("inf"), 4.0]}, r"force\[2\] = inf N is not finite"),
+        ({"current": [1.0, 2.0, 3.0]}, r"current has 3 samples; time has 4"),
+        ({"voltage": ["a", "b", "c", "d"]}, r"voltage must be numbers \[V\]"),
+        (
+            {"displacement": [0.0, 1.0, float("nan"), 0.0]},
+            r"displacement\[2\] = nan m is not finite",
+        ),
+    ],
+)
+def test_a_record_refuses_bad_channels_by_name(kwargs, match):
+    from emdamper.simulation import Record
+
+    fields = {"time": T, "velocity": [0.1, 0.2, 0.3, 0.4], **kwargs}
+    with pytest.raises(InputError, match=match):
+        Record(**fields)
+
+
+def test_a_record_holds_float_arrays_and_knows_its_step():
+    from emdamper.simulation import Record
+
+    record = Record([0, 1, 2, 3], [1, 2, 3, 4], force=[0, 0, 1, 1])
+    assert record.time.dtype == float and record.force.dtype == float
+    assert record.step == 1.0 and record.samples == 4
+
+
+def test_consumers_meet_the_record_s_own_check():
+    # A bad road record fails at its construction, with the record's words,
+    # before simulate_ride or a fit ever sees it.
+    from emdamper.simulation import Record
+
+    with pytest.raises(InputError, match=r"velocity\[1\] = nan m/s is not finite"):
+        Record([0.0, 0.1, 0.2], [0.0, float("nan"), 0.0])

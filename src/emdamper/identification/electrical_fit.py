@@ -59,7 +59,7 @@ from scipy import stats
 from emdamper.errors import InputError
 from emdamper.parameters import Parameters, validate_value
 from emdamper.simulation.absorber import simulate
-from emdamper.simulation.signals import Record, check_time
+from emdamper.simulation.signals import Record
 
 __all__ = ["CONSTANTS", "ElectricalFit", "fit_electrical"]
 
@@ -210,14 +210,11 @@ class _Record:
             raise InputError(
                 f"record {number}: the electrical fit needs the column(s) {', '.join(missing)}"
             )
-        if record.velocity is None and record.displacement is None:
-            raise InputError(f"record {number}: give its velocity or its displacement")
-        self.time = np.asarray(record.time, dtype=float)
-        check_time(self.time)
+        self.time = record.time
         self.record = record
-        self.force = np.asarray(record.force, dtype=float)
-        self.current = np.asarray(record.current, dtype=float)
-        self.voltage = None if record.voltage is None else np.asarray(record.voltage, dtype=float)
+        self.force = np.asarray(record.force)
+        self.current = np.asarray(record.current)
+        self.voltage = record.voltage
 
     def runs(self, params: Parameters, sign: float) -> Array:
         """Force and ``v_eq`` of four runs, shape ``(4, 2, samples)``.

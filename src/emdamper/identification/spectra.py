@@ -26,7 +26,7 @@ from scipy import optimize, signal
 from emdamper.errors import InputError
 from emdamper.identification.fitting import check_settle
 from emdamper.identification.frequency_fit import FrequencyData
-from emdamper.simulation.signals import Record, check_time
+from emdamper.simulation.signals import Record
 
 __all__ = [
     "COHERENCE",
@@ -52,27 +52,34 @@ EXCITED = 1e-4
 
 
 class Steady:
-    """A record's arrays, checked, with the samples that enter the residual."""
+    """A record's arrays with the samples that enter a fit, and its force scale.
+
+    The record checked itself (:class:`~emdamper.simulation.signals.Record`);
+    what a fit needs beyond that is checked here: the measured force, enough
+    samples after ``settle``, and a force that is not zero throughout.
+
+    Parameters
+    ----------
+    record : Record
+        A test-rig record with ``force`` [N].
+    number : int
+        Its position among the records, for messages.
+    settle : float
+        Fraction of the record left out at its start [-].
+
+    """
 
     def __init__(self, record: Record, number: int, settle: float):
         if not isinstance(record, Record):
             raise InputError(f"record {number}: expected a Record, got {type(record).__name__}")
         if record.force is None:
             raise InputError(f"record {number}: a fit needs the measured force (column force [N])")
-        self.time = np.asarray(record.time, dtype=float)
-        check_time(self.time)
-        self.velocity = None if record.velocity is None else np.asarray(record.velocity, float)
-        self.displacement = (
-            None if record.displacement is None else np.asarray(record.displacement, float)
-        )
-        if self.velocity is None and self.displacement is None:
-            raise InputError(f"record {number}: give its velocity or its displacement")
-        self.actuator_force = (
-            None
-            if record.actuator_force is None or not np.any(record.actuator_force)
-            else np.asarray(record.actuator_force, float)
-        )
-        self.force = np.asarray(record.force, dtype=float)
+        self.time = record.time
+        self.velocity, self.displacement = record.velocity, record.displacement
+        # An all-zero command is no command: the record is fitted as F_a = 0.
+        given = record.actuator_force
+        self.actuator_force = None if given is None or not np.any(given) else given
+        self.force = record.force
         t = self.time
         self.keep = t >= t[0] + settle * (t[-1] - t[0])
         if self.keep.sum() < 16:

@@ -26,7 +26,7 @@ import numpy as np
 from emdamper.errors import InputError
 from emdamper.io.files import read_text
 from emdamper.simulation.absorber import Simulation
-from emdamper.simulation.signals import UNIFORM_TOLERANCE, Record
+from emdamper.simulation.signals import Record, RecordError
 
 __all__ = ["SIGNAL_UNITS", "read_record", "record_from_csv", "record_to_csv", "simulation_to_csv"]
 
@@ -110,26 +110,14 @@ def record_from_csv(text: str, source: str = "<string>") -> Record:
             values[name].append(value)
     if len(lines) < 2:
         raise InputError(f"{source}: a record needs at least two samples")
-    time = np.array(values["time"])
-    steps = np.diff(time)
-    if steps[0] <= 0:
-        raise InputError(f"{source}, line {lines[1]}, column time: time must increase")
-    bad = np.flatnonzero((steps <= 0) | (np.abs(steps - steps[0]) > UNIFORM_TOLERANCE * steps[0]))
-    if bad.size:
-        i = int(bad[0]) + 1
-        step = float(steps[0])
-        what = "does not increase" if steps[i - 1] <= 0 else f"breaks the uniform step {step!r} s"
-        raise InputError(f"{source}, line {lines[i]}, column time: {float(time[i])!r} s {what}")
     arrays = {k: np.array(v) for k, v in values.items()}
-    return Record(
-        time=time,
-        velocity=arrays.get("velocity"),
-        displacement=arrays.get("displacement"),
-        actuator_force=arrays.get("actuator_force"),
-        force=arrays.get("force"),
-        current=arrays.get("current"),
-        voltage=arrays.get("voltage"),
-    )
+    time, velocity = arrays.pop("time"), arrays.pop("velocity", None)
+    try:
+        return Record(time, velocity, **arrays)
+    except RecordError as error:
+        # The record's own check, located in the file.
+        where = f"line {lines[error.sample]}, " if error.sample is not None else "line 1, "
+        raise InputError(f"{source}, {where}column {error.channel}: {error.detail}") from None
 
 
 def read_record(path: str | os.PathLike[str]) -> Record:

@@ -19,8 +19,10 @@ from emdamper.errors import InputError
 from emdamper.parameters import validate_value
 
 __all__ = [
+    "CHANNELS",
     "UNIFORM_TOLERANCE",
     "Record",
+    "RecordError",
     "band_limited_noise",
     "check_time",
     "multisine",
@@ -37,25 +39,151 @@ Array = NDArray[np.float64]
 UNIFORM_TOLERANCE = 1e-6
 
 
-@dataclass(frozen=True)
-class Record:
-    """A sampled motion of the free end (and optionally a force command).
+#: The channels a record may carry, with their units.
+CHANNELS: dict[str, str] = {
+    "velocity": "m/s",
+    "displacement": "m",
+    "actuator_force": "N",
+    "force": "N",
+    "current": "A",
+    "voltage": "V",
+}
+
+
+class RecordError(InputError):
+    """A record that breaks a rule, with where: its channel and, when one is to blame, the sample.
 
     Attributes
     ----------
-    time : numpy.ndarray
-        Uniform sample times [s].
-    velocity : numpy.ndarray or None
+    channel : str
+        ``"time"`` or a name of :data:`CHANNELS`.
+    sample : int or None
+        Index of the first offending sample.
+    detail : str
+        The rule broken, without the channel's name (a file reader prefixes
+        its line and column instead).
+
+    """
+
+    def __init__(self, message: str, channel: str, sample: int | None, detail: str) -> None:
+        super().__init__(message)
+        self.channel, self.sample, self.detail = channel, sample, detail
+
+
+def check_time(time: ArrayLike) -> float:
+    """Validate sample times [s] and return the step [s].
+
+    Parameters
+    ----------
+    time : array_like
+        Sample times [s].
+
+    Returns
+    -------
+    float
+        The mean step ``(t[-1] - t[0]) / (K - 1)`` [s].
+
+    Raises
+    ------
+    InputError
+        Unless there are at least two finite, increasing samples with steps
+        equal to within ``UNIFORM_TOLERANCE`` of the step; a
+        :class:`RecordError` names the first offending sample.
+
+    """
+    from emdamper.simulation._kernels import first_irregular_sample
+
+    t = np.ascontiguousarray(time, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise InputError(f"time must be a 1-D array of at least 2 samples, got shape {t.shape}")
+    h = float(t[1] - t[0])
+    if np.isfinite(h) and not h > 0:
+        raise RecordError(
+            f"time must increase: time[1] = {t[1]!r} s follows time[0] = {t[0]!r} s",
+            "time",
+            1,
+            "time must increase",
+        )
+    index = int(first_irregular_sample(t, UNIFORM_TOLERANCE))
+    if index < 0:
+        return float((t[-1] - t[0]) / (t.size - 1))
+    if not np.isfinite(t[index]) or not np.isfinite(h):
+        bad = index if not np.isfinite(t[index]) else int(np.flatnonzero(~np.isfinite(t[:2]))[0])
+        value = float(t[bad])
+        raise RecordError(
+            f"time[{bad}] = {value!r} s is not finite", "time", bad, f"{value!r} s is not finite"
+        )
+    i = index - 1
+    late = float(t[index])
+    detail = (
+        f"{late!r} s does not increase"
+        if late <= t[i]
+        else f"{late!r} s breaks the uniform step {h!r} s"
+    )
+    raise RecordError(
+        f"time is not uniform: the step from time[{i}] = {float(t[i])!r} s to time[{index}] = "
+        f"{late!r} s differs from the first step {h!r} s "
+        f"by more than {UNIFORM_TOLERANCE:g} of it",
+        "time",
+        index,
+        detail,
+    )
+
+
+def _channel(name: str, values: ArrayLike, samples: int) -> Array:
+    """One channel of a record as a float array, checked against the record's samples."""
+    unit = CHANNELS[name]
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise RecordError(
+            f"{name} must be numbers [{unit}]", name, None, f"must be numbers [{unit}]"
+        ) from None
+    if array.ndim != 1:
+        detail = f"has shape {array.shape}; time has {samples} samples"
+        raise RecordError(f"{name} {detail}", name, None, detail)
+    if array.size != samples:
+        detail = f"has {array.size} samples; time has {samples}"
+        raise RecordError(f"{name} {detail}", name, None, detail)
+    bad = np.flatnonzero(~np.isfinite(array))
+    if bad.size:
+        k = int(bad[0])
+        value = float(array[k])
+        raise RecordError(
+            f"{name}[{k}] = {value!r} {unit} is not finite",
+            name,
+            k,
+            f"{value!r} {unit} is not finite",
+        )
+    return array
+
+
+@dataclass(frozen=True)
+class Record:
+    """A sampled motion of the free end, with what was commanded and measured.
+
+    Checked once, on construction, so that every consumer (a simulation, a
+    ride run, a fit, a file writer) meets only valid records: the times are
+    uniform (:func:`check_time`), the motion is given, and every channel is
+    a finite float array with one value per sample. A violation raises a
+    :class:`RecordError` that names the channel and the sample.
+
+    Parameters
+    ----------
+    time : array_like
+        Uniform sample times [s], at least 2.
+    velocity : array_like or None
         Free-end speed [m/s]; None for a measured displacement record.
-    displacement : numpy.ndarray or None
-        Free-end displacement [m], when known.
-    actuator_force : numpy.ndarray or None
+    displacement : array_like or None
+        Free-end displacement [m], when known. At least one of ``velocity``
+        and ``displacement`` is given.
+    actuator_force : array_like or None
         Commanded machine force [N], when given.
-    force : numpy.ndarray or None
+    force : array_like or None
         Measured force at the free end [N], when given (test-rig records).
-    current : numpy.ndarray or None
+    current : array_like or None
         Measured machine current [A], when given.
-    voltage : numpy.ndarray or None
+    voltage : array_like or None
         Measured terminal voltage [V], when given.
 
     """
@@ -68,40 +196,31 @@ class Record:
     current: Array | None = None
     voltage: Array | None = None
 
-
-def check_time(time: ArrayLike) -> float:
-    """Validate sample times [s] and return the step [s].
-
-    Raises
-    ------
-    InputError
-        Unless there are at least two finite, increasing samples with steps
-        equal to within ``UNIFORM_TOLERANCE`` of the step; the message names
-        the first offending sample.
-
-    """
-    from emdamper.simulation._kernels import first_irregular_sample
-
-    t = np.ascontiguousarray(time, dtype=float)
-    if t.ndim != 1 or t.size < 2:
-        raise InputError(f"time must be a 1-D array of at least 2 samples, got shape {t.shape}")
-    h = float(t[1] - t[0])
-    if np.isfinite(h) and not h > 0:
-        raise InputError(f"time must increase: time[1] = {t[1]!r} s follows time[0] = {t[0]!r} s")
-    index = int(first_irregular_sample(t, UNIFORM_TOLERANCE))
-    if index >= 0:
-        if not np.isfinite(t[index]) or not np.isfinite(h):
-            bad = (
-                index if not np.isfinite(t[index]) else int(np.flatnonzero(~np.isfinite(t[:2]))[0])
+    def __post_init__(self) -> None:
+        time = np.asarray(self.time, dtype=float)
+        check_time(time)
+        object.__setattr__(self, "time", time)
+        if self.velocity is None and self.displacement is None:
+            raise RecordError(
+                "a record needs the free end's motion: velocity [m/s] or displacement [m]",
+                "velocity",
+                None,
+                "missing, and so is displacement",
             )
-            raise InputError(f"time[{bad}] = {float(t[bad])!r} s is not finite")
-        i = index - 1
-        raise InputError(
-            f"time is not uniform: the step from time[{i}] = {float(t[i])!r} s to time[{i + 1}] = "
-            f"{float(t[i + 1])!r} s differs from the first step {h!r} s "
-            f"by more than {UNIFORM_TOLERANCE:g} of it"
-        )
-    return float((t[-1] - t[0]) / (t.size - 1))
+        for name in CHANNELS:
+            values = getattr(self, name)
+            if values is not None:
+                object.__setattr__(self, name, _channel(name, values, time.size))
+
+    @property
+    def samples(self) -> int:
+        """Number of samples ``K``."""
+        return int(self.time.size)
+
+    @property
+    def step(self) -> float:
+        """The time step [s], ``(t[-1] - t[0]) / (K - 1)``."""
+        return float((self.time[-1] - self.time[0]) / (self.time.size - 1))
 
 
 def _positive(name: str, value: float, unit: str) -> float:

@@ -21,7 +21,7 @@ from emdamper.errors import InputError
 from emdamper.simulation.discretization import HOLDS, discretize
 from emdamper.simulation.engine import Limits, run_linear, run_nonlinear
 from emdamper.simulation.plant import Plant
-from emdamper.simulation.signals import Record, check_time
+from emdamper.simulation.signals import Record
 from emdamper.vehicle.loop import RideModel
 from emdamper.vehicle.metrics import _weighted
 
@@ -137,10 +137,7 @@ def simulate_ride(
         raise InputError(f"the closed loop is unstable ({modes}); it is not simulated")
     if road.velocity is None:
         raise InputError("the road record needs its speed (velocity [m/s])")
-    dt = check_time(road.time)
-    speed = np.asarray(road.velocity, dtype=float)
-    if not np.all(np.isfinite(speed)):
-        raise InputError("the road speed has a value that is not finite [m/s]")
+    dt, speed = road.step, road.velocity
     roads = _road_inputs(model, road, speed, rear)
     if limits is not None and limits.active:
         return _limited_run(model, road, roads, dt, hold, limits)
