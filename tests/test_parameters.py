@@ -93,3 +93,33 @@ def test_indexing_a_family_gives_one_device():
 def test_equality_is_by_value():
     assert Parameters(**GOOD) == Parameters(**GOOD)
     assert Parameters(**GOOD) != Parameters(**with_value("k_m", 1.0))
+
+
+def test_a_family_whose_fields_do_not_broadcast_is_refused_at_construction():
+    # One rule for every family (devices and vehicles): the error comes when
+    # the family is made, naming each field's shape, not later from numpy.
+    with pytest.raises(
+        InputError,
+        match=r"the device's fields do not broadcast together: "
+        r"m_eq \(3,\), c_eq \(2,\), c_1 \(\), c_m \(\), k_m \(\)",
+    ):
+        Parameters(m_eq=np.ones(3), c_eq=np.ones(2), c_1=1e4, c_m=1.0, k_m=1e5)
+    from emdamper.vehicle import QuarterCar
+
+    with pytest.raises(
+        InputError,
+        match=r"the vehicle's fields do not broadcast together: "
+        r"m_s \(3,\), m_u \(2,\)",
+    ):
+        QuarterCar(m_s=np.ones(3), m_u=np.ones(2), k_s=1.0, k_t=1.0)
+
+
+def test_families_index_and_compare_alike():
+    from emdamper.vehicle import QuarterCar
+
+    p = Parameters(m_eq=[1.0, 2.0], c_eq=1.0, c_1=np.inf, c_m=0.0, k_m=[3.0, 4.0])
+    assert p[1] == Parameters(m_eq=2.0, c_eq=1.0, c_1=np.inf, c_m=0.0, k_m=4.0)
+    cars = QuarterCar(m_s=[300.0, 400.0], m_u=40.0, k_s=2e4, k_t=2e5, name="two")
+    assert cars[0] == QuarterCar(m_s=300.0, m_u=40.0, k_s=2e4, k_t=2e5, name="two")
+    assert cars[0] != QuarterCar(m_s=300.0, m_u=40.0, k_s=2e4, k_t=2e5, name="other")
+    assert p.shape == cars.shape == (2,)

@@ -13,17 +13,18 @@ against a frequency array). Operating choices such as the control gain
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
-from dataclasses import dataclass, fields
-from typing import Any, TypeAlias
+from dataclasses import dataclass
+from typing import Any, ClassVar, TypeAlias
 
 import numpy as np
 from numpy.typing import NDArray
 
 from emdamper.errors import InputError
 
-__all__ = ["FIELDS", "Parameters", "Value", "validate_value"]
+__all__ = ["FIELDS", "Family", "Parameters", "Value", "validate_value"]
 
 #: A parameter value: one device (float) or many (array of floats).
 Value: TypeAlias = float | NDArray[np.float64]
@@ -117,8 +118,57 @@ def validate_value(
     return array
 
 
+class Family:
+    """A frozen dataclass whose physical fields may be arrays: one design, or a family of them.
+
+    The rule every family follows (a device's :class:`Parameters`, a
+    vehicle's :class:`~emdamper.vehicle.quarter_car.QuarterCar`): the fields
+    named in ``FAMILY_FIELDS`` broadcast together, checked when the family is
+    made; a family indexes like an array (``family[i]`` is design ``i``, the
+    other fields shared); two families are equal when every field is.
+    Subclasses call :meth:`_check_family` at the end of ``__post_init__``.
+    """
+
+    #: The physical fields, which may be arrays (the others are shared).
+    FAMILY_FIELDS: ClassVar[tuple[str, ...]] = ()
+    #: What a design is, for messages ("device", "vehicle").
+    FAMILY_KIND: ClassVar[str] = "family"
+
+    def _check_family(self) -> None:
+        try:
+            self.shape  # noqa: B018 - the broadcast is the check
+        except ValueError:
+            shapes = ", ".join(f"{k} {np.shape(getattr(self, k))}" for k in self.FAMILY_FIELDS)
+            raise InputError(
+                f"the {self.FAMILY_KIND}'s fields do not broadcast together: {shapes}"
+            ) from None
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Broadcast shape of the physical fields; ``()`` for a single design."""
+        return np.broadcast_shapes(*(np.shape(getattr(self, k)) for k in self.FAMILY_FIELDS))
+
+    def __getitem__(self, index: Any) -> Any:
+        """One design (or a sub-family) of a family, by NumPy index."""
+        values = np.broadcast_arrays(*(np.asarray(getattr(self, k)) for k in self.FAMILY_FIELDS))
+        picked = {k: v[index] for k, v in zip(self.FAMILY_FIELDS, values, strict=True)}
+        return dataclasses.replace(self, **picked)  # type: ignore[type-var]
+
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        return all(
+            np.array_equal(getattr(self, f.name), getattr(other, f.name))
+            if f.name in self.FAMILY_FIELDS
+            else getattr(self, f.name) == getattr(other, f.name)
+            for f in dataclasses.fields(self)  # type: ignore[arg-type]
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+
 @dataclass(frozen=True, kw_only=True, eq=False)
-class Parameters:
+class Parameters(Family):
     """Lumped parameters of one absorber, or of a family of absorbers.
 
     Parameters
@@ -161,12 +211,16 @@ class Parameters:
     c_m: Value
     k_m: Value
 
+    FAMILY_FIELDS: ClassVar[tuple[str, ...]] = tuple(FIELDS)
+    FAMILY_KIND: ClassVar[str] = "device"
+
     def __post_init__(self) -> None:
         for name, (unit, allowed, lower, inclusive, allow_inf) in FIELDS.items():
             checked = validate_value(
                 name, getattr(self, name), unit, allowed, lower, inclusive, allow_inf
             )
             object.__setattr__(self, name, checked)
+        self._check_family()
 
     @property
     def inverse_c_1(self) -> Value:
@@ -182,23 +236,18 @@ class Parameters:
         """Whether ``c_1`` is infinite (no leakage), per device."""
         return np.isinf(self.c_1) if isinstance(self.c_1, np.ndarray) else math.isinf(self.c_1)
 
-    @property
-    def shape(self) -> tuple[int, ...]:
-        """Broadcast shape of the fields; ``()`` for a single device."""
-        return np.broadcast_shapes(*(np.shape(getattr(self, f.name)) for f in fields(self)))
-
     def as_dict(self) -> dict[str, Value]:
-        """The five fields by name, in SI units."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        """The five fields by name.
+
+        Returns
+        -------
+        dict of str to float or numpy.ndarray
+            ``m_eq`` [kg], ``c_eq``, ``c_1``, ``c_m`` [N s/m], ``k_m`` [N/m].
+
+        """
+        return {name: getattr(self, name) for name in FIELDS}
 
     def __getitem__(self, index: Any) -> Parameters:
         """One device (or a sub-family) of a family, by NumPy index."""
-        broadcast = np.broadcast_arrays(*(np.asarray(v) for v in self.as_dict().values()))
-        return Parameters(**{k: b[index] for k, b in zip(self.as_dict(), broadcast, strict=True)})
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, Parameters):
-            return NotImplemented
-        return all(np.array_equal(getattr(self, name), getattr(other, name)) for name in FIELDS)
-
-    __hash__ = None  # type: ignore[assignment]
+        picked: Parameters = super().__getitem__(index)
+        return picked

@@ -19,14 +19,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from emdamper.errors import InputError
 from emdamper.machine import Machine
-from emdamper.parameters import Parameters, validate_value
+from emdamper.parameters import Family, Parameters, Value, validate_value
 from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.corner import (
     Corner,
@@ -59,7 +59,7 @@ _PHYSICAL = {
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
-class QuarterCar:
+class QuarterCar(Family):
     """A quarter-car model, or a family of them for a design sweep.
 
     Array fields broadcast against each other (and, in
@@ -87,14 +87,17 @@ class QuarterCar:
 
     """
 
-    m_s: Any
-    m_u: Any
-    k_s: Any
-    k_t: Any
-    c_s: Any = 0.0
-    c_tyre: Any = 0.0
+    m_s: Value
+    m_u: Value
+    k_s: Value
+    k_t: Value
+    c_s: Value = 0.0
+    c_tyre: Value = 0.0
     name: str = "quarter car"
     description: str = ""
+
+    FAMILY_FIELDS: ClassVar[tuple[str, ...]] = tuple(_PHYSICAL)
+    FAMILY_KIND: ClassVar[str] = "vehicle"
 
     def __post_init__(self) -> None:
         for name, unit in _PHYSICAL.items():
@@ -102,54 +105,43 @@ class QuarterCar:
             allowed = "finite and > 0" if strict else "finite and >= 0"
             value = validate_value(name, getattr(self, name), unit, allowed, 0.0, not strict)
             object.__setattr__(self, name, value)
-        try:
-            np.broadcast_shapes(*(np.shape(getattr(self, k)) for k in _PHYSICAL))
-        except ValueError:
-            shapes = ", ".join(f"{k} {np.shape(getattr(self, k))}" for k in _PHYSICAL)
-            raise InputError(f"the vehicle's fields do not broadcast together: {shapes}") from None
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        """Broadcast shape of the fields; ``()`` for a single vehicle."""
-        return np.broadcast_shapes(*(np.shape(getattr(self, k)) for k in _PHYSICAL))
+        self._check_family()
 
     def __getitem__(self, index: Any) -> QuarterCar:
         """One vehicle (or a sub-family) of a family, by NumPy index."""
-        values = np.broadcast_arrays(*(np.asarray(getattr(self, k)) for k in _PHYSICAL))
-        picked = {k: v[index] for k, v in zip(_PHYSICAL, values, strict=True)}
-        return QuarterCar(**picked, name=self.name, description=self.description)
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, QuarterCar):
-            return NotImplemented
-        return (self.name, self.description) == (other.name, other.description) and all(
-            np.array_equal(getattr(self, k), getattr(other, k)) for k in _PHYSICAL
-        )
-
-    __hash__ = None  # type: ignore[assignment]
+        picked: QuarterCar = super().__getitem__(index)
+        return picked
 
     @property
-    def static_tyre_load(self) -> Any:
+    def static_tyre_load(self) -> Value:
         """``(m_s + m_u) g`` [N]."""
-        return (self.m_s + self.m_u) * GRAVITY
+        return _plain((np.add(self.m_s, self.m_u)) * GRAVITY)
 
     @property
-    def body_frequency_hz(self) -> Any:
+    def body_frequency_hz(self) -> Value:
         """Undamped body mode ``sqrt(k_s k_t / (k_s + k_t) / m_s) / 2 pi`` [Hz]."""
         return _plain(np.sqrt(self.k_s * self.k_t / (self.k_s + self.k_t) / self.m_s) / (2 * np.pi))
 
     @property
-    def wheel_frequency_hz(self) -> Any:
+    def wheel_frequency_hz(self) -> Value:
         """Undamped wheel-hop mode ``sqrt((k_s + k_t) / m_u) / 2 pi`` [Hz]."""
         return _plain(np.sqrt((self.k_s + self.k_t) / self.m_u) / (2 * np.pi))
 
-    def parameters(self) -> dict[str, Any]:
-        """The physical fields by name [SI]."""
+    def parameters(self) -> dict[str, Value]:
+        """The physical fields by name.
+
+        Returns
+        -------
+        dict of str to float or numpy.ndarray
+            ``m_s``, ``m_u`` [kg], ``k_s``, ``k_t`` [N/m], ``c_s``, ``c_tyre``
+            [N s/m].
+
+        """
         return {k: getattr(self, k) for k in _PHYSICAL}
 
 
-def _plain(value: Any) -> Any:
-    return float(value) if np.ndim(value) == 0 else value
+def _plain(value: Any) -> Value:
+    return float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
 
 
 _MATLAB = QuarterCar(
