@@ -304,3 +304,15 @@ def test_compare_writes_the_bode_plots(capsys, tmp_path):
         str(target),
     )
     assert code == 2 and "--force" in err
+
+
+def test_a_half_car_s_transmissibility_needs_the_speed_and_follows_it(capsys):
+    argv = ["transmissibility", "rot", "--vehicle", "passenger-half"]
+    argv += ["--quantity", "body_acceleration", "--frequencies", "2", "--format", "json"]
+    assert main(argv) == 2
+    assert "give --speed V [m/s]" in capsys.readouterr().err
+    magnitudes = {}
+    for speed in ("10", "30"):
+        assert main([*argv, "--speed", speed]) == 0
+        magnitudes[speed] = json.loads(capsys.readouterr().out)["magnitude"][0]
+    assert magnitudes["10"] != magnitudes["30"]

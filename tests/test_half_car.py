@@ -1,4 +1,5 @@
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -38,7 +39,7 @@ def test_pitch_inertia_m_a_b_decouples_into_two_quarter_cars():
     # I_y = m_s a b: each axle is a quarter car with sprung mass m_s b/(a+b)
     # (front) or m_s a/(a+b) (rear), whatever the other axle and the delay.
     law = Law("viscous", 800.0)
-    model = build_half_ride(DECOUPLED, ROT.parameters, EHA.parameters, V, law)
+    model = build_half_ride(DECOUPLED, ROT.parameters, EHA.parameters, law)
     half = ride_metrics(model, "C", V)
     front = ride_metrics(
         build_ride(
@@ -68,7 +69,7 @@ def test_pitch_inertia_m_a_b_decouples_into_two_quarter_cars():
     )
     f = np.logspace(-1, 2, 20)
     assert_allclose(
-        transmissibility(model, "suspension_deflection", f),
+        transmissibility(model, "suspension_deflection", f, V),
         transmissibility(
             build_ride(
                 QuarterCar(m_s=1200 * 1.5 / 2.7, m_u=45, k_s=28e3, k_t=2e5, c_s=1800),
@@ -84,7 +85,7 @@ def test_pitch_inertia_m_a_b_decouples_into_two_quarter_cars():
 
 @pytest.mark.parametrize("law", [Law("viscous", 1000.0), Law("skyhook", 2000.0)])
 def test_the_delay_is_exact_lyapunov_against_spectral(law):
-    model = build_half_ride(half_car("passenger-half"), ROT.parameters, EHA.parameters, V, law)
+    model = build_half_ride(half_car("passenger-half"), ROT.parameters, EHA.parameters, law)
     exact = ride_metrics(model, "C", V)
     spectral = ride_metrics(model, "C", V, method="spectral", n_band=(1e-6, 1e3))
     for key in (
@@ -98,11 +99,7 @@ def test_the_delay_is_exact_lyapunov_against_spectral(law):
         spectral.other_rms["pitch_acceleration"], exact.other_rms["pitch_acceleration"], rtol=2e-3
     )
     # Without the delay the answer differs: the cross term matters.
-    instant = ride_metrics(
-        build_half_ride(half_car("passenger-half"), ROT.parameters, EHA.parameters, 1e9, law),
-        "C",
-        V,
-    )
+    instant = ride_metrics(replace(model, lags=(0.0, 0.0)), "C", V)
     assert (
         abs(instant.other_rms["pitch_acceleration"] / exact.other_rms["pitch_acceleration"] - 1)
         > 0.1
@@ -126,9 +123,9 @@ def test_heave_cancels_where_the_wheelbase_is_half_a_wavelength():
         c_sf=1500,
         c_sr=1500,
     )
-    model = build_half_ride(car, ROT.parameters, ROT.parameters, V, Law("viscous", 800.0))
+    model = build_half_ride(car, ROT.parameters, ROT.parameters, Law("viscous", 800.0))
     f_cancel = V / (2 * car.wheelbase)
-    heave = np.abs(transmissibility(model, "body_acceleration", [f_cancel, 1.3 * f_cancel]))
+    heave = np.abs(transmissibility(model, "body_acceleration", [f_cancel, 1.3 * f_cancel], V))
     assert heave[0] < 1e-9 * heave[1]
 
 
@@ -136,7 +133,7 @@ def test_time_domain_half_car_with_the_exact_rear_road():
     from emdamper.vehicle import random_road, simulate_ride
 
     car = half_car("passenger-half")
-    model = build_half_ride(car, ROT.parameters, ROT.parameters, V, Law("viscous", 1000.0))
+    model = build_half_ride(car, ROT.parameters, ROT.parameters, Law("viscous", 1000.0))
     exact = ride_metrics(model, "C", V)
     band = (1e-4, 25.0)
     front = random_road("C", V, 400.0, 1e-3, seed=3, n_band=band)
@@ -180,7 +177,7 @@ def test_limited_machines_at_both_axles():
     from emdamper.vehicle import random_road, simulate_ride
 
     car = half_car("passenger-half")
-    model = build_half_ride(car, ROT.parameters, EHA.parameters, V, Law("skyhook", 2500.0))
+    model = build_half_ride(car, ROT.parameters, EHA.parameters, Law("skyhook", 2500.0))
     loop = model.open_loop
     assert loop.suffixes == ("", "_rear") and loop.laws.shape == (2, model.A.shape[0])
     # The open loop with both laws closed again is the loop itself, exactly.
@@ -189,7 +186,8 @@ def test_limited_machines_at_both_axles():
         loop.A + loop.B[:, k::2] @ loop.laws, model.A, rtol=0, atol=1e-12 * np.abs(model.A).max()
     )
     road = random_road("C", V, 10.0, 1e-3, seed=2)
-    limited = simulate_ride(model, road, limits=Limits(force=150.0, power=300.0, coulomb=10.0))
+    limits = Limits(force=150.0, power=300.0, coulomb=10.0)
+    limited = simulate_ride(model, road, limits=limits, speed=V)
     for suffix in ("", "_rear"):
         force = limited.signals["actuator_force" + suffix]
         assert np.max(np.abs(force)) <= 150.0
@@ -201,8 +199,8 @@ def test_limited_machines_at_both_axles():
     errors = []
     for dt in (1e-3, 5e-4):
         r = random_road("C", V, 10.0, dt, seed=2, n_band=(0.011, 2.0))
-        linear = simulate_ride(model, r).signals
-        free = simulate_ride(model, r, limits=Limits(force=1e12)).signals
+        linear = simulate_ride(model, r, speed=V).signals
+        free = simulate_ride(model, r, limits=Limits(force=1e12), speed=V).signals
         errors.append(
             [
                 np.max(np.abs(free[key] - linear[key]))
@@ -218,13 +216,84 @@ def test_a_half_car_with_one_absorber_limits_only_that_machine():
     from emdamper.vehicle import random_road, simulate_ride
 
     car = half_car("passenger-half")
-    model = build_half_ride(car, "ideal", ROT.parameters, V, Law("viscous", 1500.0))
+    model = build_half_ride(car, "ideal", ROT.parameters, Law("viscous", 1500.0))
     assert model.open_loop.suffixes == ("_rear",)
-    run = simulate_ride(model, random_road("C", V, 5.0, 1e-3, seed=3), limits=Limits(force=100.0))
+    road = random_road("C", V, 5.0, 1e-3, seed=3)
+    run = simulate_ride(model, road, limits=Limits(force=100.0), speed=V)
     assert np.max(np.abs(run.signals["actuator_force_rear"])) <= 100.0
     # The ideal front actuator is not a limited machine: it asks more.
     assert np.max(np.abs(run.signals["actuator_force"])) > 100.0
     # A vehicle without absorbers has no machine to limit.
-    passive = build_half_ride(car, None, None, V)
+    passive = build_half_ride(car, None, None)
     with pytest.raises(InputError, match="limits need a vehicle with an absorber"):
-        simulate_ride(passive, random_road("C", V, 1.0, 1e-3, seed=3), limits=Limits(force=1.0))
+        simulate_ride(
+            passive, random_road("C", V, 1.0, 1e-3, seed=3), limits=Limits(force=1.0), speed=V
+        )
+
+
+def _wk_reference(model, car, speed, road_g0=256e-6):
+    # An independent route: the body acceleration's spectral integral with the
+    # rear road delayed by wheelbase / speed, from the model's matrices and
+    # the car's geometry (not from the model's own delays), through Wk.
+    from emdamper.vehicle import N0, weighting
+
+    f = np.logspace(-3, 4, 40001)
+    s = 2j * np.pi * f
+    n = model.A.shape[-1]
+    x = np.linalg.solve(
+        s[:, None, None] * np.eye(n) - model.A, np.broadcast_to(model.B, (f.size, n, 2))
+    )
+    C, D = model.outputs["body_acceleration"]
+    delay = np.exp(-s * car.wheelbase / speed)
+    h = (x[:, :, 0] @ C + D[0]) + (x[:, :, 1] @ C + D[1]) * delay
+    white = 4 * np.pi**2 * road_g0 * N0**2 * speed  # one-sided road-speed PSD
+    density = np.abs(h * weighting("Wk")(f)) ** 2 * white
+    return np.sqrt(np.trapezoid(density * f, np.log(f)))
+
+
+def test_the_speed_is_given_once_to_the_analysis():
+    # The model keeps the geometry; each analysis takes the speed. Before,
+    # a half car built at 20 m/s and analysed at 30 m/s was silently off.
+    car = half_car("passenger-half")
+    model = build_half_ride(car, ROT.parameters, EHA.parameters, Law("skyhook", 2000.0))
+    assert model.lags == (0.0, car.wheelbase)
+    values = {}
+    for speed in (20.0, 30.0):
+        values[speed] = ride_metrics(model, "C", speed).weighted_body_acceleration_rms
+        assert_allclose(values[speed], _wk_reference(model, car, speed), rtol=1e-4)
+    assert abs(values[30.0] / values[20.0] - math.sqrt(1.5)) > 0.01  # the delay matters
+    with pytest.raises(InputError, match=r"speed .*m/s.*the rear wheel"):
+        transmissibility(model, "body_acceleration", [1.0])
+    f_cancel = 20.0 / (2 * car.wheelbase)
+    # The delay is lags / speed: twice the distance at twice the speed is the same.
+    assert_allclose(
+        transmissibility(model, "body_acceleration", [f_cancel], speed=20.0),
+        transmissibility(
+            replace(model, lags=(0.0, 2 * car.wheelbase)),
+            "body_acceleration",
+            [f_cancel],
+            speed=40.0,
+        ),
+        rtol=1e-12,
+    )
+
+
+def test_a_time_run_takes_the_speed_or_the_rear_record_and_nothing_silently():
+    from emdamper.vehicle import build_ride, quarter_car, random_road, simulate_ride
+
+    car = half_car("passenger-half")
+    model = build_half_ride(car, None, None)
+    front = random_road("C", V, 2.0, 1e-3, seed=3)
+    rear = random_road("C", V, 2.0, 1e-3, seed=3, delay=car.wheelbase / V)
+    with pytest.raises(InputError, match=r"speed \[m/s\] is needed"):
+        simulate_ride(model, front)
+    with pytest.raises(InputError, match="not both"):
+        simulate_ride(model, front, rear=rear, speed=V)
+    one = simulate_ride(model, front, rear=rear).signals["pitch_acceleration"]
+    other = simulate_ride(model, front, speed=V).signals["pitch_acceleration"]
+    # The interpolated rear road is zero before the record starts; after the
+    # delay both runs see the same road, and the same pitch once settled.
+    late = slice(1500, None)
+    assert_allclose(other[late], one[late], rtol=0, atol=2e-2 * np.max(np.abs(one)))
+    with pytest.raises(InputError, match="one road input"):
+        simulate_ride(build_ride(quarter_car("matlab"), None), front, rear=rear)

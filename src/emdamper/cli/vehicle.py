@@ -11,6 +11,7 @@ import numpy as np
 
 from emdamper.cli.common import add_frequencies, check_new_file, emit, frequencies, number
 from emdamper.comparison import format_number, json_number
+from emdamper.errors import InputError
 from emdamper.io import load_device, write_bytes
 from emdamper.io.machines import read_machine
 from emdamper.io.responses import response_to_csv, response_to_json
@@ -56,9 +57,8 @@ def _model(spec: str, args: argparse.Namespace) -> RideModel:
         element, label = device.parameters, device.name
     if isinstance(vehicle, HalfCar):
         # The same device at both axles; the rear meets the road later.
-        speed = args.speed if getattr(args, "speed", None) is not None else 20.0
         return build_half_ride(
-            vehicle, element, element, speed, law, None, machine, mode, args.r_ext, label
+            vehicle, element, element, law, None, machine, mode, args.r_ext, label
         )
     return build_ride(vehicle, element, law, machine, mode, args.r_ext, label=label)
 
@@ -121,7 +121,7 @@ def _comparison_plot(specs: list[str], args: argparse.Namespace) -> None:
     curves, labels = [], []
     for spec in specs:
         model = _model(spec.strip(), args)
-        values = transmissibility(model, "body_acceleration", f)
+        values = transmissibility(model, "body_acceleration", f, args.speed)
         curves.append(FrequencyResponse(f, values, "body_acceleration", "m/s^2 per m"))
         labels.append(model.label)
     title = f"Body acceleration per road displacement, {args.vehicle}"
@@ -132,8 +132,10 @@ def _comparison_plot(specs: list[str], args: argparse.Namespace) -> None:
 
 def _transmissibility(args: argparse.Namespace) -> None:
     model = _model(args.device, args)
+    if any(model.lags) and args.speed is None:
+        raise InputError("a half car's transmissibility depends on the speed: give --speed V [m/s]")
     f = frequencies(args)
-    values = transmissibility(model, args.quantity, f)
+    values = transmissibility(model, args.quantity, f, args.speed)
     # Phase on the branch of the lowest frequency's principal value, unwrapped.
     phase = np.degrees(np.unwrap(np.angle(values)))
     if args.format == "json":
@@ -204,9 +206,8 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--speed",
         type=number,
-        default=20.0,
         metavar="V",
-        help="vehicle speed [m/s] for a half car's front-to-rear delay (default 20)",
+        help="vehicle speed [m/s]: a half car's front-to-rear delay (required for a half car)",
     )
     add_frequencies(p)
     p.add_argument("--format", choices=("csv", "json"), default="csv")

@@ -11,9 +11,11 @@ States: ``suspension_deflection`` front and rear [m], body heave speed
 ``v_z`` [m/s], pitch rate ``omega`` [rad/s], ``tyre_deflection`` front and
 rear [m], wheel speeds front and rear [m/s], then the front absorber's and
 the rear absorber's states. Inputs: the road speed under the front wheel
-and, ``(a + b) / V`` later, the same road under the rear wheel (the model's
-``delays``), so a stationary analysis (:mod:`emdamper.vehicle.metrics`) and a
-time run (:mod:`emdamper.vehicle.simulation`) both treat the delay exactly.
+and the same road ``a + b`` behind it under the rear wheel (the model's
+``lags``). The model keeps this geometry; a stationary analysis
+(:mod:`emdamper.vehicle.metrics`), a transmissibility or a time run
+(:mod:`emdamper.vehicle.simulation`) takes the speed ``V`` and treats the
+delay ``(a + b) / V`` exactly.
 
 When ``I_y = m_s a b`` the two corners decouple into quarter cars of sprung
 masses ``m_s b/(a + b)`` (front) and ``m_s a/(a + b)`` (rear): a classical
@@ -24,13 +26,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from emdamper.errors import InputError
 from emdamper.machine import Machine
-from emdamper.parameters import Parameters, validate_value
+from emdamper.parameters import Family, Parameters, validate_value
 from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.corner import LimitedCorner, build_open_loop, couple, element_plant, pick
 from emdamper.vehicle.loop import Law, RideModel
@@ -40,12 +43,30 @@ __all__ = ["HALF_CARS", "HalfCar", "build_half_ride", "half_car"]
 
 Array = NDArray[np.float64]
 
+#: The physical fields and their units.
+_UNITS = {
+    "m_s": "kg",
+    "I_y": "kg m^2",
+    "a": "m",
+    "b": "m",
+    "m_uf": "kg",
+    "m_ur": "kg",
+    "k_sf": "N/m",
+    "k_sr": "N/m",
+    "k_tf": "N/m",
+    "k_tr": "N/m",
+    "c_sf": "N s/m",
+    "c_sr": "N s/m",
+    "c_tf": "N s/m",
+    "c_tr": "N s/m",
+}
+
 # State indices.
 _DF, _DR, _VZ, _W, _TF, _TR, _UF, _UR = range(8)
 
 
-@dataclass(frozen=True, kw_only=True)
-class HalfCar:
+@dataclass(frozen=True, kw_only=True, eq=False)
+class HalfCar(Family):
     """A half-car model (bounce and pitch).
 
     Parameters
@@ -87,28 +108,21 @@ class HalfCar:
     name: str = "half car"
     description: str = ""
 
+    FAMILY_FIELDS: ClassVar[tuple[str, ...]] = tuple(_UNITS)
+    FAMILY_KIND: ClassVar[str] = "half car"
+
     def __post_init__(self) -> None:
-        units = {
-            "m_s": "kg",
-            "I_y": "kg m^2",
-            "a": "m",
-            "b": "m",
-            "m_uf": "kg",
-            "m_ur": "kg",
-            "k_sf": "N/m",
-            "k_sr": "N/m",
-            "k_tf": "N/m",
-            "k_tr": "N/m",
-            "c_sf": "N s/m",
-            "c_sr": "N s/m",
-            "c_tf": "N s/m",
-            "c_tr": "N s/m",
-        }
-        for name, unit in units.items():
+        # One car: every field a float (a half car has no family sweeps).
+        for name, unit in _UNITS.items():
             strict = not name.startswith("c_")
             allowed = "finite and > 0" if strict else "finite and >= 0"
             value = validate_value(name, getattr(self, name), unit, allowed, 0.0, not strict)
+            if np.ndim(value) != 0:
+                raise InputError(
+                    f"{name} has shape {np.shape(value)}: a half car takes one value per field"
+                )
             object.__setattr__(self, name, float(value))
+        self._check_family()
 
     @property
     def wheelbase(self) -> float:
@@ -159,7 +173,6 @@ def build_half_ride(
     car: HalfCar,
     front: Parameters | str | None,
     rear: Parameters | str | None,
-    speed: float,
     law: Law | None = None,
     rear_law: Law | None = None,
     machine: Machine | None = None,
@@ -175,9 +188,6 @@ def build_half_ride(
         The vehicle.
     front, rear : Parameters, "ideal" or None
         The elements at the front and rear axles (one device each).
-    speed : float
-        Vehicle speed [m/s]: the rear wheel meets the road ``(a + b)/speed``
-        after the front one.
     law, rear_law : Law, optional
         The front law, and the rear one (the front's by default). Skyhook
         feeds back the body's speed at that axle's mount.
@@ -186,8 +196,14 @@ def build_half_ride(
     label : str
         For tables.
 
+    Returns
+    -------
+    RideModel
+        The closed loop with two road inputs: the front wheel's, and the
+        rear wheel's ``a + b`` behind it (``lags``); each analysis takes the
+        speed that turns this distance into a delay.
+
     """
-    speed = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
     law = law if law is not None else Law()
     rear_law = rear_law if rear_law is not None else law
     plants = [element_plant(e, machine, mode, R_ext) for e in (front, rear)]
@@ -288,7 +304,7 @@ def build_half_ride(
         harvest_form=sum(harvests[1:], harvests[0]) if harvests else None,
         vehicle=car,
         label=label,
-        delays=(0.0, car.wheelbase / speed),
+        lags=(0.0, car.wheelbase),
         static_load=car.static_loads[0],
         energy_weights=weights,
         open_loop=open_loop,

@@ -32,13 +32,14 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from emdamper.errors import InputError
 from emdamper.network import check_closure, check_gain
+from emdamper.parameters import Value, validate_value
 from emdamper.simulation.forms import QuadraticForm
 
 __all__ = [
@@ -47,6 +48,7 @@ __all__ = [
     "Law",
     "OpenLoop",
     "RideModel",
+    "Vehicle",
     "output_response",
     "response",
     "state_response",
@@ -65,6 +67,25 @@ QUANTITIES = {
     "absorber_force": "N",
     "actuator_force": "N",
 }
+
+
+class Vehicle(Protocol):
+    """What a ride model needs of its car: a name and the shape of its family of designs."""
+
+    @property
+    def name(self) -> str:
+        """For tables and legends."""
+
+    @property
+    def description(self) -> str:
+        """Where the numbers come from."""
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """``()`` for one car, the family's shape otherwise."""
+
+    def __getitem__(self, index: Any) -> Any:
+        """One car (or a sub-family) of a family."""
 
 
 @dataclass(frozen=True)
@@ -130,8 +151,8 @@ class RideModel:
         ``(..., n, n)`` and ``(n, k)``; leading axes index designs of a
         sweep (``B`` has them too when a vehicle family varies the tyre's
         damping over the wheel's mass); column ``i`` of ``B`` takes the road
-        speed delayed by ``delays[i]`` (a quarter car has one column, a half
-        car two).
+        speed under the wheel that trails the first by ``lags[i]`` (a quarter
+        car has one column, a half car two).
     outputs : dict of str to (numpy.ndarray, numpy.ndarray)
         Name -> ``(C row, D)``: the output is ``C x + D . u`` with ``D`` of
         shape ``(k,)``.
@@ -142,10 +163,16 @@ class RideModel:
     harvest_form : QuadraticForm or None
         The power the machine(s) take from the mechanics; :attr:`harvest`
         gives its matrix.
-    vehicle : QuarterCar or HalfCar
+    vehicle : Vehicle
+        The car (a :class:`~emdamper.vehicle.quarter_car.QuarterCar`, a
+        :class:`~emdamper.vehicle.half_car.HalfCar`).
     label : str
-    delays : tuple of float
-        Delay of each input column [s].
+        For tables and legends.
+    lags : tuple of float
+        Distance along the road [m] by which each input column trails the
+        first: 0 for the front wheel, the wheelbase for a half car's rear.
+        The model keeps this geometry; each analysis takes the speed and
+        meets input ``i`` ``lags[i] / speed`` later (:meth:`delays`).
     static_load : float or numpy.ndarray
         Static load of the (front) tyre [N], for the dynamic load ratio (per
         design for a vehicle family).
@@ -162,10 +189,10 @@ class RideModel:
     outputs: dict[str, tuple[Array, Array]]
     forms: dict[str, QuadraticForm]
     harvest_form: QuadraticForm | None
-    vehicle: Any
+    vehicle: Vehicle
     label: str
-    delays: tuple[float, ...] = (0.0,)
-    static_load: Any = math.nan
+    lags: tuple[float, ...] = (0.0,)
+    static_load: Value = math.nan
     energy_weights: Array | None = None
     open_loop: OpenLoop | None = None
 
@@ -183,9 +210,12 @@ class RideModel:
             return np.broadcast_to(x, (*shape, *x.shape[x.ndim - tail :]))[index]
 
         vehicle = self.vehicle
-        if getattr(vehicle, "shape", ()) != ():
-            fields = {k: take(v, 0) for k, v in vehicle.parameters().items()}
-            vehicle = type(vehicle)(**fields, name=vehicle.name, description=vehicle.description)
+        if vehicle.shape:
+            # The vehicle family broadcasts against the batch: pick its designs
+            # through the batch's index.
+            own = vehicle.shape
+            positions = np.broadcast_to(np.arange(math.prod(own)).reshape(own), shape)[index]
+            vehicle = vehicle[np.unravel_index(positions, own)]
         return dataclasses.replace(
             self,
             A=take(self.A, 2),
@@ -197,6 +227,37 @@ class RideModel:
             static_load=take(self.static_load, 0),
             energy_weights=None if self.energy_weights is None else take(self.energy_weights, 1),
         )
+
+    def delays(self, speed: float | None) -> tuple[float, ...]:
+        """Delay of each input column [s] at a speed: ``lags[i] / speed``.
+
+        Parameters
+        ----------
+        speed : float or None
+            Vehicle speed [m/s], > 0. A model whose inputs all meet the road
+            at once (a quarter car) needs none.
+
+        Returns
+        -------
+        tuple of float
+            One delay per input column [s].
+
+        Raises
+        ------
+        InputError
+            When the inputs are spread along the road and no valid speed is
+            given.
+
+        """
+        if not any(self.lags):
+            return tuple(0.0 for _ in self.lags)
+        if speed is None:
+            raise InputError(
+                "speed [m/s] is needed: the rear wheel meets the road "
+                f"{max(self.lags):g} m behind the front one, so every analysis takes the speed"
+            )
+        V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+        return tuple(lag / V for lag in self.lags)
 
     @functools.cached_property
     def powers(self) -> dict[str, Array]:
@@ -239,29 +300,63 @@ class RideModel:
 
 
 def transmissibility(
-    model: RideModel, quantity: str, frequency_hz: ArrayLike
+    model: RideModel, quantity: str, frequency_hz: ArrayLike, speed: float | None = None
 ) -> NDArray[np.complex128]:
-    """Response of ``quantity`` per unit road displacement [unit/m] at ``frequency_hz``.
+    """Response of ``quantity`` per unit road displacement at ``frequency_hz``.
 
     ``H(s) = s sum_i (C (sI - A)^-1 B_i + D_i) e^{-s tau_i}``: the road
-    displacement's derivative is the input, met at each delay ``tau_i``.
-    Shape ``(f,)``, or ``(..., f)`` for a batch of designs.
+    displacement's derivative is the input, met at each delay
+    ``tau_i = lags[i] / speed``.
+
+    Parameters
+    ----------
+    model : RideModel
+        The closed loop (one design or a batch).
+    quantity : str
+        One of ``model.outputs`` (:data:`QUANTITIES`, and a half car's
+        ``_rear`` and pitch outputs).
+    frequency_hz : array_like
+        Frequencies [Hz].
+    speed : float, optional
+        Vehicle speed [m/s]; needed when the wheels meet the road apart (a
+        half car), unused otherwise.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        [the quantity's unit per m of road], shape ``(f,)``, or ``(..., f)``
+        for a batch of designs.
+
     """
     if quantity not in model.outputs:
         allowed = ", ".join(model.outputs)
         raise InputError(f"quantity = {quantity!r} is not allowed: use one of {allowed}")
     s = 2j * np.pi * np.atleast_1d(np.asarray(frequency_hz, dtype=float))
-    return np.asarray(s * response(model, quantity, frequency_hz), dtype=np.complex128)
+    return np.asarray(s * response(model, quantity, frequency_hz, speed), dtype=np.complex128)
 
 
 def state_response(
-    model: RideModel, frequency_hz: ArrayLike
+    model: RideModel, frequency_hz: ArrayLike, speed: float | None = None
 ) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
     """The state per unit road speed, delays included, and the inputs' delay factors.
 
-    Returns ``x`` of shape ``(..., f, n)``, ``sum_i (sI - A)^-1 B_i e^{-s tau_i}``
-    (the leading axes those of a batch of designs), and ``e^{-s tau_i}`` of
-    shape ``(f, k)``.
+    Parameters
+    ----------
+    model : RideModel
+        The closed loop (one design or a batch).
+    frequency_hz : array_like
+        Frequencies [Hz].
+    speed : float, optional
+        Vehicle speed [m/s], for a model whose wheels meet the road apart.
+
+    Returns
+    -------
+    x : numpy.ndarray of complex
+        ``sum_i (sI - A)^-1 B_i e^{-s tau_i}`` [state unit per m/s of road
+        speed], shape ``(..., f, n)`` (the leading axes those of a batch).
+    delay : numpy.ndarray of complex
+        ``e^{-s tau_i}``, shape ``(f, k)``.
+
     """
     s = 2j * np.pi * np.atleast_1d(np.asarray(frequency_hz, dtype=float))
     n, k = model.B.shape[-2:]
@@ -269,13 +364,33 @@ def state_response(
     M = s[:, None, None] * np.eye(n) - model.A[..., None, :, :]
     B = model.B[..., None, :, :] if model.B.ndim > 2 else model.B
     per_input = np.linalg.solve(M, np.broadcast_to(B, (*M.shape[:-1], k)))
-    delay = np.exp(-s[:, None] * np.asarray(model.delays)[None, :])
+    delay = np.exp(-s[:, None] * np.asarray(model.delays(speed))[None, :])
     return np.einsum("...fnk,fk->...fn", per_input, delay), delay
 
 
-def response(model: RideModel, quantity: str, frequency_hz: ArrayLike) -> NDArray[np.complex128]:
-    """Response of ``quantity`` per unit road speed, delays included, shape ``(..., f)``."""
-    x, delay = state_response(model, frequency_hz)
+def response(
+    model: RideModel, quantity: str, frequency_hz: ArrayLike, speed: float | None = None
+) -> NDArray[np.complex128]:
+    """Response of ``quantity`` per unit road speed, delays included.
+
+    Parameters
+    ----------
+    model : RideModel
+        The closed loop (one design or a batch).
+    quantity : str
+        One of ``model.outputs``.
+    frequency_hz : array_like
+        Frequencies [Hz].
+    speed : float, optional
+        Vehicle speed [m/s], for a model whose wheels meet the road apart.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        [the quantity's unit per m/s of road speed], shape ``(..., f)``.
+
+    """
+    x, delay = state_response(model, frequency_hz, speed)
     return output_response(x, delay, *model.outputs[quantity])
 
 

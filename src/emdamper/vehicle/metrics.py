@@ -192,11 +192,10 @@ def ride_metrics(
     white = 4 * math.pi**2 * G0 * N0**2 * float(speed)  # one-sided road-speed PSD [m^2/s^2/Hz]
     stable: Any = True
     if method == "lyapunov":
-        rms, mean, stable = _lyapunov(model, white / 2.0)
+        rms, mean, stable = _lyapunov(model, white / 2.0, model.delays(speed))
     else:
-        rms, mean = _spectral(
-            model, lambda f: velocity_psd(f, speed, G0, w), (n_band[0] * speed, n_band[1] * speed)
-        )
+        band = (n_band[0] * speed, n_band[1] * speed)
+        rms, mean = _spectral(model, lambda f: velocity_psd(f, speed, G0, w), band, speed)
         if batch:
             stable = model.stable()
     weighted = {name: rms[name] for name in ("Wk", "Wd")}
@@ -360,13 +359,15 @@ def _means(model: RideModel, P: Array) -> dict[str, Any]:
     return mean
 
 
-def _lyapunov(model: RideModel, intensity: float) -> tuple[dict[str, Any], dict[str, Any], Any]:
+def _lyapunov(
+    model: RideModel, intensity: float, delays: tuple[float, ...]
+) -> tuple[dict[str, Any], dict[str, Any], Any]:
     """RMS values, mean powers and (for a batch) which designs are stable."""
     if model.A.ndim > 2:
         return _lyapunov_batch(model, intensity)
     # One Lyapunov equation for the loop with both weighting filters appended.
     A, B, weighted = _weighted(model, ("Wk", "Wd"))
-    P_full = _covariance(A, B, intensity, model.delays)
+    P_full = _covariance(A, B, intensity, delays)
     n = model.A.shape[-1]
     P = P_full[..., :n, :n]
 
@@ -389,7 +390,7 @@ _SPECTRAL_BUDGET = 6e7
 
 
 def _spectral(
-    model: RideModel, psd: Any, band: tuple[float, float]
+    model: RideModel, psd: Any, band: tuple[float, float], speed: float
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     # int g(f) df = int g(f) f d(ln f) on a log grid fine enough to resolve
     # resonances with damping ratios down to ~1e-3 (200 points per decade).
@@ -398,7 +399,7 @@ def _spectral(
     )
     shape, n = model.A.shape[:-2], model.A.shape[-1]
     if shape and math.prod(shape) * f.size * n * n > _SPECTRAL_BUDGET:
-        parts = [_spectral(model[i], psd, band) for i in range(shape[0])]
+        parts = [_spectral(model[i], psd, band, speed) for i in range(shape[0])]
         return tuple(  # type: ignore[return-value]
             {name: np.stack([part[k][name] for part in parts]) for name in parts[0][k]}
             for k in range(2)
@@ -409,7 +410,7 @@ def _spectral(
         return _plain(np.trapezoid(values * G * f, np.log(f), axis=-1))
 
     # One solve per design and frequency; every output is a combination.
-    x, delay = state_response(model, f)
+    x, delay = state_response(model, f, speed)
     rms = {
         name: np.sqrt(integral(np.abs(output_response(x, delay, C, D)) ** 2))
         for name, (C, D) in model.outputs.items()

@@ -102,6 +102,7 @@ def simulate_ride(
     hold: str = "foh",
     rear: Record | None = None,
     limits: Limits | None = None,
+    speed: float | None = None,
 ) -> RideRun:
     """Drive ``model`` over a road record (:mod:`emdamper.vehicle.road` builds them).
 
@@ -116,15 +117,30 @@ def simulate_ride(
         How the road speed is held between samples.
     rear : Record, optional
         For a half car, the road under the rear wheel (the builders of
-        :mod:`emdamper.vehicle.road` give it exactly with their ``delay``). Without
-        it, the front record is shifted by the model's delay with linear
-        interpolation (exact when the delay is a whole number of steps) and
-        is zero before the record starts.
+        :mod:`emdamper.vehicle.road` give it exactly with their ``delay``).
     limits : Limits, optional
         The machine's force and power limits and a Coulomb friction, for a
         vehicle with absorbers (each machine of a half car has them): the
         law's force is limited at every step by the nonlinear engine of
-        :mod:`emdamper.simulation.engine` (a machine's current limit is one of them).
+        :mod:`emdamper.simulation.engine` (a machine's current limit is one
+        of them).
+    speed : float, optional
+        Vehicle speed [m/s], for a half car without ``rear``: the front
+        record is shifted by the delay ``(a + b) / speed`` with linear
+        interpolation (exact when the delay is a whole number of steps),
+        and is zero before the record starts.
+
+    Returns
+    -------
+    RideRun
+        The time histories of every output and power.
+
+    Raises
+    ------
+    InputError
+        For an unstable loop (with its modes), a road without speed, a rear
+        record for a quarter car, a half car given both ``rear`` and
+        ``speed`` or neither, and bad limits.
 
     """
     if hold not in HOLDS:
@@ -137,19 +153,19 @@ def simulate_ride(
         raise InputError(f"the closed loop is unstable ({modes}); it is not simulated")
     if road.velocity is None:
         raise InputError("the road record needs its speed (velocity [m/s])")
-    dt, speed = road.step, road.velocity
-    roads = _road_inputs(model, road, speed, rear)
+    dt = road.step
+    roads = _road_inputs(model, road, rear, speed)
     if limits is not None and limits.active:
         return _limited_run(model, road, roads, dt, hold, limits)
     plant, names = _plant(model)
     discrete = discretize(plant, dt, energy=False, integrals=False)
-    U = np.zeros((1, speed.size, plant.B.shape[1]))
+    U = np.zeros((1, road.samples, plant.B.shape[1]))
     U[0, :, : roads.shape[1]] = roads
     index = np.zeros(1, dtype=np.int64)
     X, _, _ = run_linear(discrete, U, hold, np.zeros((1, plant.n_states)), index, index)
     states = X[0]
     Y = states @ plant.C.T + U[0] @ plant.D.T
-    signals = {"road_velocity": speed, **{name: Y[:, i] for i, name in enumerate(names)}}
+    signals = {"road_velocity": roads[:, 0], **{name: Y[:, i] for i, name in enumerate(names)}}
     n_model = model.A.shape[0]
     x = np.ascontiguousarray(states[:, :n_model])  # a strided slice would slow every product
     power = {name: np.sum((x @ Q) * x, axis=1) for name, Q in model.powers.items()}
@@ -158,18 +174,26 @@ def simulate_ride(
     return RideRun(time=np.asarray(road.time, dtype=float), signals=signals, power=power)
 
 
-def _road_inputs(model: RideModel, road: Record, speed: Array, rear: Record | None) -> Array:
-    """The road speed under each wheel, shape ``(samples, k)`` (module docstring)."""
-    roads = np.zeros((speed.size, model.B.shape[1]))
-    roads[:, 0] = speed
-    if roads.shape[1] == 2:
-        t = np.asarray(road.time, dtype=float)
+def _road_inputs(model: RideModel, road: Record, rear: Record | None, speed: float | None) -> Array:
+    """The road speed under each wheel, shape ``(samples, k)`` (:func:`simulate_ride`)."""
+    front = np.asarray(road.velocity)
+    roads = np.zeros((front.size, model.B.shape[1]))
+    roads[:, 0] = front
+    if roads.shape[1] == 1:
         if rear is not None:
-            if rear.velocity is None or rear.velocity.shape != speed.shape:
-                raise InputError("the rear road record must have the front's samples")
-            roads[:, 1] = rear.velocity
-        else:
-            roads[:, 1] = np.interp(t - model.delays[1], t, speed, left=0.0)
+            raise InputError("rear is a half car's rear road; this model has one road input")
+        return roads
+    if rear is not None:
+        if speed is not None:
+            raise InputError(
+                "give the rear road record or the speed, not both: the record fixes the delay"
+            )
+        if rear.velocity is None or rear.velocity.shape != front.shape:
+            raise InputError("the rear road record must have the front's samples")
+        roads[:, 1] = rear.velocity
+        return roads
+    t = road.time
+    roads[:, 1] = np.interp(t - model.delays(speed)[1], t, front, left=0.0)
     return roads
 
 
@@ -182,7 +206,7 @@ def _limited_run(
         raise InputError("limits need a vehicle with an absorber (not shunted)")
     k = roads.shape[1]
     open_model = replace(
-        model, A=loop.A, B=loop.B, outputs=loop.outputs, delays=(0.0,) * loop.B.shape[1]
+        model, A=loop.A, B=loop.B, outputs=loop.outputs, lags=(0.0,) * loop.B.shape[1]
     )
     plant, names = _plant(open_model)
     discrete = discretize(plant, dt, energy=False, integrals=False)
