@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from scipy import signal
 
 from emdamper.errors import InputError
 from emdamper.network import Closure, Quantity, StateSpace, state_space, transfer_function
@@ -69,8 +70,6 @@ def to_scipy_state_space(
     params: Parameters, c_a: float | None = None, closure: Closure = "free-end"
 ) -> Any:
     """:class:`scipy.signal.StateSpace` of one device (inputs ``v``, ``F_a``; output ``F``)."""
-    from scipy import signal
-
     _single(params)
     ss = state_space(params, c_a, closure)
     return signal.StateSpace(ss.A, ss.B, ss.C, ss.D)
@@ -80,8 +79,6 @@ def to_scipy_transfer_function(
     params: Parameters, quantity: Quantity, c_a: float = 0.0, closure: Closure = "free-end"
 ) -> Any:
     """:class:`scipy.signal.TransferFunction` of ``H_a``, ``H_v`` or ``c_t``."""
-    from scipy import signal
-
     _single(params)
     num, den = proper_coefficients(transfer_function(params, quantity, c_a, closure))
     return signal.TransferFunction(num, den)

@@ -26,6 +26,7 @@ from emdamper.device import Device
 from emdamper.frequency import PlotQuantity, frequency_grid, response
 from emdamper.io import device_to_toml
 from emdamper.network import Closure, check_gain
+from emdamper.plotting import bode, figure_bytes
 from emdamper.presets import EHA, ROT
 
 __all__ = ["DEFAULT_GAINS", "Report", "build_report"]
@@ -48,8 +49,6 @@ def _figures(
     closure: Closure,
     frequency_hz: np.ndarray,
 ) -> list[tuple[str, str, object]]:
-    from emdamper.plotting import bode
-
     figures: list[tuple[str, str, object]] = []
     names = [d.name for d in devices]
     for stem, quantity, title in (
@@ -95,8 +94,6 @@ def build_report(
         takes a few seconds).
 
     """
-    from emdamper.plotting import figure_bytes
-
     for c_a in gains:
         check_gain(c_a)
     f = frequency_grid(0.1, 1000.0, 800) if frequency_hz is None else frequency_hz

@@ -29,6 +29,8 @@ from emdamper.io import (
 from emdamper.io.responses import response_to_csv, response_to_json
 from emdamper.network import CLOSURES, QUANTITIES
 from emdamper.parameters import FIELDS
+from emdamper.plotting import bode, figure_bytes
+from emdamper.report import build_report
 
 __all__ = ["register"]
 
@@ -80,8 +82,6 @@ def _response_text(device: Device, args: argparse.Namespace) -> str:
 
 
 def _bode(args: argparse.Namespace) -> None:
-    from emdamper.plotting import bode, figure_bytes
-
     devices = [load_device(d) for d in args.devices]
     output = check_new_file(args.output, args.force, (".png", ".svg", ".pdf"))
     f = frequencies(args)
@@ -96,8 +96,6 @@ def _bode(args: argparse.Namespace) -> None:
 
 
 def _report(args: argparse.Namespace) -> None:
-    from emdamper.report import build_report
-
     devices = [load_device(d) for d in args.device]
     output = check_output_directory(args.output, args.force)
     progress = Progress("report")

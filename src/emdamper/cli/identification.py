@@ -35,6 +35,7 @@ from emdamper.io.measurements import frequency_data_to_csv, read_frequency_data
 from emdamper.io.records import read_record, record_to_csv
 from emdamper.network import CLOSURES
 from emdamper.parameters import FIELDS
+from emdamper.plotting import figure_bytes, fit_plot
 from emdamper.simulation.signals import band_limited_noise
 
 __all__ = ["register"]
@@ -125,8 +126,6 @@ def _fit(args: argparse.Namespace) -> None:
         )
         write_text(output, device_to_toml(device), args.force)
     if plot is not None:
-        from emdamper.plotting import figure_bytes, fit_plot
-
         figure = fit_plot(data, result)
         write_bytes(plot, figure_bytes(figure, plot.suffix.lower().lstrip(".")), args.force)
     sys.stdout.write(

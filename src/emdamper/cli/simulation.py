@@ -18,6 +18,7 @@ from emdamper.io import check_output_directory, load_device, write_files, write_
 from emdamper.io.machines import read_machine
 from emdamper.io.records import read_record, simulation_to_csv
 from emdamper.machine import Machine
+from emdamper.plotting import dyno_loops, figure_bytes
 from emdamper.simulation.absorber import simulate
 from emdamper.simulation.discretization import HOLDS
 from emdamper.simulation.dyno import DynoResult, dyno
@@ -158,8 +159,6 @@ def _simulate(args: argparse.Namespace) -> None:
 
 
 def _dyno_files(result: DynoResult, name: str) -> dict[str, bytes]:
-    from emdamper.plotting import dyno_loops, figure_bytes
-
     rows = result.table()
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(rows[0]), lineterminator="\n")

@@ -12,12 +12,14 @@ import numpy as np
 from emdamper.cli.common import add_frequencies, check_new_file, emit, frequencies, number
 from emdamper.comparison import format_number, json_number
 from emdamper.errors import InputError
+from emdamper.frequency import FrequencyResponse, frequency_grid
 from emdamper.io import load_device, write_bytes
 from emdamper.io.machines import read_machine
 from emdamper.io.responses import response_to_csv, response_to_json
 from emdamper.io.vehicles import load_vehicle
 from emdamper.network import CLOSURES
 from emdamper.parameters import Parameters
+from emdamper.plotting import bode, figure_bytes
 from emdamper.vehicle.half_car import HalfCar, build_half_ride
 from emdamper.vehicle.loop import LAWS, QUANTITIES, Law, RideModel, transmissibility
 from emdamper.vehicle.metrics import ride_metrics
@@ -113,9 +115,6 @@ def _ride(args: argparse.Namespace) -> None:
 
 def _comparison_plot(specs: list[str], args: argparse.Namespace) -> None:
     """Bode plots of the body-acceleration transmissibility of every compared device."""
-    from emdamper.frequency import FrequencyResponse, frequency_grid
-    from emdamper.plotting import bode, figure_bytes
-
     output = check_new_file(args.plot, args.force, (".png", ".svg", ".pdf"))
     f = frequency_grid(0.1, 100.0, 600)
     curves, labels = [], []

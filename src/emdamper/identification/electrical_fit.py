@@ -54,7 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import stats
+from scipy import signal, stats
 
 from emdamper.errors import InputError
 from emdamper.parameters import Parameters, validate_value
@@ -246,8 +246,6 @@ def _state_variable_filter(
     time: Array, current: Array, signals: Sequence[Array | None]
 ) -> list[Array]:
     """The filtered current, its derivative and the other signals (module docstring)."""
-    from scipy import signal
-
     dt = float(time[1] - time[0])
     nyquist = 0.5 / dt
     power = np.abs(np.fft.rfft(current - current.mean())) ** 2

@@ -20,6 +20,8 @@ from __future__ import annotations
 import os
 import tomllib
 
+import tomli_w
+
 from emdamper.errors import InputError
 from emdamper.io.files import read_text
 from emdamper.io.units import Unit, to_si
@@ -68,8 +70,6 @@ def machine_from_toml(text: str, source: str = "<string>") -> Machine:
 
 def machine_to_toml(machine: Machine) -> str:
     """TOML text that :func:`machine_from_toml` reads back to ``machine``."""
-    import tomli_w
-
     return tomli_w.dumps({"machine": {k: getattr(machine, k) for k in _UNITS}})
 
 
