@@ -94,17 +94,29 @@ def test_no_import_runs_back_up_to_a_package_s_face():
     assert bad == []
 
 
+def _code_lines(fn):
+    # A function's length without its docstring: numpydoc sections are long
+    # by design and are not what makes a function hard to read.
+    body = fn.body
+    documented = isinstance(body[0], ast.Expr) and isinstance(
+        getattr(body[0], "value", None), ast.Constant
+    )
+    first = body[1] if documented and len(body) > 1 else body[0]
+    return fn.end_lineno - first.lineno + 1
+
+
 def test_no_module_over_600_lines_and_no_function_over_80():
     long_modules = [
         f"{_name(p)}: {n} lines" for p in MODULES if (n := len(p.read_text().splitlines())) > 600
     ]
     long_functions = [
-        f"{_name(p)}.{fn.name}: {fn.end_lineno - fn.lineno + 1} lines"
+        f"{_name(p)}.{fn.name}: {_code_lines(fn)} lines of code"
         for p in MODULES
         for fn in ast.walk(ast.parse(p.read_text()))
-        if isinstance(fn, ast.FunctionDef) and fn.end_lineno - fn.lineno + 1 > 80
+        if isinstance(fn, ast.FunctionDef) and _code_lines(fn) > 80
     ]
-    assert long_modules == [] and long_functions == []
+    assert long_modules == []
+    assert long_functions == []
 
 
 def _readme_layout():

@@ -127,6 +127,10 @@ class _Linear:
     residual_rms: float
     dof: int
 
+    def estimate(self, j: int) -> tuple[float, float, str]:
+        """Unknown ``j``'s value, standard error and doubt (``""`` when none)."""
+        return float(self.values[j]), math.sqrt(max(self.covariance[j, j], 0.0)), self.doubts[j]
+
 
 def _least_squares(X: Array, y: Array, names: tuple[str, ...]) -> _Linear:
     """Least squares with a covariance that allows coloured residuals.
@@ -311,7 +315,31 @@ def fit_electrical(
     sign = 1.0 if mode == "current" else -1.0
     runs = [r.runs(params, sign) for r in checked]
 
-    # 1. The force: K_f and each record's initial state, jointly.
+    force_fit = _force_fit(checked, runs)
+    K_f = float(force_fit.values[0])
+    estimates = {"K_f": force_fit.estimate(0)}
+    residual_rms = {"force": force_fit.residual_rms}
+    fit = _circuit_fit(checked, runs, force_fit, mode)
+    residual_rms["voltage" if mode == "current" else "current"] = fit.residual_rms
+    estimates.update({name: fit.estimate(j) for j, name in enumerate(fit.names)})
+    assumed: dict[str, str] = {}
+    if mode == "shunt":
+        assert R_ext is not None
+        assumed = _shunt_constants(estimates, K_f, R_ext, assume_equal)
+    if tau_m is not None:
+        for rotary, linear in (("k_t", "K_f"), ("k_e", "K_e")):
+            if linear in estimates:
+                value, se, doubt = estimates[linear]
+                estimates[rotary] = (value * tau_m, se * tau_m, doubt)
+                if linear in assumed:
+                    assumed[rotary] = assumed[linear]
+    t_force = float(stats.t.ppf(0.975, force_fit.dof))
+    t_circuit = float(stats.t.ppf(0.975, fit.dof))
+    return _result(mode, estimates, t_force, t_circuit, assumed, residual_rms)
+
+
+def _force_fit(checked: list[_Record], runs: list[Array]) -> _Linear:
+    """The force constant ``K_f`` and each record's initial state, jointly (module docstring)."""
     n = len(checked)
     columns, targets = [], []
     for k, (r, run) in enumerate(zip(checked, runs, strict=True)):
@@ -321,15 +349,19 @@ def fit_electrical(
         block[:, 2 + 2 * k] = run[3, 0]
         columns.append(block)
         targets.append(r.force - run[0, 0])
-    force_fit = _least_squares(np.concatenate(columns), np.concatenate(targets), ("K_f",))
-    K_f = float(force_fit.values[0])
-    estimates: dict[str, tuple[float, float, str]] = {
-        "K_f": (K_f, math.sqrt(max(force_fit.covariance[0, 0], 0.0)), force_fit.doubts[0])
-    }
-    t_force = float(stats.t.ppf(0.975, force_fit.dof))
-    residual_rms = {"force": force_fit.residual_rms}
+    return _least_squares(np.concatenate(columns), np.concatenate(targets), ("K_f",))
 
-    # 2. v_eq of each record from the fitted force constant and initial state.
+
+def _circuit_fit(
+    checked: list[_Record], runs: list[Array], force_fit: _Linear, mode: str
+) -> _Linear:
+    """The electrical equation, fitted on the filtered signals (module docstring).
+
+    ``v_eq`` of each record follows from the fitted force constant and
+    initial state; a driven machine's voltage gives ``R``, ``L`` and
+    ``K_e``, a shunt's current only the ratios to ``K_e``.
+    """
+    K_f = float(force_fit.values[0])
     v_eq = []
     for k, run in enumerate(runs):
         x0 = force_fit.values[1 + 2 * k : 3 + 2 * k]
@@ -341,50 +373,33 @@ def fit_electrical(
     i = np.concatenate([f[0] for f in filtered])
     di = np.concatenate([f[1] for f in filtered])
     speed = np.concatenate([f[2] for f in filtered])
-
-    # 3. The electrical equation.
     if mode == "current":
         u = np.concatenate([f[3] for f in filtered])
-        fit = _least_squares(np.column_stack([i, di, speed]), u, ("R", "L", "K_e"))
-        residual_rms["voltage"] = fit.residual_rms
-    else:
-        fit = _least_squares(np.column_stack([i, di]), speed, ("R_total/K_e", "L/K_e"))
-        residual_rms["current"] = fit.residual_rms
-    t_circuit = float(stats.t.ppf(0.975, fit.dof))
-    for j, name in enumerate(fit.names):
-        estimates[name] = (
-            float(fit.values[j]),
-            math.sqrt(max(fit.covariance[j, j], 0.0)),
-            fit.doubts[j],
-        )
-    assumed: dict[str, str] = {}
-    if mode == "shunt":
-        a, se_a, doubt_a = estimates["R_total/K_e"]
-        # c_sh = K_f / a; relative errors add in quadrature (independent fits).
-        c_sh = K_f / a if a != 0 else math.inf
-        rel = math.hypot(estimates["K_f"][1] / abs(K_f), se_a / abs(a)) if a and K_f else math.inf
-        estimates["c_sh"] = (c_sh, abs(c_sh) * rel, doubt_a or estimates["K_f"][2])
-        if assume_equal:
-            # k_e = k_t in SI, so K_e = K_f: the ratios become absolute values.
-            b, se_b, doubt_b = estimates["L/K_e"]
-            se_K = estimates["K_f"][1]
-            estimates["K_e"] = (K_f, se_K, estimates["K_f"][2])
-            estimates["R"] = (
-                a * K_f - float(R_ext),  # type: ignore[arg-type]
-                math.hypot(se_a * K_f, a * se_K),
-                doubt_a,
-            )
-            estimates["L"] = (b * K_f, math.hypot(se_b * K_f, b * se_K), doubt_b)
-            for name in ("K_e", "R", "L"):
-                assumed[name] = "assumes k_e = k_t (lossless conversion, SI units)"
-    if tau_m is not None:
-        for rotary, linear in (("k_t", "K_f"), ("k_e", "K_e")):
-            if linear in estimates:
-                value, se, doubt = estimates[linear]
-                estimates[rotary] = (value * tau_m, se * tau_m, doubt)
-                if linear in assumed:
-                    assumed[rotary] = assumed[linear]
-    return _result(mode, estimates, t_force, t_circuit, assumed, residual_rms)
+        return _least_squares(np.column_stack([i, di, speed]), u, ("R", "L", "K_e"))
+    return _least_squares(np.column_stack([i, di]), speed, ("R_total/K_e", "L/K_e"))
+
+
+def _shunt_constants(
+    estimates: dict[str, tuple[float, float, str]],
+    K_f: float,
+    R_ext: float,
+    assume_equal: bool,
+) -> dict[str, str]:
+    """Add the shunt damping (and with ``k_e = k_t`` the absolute constants); their assumptions."""
+    a, se_a, doubt_a = estimates["R_total/K_e"]
+    # c_sh = K_f / a; relative errors add in quadrature (independent fits).
+    c_sh = K_f / a if a != 0 else math.inf
+    rel = math.hypot(estimates["K_f"][1] / abs(K_f), se_a / abs(a)) if a and K_f else math.inf
+    estimates["c_sh"] = (c_sh, abs(c_sh) * rel, doubt_a or estimates["K_f"][2])
+    if not assume_equal:
+        return {}
+    # k_e = k_t in SI, so K_e = K_f: the ratios become absolute values.
+    b, se_b, doubt_b = estimates["L/K_e"]
+    se_K = estimates["K_f"][1]
+    estimates["K_e"] = (K_f, se_K, estimates["K_f"][2])
+    estimates["R"] = (a * K_f - R_ext, math.hypot(se_a * K_f, a * se_K), doubt_a)
+    estimates["L"] = (b * K_f, math.hypot(se_b * K_f, b * se_K), doubt_b)
+    return {name: "assumes k_e = k_t (lossless conversion, SI units)" for name in ("K_e", "R", "L")}
 
 
 def _result(

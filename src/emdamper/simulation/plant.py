@@ -25,7 +25,7 @@ rigid).
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -133,6 +133,79 @@ def build_plant(
     """
     check_closure(closure)
     gain = float(check_gain(c_a))
+    _check_mode(mode, machine, gain, R_ext)
+    shape = params.shape
+    m, c_eq, c_m, k, g = (
+        np.broadcast_to(np.asarray(x, dtype=float), shape)
+        for x in (params.m_eq, params.c_eq, params.c_m, params.k_m, params.inverse_c_1)
+    )
+    a = 1.0 / (1.0 + g * c_m)
+    b = g * k * a
+    extra = {"ideal": [], "current": ["F_a"], "shunt": ["current"]}[mode]
+    states = ("delta", "v_eq", *extra)
+    n = len(states)
+    build = _Build((*shape, n + 3), [(0, 0.5 * k), (1, 0.5 * m)])  # rows over w = [x; u]
+
+    # Linear functionals of w for the quantities everything else is built from.
+    V, F_IN, F_F = n, n + 1, n + 2
+    delta, v_eq, v, friction = build.unit(0), build.unit(1), build.unit(V), build.unit(F_F)
+    delta_rate = build.row()  # delta' = a (v - v_eq) - b delta
+    delta_rate[..., V], delta_rate[..., 1], delta_rate[..., 0] = a, -a, -b
+    spring_force = build.row()  # a (k delta + c_m (v - v_eq)), the force through the compliance
+    spring_force[..., 0], spring_force[..., V], spring_force[..., 1] = a * k, a * c_m, -a * c_m
+    force = -spring_force  # F, the force on the suspension
+    # The force the machine is asked for, on the equivalent mass.
+    law = build.unit(F_IN)
+    if fold_law and mode != "shunt":
+        law[..., V if closure == "free-end" else 1] -= gain
+
+    # Equations of motion, row by row in w; the machine adds its own state.
+    rate = np.zeros((*shape, n, n + 3))
+    rate[..., 0, :] = delta_rate
+    actuator = law if mode == "ideal" else _machine(build, mode, machine, R_ext, law, v_eq, rate)
+    rate[..., 1, :] = (actuator + friction + spring_force - c_eq[..., None] * v_eq) / m[..., None]
+
+    build.add("suspension", QuadraticForm.product(force, v, -1.0), 1.0)
+    build.add("machine", QuadraticForm.product(actuator, v_eq), 1.0)
+    build.add("friction", QuadraticForm.product(friction, v_eq), 1.0)
+    build.add("dissipated_eq", QuadraticForm.product(v_eq, v_eq, c_eq), -1.0)
+    # c_1 (v1 - v_eq)^2 written in g: c_1 ((1 - a)(v - v_eq) + b delta)^2
+    # = g a^2 (c_m (v - v_eq) + k delta)^2, exactly 0 for a rigid device.
+    leak = spring_force  # a (c_m (v - v_eq) + k delta)
+    build.add("dissipated_leakage", QuadraticForm.product(leak, leak, g), -1.0)
+    build.add("dissipated_compliance", QuadraticForm.product(delta_rate, delta_rate, c_m), -1.0)
+    outputs = {
+        "F": force,
+        "F_a": actuator,
+        "v1": v - delta_rate,
+        "delta": delta,
+        "v_eq": v_eq,
+        **build.outputs,
+    }
+    stored = np.zeros((*shape, n, n))
+    for index, weight in build.stored:
+        stored[..., index, index] = weight
+    # dE/dt = 2 x^T S x' = sum_i 2 S_ii x_i (R_i . w) with x' = R w: reported
+    # (weight 0), since it is the left-hand side of the balance.
+    rates = [
+        QuadraticForm.product(np.eye(n + 3)[i], rate[..., i, :], 2.0 * weight)
+        for i, weight in build.stored
+    ]
+    build.add("stored_rate", sum(rates[1:], rates[0]), 0.0)
+    return Plant(
+        A=np.ascontiguousarray(rate[..., :n]),
+        B=np.ascontiguousarray(rate[..., n:]),
+        C=np.stack([o[..., :n] for o in outputs.values()], axis=-2),
+        D=np.stack([o[..., n:] for o in outputs.values()], axis=-2),
+        states=states,
+        outputs=tuple(outputs),
+        stored=stored,
+        forms=build.forms,
+        balance=build.balance,
+    )
+
+
+def _check_mode(mode: str, machine: Machine | None, gain: float, R_ext: float | None) -> None:
     if mode not in MODES:
         raise InputError(f"mode = {mode!r} is not allowed: mode must be one of {', '.join(MODES)}")
     if mode != "ideal" and machine is None:
@@ -141,136 +214,68 @@ def build_plant(
         raise InputError(
             f"c_a = {gain!r} N s/m is not allowed with a shunted machine: the shunt is the law"
         )
-    g = params.inverse_c_1
-    shape = params.shape
-    m, c_eq, c_m, k = (
-        np.broadcast_to(np.asarray(x, dtype=float), shape)
-        for x in (params.m_eq, params.c_eq, params.c_m, params.k_m)
-    )
-    g = np.broadcast_to(np.asarray(g, dtype=float), shape)
-    a = 1.0 / (1.0 + g * c_m)
-    b = g * k * a
-    extra = {"ideal": [], "current": ["F_a"], "shunt": ["current"]}[mode]
-    states = ("delta", "v_eq", *extra)
-    n = len(states)
-    size = n + 3  # w = [x; u]
-    zero = np.zeros(shape)
+    if mode == "shunt" and R_ext is None:
+        raise InputError("mode = 'shunt' needs R_ext [ohm]")
 
-    def row() -> Array:
-        return np.zeros((*shape, size))
 
-    # Linear functionals of w for the quantities everything else is built from.
-    V, F_IN, F_F = n, n + 1, n + 2
-    delta, v_eq, v = row(), row(), row()
-    delta[..., 0], v_eq[..., 1], v[..., V] = 1.0, 1.0, 1.0
-    delta_rate = row()  # delta' = a (v - v_eq) - b delta
-    delta_rate[..., V], delta_rate[..., 1], delta_rate[..., 0] = a, -a, -b
-    spring_force = row()  # a (k delta + c_m (v - v_eq)), the force through the compliance
-    spring_force[..., 0], spring_force[..., V], spring_force[..., 1] = a * k, a * c_m, -a * c_m
-    force = -spring_force  # F, MODEL.md
-    v1 = v - delta_rate
+@dataclass
+class _Build:
+    """What the assembly of a plant gathers: rows over ``w``, power forms, stored energy."""
 
-    # The force the machine applies to the equivalent mass.
-    law = row()
-    if fold_law and mode != "shunt":
-        law[..., F_IN] = 1.0
-        law[..., V if closure == "free-end" else 1] -= gain
-    else:
-        law[..., F_IN] = 1.0
-    forms: dict[str, QuadraticForm] = {}
-    balance: dict[str, float] = {}
+    row_shape: tuple[int, ...]  # (..., n + 3): one row over w = [x; u] per device
+    stored: list[tuple[int, Any]]  # (state, weight of its square in the stored energy)
+    forms: dict[str, QuadraticForm] = field(default_factory=dict)
+    balance: dict[str, float] = field(default_factory=dict)
+    outputs: dict[str, Array] = field(default_factory=dict)
+
+    def row(self) -> Array:
+        return np.zeros(self.row_shape)
+
+    def unit(self, index: int) -> Array:
+        row = self.row()
+        row[..., index] = 1.0
+        return row
+
+    def add(self, name: str, form: QuadraticForm, sign: float) -> None:
+        self.forms[name], self.balance[name] = form, sign
+
+
+def _machine(
+    build: _Build,
+    mode: str,
+    machine: Machine | None,
+    R_ext: float | None,
+    law: Array,
+    v_eq: Array,
+    rate: Array,
+) -> Array:
+    """The machine's state, rate row, outputs and powers; returns its force on the mass.
+
+    ``current``: the force follows the law's request through the current
+    loop; ``shunt``: the winding's current, driven by the EMF through
+    ``R + R_ext`` and ``L``, brakes the mass.
+    """
+    assert machine is not None and rate.shape[-2] >= 3
+    state = rate.shape[-2] - 1
     product = QuadraticForm.product
-    outputs: dict[str, Array] = {}
-    stored_rows: list[tuple[int, Any]] = [(0, 0.5 * k), (1, 0.5 * m)]
-    machine_state = n - 1
-    if mode == "ideal":
-        actuator = law
-    elif mode == "current":
-        assert machine is not None
-        actuator = row()
-        actuator[..., machine_state] = 1.0
-    else:
-        assert machine is not None
-        actuator = row()
-        actuator[..., machine_state] = -machine.force_constant
-    friction = row()
-    friction[..., F_F] = 1.0
-
-    # Equations of motion, row by row in w.
-    rate = np.zeros((*shape, n, size))
-    rate[..., 0, :] = delta_rate
-    rate[..., 1, :] = (actuator + friction + spring_force - c_eq[..., None] * v_eq) / m[..., None]
     if mode == "current":
-        assert machine is not None
-        loop = machine.loop_rate  # 1 / time constant [1/s]
-        rate[..., machine_state, :] = loop * (law - actuator)
+        actuator = build.unit(state)
+        rate[..., state, :] = machine.loop_rate * (law - actuator)
         current = actuator / machine.force_constant
-        current_rate = rate[..., machine_state, :] / machine.force_constant
+        current_rate = rate[..., state, :] / machine.force_constant
         voltage = machine.R * current + machine.L * current_rate + machine.emf_constant * v_eq
-        outputs["current"], outputs["voltage"] = current, voltage
-        forms["copper"] = product(current, current, machine.R)
-        forms["electrical_input"] = product(voltage, current)
-        balance.update(copper=0.0, electrical_input=0.0)
-    elif mode == "shunt":
-        assert machine is not None
-        if R_ext is None:
-            raise InputError("mode = 'shunt' needs R_ext [ohm]")
-        current = row()
-        current[..., machine_state] = 1.0
-        emf = machine.emf_constant * v_eq
-        rate[..., machine_state, :] = (emf - (machine.R + R_ext) * current) / machine.L
-        outputs["current"], outputs["voltage"] = current, R_ext * current
-        forms["electromotive"] = product(emf, current)
-        forms["copper"] = product(current, current, machine.R)
-        forms["harvested"] = product(current, current, R_ext)
-        balance.update(electromotive=1.0, copper=-1.0, harvested=-1.0)
-        stored_rows.append((machine_state, 0.5 * machine.L))
-
-    forms["suspension"] = product(force, v, -1.0)
-    forms["machine"] = product(actuator, v_eq)
-    forms["friction"] = product(friction, v_eq)
-    forms["dissipated_eq"] = product(v_eq, v_eq, c_eq)
-    # c_1 (v1 - v_eq)^2 written in g: c_1 ((1 - a)(v - v_eq) + b delta)^2
-    # = g a^2 (c_m (v - v_eq) + k delta)^2, exactly 0 for a rigid device.
-    leak = spring_force  # a (c_m (v - v_eq) + k delta)
-    forms["dissipated_leakage"] = product(leak, leak, g)
-    forms["dissipated_compliance"] = product(delta_rate, delta_rate, c_m)
-    balance.update(
-        suspension=1.0,
-        machine=1.0,
-        friction=1.0,
-        dissipated_eq=-1.0,
-        dissipated_leakage=-1.0,
-        dissipated_compliance=-1.0,
-    )
-
-    outputs = {
-        "F": force,
-        "F_a": actuator,
-        "v1": v1,
-        "delta": delta,
-        "v_eq": v_eq,
-        **outputs,
-    }
-    C = np.stack([o[..., :n] for o in outputs.values()], axis=-2)
-    D = np.stack([o[..., n:] for o in outputs.values()], axis=-2)
-    stored = np.zeros((*shape, n, n))
-    for index, weight in stored_rows:
-        stored[..., index, index] = weight
-    del zero
-    # dE/dt = 2 x^T S x' = sum_i 2 S_ii x_i (R_i . w) with x' = R w: reported
-    # (weight 0), since it is the left-hand side of the balance.
-    rates = [product(np.eye(size)[i], rate[..., i, :], 2.0 * weight) for i, weight in stored_rows]
-    forms["stored_rate"] = sum(rates[1:], rates[0])
-    balance["stored_rate"] = 0.0
-    return Plant(
-        A=np.ascontiguousarray(rate[..., :n]),
-        B=np.ascontiguousarray(rate[..., n:]),
-        C=C,
-        D=D,
-        states=states,
-        outputs=tuple(outputs),
-        stored=stored,
-        forms=forms,
-        balance=balance,
-    )
+        build.outputs.update(current=current, voltage=voltage)
+        # Reported, not in the balance: the supply is outside the mechanics.
+        build.add("copper", product(current, current, machine.R), 0.0)
+        build.add("electrical_input", product(voltage, current), 0.0)
+        return actuator
+    assert R_ext is not None
+    current = build.unit(state)
+    emf = machine.emf_constant * v_eq
+    rate[..., state, :] = (emf - (machine.R + R_ext) * current) / machine.L
+    build.outputs.update(current=current, voltage=R_ext * current)
+    build.add("electromotive", product(emf, current), 1.0)
+    build.add("copper", product(current, current, machine.R), -1.0)
+    build.add("harvested", product(current, current, R_ext), -1.0)
+    build.stored.append((state, 0.5 * machine.L))
+    return -machine.force_constant * current

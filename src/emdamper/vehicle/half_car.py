@@ -35,8 +35,15 @@ from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.parameters import Family, Parameters, validate_value
 from emdamper.simulation.forms import QuadraticForm
-from emdamper.vehicle.corner import LimitedCorner, build_open_loop, couple, element_plant, pick
-from emdamper.vehicle.loop import Law, RideModel
+from emdamper.vehicle.corner import (
+    Corner,
+    LimitedCorner,
+    build_open_loop,
+    couple,
+    element_plant,
+    pick,
+)
+from emdamper.vehicle.loop import Law, OpenLoop, RideModel
 from emdamper.vehicle.quarter_car import GRAVITY
 
 __all__ = ["HALF_CARS", "HalfCar", "build_half_ride", "half_car"]
@@ -219,11 +226,47 @@ def build_half_ride(
         couple(front, law, body_front, pick(n, _UF), offsets[0], plants[0], mode),
         couple(rear, rear_law, body_rear, pick(n, _UR), offsets[1], plants[1], mode),
     ]
+    A, B = _equations(car, corners, offsets, sizes)
+    outputs = _outputs(car, corners, A, B)
+    v_front, v_rear = body_front - pick(n, _UF), body_rear - pick(n, _UR)
+    forms = {
+        "passive_damper": QuadraticForm.product(v_front, v_front, car.c_sf),
+        "passive_damper_rear": QuadraticForm.product(v_rear, v_rear, car.c_sr),
+        **{f"{k}_front": v for k, v in corners[0].forms.items()},
+        **{f"{k}_rear": v for k, v in corners[1].forms.items()},
+    }
+    harvests = [c.harvest for c in corners if c.harvest is not None]
+    weights = np.zeros(n)
+    weights[:8] = 0.5 * np.array(
+        [car.k_sf, car.k_sr, car.m_s, car.I_y, car.k_tf, car.k_tr, car.m_uf, car.m_ur]
+    )
+    open_loop = None if mode == "shunt" else _open_half_car(car, corners, offsets, A, B, outputs)
+    return RideModel(
+        A=A,
+        B=B,
+        outputs=outputs,
+        forms=forms,
+        harvest_form=sum(harvests[1:], harvests[0]) if harvests else None,
+        vehicle=car,
+        label=label,
+        lags=(0.0, car.wheelbase),
+        static_load=car.static_loads[0],
+        energy_weights=weights,
+        open_loop=open_loop,
+    )
+
+
+def _equations(
+    car: HalfCar, corners: list[Corner], offsets: tuple[int, int], sizes: list[int]
+) -> tuple[Array, Array]:
+    """``A`` and ``B`` of the closed loop (module docstring's states and inputs)."""
+    n = 8 + sum(sizes)
     A = np.zeros((n, n))
     for corner, offset, size in zip(corners, offsets, sizes, strict=True):
         if corner.rows is not None:
             A[offset : offset + size] = corner.rows
-    v_front, v_rear = body_front - pick(n, _UF), body_rear - pick(n, _UR)
+    v_front = pick(n, _VZ) + car.a * pick(n, _W) - pick(n, _UF)
+    v_rear = pick(n, _VZ) - car.b * pick(n, _W) - pick(n, _UR)
     # Forces of each suspension on the body (springs, passive dampers, absorbers).
     F_front = -car.k_sf * pick(n, _DF) - car.c_sf * v_front + corners[0].force
     F_rear = -car.k_sr * pick(n, _DR) - car.c_sr * v_rear + corners[1].force
@@ -236,8 +279,16 @@ def build_half_ride(
     B = np.zeros((n, 2))
     B[_TF, 0], B[_TR, 1] = -1.0, -1.0
     B[_UF, 0], B[_UR, 1] = car.c_tf / car.m_uf, car.c_tr / car.m_ur
+    return A, B
+
+
+def _outputs(
+    car: HalfCar, corners: list[Corner], A: Array, B: Array
+) -> dict[str, tuple[Array, Array]]:
+    """Every output's ``(C row, D)``; the accelerations are rows of the equations."""
+    n = A.shape[0]
     none = np.zeros(2)
-    outputs = {
+    return {
         "body_acceleration": (A[_VZ].copy(), B[_VZ].copy()),
         "pitch_acceleration": (A[_W].copy(), B[_W].copy()),
         "suspension_deflection": (pick(n, _DF), none),
@@ -257,14 +308,18 @@ def build_half_ride(
         "actuator_force": (corners[0].actuator, none),
         "actuator_force_rear": (corners[1].actuator, none),
     }
-    forms = {
-        "passive_damper": QuadraticForm.product(v_front, v_front, car.c_sf),
-        "passive_damper_rear": QuadraticForm.product(v_rear, v_rear, car.c_sr),
-        **{f"{k}_front": v for k, v in corners[0].forms.items()},
-        **{f"{k}_rear": v for k, v in corners[1].forms.items()},
-    }
-    harvests = [c.harvest for c in corners if c.harvest is not None]
-    # For limited runs: the loop with each absorber's machine force left open.
+
+
+def _open_half_car(
+    car: HalfCar,
+    corners: list[Corner],
+    offsets: tuple[int, int],
+    A: Array,
+    B: Array,
+    outputs: dict[str, tuple[Array, Array]],
+) -> OpenLoop | None:
+    """The loop with each absorber's machine force left open, for limited runs."""
+    n = A.shape[0]
     directions = (
         pick(n, _VZ) / car.m_s + car.a * pick(n, _W) / car.I_y - pick(n, _UF) / car.m_uf,
         pick(n, _VZ) / car.m_s - car.b * pick(n, _W) / car.I_y - pick(n, _UR) / car.m_ur,
@@ -274,13 +329,15 @@ def build_half_ride(
         for corner, offset, direction, suffix in zip(
             corners, offsets, directions, ("", "_rear"), strict=True
         )
-        if corner.law is not None and mode != "shunt"
+        if corner.law is not None
     ]
+    if not limited:
+        return None
 
     def open_outputs(A_open: Array, B_open: Array) -> dict[str, tuple[Array, Array]]:
         # The closed outputs, widened to the open inputs; the accelerations
         # are rows of the open equations (the limited forces are added by
-        # _open_loop).
+        # build_open_loop).
         width = B_open.shape[1]
         widened = {}
         for name, (C, D) in outputs.items():
@@ -291,21 +348,4 @@ def build_half_ride(
         widened["pitch_acceleration"] = (A_open[_W].copy(), B_open[_W].copy())
         return widened
 
-    open_loop = build_open_loop(A, B, limited, open_outputs) if limited else None
-    weights = np.zeros(n)
-    weights[:8] = 0.5 * np.array(
-        [car.k_sf, car.k_sr, car.m_s, car.I_y, car.k_tf, car.k_tr, car.m_uf, car.m_ur]
-    )
-    return RideModel(
-        A=A,
-        B=B,
-        outputs=outputs,
-        forms=forms,
-        harvest_form=sum(harvests[1:], harvests[0]) if harvests else None,
-        vehicle=car,
-        label=label,
-        lags=(0.0, car.wheelbase),
-        static_load=car.static_loads[0],
-        energy_weights=weights,
-        open_loop=open_loop,
-    )
+    return build_open_loop(A, B, limited, open_outputs)
