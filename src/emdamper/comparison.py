@@ -45,7 +45,20 @@ _ROWS: tuple[tuple[str, str], ...] = (
 
 
 def format_number(value: Any) -> str:
-    """A value as a table shows it: 6 significant digits, "none" for NaN, yes/no for booleans."""
+    """A value as a table shows it.
+
+    Parameters
+    ----------
+    value : object
+        A float, a bool or anything else.
+
+    Returns
+    -------
+    str
+        6 significant digits for a float, ``"none"`` for NaN, ``"inf"`` for
+        infinity, ``"yes"``/``"no"`` for a bool, ``str(value)`` otherwise.
+
+    """
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, float):
@@ -58,7 +71,20 @@ def format_number(value: Any) -> str:
 
 
 def json_number(value: Any) -> Any:
-    """A float as JSON allows: NaN (an absent feature) is null, infinity the string "inf"."""
+    """A value as JSON allows it.
+
+    Parameters
+    ----------
+    value : object
+        A float or anything JSON can hold.
+
+    Returns
+    -------
+    object
+        ``None`` (``null``) for NaN (an absent feature), ``"inf"`` or
+        ``"-inf"`` for infinity, the value itself otherwise.
+
+    """
     if isinstance(value, float) and math.isnan(value):
         return None
     if isinstance(value, float) and math.isinf(value):
@@ -80,7 +106,15 @@ class Comparison:
     features: Mapping[str, Features]
 
     def rows(self) -> list[tuple[str, str, list[Any]]]:
-        """``(label, unit, values per device)`` for the text renderings."""
+        """The rows of the text renderings.
+
+        Returns
+        -------
+        list of (str, str, list)
+            Per feature shown: its label, its unit and its value for each device,
+            in display order.
+
+        """
         return [
             (
                 label,
@@ -91,7 +125,14 @@ class Comparison:
         ]
 
     def to_table(self) -> str:
-        """A plain-text table for the terminal."""
+        """A plain-text table for the terminal.
+
+        Returns
+        -------
+        str
+            One row per feature, one column per device, 6 significant digits.
+
+        """
         header = ["feature", "unit", *self.features]
         body = [[label, unit, *map(format_number, values)] for label, unit, values in self.rows()]
         widths = [max(len(r[i]) for r in [header, *body]) for i in range(len(header))]
@@ -106,7 +147,14 @@ class Comparison:
         return "\n".join(lines) + "\n"
 
     def to_markdown(self) -> str:
-        """A GitHub-flavoured Markdown table."""
+        """A GitHub-flavoured Markdown table.
+
+        Returns
+        -------
+        str
+            One row per feature, one column per device, 6 significant digits.
+
+        """
         header = ["feature", "unit", *self.features]
         lines = [
             "| " + " | ".join(header) + " |",
@@ -117,7 +165,15 @@ class Comparison:
         return "\n".join(lines) + "\n"
 
     def to_csv(self) -> str:
-        """CSV: one row per device, one column per feature (full precision)."""
+        """CSV: one row per device, one column per feature (full precision).
+
+        Returns
+        -------
+        str
+            A header row (``device``, every feature, ``closure``), then one row per
+            device; numbers written with ``repr``.
+
+        """
         buffer = io.StringIO()
         keys = list(FEATURE_UNITS)
         writer = csv.writer(buffer, lineterminator="\n")
@@ -134,7 +190,14 @@ class Comparison:
         return buffer.getvalue()
 
     def to_json(self) -> str:
-        """JSON: device name -> feature name -> value (null when absent)."""
+        """JSON: device name -> feature name -> value (null when absent).
+
+        Returns
+        -------
+        str
+            One object, indented; NaN is ``null``, an unbounded band end ``"inf"``.
+
+        """
         data = {
             name: {k: json_number(v) for k, v in f.as_dict().items()}
             for name, f in self.features.items()
@@ -142,7 +205,25 @@ class Comparison:
         return json.dumps(data, indent=2) + "\n"
 
     def render(self, fmt: Format) -> str:
-        """Render in one of :data:`FORMATS`."""
+        """Render in one of :data:`FORMATS`.
+
+        Parameters
+        ----------
+        fmt : {"table", "markdown", "csv", "json"}
+            The rendering.
+
+        Returns
+        -------
+        str
+            The text (see :meth:`to_table`, :meth:`to_markdown`, :meth:`to_csv`,
+            :meth:`to_json`).
+
+        Raises
+        ------
+        InputError
+            For an unknown format.
+
+        """
         renderers = {
             "table": self.to_table,
             "markdown": self.to_markdown,
@@ -160,6 +241,20 @@ def compare(
     devices: Sequence[Device], c_a: float = 0.0, closure: Closure = "free-end"
 ) -> Comparison:
     """Compute the features of each device for one damping law.
+
+    Parameters
+    ----------
+    devices : sequence of Device
+        The devices, each with a unique name (the columns' headers).
+    c_a : float
+        Damping-law gain [N s/m] of the features that depend on it.
+    closure : {"free-end", "machine"}
+        The speed the damping law feeds back.
+
+    Returns
+    -------
+    Comparison
+        The devices' features, in the order given.
 
     Raises
     ------

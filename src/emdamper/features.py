@@ -135,7 +135,15 @@ class Features:
     has_active_band: Any
 
     def as_dict(self) -> dict[str, Any]:
-        """Field name -> value; NumPy scalars become Python floats and bools."""
+        """The features by name, as plain Python values.
+
+        Returns
+        -------
+        dict
+            Field name -> value (the units of :data:`FEATURE_UNITS`); NumPy
+            scalars become Python floats and bools, arrays stay arrays.
+
+        """
         return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
 
 

@@ -47,14 +47,19 @@ _DC_PHASE_DEG: dict[str, float] = {"H_a": 0.0, "H_v": 0.0, "c_t": 0.0, "F/v": -1
 
 
 def phase_deg(response: ArrayLike, dc_phase_deg: float = 0.0) -> NDArray[np.float64]:
-    """Phase [deg] on the branch within 180 deg of ``dc_phase_deg``.
+    """Phase on the branch within 180 deg of ``dc_phase_deg``.
 
     Parameters
     ----------
     response : array_like of complex
-        Values of a transfer function.
+        Values of a transfer function [any unit: the phase does not depend on it].
     dc_phase_deg : float
         Its phase at zero frequency [deg], which selects the branch.
+
+    Returns
+    -------
+    numpy.ndarray
+        The phase [deg], in ``(dc_phase_deg - 180, dc_phase_deg + 180]``.
 
     Examples
     --------
@@ -114,7 +119,16 @@ class FrequencyResponse:
         return phase_deg(self.response, _DC_PHASE_DEG[self.quantity])
 
     def as_dict(self) -> dict[str, list[float] | str | float]:
-        """The record as plain lists, the layout of ``emdamper response --format json``."""
+        """The record as plain Python values.
+
+        Returns
+        -------
+        dict
+            ``quantity``, ``unit``, ``c_a`` [N s/m], ``closure``, and the lists
+            ``frequency_hz`` [Hz], ``real``, ``imag``, ``magnitude`` [``unit``] and
+            ``phase_deg`` [deg] (one device).
+
+        """
         return {
             "quantity": self.quantity,
             "unit": self.unit,
@@ -131,7 +145,21 @@ class FrequencyResponse:
 def frequency_grid(
     f_min: float = 0.1, f_max: float = 1000.0, points: int = 500
 ) -> NDArray[np.float64]:
-    """Logarithmically spaced frequencies [Hz] from ``f_min`` to ``f_max``.
+    """Logarithmically spaced frequencies from ``f_min`` to ``f_max``.
+
+    Parameters
+    ----------
+    f_min : float
+        Lowest frequency [Hz], finite and > 0.
+    f_max : float
+        Highest frequency [Hz], above ``f_min``.
+    points : int
+        Number of frequencies, >= 2.
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequencies [Hz], both ends included.
 
     Raises
     ------
@@ -171,6 +199,12 @@ def response(
         Damping-law gain [N s/m] for ``c_t``.
     closure : {"free-end", "machine"}
         Damping-law closure for ``c_t``.
+
+    Returns
+    -------
+    FrequencyResponse
+        The complex values [N/N for ``H_a``, N s/m otherwise], shape
+        ``params.shape + (M,)``, with magnitude and phase.
 
     Examples
     --------

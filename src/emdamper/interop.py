@@ -42,6 +42,16 @@ def _single(params: Parameters) -> None:
 def proper_coefficients(rational: Rational) -> tuple[list[float], list[float]]:
     """Numerator and denominator with leading zeros removed, checked to be proper.
 
+    Parameters
+    ----------
+    rational : Rational
+        One device's transfer function.
+
+    Returns
+    -------
+    numerator, denominator : list of float
+        Coefficients, highest power first, without leading zeros.
+
     Raises
     ------
     InputError
@@ -69,7 +79,29 @@ def proper_coefficients(rational: Rational) -> tuple[list[float], list[float]]:
 def to_scipy_state_space(
     params: Parameters, c_a: float | None = None, closure: Closure = "free-end"
 ) -> Any:
-    """:class:`scipy.signal.StateSpace` of one device (inputs ``v``, ``F_a``; output ``F``)."""
+    """:class:`scipy.signal.StateSpace` of one device.
+
+    Parameters
+    ----------
+    params : Parameters
+        One device.
+    c_a : float, optional
+        Damping-law gain [N s/m] that closes the loop (input ``v`` only);
+        None for the open loop (inputs ``v`` [m/s], ``F_a`` [N]).
+    closure : {"free-end", "machine"}
+        The speed the damping law feeds back.
+
+    Returns
+    -------
+    scipy.signal.StateSpace
+        States ``delta`` [m], ``v_eq`` [m/s]; output ``F`` [N].
+
+    Raises
+    ------
+    InputError
+        For a family of devices.
+
+    """
     _single(params)
     ss = state_space(params, c_a, closure)
     return signal.StateSpace(ss.A, ss.B, ss.C, ss.D)
@@ -78,7 +110,30 @@ def to_scipy_state_space(
 def to_scipy_transfer_function(
     params: Parameters, quantity: Quantity, c_a: float = 0.0, closure: Closure = "free-end"
 ) -> Any:
-    """:class:`scipy.signal.TransferFunction` of ``H_a``, ``H_v`` or ``c_t``."""
+    """:class:`scipy.signal.TransferFunction` of ``H_a``, ``H_v`` or ``c_t``.
+
+    Parameters
+    ----------
+    params : Parameters
+        One device.
+    quantity : {"H_a", "H_v", "c_t"}
+        The transfer function.
+    c_a : float
+        Damping-law gain [N s/m] of ``c_t``.
+    closure : {"free-end", "machine"}
+        The speed the damping law feeds back.
+
+    Returns
+    -------
+    scipy.signal.TransferFunction
+        The same function of ``s`` [rad/s].
+
+    Raises
+    ------
+    InputError
+        For a family of devices.
+
+    """
     _single(params)
     num, den = proper_coefficients(transfer_function(params, quantity, c_a, closure))
     return signal.TransferFunction(num, den)
@@ -100,7 +155,31 @@ def to_control_state_space(
     closure: Closure = "free-end",
     name: str = "absorber",
 ) -> Any:
-    """python-control ``StateSpace`` with named states, inputs and output."""
+    """python-control ``StateSpace`` with named states, inputs and output.
+
+    Parameters
+    ----------
+    params : Parameters
+        One device.
+    c_a : float, optional
+        Damping-law gain [N s/m] that closes the loop (input ``v`` only);
+        None for the open loop (inputs ``v``, ``F_a``).
+    closure : {"free-end", "machine"}
+        The speed the damping law feeds back.
+    name : str
+        The system's name.
+
+    Returns
+    -------
+    control.StateSpace
+        States ``delta`` [m], ``v_eq`` [m/s]; output ``F`` [N].
+
+    Raises
+    ------
+    InputError
+        For a family of devices, or when python-control is not installed.
+
+    """
     control = _control()
     _single(params)
     ss: StateSpace = state_space(params, c_a, closure)
@@ -119,14 +198,54 @@ def to_control_state_space(
 def to_control_transfer_function(
     rational: Rational, input_name: str, output_name: str, name: str | None = None
 ) -> Any:
-    """python-control SISO ``TransferFunction`` of a :class:`~emdamper.rational.Rational`."""
+    """python-control SISO ``TransferFunction`` of a :class:`~emdamper.rational.Rational`.
+
+    Parameters
+    ----------
+    rational : Rational
+        One device's transfer function.
+    input_name, output_name : str
+        The signals' names.
+    name : str, optional
+        The system's name.
+
+    Returns
+    -------
+    control.TransferFunction
+        The same function of ``s`` [rad/s].
+
+    Raises
+    ------
+    InputError
+        For an improper function, or when python-control is not installed.
+
+    """
     control = _control()
     num, den = proper_coefficients(rational)
     return control.tf(num, den, inputs=[input_name], outputs=[output_name], name=name)
 
 
 def to_control_miso(params: Parameters, name: str = "absorber") -> Any:
-    """python-control MISO ``TransferFunction`` ``F = [-H_v, H_a] [v, F_a]^T``."""
+    """python-control MISO ``TransferFunction`` ``F = [-H_v, H_a] [v, F_a]^T``.
+
+    Parameters
+    ----------
+    params : Parameters
+        One device.
+    name : str
+        The system's name.
+
+    Returns
+    -------
+    control.TransferFunction
+        Inputs ``v`` [m/s] and ``F_a`` [N], output ``F`` [N].
+
+    Raises
+    ------
+    InputError
+        For a family of devices, or when python-control is not installed.
+
+    """
     control = _control()
     _single(params)
     h_v = proper_coefficients(transfer_function(params, "H_v"))

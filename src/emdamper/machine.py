@@ -114,7 +114,9 @@ class Machine:
 
 
 def shunt_damping(machine: Machine, R_ext: float, s: ArrayLike) -> NDArray[np.complex128]:
-    """``c_sh(s) = k_t k_e / (tau_m^2 (R + R_ext + s L))`` [N s/m] on the machine's speed.
+    """The shunt's damping of the machine's speed.
+
+    ``c_sh(s) = k_t k_e / (tau_m^2 (R + R_ext + s L))``.
 
     Parameters
     ----------
@@ -124,6 +126,12 @@ def shunt_damping(machine: Machine, R_ext: float, s: ArrayLike) -> NDArray[np.co
         External resistance [ohm], >= 0 (``inf`` is the open circuit).
     s : array_like
         Complex frequencies [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        ``c_sh(s)`` [N s/m], reflected to the equivalent mass; zero for an
+        open circuit.
 
     """
     R_ext = _check("R_ext", R_ext, "ohm", ">= 0 (inf for an open circuit)", True, True)
@@ -137,13 +145,29 @@ def shunt_damping(machine: Machine, R_ext: float, s: ArrayLike) -> NDArray[np.co
 def shunted_impedance(
     params: Parameters, machine: Machine, R_ext: float, s: ArrayLike
 ) -> NDArray[np.complex128]:
-    """``c_t(s) = -F/v`` [N s/m] of the device with its machine shunted by ``R_ext``.
+    """``c_t(s) = -F/v`` of the device with its machine shunted by ``R_ext``.
 
     The shunt damping adds to ``c_eq`` in the mass branch, which is in series
-    with ``c_1`` and the compliance (``MODEL.md``, ``H_v`` as a series
-    impedance):
+    with ``c_1`` and the compliance (``H_v`` as a series impedance):
 
         1/c_t = 1/(s m_eq + c_eq + c_sh(s)) + 1/c_1 + s/(k_m + s c_m)
+
+    Parameters
+    ----------
+    params : Parameters
+        The device(s).
+    machine : Machine
+        Its machine.
+    R_ext : float
+        External resistance [ohm], >= 0 (``inf`` is the open circuit).
+    s : array_like
+        Complex frequencies [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        ``c_t(s)`` [N s/m].
+
     """
     s = np.asarray(s, dtype=np.complex128)
     mass_branch = s * params.m_eq + params.c_eq + shunt_damping(machine, R_ext, s)

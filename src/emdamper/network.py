@@ -63,7 +63,24 @@ Array = NDArray[np.float64]
 
 
 def check_closure(closure: str) -> Closure:
-    """Return ``closure`` if it is a known closure, else raise :class:`InputError`."""
+    """Check a damping-law closure's name.
+
+    Parameters
+    ----------
+    closure : str
+        ``"free-end"`` or ``"machine"``.
+
+    Returns
+    -------
+    str
+        ``closure`` itself.
+
+    Raises
+    ------
+    InputError
+        For any other name.
+
+    """
     if closure not in CLOSURES:
         raise InputError(
             f"closure = {closure!r} is not allowed: closure must be one of {', '.join(CLOSURES)}"
@@ -72,7 +89,24 @@ def check_closure(closure: str) -> Closure:
 
 
 def check_gain(c_a: ArrayLike) -> float | Array:
-    """Validate the damping-law gain ``c_a`` [N s/m] (finite, >= 0)."""
+    """Validate the damping-law gain ``c_a`` (finite, >= 0).
+
+    Parameters
+    ----------
+    c_a : float or array_like
+        The gain [N s/m].
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The gain [N s/m], a float for a scalar.
+
+    Raises
+    ------
+    InputError
+        For a negative, infinite or non-numeric gain.
+
+    """
     return validate_value("c_a", c_a, "N s/m", "finite and >= 0", 0.0, True)
 
 
@@ -189,10 +223,28 @@ def evaluate(
     c_a: ArrayLike = 0.0,
     closure: Closure = "free-end",
 ) -> NDArray[np.complex128]:
-    """Evaluate ``H_a``, ``H_v`` or ``c_t`` at complex frequencies ``s`` [rad/s].
+    """Evaluate ``H_a``, ``H_v`` or ``c_t`` at complex frequencies ``s``.
 
     The device shape and ``s`` broadcast: parameters of shape ``(N, 1)`` and
     ``s`` of shape ``(M,)`` give an ``(N, M)`` result.
+
+    Parameters
+    ----------
+    params : Parameters
+        The device(s).
+    quantity : {"H_a", "H_v", "c_t"}
+        The transfer function (:func:`transfer_function`).
+    s : array_like
+        Complex frequencies [rad/s].
+    c_a : float or array_like
+        Damping-law gain [N s/m], used by ``c_t`` only.
+    closure : {"free-end", "machine"}
+        Which speed the damping law feeds back.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        The values [N/N for ``H_a``, N s/m otherwise].
 
     Examples
     --------
@@ -231,15 +283,36 @@ class StateSpace:
     outputs: tuple[str, ...] = ("F",)
 
     def poles(self) -> NDArray[np.complex128]:
-        """Eigenvalues of ``A`` [rad/s], shape ``(..., 2)``."""
+        """Eigenvalues of ``A``.
+
+        Returns
+        -------
+        numpy.ndarray of complex
+            The poles [rad/s], shape ``(..., 2)``.
+
+        """
         return np.asarray(np.linalg.eigvals(self.A), dtype=np.complex128)
 
     def natural_frequency(self) -> Array:
-        """Undamped natural frequency ``sqrt(det A)`` [rad/s]."""
+        """Undamped natural frequency ``sqrt(det A)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            [rad/s], one per device.
+
+        """
         return np.asarray(np.sqrt(np.linalg.det(self.A)), dtype=np.float64)
 
     def damping_ratio(self) -> Array:
-        """Damping ratio ``-trace(A) / (2 sqrt(det A))`` [-]."""
+        """Damping ratio ``-trace(A) / (2 sqrt(det A))``.
+
+        Returns
+        -------
+        numpy.ndarray
+            [-], one per device.
+
+        """
         trace = np.asarray(np.trace(self.A, axis1=-2, axis2=-1), dtype=np.float64)
         return -trace / (2.0 * self.natural_frequency())
 
@@ -249,7 +322,7 @@ def state_space(
     c_a: ArrayLike | None = None,
     closure: Closure = "free-end",
 ) -> StateSpace:
-    """The state-space form of ``MODEL.md`` (open loop, or closed by a damping law).
+    """The state-space form of the model (open loop, or closed by a damping law).
 
     With ``a = c_1/(c_1 + c_m)`` and ``b = k_m/(c_1 + c_m)``:
 
@@ -266,6 +339,11 @@ def state_space(
         close the damping law, leaving the single input ``v``.
     closure : {"free-end", "machine"}
         Which speed the law feeds back.
+
+    Returns
+    -------
+    StateSpace
+        States ``delta`` [m] and ``v_eq`` [m/s], output ``F`` [N].
 
     Examples
     --------

@@ -126,6 +126,11 @@ def fit_plot(data: Sequence[FrequencyData], result: FitResult, title: str | None
     title : str, optional
         Figure title; by default the structure and the residual.
 
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Magnitude [the data's unit] and phase [deg] against frequency [Hz].
+
     """
     curves, labels = [], []
 
@@ -162,7 +167,24 @@ def _phase_locator() -> Any:
 
 
 def figure_bytes(figure: Figure, fmt: str, dpi: int = 150) -> bytes:
-    """Render a figure to PNG or SVG bytes (``fmt`` is ``"png"`` or ``"svg"``)."""
+    """Render a figure to image bytes, the same bytes for the same figure.
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure.
+    fmt : {"png", "svg", "pdf"}
+        The image format.
+    dpi : int
+        Resolution of a PNG [dots per inch].
+
+    Returns
+    -------
+    bytes
+        The file's content, without the date and software metadata that would
+        change from run to run.
+
+    """
     buffer = io.BytesIO()
     metadata = {"Software": None} if fmt == "png" else {"Date": None}
     figure.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata)
@@ -211,18 +233,23 @@ def dyno_loops(result: Any, title: str | None = None) -> Figure:
 def time_histories(
     time: Any, signals: dict[str, Any], units: dict[str, str], title: str | None = None
 ) -> Figure:
-    """One panel per signal against time [s] (a ride run, a simulation).
+    """One panel per signal against time (a ride run, a simulation).
 
     Parameters
     ----------
     time : array_like
         Sample times [s].
     signals : dict of str to array_like
-        Name -> samples, plotted in order.
+        Name -> samples, plotted in order [each in its unit].
     units : dict of str to str
         Name -> unit, for the axis labels.
     title : str, optional
         Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The panels, sharing the time axis.
 
     """
     from matplotlib.figure import Figure

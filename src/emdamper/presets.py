@@ -48,6 +48,11 @@ def preset(name: str) -> Device:
     name : str
         ``"EHA"`` or ``"ROT"`` (``"eha"``, ``"Rot"``, ... are accepted).
 
+    Returns
+    -------
+    Device
+        The prototype, with its lumped parameters and their source.
+
     Raises
     ------
     InputError

@@ -63,16 +63,16 @@ class Rational:
         return np.asarray(num / den, dtype=np.complex128)
 
     def on_imaginary_axis(self, omega: ArrayLike) -> NDArray[np.complex128]:
-        """Evaluate at ``s = j omega`` for every device and every ``omega`` [rad/s].
+        """Evaluate at ``s = j omega`` for every device and every ``omega``.
 
         Parameters
         ----------
         omega : array_like
-            Real angular frequencies, a 1-D array (or a scalar).
+            Real angular frequencies [rad/s], a 1-D array (or a scalar).
 
         Returns
         -------
-        numpy.ndarray
+        numpy.ndarray of complex
             Shape ``self.shape + omega.shape``: the outer product of devices
             and frequencies, computed in one fused compiled pass (the layout
             of a design sweep, and of a single response).
@@ -93,11 +93,26 @@ class Rational:
         return out.reshape(*shape, *w.shape)
 
     def squared_magnitude(self) -> tuple[Array, Array]:
-        """``|N(j w)|**2`` and ``|D(j w)|**2`` as quadratics in ``u = w**2``."""
+        """``|N(j w)|**2`` and ``|D(j w)|**2`` as quadratics in ``u = w**2``.
+
+        Returns
+        -------
+        numerator, denominator : numpy.ndarray
+            Coefficients ``(..., 3)`` each, highest power first.
+
+        """
         return _squared_modulus(self.numerator), _squared_modulus(self.denominator)
 
     def real_part(self) -> Array:
-        """``Re(N(j w) conj(D(j w)))`` as a quadratic in ``u``; ``Re H = it / |D|**2``."""
+        """``Re(N(j w) conj(D(j w)))`` as a quadratic in ``u = w**2``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Coefficients ``(..., 3)``, highest power first; ``Re H`` is this over
+            ``|D|**2``, so it has the sign of ``Re H``.
+
+        """
         n2, n1, n0 = _split(self.numerator)
         d2, d1, d0 = _split(self.denominator)
         middle = _difference(n1 * d1, -n0 * d2, -n2 * d0)
@@ -135,8 +150,9 @@ def real_roots(c: ArrayLike) -> Array:
     Parameters
     ----------
     c : array_like
-        Coefficients along the last axis (2, 3 or 4 of them, highest first).
-        Leading zeros lower the degree.
+        Coefficients along the last axis (2, 3 or 4 of them, highest first)
+        [any unit: the roots do not depend on it]. Leading zeros lower the
+        degree.
 
     Returns
     -------
@@ -165,6 +181,17 @@ def quotient_stationary(numerator: Array, denominator: Array) -> Array:
 
     ``N' D - N D'`` has degree 2 (the cubic terms cancel exactly); its sign is
     that of the derivative of ``N/D``.
+
+    Parameters
+    ----------
+    numerator, denominator : numpy.ndarray
+        Quadratics in ``u``, coefficients ``(..., 3)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The quadratic's coefficients ``(..., 3)``, highest power first.
+
     """
     n2, n1, n0 = _split(numerator)
     d2, d1, d0 = _split(denominator)
@@ -184,6 +211,19 @@ def phase_stationary(real_part: Array, imaginary_part: Array) -> Array:
     With ``P(u) = Re(N conj D)`` (quadratic) and ``omega Q(u) = Im(N conj D)``
     (``Q`` linear), ``phase = atan2(omega Q, P)`` and its derivative has the
     sign of ``(Q + 2 u Q') P - 2 u Q P'``.
+
+    Parameters
+    ----------
+    real_part : numpy.ndarray
+        ``P``, coefficients ``(..., 3)``.
+    imaginary_part : numpy.ndarray
+        ``Q`` padded to ``(..., 3)`` (its first coefficient zero).
+
+    Returns
+    -------
+    numpy.ndarray
+        The cubic's coefficients ``(..., 4)``, highest power first.
+
     """
     p2, p1, p0 = _split(real_part)
     q1, q0 = imaginary_part[..., 1], imaginary_part[..., 2]
@@ -199,6 +239,20 @@ def phase_stationary(real_part: Array, imaginary_part: Array) -> Array:
 
 
 def level_crossing(numerator: Array, denominator: Array, level: ArrayLike) -> Array:
-    """Coefficients of ``N(u) - level * D(u)``: its roots are where ``N/D = level``."""
+    """Coefficients of ``N(u) - level * D(u)``: its roots are where ``N/D = level``.
+
+    Parameters
+    ----------
+    numerator, denominator : numpy.ndarray
+        Polynomials in ``u``, coefficients along the last axis.
+    level : float or array_like
+        The level, per device [the unit of ``N/D``].
+
+    Returns
+    -------
+    numpy.ndarray
+        The polynomial's coefficients, highest power first.
+
+    """
     level = np.asarray(level, dtype=np.float64)[..., None]
     return np.asarray(numerator - level * denominator)

@@ -37,7 +37,16 @@ DEFAULT_GAINS: tuple[float, ...] = tuple(np.arange(0.0, 3000.0 + 1.0, 500.0))
 
 @dataclass(frozen=True)
 class Report:
-    """A rendered report: file name -> content, plus the comparison it shows."""
+    """A rendered report.
+
+    Attributes
+    ----------
+    files : dict of str to bytes
+        File name -> content, ready for :func:`emdamper.io.write_files`.
+    comparison : Comparison
+        The feature table the report shows.
+
+    """
 
     files: dict[str, bytes]
     comparison: Comparison
@@ -92,6 +101,12 @@ def build_report(
     progress : callable, optional
         Called with a short message as each figure is rendered (rendering
         takes a few seconds).
+
+    Returns
+    -------
+    Report
+        File name -> content (figures, tables, parameters, ``index.html``),
+        and the comparison the tables show; nothing is written.
 
     """
     for c_a in gains:

@@ -49,7 +49,19 @@ class Derivation:
     c_t_machine: Any
 
     def rigid(self, expression: Any) -> Any:
-        """The limit ``c_1 -> oo`` of an expression (a leak-free transmission)."""
+        """The limit ``c_1 -> oo`` of an expression (a leak-free transmission).
+
+        Parameters
+        ----------
+        expression : sympy.Expr
+            An expression in the derivation's symbols.
+
+        Returns
+        -------
+        sympy.Expr
+            Its limit, simplified.
+
+        """
         import sympy
 
         return sympy.simplify(sympy.limit(expression, self.symbols["c_1"], sympy.oo))
@@ -57,6 +69,12 @@ class Derivation:
 
 def derive() -> Derivation:
     """Derive the equations of motion and transfer functions from the Lagrangian.
+
+    Returns
+    -------
+    Derivation
+        The symbols, the three equations of motion, and ``H_a``, ``H_v``,
+        ``c_t`` under both closures, as rational functions of ``s``.
 
     Examples
     --------

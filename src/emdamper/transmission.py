@@ -107,26 +107,73 @@ def tau_from_lever(arm: float) -> float:
 
 
 def tau_to_modelica_ratio(tau: float) -> float:
-    """Modelica ``IdealGearR2T.ratio`` [rad/m] for a transmission ratio ``tau`` [m/rad]."""
+    """Modelica's ``IdealGearR2T.ratio`` for a transmission ratio.
+
+    Parameters
+    ----------
+    tau : float
+        Transmission ratio [m/rad], > 0.
+
+    Returns
+    -------
+    float
+        ``ratio = 1 / tau`` [rad/m].
+
+    """
     return 1.0 / _positive("tau", tau, "m/rad")
 
 
 def tau_from_modelica_ratio(ratio: float) -> float:
-    """Transmission ratio ``tau`` [m/rad] from Modelica's ``IdealGearR2T.ratio`` [rad/m]."""
+    """Transmission ratio from Modelica's ``IdealGearR2T.ratio``.
+
+    Parameters
+    ----------
+    ratio : float
+        ``IdealGearR2T.ratio`` [rad/m], > 0.
+
+    Returns
+    -------
+    float
+        ``tau = 1 / ratio`` [m/rad].
+
+    """
     return 1.0 / _positive("ratio", ratio, "rad/m")
 
 
 def tau_to_simscape_lead(tau: float) -> float:
-    """Simscape leadscrew lead [m/rev] for a transmission ratio ``tau`` [m/rad].
+    """Simscape leadscrew lead for a transmission ratio.
 
     Simscape's leadscrew relates the two through ``2 pi / lead`` [rad/m],
     the inverse of ``tau``.
+
+    Parameters
+    ----------
+    tau : float
+        Transmission ratio [m/rad], > 0.
+
+    Returns
+    -------
+    float
+        ``lead = 2 pi tau`` [m/rev].
+
     """
     return 2.0 * math.pi * _positive("tau", tau, "m/rad")
 
 
 def tau_from_simscape_lead(lead: float) -> float:
-    """Transmission ratio ``tau`` [m/rad] from a Simscape leadscrew lead [m/rev]."""
+    """Transmission ratio from a Simscape leadscrew lead.
+
+    Parameters
+    ----------
+    lead : float
+        The lead [m/rev], > 0.
+
+    Returns
+    -------
+    float
+        ``tau = lead / (2 pi)`` [m/rad].
+
+    """
     return tau_from_ball_screw(lead)
 
 
@@ -246,9 +293,15 @@ class RotaryDesign:
         self.parameters()
 
     def parameters(self) -> Parameters:
-        """The lumped parameters of ``MODEL.md``'s reduction.
+        """The lumped parameters of the rotary-to-linear reduction.
 
         ``m_eq = J_out/tau^2 + m_linear`` and ``c_eq = Gamma_out/tau^2 + c_linear``.
+
+        Returns
+        -------
+        emdamper.Parameters
+            ``m_eq`` [kg], ``c_eq`` [N s/m], and ``c_1``, ``c_m``, ``k_m`` as given.
+
         """
         return Parameters(
             m_eq=self.J_out / self.tau**2 + self.m_linear,

@@ -29,12 +29,41 @@ class Parser(argparse.ArgumentParser):
     """An argparse parser whose usage errors are one line and exit code 2."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        """Raise the usage error for :func:`emdamper.cli.main` to report."""
+        """Raise the usage error for :func:`emdamper.cli.main` to report.
+
+        Parameters
+        ----------
+        message : str
+            argparse's description of the mistake.
+
+        Raises
+        ------
+        InputError
+            Always: one line, prefixed with the command's name.
+
+        """
         raise InputError(f"{self.prog}: {message}")
 
 
 def number(text: str) -> float:
-    """An argument that must be a number."""
+    """Parse an argument that must be a number.
+
+    Parameters
+    ----------
+    text : str
+        The argument.
+
+    Returns
+    -------
+    float
+        Its value.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        When it is not a number.
+
+    """
     try:
         return float(text)
     except ValueError:
@@ -42,7 +71,14 @@ def number(text: str) -> float:
 
 
 def add_law(parser: argparse.ArgumentParser) -> None:
-    """``--c-a`` and ``--closure``."""
+    """Add ``--c-a`` and ``--closure`` to a command.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+
+    """
     parser.add_argument(
         "--c-a",
         type=number,
@@ -59,7 +95,14 @@ def add_law(parser: argparse.ArgumentParser) -> None:
 
 
 def add_frequencies(parser: argparse.ArgumentParser) -> None:
-    """``--f-min --f-max --points`` or ``--frequencies``."""
+    """Add ``--f-min --f-max --points`` or ``--frequencies`` to a command.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+
+    """
     parser.add_argument(
         "--f-min", type=number, default=0.1, metavar="F", help="lowest frequency [Hz] (default 0.1)"
     )
@@ -87,14 +130,36 @@ def add_frequencies(parser: argparse.ArgumentParser) -> None:
 
 
 def frequencies(args: argparse.Namespace) -> np.ndarray:
-    """The frequencies [Hz] the arguments ask for."""
+    """The frequencies the arguments ask for.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed :func:`add_frequencies` arguments.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``--frequencies`` as given, else the log grid ``--f-min`` to
+        ``--f-max`` [Hz].
+
+    """
     if args.frequencies is not None:
         return np.asarray(args.frequencies, dtype=float)
     return frequency_grid(args.f_min, args.f_max, args.points)
 
 
 def emit(text: str, args: argparse.Namespace) -> None:
-    """Write ``text`` to ``--output`` (atomically, ``--force`` to replace) or stdout."""
+    """Write ``text`` to ``--output`` (atomically, ``--force`` to replace) or stdout.
+
+    Parameters
+    ----------
+    text : str
+        The command's output.
+    args : argparse.Namespace
+        The parsed arguments (``output`` and ``force``, when the command has them).
+
+    """
     if getattr(args, "output", None):
         write_text(args.output, text, args.force)
     else:
@@ -104,7 +169,30 @@ def emit(text: str, args: argparse.Namespace) -> None:
 def check_new_file(
     path: str, force: bool, suffixes: tuple[str, ...], option: str = "--output"
 ) -> Path:
-    """Refuse an output file of the wrong kind, or one that exists without ``--force``."""
+    """Refuse an output file of the wrong kind, or one that exists without ``--force``.
+
+    Parameters
+    ----------
+    path : str
+        The file asked for.
+    force : bool
+        Whether an existing file may be replaced.
+    suffixes : tuple of str
+        The suffixes allowed (``(".png", ".svg", ".pdf")``).
+    option : str
+        The option that named the file, for messages.
+
+    Returns
+    -------
+    pathlib.Path
+        The path.
+
+    Raises
+    ------
+    InputError
+        For another suffix, or an existing file without ``force``.
+
+    """
     output = Path(path)
     if output.suffix.lower() not in suffixes:
         raise InputError(f"{option} {path!r}: the file must end in {', '.join(suffixes)}")
@@ -114,20 +202,41 @@ def check_new_file(
 
 
 class Progress:
-    """A progress bar on stderr when it is a terminal; silent otherwise."""
+    """Progress of a long command on stderr: a bar in a terminal, silent otherwise.
+
+    Parameters
+    ----------
+    label : str
+        The command's name, shown before the bar.
+
+    """
 
     def __init__(self, label: str) -> None:
         self.label = label
         self.enabled = sys.stderr.isatty()
 
     def message(self, text: str) -> None:
-        """Show a status line."""
+        """Show a status line.
+
+        Parameters
+        ----------
+        text : str
+            What is being done.
+
+        """
         if self.enabled:
             sys.stderr.write(f"\r\033[K{self.label}: {text}")
             sys.stderr.flush()
 
     def fraction(self, done: float) -> None:
-        """Show a bar for the completed fraction (0 to 1)."""
+        """Show a bar for the completed fraction.
+
+        Parameters
+        ----------
+        done : float
+            The fraction of the work done [-], 0 to 1.
+
+        """
         if self.enabled:
             width = 30
             filled = round(width * min(1.0, max(0.0, done)))

@@ -114,7 +114,14 @@ def _features(args: argparse.Namespace) -> None:
 
 
 def register(sub: Any) -> None:
-    """Add ``report``, ``show``, ``features``, ``response`` and ``bode``."""
+    """Add report, show, features, response and bode to the command line.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subcommands of the ``emdamper`` parser.
+
+    """
     p = sub.add_parser(
         "report", help="the paper's analysis of the two prototypes: figures, tables, index.html"
     )

@@ -223,7 +223,14 @@ def _synth(args: argparse.Namespace) -> None:
 
 
 def register(sub: Any) -> None:
-    """Add ``fit`` and ``synth``."""
+    """Add fit, fit-machine and synth to the command line.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subcommands of the ``emdamper`` parser.
+
+    """
     p = sub.add_parser("fit", help="identify the lumped parameters from measured data")
     p.add_argument("data", nargs="+", metavar="DATA.csv")
     p.add_argument("--quantity", choices=("H_v", "c_t", "H_a", "time"), required=True)

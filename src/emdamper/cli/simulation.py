@@ -202,7 +202,14 @@ def _dyno(args: argparse.Namespace) -> None:
 
 
 def register(sub: Any) -> None:
-    """Add ``simulate`` and ``dyno``."""
+    """Add simulate and dyno to the command line.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subcommands of the ``emdamper`` parser.
+
+    """
     p = sub.add_parser(
         "simulate", help="time histories of the absorber for a motion of its free end"
     )

@@ -176,7 +176,14 @@ def _road_class(text: str) -> str:
 
 
 def register(sub: Any) -> None:
-    """Add ``ride`` and ``transmissibility``."""
+    """Add ride and transmissibility to the command line.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subcommands of the ``emdamper`` parser.
+
+    """
     p = sub.add_parser("ride", help="stationary ride metrics on an ISO 8608 road (quarter car)")
     p.add_argument(
         "device",

@@ -112,7 +112,14 @@ class ElectricalFit:
     residual_rms: dict[str, float]
 
     def units(self) -> dict[str, str]:
-        """The unit of each reported constant."""
+        """The unit of each reported constant.
+
+        Returns
+        -------
+        dict of str to str
+            Constant -> unit (:data:`CONSTANTS`).
+
+        """
         return {name: CONSTANTS[name][0] for name in self.values}
 
 

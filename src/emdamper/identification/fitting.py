@@ -112,13 +112,36 @@ class FitResult:
 
 
 class LogProblem:
-    """A fit in the logarithms of the free parameters, the others held fixed."""
+    """A fit in the logarithms of the free parameters, the others held fixed.
+
+    Subclasses add ``residual(theta)`` (and optionally ``jacobian(theta)``).
+
+    Parameters
+    ----------
+    free : tuple of str
+        The fitted parameters, in the order of ``theta``.
+    fixed : mapping of str to float
+        The held parameters [SI].
+
+    """
 
     def __init__(self, free: tuple[str, ...], fixed: Mapping[str, float]):
         self.free, self.fixed = free, dict(fixed)
 
     def values(self, theta: Array) -> dict[str, float]:
-        """Every parameter [SI] for the log-values ``theta`` of the free ones."""
+        """Every parameter for the log-values ``theta`` of the free ones.
+
+        Parameters
+        ----------
+        theta : numpy.ndarray
+            ``log`` of each free parameter in its SI unit, in the order of ``free``.
+
+        Returns
+        -------
+        dict of str to float
+            The five parameters [SI], the fixed ones included.
+
+        """
         values = dict(self.fixed)
         values.update({name: float(np.exp(t)) for name, t in zip(self.free, theta, strict=True)})
         return values
@@ -130,6 +153,23 @@ def solve(problem: Any, start: Array, bounds: tuple[Array, Array], max_nfev: int
     Tolerances at rounding level, so that exact data are fitted exactly; the
     Jacobian is ``problem.jacobian`` when the problem has one, else 3-point
     differences.
+
+    Parameters
+    ----------
+    problem : LogProblem
+        Has ``residual(theta)`` (and optionally ``jacobian(theta)``).
+    start : numpy.ndarray
+        Starting log-parameters (clipped just inside the bounds).
+    bounds : tuple of numpy.ndarray
+        ``(low, high)`` of the log-parameters.
+    max_nfev : int
+        Most residual evaluations.
+
+    Returns
+    -------
+    scipy.optimize.OptimizeResult
+        scipy's result (``x``, ``cost``, ``jac``, ...).
+
     """
     start = np.clip(start, bounds[0] + 1e-9, bounds[1] - 1e-9)
     return optimize.least_squares(
@@ -156,6 +196,22 @@ def log_bounds(
     the model); a parameter that ends at its edge is flagged. ``c_1`` is
     capped at 1e9 times the damping scale: a leaky fit of rigid data drives
     it up without end, and beyond that cap it no longer changes the response.
+
+    Parameters
+    ----------
+    free : tuple of str
+        The fitted parameters, in order.
+    bounds : mapping
+        The user's bounds, ``name -> (low, high)`` [SI].
+    guess : mapping
+        The starting value of every parameter [SI].
+
+    Returns
+    -------
+    low, high : numpy.ndarray
+        Bounds of the log-parameters (``log`` of SI values), in the order of
+        ``free``.
+
     """
     window = SEARCH_DECADES * math.log(10.0)
     low = np.array(
@@ -191,8 +247,29 @@ def report(
 ) -> FitResult:
     """Uncertainty and identifiability of a least-squares fit (module docstring).
 
-    ``problem`` has ``free`` (the fitted names) and ``values(theta)``;
-    ``n_obs`` counts the real residuals and ``band`` is the measured band [Hz].
+    Parameters
+    ----------
+    result : scipy.optimize.OptimizeResult
+        The solution (:func:`solve`): its ``x``, ``cost`` and ``jac``.
+    problem : LogProblem
+        The fit's problem: its ``free`` names and ``values(theta)``.
+    n_obs : int
+        Number of real residuals.
+    band : tuple of float
+        The measured band [Hz], for the resonance check.
+    model : {"leaky", "rigid"}
+        The structure fitted.
+    bounds : tuple of numpy.ndarray
+        The log-parameters' bounds (:func:`log_bounds`).
+    points : int
+        Number of samples, reported as is.
+
+    Returns
+    -------
+    FitResult
+        Values, standard errors, 95 % intervals, correlations and
+        identifiability flags with their reasons.
+
     """
     free = problem.free
     values = problem.values(result.x)
@@ -258,17 +335,49 @@ def report(
 
 
 def akaike(cost: float, n_obs: int, n_params: int) -> float:
-    """Akaike's criterion of a least-squares fit (``cost`` = RSS / 2), RSS floored.
+    """Akaike's criterion of a least-squares fit, its residual floored.
 
     The floor is :data:`RESIDUAL_FLOOR` per observation, so that two exact
     fits are told apart by their number of parameters.
+
+    Parameters
+    ----------
+    cost : float
+        Half the residual sum of squares (scipy's ``cost``) [-].
+    n_obs : int
+        Number of real residuals.
+    n_params : int
+        Number of fitted parameters.
+
+    Returns
+    -------
+    float
+        ``N ln(RSS/N) + 2 p`` [-]; lower is better.
+
     """
     rss = max(2.0 * float(cost), n_obs * RESIDUAL_FLOOR**2)
     return n_obs * math.log(rss / n_obs) + 2 * n_params
 
 
 def check_settle(settle: float) -> float:
-    """A fraction of a record left out [-], in [0, 1)."""
+    """Validate a fraction of a record left out.
+
+    Parameters
+    ----------
+    settle : float
+        The fraction [-].
+
+    Returns
+    -------
+    float
+        The fraction, in [0, 1).
+
+    Raises
+    ------
+    InputError
+        Outside [0, 1).
+
+    """
     value = float(validate_value("settle", settle, "-", "in [0, 1)"))
     if value >= 1.0:
         raise InputError(f"settle = {value!r} [-] is not allowed: it must be in [0, 1)")
@@ -284,6 +393,30 @@ def check_choices(
 
     A fixed ``c_1 = inf`` is the rigid structure: it comes back as
     ``model = "rigid"`` with ``c_1`` removed from ``fixed``.
+
+    Parameters
+    ----------
+    model : {"auto", "leaky", "rigid"}
+        The structure asked for.
+    fixed : mapping or None
+        Parameters held at given values [SI].
+    bounds : mapping or None
+        ``name -> (low, high)`` [SI].
+
+    Returns
+    -------
+    model : str
+        The structure.
+    fixed : dict of str to float
+        The fixed values, validated [SI].
+    bounds : dict of str to (float, float)
+        The bounds [SI].
+
+    Raises
+    ------
+    InputError
+        For an unknown structure or parameter name, or a bad value.
+
     """
     if model not in ("auto", "leaky", "rigid"):
         raise InputError(f"model = {model!r} is not allowed: use auto, leaky or rigid")

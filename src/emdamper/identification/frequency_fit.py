@@ -108,7 +108,15 @@ class FrequencyData:
             object.__setattr__(self, "sigma", sigma)
 
     def weights(self) -> Array:
-        """``1/|H_i|`` or ``1/sigma_i``: the factor of each point's complex residual."""
+        """The factor of each point's complex residual.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``1/|H_i|`` without ``sigma``, ``1/sigma_i`` with it [1 over the
+            response's unit].
+
+        """
         return 1.0 / (np.abs(self.response) if self.sigma is None else self.sigma)
 
 

@@ -92,7 +92,15 @@ class Steady:
         )
 
     def sinusoidal(self) -> bool:
-        """At least 2 steady cycles of one sine that explains 99 % of the speed's variance."""
+        """Whether the record is a sine test.
+
+        Returns
+        -------
+        bool
+            At least 2 steady cycles of one sine that explains 99 % of the speed's
+            variance.
+
+        """
         t, v = self.time[self.keep], self.speed[self.keep]
         frequency = frequency_of(t, v)
         _, rest = phasor(t, v, 2 * math.pi * frequency)
@@ -100,7 +108,25 @@ class Steady:
 
 
 def phasor(t: Array, values: Array, omega: float) -> tuple[complex, float]:
-    """Least-squares ``a + Re(X e^{j omega t})`` of a record, and the residual RMS."""
+    """Least-squares ``a + Re(X e^{j omega t})`` of a record, and the residual RMS.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s].
+    values : numpy.ndarray
+        The signal at those times [its unit].
+    omega : float
+        The angular frequency [rad/s].
+
+    Returns
+    -------
+    phasor : complex
+        ``X`` [the signal's unit].
+    residual : float
+        RMS of what the sine does not explain [the signal's unit].
+
+    """
     basis = np.column_stack([np.ones_like(t), np.cos(omega * t), -np.sin(omega * t)])
     coefficients, *_ = np.linalg.lstsq(basis, values, rcond=None)
     residual = values - basis @ coefficients
@@ -108,12 +134,25 @@ def phasor(t: Array, values: Array, omega: float) -> tuple[complex, float]:
 
 
 def frequency_of(t: Array, speed: Array) -> float:
-    """The dominant frequency of a record [Hz]: the periodogram's peak, refined.
+    """The dominant frequency of a record: the periodogram's peak, refined.
 
     The refinement minimises the sine fit's residual over a bin either side
     (a bounded scalar search), so records need not hold whole cycles. (The
     fitted amplitude is not the criterion: off the true frequency it can
     grow while the fit worsens.)
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Uniform sample times [s].
+    speed : numpy.ndarray
+        The speed at those times [m/s].
+
+    Returns
+    -------
+    float
+        The frequency [Hz].
+
     """
     dt = float(t[1] - t[0])
     spectrum = np.abs(np.fft.rfft(speed - speed.mean()))
@@ -285,7 +324,21 @@ SETTLE_PHASOR, SETTLE_SPECTRA = 0.5, 0.2
 
 
 def sinusoidal_records(raw: Sequence[Record], settle: float) -> list[int]:
-    """Indices of the sinusoidal records without actuator force."""
+    """Indices of the sinusoidal records without actuator force.
+
+    Parameters
+    ----------
+    raw : sequence of Record
+        Test-rig records with ``force`` [N].
+    settle : float
+        Fraction of each record left out at its start [-].
+
+    Returns
+    -------
+    list of int
+        The positions of the records that are sine tests (:meth:`Steady.sinusoidal`).
+
+    """
     steady = [Steady(r, i, settle) for i, r in enumerate(raw)]
     return [i for i, r in enumerate(steady) if r.actuator_force is None and r.sinusoidal()]
 
@@ -294,9 +347,20 @@ def records_data(records: Record | Sequence[Record]) -> list[FrequencyData]:
     """``H_v`` estimated from records: what the direct route starts from (and plots).
 
     Sinusoidal records without actuator force give one phasor each
-    (:func:`~emdamper.identification.spectra.records_to_frequency`, on the last
-    half of each record), the others their coherent Welch bins
-    (:func:`record_spectra`, on the last 80 %).
+    (:func:`records_to_frequency`, on the last half of each record), the
+    others their coherent Welch bins (:func:`record_spectra`, on the last
+    80 %).
+
+    Parameters
+    ----------
+    records : Record or sequence of Record
+        Test-rig records with ``force`` [N].
+
+    Returns
+    -------
+    list of FrequencyData
+        ``H_v`` [N s/m] with each point's standard deviation.
+
     """
     raw = as_records(records)
     return start_data(raw, sinusoidal_records(raw, SETTLE_PHASOR))

@@ -54,6 +54,29 @@ def synthesize_frequency(
 
     Each sample is ``H (1 + noise (n_1 + j n_2) / sqrt(2))`` with standard
     normal ``n_1``, ``n_2``: a complex error of relative RMS ``noise``.
+
+    Parameters
+    ----------
+    params : Parameters
+        The device.
+    quantity : {"H_v", "c_t", "H_a"}
+        The transfer function measured.
+    frequency_hz : array_like
+        Frequencies [Hz], each > 0.
+    noise : float
+        Relative RMS of the complex error [-].
+    seed : int, Generator or None
+        Seed of the noise.
+    c_a : float
+        Damping-law gain [N s/m] of ``c_t``.
+    closure : {"free-end", "machine"}
+        Its closure.
+
+    Returns
+    -------
+    FrequencyData
+        The samples [N s/m or N/N], with ``sigma`` when ``noise > 0``.
+
     """
     noise = float(validate_value("noise", noise, "-", "finite and >= 0"))
     f = np.asarray(frequency_hz, dtype=float)
@@ -237,7 +260,23 @@ def synthesize_electrical(
 
 
 def noisy(values: ArrayLike | None, noise: float, rng: np.random.Generator) -> Any:
-    """``values`` plus Gaussian noise of RMS ``noise`` times their RMS; None stays None."""
+    """``values`` plus Gaussian noise of RMS ``noise`` times their RMS.
+
+    Parameters
+    ----------
+    values : array_like or None
+        A signal [its unit]; None stays None.
+    noise : float
+        Relative RMS of the noise [-].
+    rng : numpy.random.Generator
+        The source of the noise.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        The noisy signal [its unit].
+
+    """
     if values is None:
         return None
     values = np.asarray(values, dtype=float)

@@ -154,6 +154,11 @@ def device_from_toml(text: str, default_name: str, source: str = "<string>") -> 
     source : str
         Where the text came from, prefixed to error messages.
 
+    Returns
+    -------
+    Device
+        The device; a rotary file keeps its rotary data.
+
     Raises
     ------
     InputError
@@ -193,7 +198,20 @@ def device_from_toml(text: str, default_name: str, source: str = "<string>") -> 
 
 
 def device_to_toml(device: Device) -> str:
-    """TOML text that :func:`device_from_toml` reads back to ``device``."""
+    """TOML text that :func:`device_from_toml` reads back to ``device``.
+
+    Parameters
+    ----------
+    device : Device
+        One device.
+
+    Returns
+    -------
+    str
+        The lumped layout, or the rotary layout with the resolved ``tau``;
+        SI numbers written with ``repr``.
+
+    """
     data: dict[str, Any] = {"name": device.name}
     if device.description:
         data["description"] = device.description
@@ -215,7 +233,25 @@ def device_to_toml(device: Device) -> str:
 
 
 def read_device(path: str | os.PathLike[str]) -> Device:
-    """Read a device file; its name defaults to the file's stem."""
+    """Read a device file.
+
+    Parameters
+    ----------
+    path : str or path
+        A TOML device file.
+
+    Returns
+    -------
+    Device
+        The device; its name defaults to the file's stem.
+
+    Raises
+    ------
+    InputError
+        For an unreadable file (:func:`emdamper.io.files.read_text`) or invalid
+        content (the message names the key).
+
+    """
     path = Path(path)
     return device_from_toml(read_text(path, "device"), default_name=path.stem, source=str(path))
 

@@ -77,12 +77,42 @@ def _replace_atomically(path: Path, data: bytes) -> None:
 
 
 def write_text(path: str | os.PathLike[str], text: str, force: bool = False) -> Path:
-    """Write one UTF-8 text file atomically, with the rules of :func:`write_bytes`."""
+    """Write one UTF-8 text file atomically, with the rules of :func:`write_bytes`.
+
+    Parameters
+    ----------
+    path : str or path
+        The file.
+    text : str
+        Its content.
+    force : bool
+        Replace an existing file.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    """
     return write_bytes(path, text.encode("utf-8"), force)
 
 
 def write_bytes(path: str | os.PathLike[str], data: bytes, force: bool = False) -> Path:
     """Write one file atomically.
+
+    Parameters
+    ----------
+    path : str or path
+        The file.
+    data : bytes
+        Its content.
+    force : bool
+        Replace an existing file.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
 
     Raises
     ------
@@ -157,11 +187,16 @@ def write_files(
         Allow writing into a non-empty directory, replacing files of the same
         names.
 
+    Returns
+    -------
+    pathlib.Path
+        The directory written.
+
     Raises
     ------
     InputError
         If the directory is not empty (without ``force``), is a file, or its
-        parent does not exist.
+        parent does not exist (:func:`check_output_directory`).
 
     """
     directory = check_output_directory(directory, force)

@@ -42,7 +42,27 @@ _REQUIRED = ("k_t", "k_e", "R", "L", "tau_m")
 
 
 def machine_from_toml(text: str, source: str = "<string>") -> Machine:
-    """Parse a machine file's text; errors name the key."""
+    """Parse a machine file's text.
+
+    Parameters
+    ----------
+    text : str
+        TOML text with a ``[machine]`` table (module docstring).
+    source : str
+        Where the text came from, prefixed to error messages.
+
+    Returns
+    -------
+    Machine
+        The machine.
+
+    Raises
+    ------
+    InputError
+        For invalid TOML, unknown or missing keys, wrong units and bad values;
+        the message names the key.
+
+    """
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -69,10 +89,39 @@ def machine_from_toml(text: str, source: str = "<string>") -> Machine:
 
 
 def machine_to_toml(machine: Machine) -> str:
-    """TOML text that :func:`machine_from_toml` reads back to ``machine``."""
+    """TOML text that :func:`machine_from_toml` reads back to ``machine``.
+
+    Parameters
+    ----------
+    machine : Machine
+        The machine.
+
+    Returns
+    -------
+    str
+        A ``[machine]`` table in SI numbers.
+
+    """
     return tomli_w.dumps({"machine": {k: getattr(machine, k) for k in _UNITS}})
 
 
 def read_machine(path: str | os.PathLike[str]) -> Machine:
-    """Read a machine file."""
+    """Read a machine file.
+
+    Parameters
+    ----------
+    path : str or path
+        A TOML machine file.
+
+    Returns
+    -------
+    Machine
+        The machine.
+
+    Raises
+    ------
+    InputError
+        For an unreadable file or invalid content (the key named).
+
+    """
     return machine_from_toml(read_text(path, "machine"), str(path))

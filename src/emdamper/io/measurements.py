@@ -30,7 +30,35 @@ __all__ = ["frequency_data_from_csv", "frequency_data_to_csv", "read_frequency_d
 def frequency_data_from_csv(
     text: str, quantity: str, c_a: float = 0.0, closure: str = "free-end", source: str = "<string>"
 ) -> FrequencyData:
-    """Parse a frequency-response CSV (module docstring)."""
+    """Parse a frequency-response CSV (module docstring).
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    quantity : {"H_v", "c_t", "H_a"}
+        What the values are (``H_v`` itself, not ``-H_v``).
+    c_a : float
+        Damping-law gain [N s/m] of ``c_t`` data.
+    closure : {"free-end", "machine"}
+        Its closure.
+    source : str
+        Where the text came from, prefixed to error messages.
+
+    Returns
+    -------
+    FrequencyData
+        The samples: frequencies [Hz], complex values [N s/m or N/N] and, when
+        given, their standard deviations.
+
+    Raises
+    ------
+    InputError
+        For a missing column, a blank, non-numeric or non-finite cell, a
+        frequency that is not positive or appears twice; the message names the
+        line and the column.
+
+    """
     rows = [(n, cells) for n, cells in enumerate(csv.reader(io.StringIO(text)), 1)]
     rows = [(n, c) for n, c in rows if c and not c[0].lstrip().startswith("#")]
     if not rows:
@@ -82,7 +110,25 @@ def frequency_data_from_csv(
 def read_frequency_data(
     path: str | os.PathLike[str], quantity: str, c_a: float = 0.0, closure: str = "free-end"
 ) -> FrequencyData:
-    """Read a frequency-response CSV file."""
+    """Read a frequency-response CSV file.
+
+    Parameters
+    ----------
+    path : str or path
+        The file (:func:`frequency_data_from_csv` for its layout).
+    quantity : {"H_v", "c_t", "H_a"}
+        What the values are.
+    c_a : float
+        Damping-law gain [N s/m] of ``c_t`` data.
+    closure : {"free-end", "machine"}
+        Its closure.
+
+    Returns
+    -------
+    FrequencyData
+        The samples.
+
+    """
     return frequency_data_from_csv(read_text(path, "data"), quantity, c_a, closure, str(path))
 
 

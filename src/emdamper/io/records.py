@@ -82,7 +82,26 @@ def _header(cells: list[str], source: str) -> dict[str, int]:
 
 
 def record_from_csv(text: str, source: str = "<string>") -> Record:
-    """Parse a CSV record (module docstring)."""
+    """Parse a CSV record (module docstring).
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    source : str
+        Where the text came from, prefixed to error messages.
+
+    Returns
+    -------
+    Record
+        Times [s], the motion and the other columns in their units.
+
+    Raises
+    ------
+    InputError
+        Naming the line and the column of the first problem.
+
+    """
     rows = [(number, cells) for number, cells in enumerate(csv.reader(io.StringIO(text)), 1)]
     rows = [(n, c) for n, c in rows if c and not c[0].lstrip().startswith("#")]
     if not rows:
@@ -121,7 +140,24 @@ def record_from_csv(text: str, source: str = "<string>") -> Record:
 
 
 def read_record(path: str | os.PathLike[str]) -> Record:
-    """Read a CSV record (a record of ``displacement`` has no ``velocity``)."""
+    """Read a CSV record.
+
+    Parameters
+    ----------
+    path : str or path
+        The file (module docstring for its layout).
+
+    Returns
+    -------
+    Record
+        The record (one of displacement [m] has no velocity).
+
+    Raises
+    ------
+    InputError
+        For an unreadable file, or a malformed one (line and column named).
+
+    """
     return record_from_csv(read_text(path, "record"), str(path))
 
 
@@ -139,6 +175,17 @@ def record_to_csv(record: Record) -> str:
 
     The input format takes one motion column, so a record that knows both
     keeps its velocity.
+
+    Parameters
+    ----------
+    record : Record
+        The record.
+
+    Returns
+    -------
+    str
+        A header with units (``time [s]``, ...), then one row per sample.
+
     """
     columns: dict[str, np.ndarray] = {"time [s]": record.time}
     motion = "velocity" if record.velocity is not None else "displacement"
@@ -150,7 +197,25 @@ def record_to_csv(record: Record) -> str:
 
 
 def simulation_to_csv(simulation: Simulation) -> str:
-    """CSV of one simulation's histories, columns ``name [unit]``."""
+    """CSV of one simulation's histories, columns ``name [unit]``.
+
+    Parameters
+    ----------
+    simulation : Simulation
+        One run (index a batch first).
+
+    Returns
+    -------
+    str
+        Time, every signal, power and energy, the stored energy and the
+        balance residual, one row per sample.
+
+    Raises
+    ------
+    InputError
+        For a batch of runs.
+
+    """
     if simulation.signals["F"].ndim != 1:
         raise InputError("a CSV holds one simulation; index the batch first")
     columns: dict[str, np.ndarray] = {"time [s]": simulation.time}

@@ -58,7 +58,29 @@ _HALF_UNITS = {
 def vehicle_from_toml(
     text: str, default_name: str, source: str = "<string>"
 ) -> QuarterCar | HalfCar:
-    """Parse a vehicle file (a half car when it has ``I_y``); errors name the key."""
+    """Parse a vehicle file (a half car when it has ``I_y``).
+
+    Parameters
+    ----------
+    text : str
+        The file's text (module docstring for the keys).
+    default_name : str
+        Name used when the file has no ``name`` (the file's stem).
+    source : str
+        Where the text came from, prefixed to error messages.
+
+    Returns
+    -------
+    QuarterCar or HalfCar
+        The vehicle.
+
+    Raises
+    ------
+    InputError
+        For invalid TOML, unknown or missing keys, wrong units and bad values;
+        the message names the key.
+
+    """
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:

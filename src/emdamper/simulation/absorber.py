@@ -87,14 +87,21 @@ class Simulation:
     hold: str = "foh"
 
     def summary(self) -> dict[str, Any]:
-        """Peak and RMS force [N], energies [J] and the balance residual.
+        """Peak and RMS force, energies and the balance residual.
 
-        ``energy_in`` is the energy the suspension put into the absorber,
-        ``energy_machine`` what the machine put in (negative when it brakes),
-        ``energy_harvested`` what the machine took out (``-energy_machine``,
-        or the energy into ``R_ext`` when shunted), ``energy_dissipated``
-        every loss together, ``balance_residual`` the largest residual
-        relative to the energy throughput.
+        Returns
+        -------
+        dict of str to float or numpy.ndarray
+            ``peak_force`` and ``rms_force`` [N]; with the energies, ``energy_in``
+            (what the suspension put into the absorber), ``energy_machine`` (what
+            the machine put in, negative when it brakes), ``energy_harvested``
+            (what the machine took out: ``-energy_machine``, or the energy into
+            ``R_ext`` when shunted), ``energy_dissipated`` (every loss together)
+            [J], and ``balance_residual``, the largest residual relative to the
+            energy throughput [-]; with a machine, ``energy_copper``,
+            ``energy_supply`` [J] and ``efficiency`` [-]. Floats for one run,
+            arrays for a batch.
+
         """
         force = self.signals["F"]
         result: dict[str, Any] = {

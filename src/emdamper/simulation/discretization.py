@@ -61,7 +61,15 @@ class Discrete:
     integral: Array | None
 
     def flat(self) -> tuple[Array, Array, Array]:
-        """``Phi``, ``G_u``, ``G_d``, device axes flattened and contiguous (for the kernels)."""
+        """The update's matrices for the kernels.
+
+        Returns
+        -------
+        Phi, G_u, G_d : numpy.ndarray
+            Device axes flattened into one and made contiguous:
+            ``(devices, n, n)``, ``(devices, n, m)``, ``(devices, n, m)``.
+
+        """
         return tuple(  # type: ignore[return-value]
             np.ascontiguousarray(a.reshape(-1, *a.shape[-2:]))
             for a in (self.Phi, self.G_u, self.G_d)

@@ -63,7 +63,15 @@ class DynoResult:
     amplitude: float
 
     def table(self) -> list[dict[str, float]]:
-        """The table as a list of rows (the layout of ``emdamper dyno --format json``)."""
+        """The table as a list of rows (the layout of ``emdamper dyno --format json``).
+
+        Returns
+        -------
+        list of dict
+            Per frequency: ``frequency_hz`` [Hz], ``peak_velocity`` [m/s],
+            ``peak_force`` [N], ``energy_per_cycle`` [J].
+
+        """
         return [
             {
                 "frequency_hz": float(f),
@@ -123,8 +131,18 @@ def dyno(
         Displacement amplitude ``X`` [m] (half the stroke).
     frequencies_hz : array_like
         Test frequencies [Hz].
-    c_a, closure, machine, mode, R_ext, limits
-        As for :func:`emdamper.simulation.simulate`.
+    c_a : float
+        Damping-law gain [N s/m].
+    closure : {"free-end", "machine"}
+        The speed the damping law feeds back.
+    machine : Machine, optional
+        For ``mode`` ``"current"`` or ``"shunt"``.
+    mode : {"ideal", "current", "shunt"}
+        How the machine is represented (:func:`~emdamper.simulation.absorber.simulate`).
+    R_ext : float, optional
+        Shunt resistance [ohm].
+    limits : Limits, optional
+        Force, power and friction limits.
     samples_per_cycle : int
         Time steps per cycle.
     max_cycles : int
@@ -132,7 +150,12 @@ def dyno(
         settle (to ``tolerance``, relative).
     tolerance : float
         Relative cycle-to-cycle change of the energy per cycle that counts
-        as settled.
+        as settled [-].
+
+    Returns
+    -------
+    DynoResult
+        The table and one steady loop per frequency.
 
     Raises
     ------
@@ -247,7 +270,28 @@ def sinusoidal_power(
     c_a: float = 0.0,
     closure: Closure = "free-end",
 ) -> SinusoidalPower:
-    """Mean powers for ``x = X sin(omega t)`` in the linear steady state (frequency domain)."""
+    """Mean powers for ``x = X sin(omega t)`` in the linear steady state (frequency domain).
+
+    Parameters
+    ----------
+    params : Parameters
+        The device.
+    amplitude : float
+        Displacement amplitude ``X`` [m].
+    frequencies_hz : array_like
+        Frequencies [Hz].
+    c_a : float
+        Damping-law gain [N s/m].
+    closure : {"free-end", "machine"}
+        The speed the damping law feeds back.
+
+    Returns
+    -------
+    SinusoidalPower
+        Mean input and machine powers [W], the harvest share [-] and the
+        energy per cycle [J] at each frequency.
+
+    """
     amplitude = float(validate_value("amplitude", amplitude, "m", "finite and > 0", 0.0, False))
     f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
     omega = 2.0 * np.pi * f

@@ -43,7 +43,22 @@ class QuadraticForm:
 
     @classmethod
     def product(cls, a: Array, b: Array, c: Any = 1.0) -> QuadraticForm:
-        """The form ``c (a . w)(b . w)``."""
+        """The form ``c (a . w)(b . w)``.
+
+        Parameters
+        ----------
+        a, b : numpy.ndarray
+            Rows over ``w``, shape ``(..., size)``.
+        c : float or numpy.ndarray
+            The weight, per design or shared [the unit that makes the product a
+            power, W].
+
+        Returns
+        -------
+        QuadraticForm
+            One term; ``b is a`` keeps it a square.
+
+        """
         a = np.asarray(a, dtype=float)
         return cls(((c, a, a if b is a else np.asarray(b, dtype=float)),))
 
@@ -54,11 +69,35 @@ class QuadraticForm:
         return self.scaled(-1.0)
 
     def scaled(self, factor: Any) -> QuadraticForm:
-        """The form times ``factor`` (a float or per design)."""
+        """The form times ``factor``.
+
+        Parameters
+        ----------
+        factor : float or numpy.ndarray
+            A number, or one per design [-].
+
+        Returns
+        -------
+        QuadraticForm
+            Every weight times ``factor``.
+
+        """
         return QuadraticForm(tuple((factor * c, a, b) for c, a, b in self.terms))
 
     def substituted(self, T: Array) -> QuadraticForm:
-        """The form in ``x`` where ``w = T x`` (``T`` of shape ``(size, n)``)."""
+        """The form in ``x`` where ``w = T x``.
+
+        Parameters
+        ----------
+        T : numpy.ndarray
+            The change of variables, shape ``(size, n)``.
+
+        Returns
+        -------
+        QuadraticForm
+            The same power as a form in ``x``; squares stay squares.
+
+        """
         terms = []
         for c, a, b in self.terms:
             aT = a @ T
@@ -70,14 +109,36 @@ class QuadraticForm:
 
         ``tail`` is the number of trailing axes that belong to one design,
         so that ``take`` can index the designs' axes (``RideModel[...]``).
+
+        Parameters
+        ----------
+        take : callable
+            ``take(array, tail) -> array``.
+
+        Returns
+        -------
+        QuadraticForm
+            The form of the designs taken.
+
         """
         return QuadraticForm(tuple((take(c, 0), take(a, 1), take(b, 1)) for c, a, b in self.terms))
 
     def hermitian(self, x: Any) -> Any:
-        """``Re(x^H Q x)`` at each frequency, for phasors ``x`` of shape ``(..., f, size)``.
+        """``Re(x^H Q x)`` at each frequency, for phasors ``x``.
 
         With ``x`` the variables per unit input, this integrated against the
         input's PSD gives the mean power.
+
+        Parameters
+        ----------
+        x : numpy.ndarray of complex
+            Phasors of ``w`` per unit input, shape ``(..., f, size)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            [W per unit input squared], shape ``(..., f)``.
+
         """
         total: Any = 0.0
         for c, a, b in self.terms:
@@ -87,7 +148,14 @@ class QuadraticForm:
         return total
 
     def matrix(self) -> Array:
-        """The symmetric ``Q`` with ``p = w^T Q w``, shape ``(..., size, size)``."""
+        """The symmetric ``Q`` with ``p = w^T Q w``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(..., size, size)`` [W per unit of ``w`` squared].
+
+        """
         total: Any = 0.0
         for c, a, b in self.terms:
             outer = a[..., :, None] * b[..., None, :]
@@ -97,7 +165,19 @@ class QuadraticForm:
         return np.asarray(total)
 
     def mean(self, P: Array) -> Any:
-        """``E[p]`` when ``w`` has zero mean and covariance ``P`` (``(..., size, size)``)."""
+        """``E[p]`` when ``w`` has zero mean and covariance ``P``.
+
+        Parameters
+        ----------
+        P : numpy.ndarray
+            Covariance of ``w``, shape ``(..., size, size)``.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            The mean power [W], per design.
+
+        """
         total: Any = 0.0
         for c, a, b in self.terms:
             total = total + c * bilinear(a, P, b)
@@ -105,10 +185,23 @@ class QuadraticForm:
 
 
 def bilinear(a: Array, P: Array, b: Array) -> Any:
-    """``a P b^T`` for rows ``a``, ``b`` (..., n) and matrices ``P`` (..., n, n), broadcast.
+    """``a P b^T`` for rows ``a``, ``b`` and matrices ``P``, broadcast.
 
     A batch of matrices takes a compiled loop: ``einsum`` over 1e4 designs
     costs several times more.
+
+    Parameters
+    ----------
+    a, b : numpy.ndarray
+        Rows, shape ``(..., n)``.
+    P : numpy.ndarray
+        Matrices, shape ``(..., n, n)``.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        One value per design, in the unit of ``a P b``.
+
     """
     if P.ndim < 3:
         return np.einsum("...i,...ij,...j->...", a, P, b)

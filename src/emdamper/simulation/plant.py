@@ -93,7 +93,19 @@ class Plant:
         return int(self.A.shape[-1])
 
     def output(self, name: str) -> tuple[Array, Array]:
-        """The ``C`` and ``D`` rows of one output."""
+        """The ``C`` and ``D`` rows of one output.
+
+        Parameters
+        ----------
+        name : str
+            One of ``outputs``.
+
+        Returns
+        -------
+        C, D : numpy.ndarray
+            Shapes ``(..., n)`` and ``(..., 3)``: the output is ``C x + D u``.
+
+        """
         index = self.outputs.index(name)
         return self.C[..., index, :], self.D[..., index, :]
 
@@ -129,6 +141,19 @@ def build_plant(
         simulation); otherwise ``F_in`` is the force itself.
     R_ext : float, optional
         External resistance [ohm] of the shunt mode.
+
+    Returns
+    -------
+    Plant
+        States ``delta`` [m], ``v_eq`` [m/s] (and the machine's), inputs
+        ``[v, F_in, F_f]``, the outputs, the stored energy and every power
+        term with its sign in the balance.
+
+    Raises
+    ------
+    InputError
+        For an unknown mode, a mode without its machine, a shunt with a
+        damping law or without ``R_ext``.
 
     """
     check_closure(closure)

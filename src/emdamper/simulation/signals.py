@@ -228,7 +228,19 @@ def _positive(name: str, value: float, unit: str) -> float:
 
 
 def times(duration: float, dt: float) -> Array:
-    """Uniform samples ``0, dt, ..., duration`` [s] (``duration/dt`` rounded to an integer).
+    """Uniform samples ``0, dt, ..., duration`` (``duration/dt`` rounded to an integer).
+
+    Parameters
+    ----------
+    duration : float
+        Length of the record [s], at least ``dt``.
+    dt : float
+        The step [s], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        The sample times [s].
 
     Raises
     ------
@@ -257,6 +269,11 @@ def sine(amplitude: float, frequency_hz: float, duration: float, dt: float) -> R
     duration, dt : float
         Length and step of the record [s].
 
+    Returns
+    -------
+    Record
+        The speed [m/s] and the displacement [m], both exact.
+
     """
     amplitude = _positive("amplitude", amplitude, "m")
     omega = 2.0 * math.pi * _positive("frequency_hz", frequency_hz, "Hz")
@@ -271,7 +288,25 @@ def multisine(
     dt: float,
     phases_deg: ArrayLike | None = None,
 ) -> Record:
-    """A sum of displacement sines ``sum X_i sin(2 pi f_i t + phi_i)`` [m]."""
+    """A sum of displacement sines ``sum X_i sin(2 pi f_i t + phi_i)``.
+
+    Parameters
+    ----------
+    amplitudes : array_like
+        ``X_i`` [m], each > 0.
+    frequencies_hz : array_like
+        ``f_i`` [Hz], each > 0, as many as amplitudes.
+    duration, dt : float
+        Length and step of the record [s].
+    phases_deg : array_like, optional
+        ``phi_i`` [deg]; zero by default.
+
+    Returns
+    -------
+    Record
+        The speed [m/s] and the displacement [m], both exact.
+
+    """
     X = np.atleast_1d(np.asarray(amplitudes, dtype=float))
     f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
     phi = np.radians(
@@ -300,8 +335,23 @@ def sweep(
 ) -> Record:
     """A displacement sweep ``X sin(phase(t))`` from ``f_start_hz`` to ``f_stop_hz``.
 
-    ``kind`` is ``"linear"`` (frequency linear in time) or ``"logarithmic"``
-    (exponential in time); the speed is the exact derivative.
+    Parameters
+    ----------
+    amplitude : float
+        Displacement amplitude ``X`` [m].
+    f_start_hz, f_stop_hz : float
+        The first and last instantaneous frequencies [Hz].
+    duration, dt : float
+        Length and step of the record [s].
+    kind : {"logarithmic", "linear"}
+        ``"linear"``: the frequency linear in time; ``"logarithmic"``:
+        exponential in time.
+
+    Returns
+    -------
+    Record
+        The speed (the exact derivative) [m/s] and the displacement [m].
+
     """
     amplitude = _positive("amplitude", amplitude, "m")
     f0, f1 = _positive("f_start_hz", f_start_hz, "Hz"), _positive("f_stop_hz", f_stop_hz, "Hz")
@@ -324,14 +374,44 @@ def sweep(
 
 
 def step(speed: float, start: float, duration: float, dt: float) -> Record:
-    """A speed step to ``speed`` [m/s] at ``start`` [s] (the displacement then ramps)."""
+    """A speed step to ``speed`` at ``start`` (the displacement then ramps).
+
+    Parameters
+    ----------
+    speed : float
+        The speed after the step [m/s].
+    start : float
+        When it steps [s].
+    duration, dt : float
+        Length and step of the record [s].
+
+    Returns
+    -------
+    Record
+        The speed [m/s] and the displacement [m].
+
+    """
     t = times(duration, dt)
     v = np.where(t >= start, float(speed), 0.0)
     return Record(t, v, np.maximum(t - start, 0.0) * float(speed))
 
 
 def ramp(acceleration: float, duration: float, dt: float) -> Record:
-    """A speed rising linearly, ``v = a t`` [m/s] (acceleration ``a`` [m/s^2])."""
+    """A speed rising linearly, ``v = a t``.
+
+    Parameters
+    ----------
+    acceleration : float
+        ``a`` [m/s^2].
+    duration, dt : float
+        Length and step of the record [s].
+
+    Returns
+    -------
+    Record
+        The speed [m/s] and the displacement ``a t^2 / 2`` [m].
+
+    """
     t = times(duration, dt)
     a = float(acceleration)
     return Record(t, a * t, 0.5 * a * t**2)
@@ -348,8 +428,30 @@ def band_limited_noise(
     """Gaussian speed noise with a flat spectrum between two frequencies.
 
     White noise is filtered in the frequency domain (every bin outside
-    ``[f_low_hz, f_high_hz]`` set to zero) and scaled to the given RMS
-    speed [m/s]. ``seed`` is an integer or a ``numpy.random.Generator``.
+    ``[f_low_hz, f_high_hz]`` set to zero) and scaled to the given RMS.
+
+    Parameters
+    ----------
+    rms : float
+        RMS of the speed [m/s], > 0.
+    f_low_hz, f_high_hz : float
+        The band [Hz]; ``f_high_hz`` at most the Nyquist frequency.
+    duration, dt : float
+        Length and step of the record [s].
+    seed : int, Generator or None
+        Seed of the noise.
+
+    Returns
+    -------
+    Record
+        The speed [m/s] (no displacement).
+
+    Raises
+    ------
+    InputError
+        For bad values, a band above the Nyquist frequency or one that holds
+        no frequency of the record.
+
     """
     rms = _positive("rms", rms, "m/s")
     f_low, f_high = _positive("f_low_hz", f_low_hz, "Hz"), _positive("f_high_hz", f_high_hz, "Hz")

@@ -49,10 +49,19 @@ COMFORT_BANDS: tuple[tuple[float, float, str], ...] = (
 
 
 def comfort_band(weighted_rms: Any) -> Any:
-    """The ISO 2631-1 reaction(s) for a weighted RMS acceleration [m/s^2], joined by " / ".
+    """The ISO 2631-1 reaction(s) for a weighted RMS acceleration, joined by " / ".
 
-    A float gives a str ("" when not finite: an unstable loop has no
-    stationary value); an array (a sweep) gives an object array of str.
+    Parameters
+    ----------
+    weighted_rms : float or array_like
+        The weighted RMS acceleration [m/s^2] (one design, or a sweep).
+
+    Returns
+    -------
+    str or numpy.ndarray of str
+        For a float, its reactions (``""`` when not finite: an unstable loop
+        has no stationary value); for an array, an object array of them.
+
     """
     values = np.asarray(weighted_rms, dtype=float)
     # One bit per band the value falls in; each distinct set is labelled once.
@@ -74,7 +83,17 @@ def comfort_band(weighted_rms: Any) -> Any:
 
 @dataclass(frozen=True)
 class Weighting:
-    """A frequency weighting as second-order sections ``(numerator, denominator)`` in ``s``."""
+    """A frequency weighting as second-order sections in ``s``.
+
+    Attributes
+    ----------
+    name : str
+        ``"Wk"`` or ``"Wd"``.
+    sections : tuple
+        Per section, the ``(numerator, denominator)`` coefficients in ``s``
+        [rad/s], highest power first; their product is the weighting [-].
+
+    """
 
     name: str
     sections: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...]
@@ -88,7 +107,15 @@ class Weighting:
         return np.asarray(value, dtype=np.complex128)
 
     def state_space(self) -> tuple[Array, Array, Array, Array]:
-        """``(A, B, C, D)`` of the cascade (single input, single output), cached."""
+        """The cascade as a state-space system (single input, single output), cached.
+
+        Returns
+        -------
+        A, B, C, D : numpy.ndarray
+            Read-only; the input is an acceleration [m/s^2], the output its
+            weighted value [m/s^2].
+
+        """
         return _realisation(self.sections)
 
 
@@ -147,7 +174,24 @@ WEIGHTINGS = {
 
 
 def weighting(name: str) -> Weighting:
-    """``Wk`` or ``Wd``."""
+    """One of the ISO 2631-1 frequency weightings.
+
+    Parameters
+    ----------
+    name : {"Wk", "Wd"}
+        Vertical (seated) or horizontal.
+
+    Returns
+    -------
+    Weighting
+        Its second-order sections.
+
+    Raises
+    ------
+    InputError
+        For another name.
+
+    """
     try:
         return WEIGHTINGS[name]
     except KeyError:

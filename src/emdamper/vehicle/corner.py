@@ -44,8 +44,26 @@ Array = NDArray[np.float64]
 def law_row(law: Law, body: Array, wheel: Array, v_eq_index: int | None) -> Array:
     """The force the law asks for, as a row over the state.
 
-    ``body`` and ``wheel`` are the rows of the body's speed at the mount and
-    of the wheel's speed; ``v_eq_index`` is the absorber's ``v_eq`` state.
+    Parameters
+    ----------
+    law : Law
+        The law.
+    body, wheel : numpy.ndarray
+        Rows of the body's speed at the mount and of the wheel's speed.
+    v_eq_index : int or None
+        The absorber's ``v_eq`` state, for the machine-speed closure.
+
+    Returns
+    -------
+    numpy.ndarray
+        The row [N per unit state]: its product with the state is the force
+        asked for, upward on the body.
+
+    Raises
+    ------
+    InputError
+        For the machine-speed closure without an absorber.
+
     """
     c = law.gain
     if law.kind == "viscous" and law.closure == "machine":
@@ -61,24 +79,48 @@ def law_row(law: Law, body: Array, wheel: Array, v_eq_index: int | None) -> Arra
 
 @dataclass(frozen=True)
 class Corner:
-    """A force element between a body mount and a wheel, in the full state."""
+    """A force element between a body mount and a wheel, as rows over the car's state ``x``.
 
-    rows: Array | None  # (..., na, n): the element's own equations, None if it has no states
-    force: Array  # (..., n): its force on the body
-    actuator: Array  # (..., n): the force its machine applies
-    forms: dict[str, QuadraticForm]  # dissipations, in x
-    harvest: (
-        QuadraticForm | None
-    )  # what its machine (or an ideal actuator) takes from the mechanics
-    # The same with the machine force F_in and the friction F_f left as inputs
-    # (the law not folded in): rows and forces over x, and their input columns.
-    open_rows: Array | None = None  # (..., na, n)
-    open_inputs: Array | None = None  # (..., na, 2): columns F_in, F_f
-    open_force: Array | None = None  # (..., n) and (..., 2)
+    Attributes
+    ----------
+    rows : numpy.ndarray or None
+        The element's own equations, ``(..., na, n)``; None when it has no
+        states (nothing, or an ideal actuator).
+    force : numpy.ndarray
+        Its force on the body [N per unit state], ``(..., n)``.
+    actuator : numpy.ndarray
+        The force its machine applies [N per unit state], ``(..., n)``.
+    forms : dict of str to QuadraticForm
+        Its dissipations [W], in ``x``.
+    harvest : QuadraticForm or None
+        What its machine (or an ideal actuator) takes from the mechanics [W].
+    open_rows, open_inputs : numpy.ndarray or None
+        The equations with the machine force ``F_in`` and the friction
+        ``F_f`` left as inputs (the law not folded in): rows over ``x``
+        ``(..., na, n)`` and over ``(F_in, F_f)`` ``(..., na, 2)``; one
+        device only.
+    open_force, open_force_inputs : numpy.ndarray or None
+        Its force on the body in that open form, over ``x`` and over
+        ``(F_in, F_f)``.
+    open_actuator, open_actuator_inputs : numpy.ndarray or None
+        The machine's force in that open form.
+    law : numpy.ndarray or None
+        The force the law asks for [N per unit state], ``(n,)``.
+
+    """
+
+    rows: Array | None
+    force: Array
+    actuator: Array
+    forms: dict[str, QuadraticForm]
+    harvest: QuadraticForm | None
+    open_rows: Array | None = None
+    open_inputs: Array | None = None
+    open_force: Array | None = None
     open_force_inputs: Array | None = None
     open_actuator: Array | None = None
     open_actuator_inputs: Array | None = None
-    law: Array | None = None  # (n,): the force the law asks for
+    law: Array | None = None
 
 
 def couple(
@@ -90,7 +132,31 @@ def couple(
     plant: Plant | None,
     mode: str,
 ) -> Corner:
-    """Couple one element (``plant`` when it is an absorber) into the state at ``offset``."""
+    """Couple one element (``plant`` when it is an absorber) into the state at ``offset``.
+
+    Parameters
+    ----------
+    element : Parameters, "ideal" or None
+        The force element between the body mount and the wheel.
+    law : Law
+        Its control law.
+    body, wheel : numpy.ndarray
+        Rows over the car's state of the mount's and the wheel's speeds
+        [m/s per unit state].
+    offset : int
+        Index of the element's first state in the car's state.
+    plant : Plant or None
+        The absorber's open plant (:func:`element_plant`).
+    mode : {"ideal", "current", "shunt"}
+        How the machine is represented.
+
+    Returns
+    -------
+    Corner
+        The element's equations, its force on the body [N], its machine's
+        force, its power forms and (one device) its open form.
+
+    """
     n = body.size
     v_row = body - wheel  # the free-end speed v = body - wheel
     if plant is None:
@@ -182,11 +248,25 @@ def element_plant(
 
 @dataclass(frozen=True)
 class LimitedCorner:
-    """A corner whose machine the limited run steps: where it sits and pushes."""
+    """A corner whose machine a limited run steps: where it sits and where it pushes.
+
+    Attributes
+    ----------
+    corner : Corner
+        The corner.
+    offset : int
+        Index of its first state in the car's state.
+    direction : numpy.ndarray
+        How a unit force of it enters ``x'`` [1/kg per N], ``(n,)``: up on
+        the body, down on the wheel.
+    suffix : str
+        Its signals' suffix: ``""`` (front or single), ``"_rear"``.
+
+    """
 
     corner: Corner
-    offset: int  # index of its first state
-    direction: Array  # (n,): how a unit force of it enters x' (body +, wheel -)
+    offset: int
+    direction: Array
     suffix: str
 
 
@@ -236,7 +316,26 @@ def _open_forces(limited: list[LimitedCorner], width: int, k: int) -> dict[str, 
 def build_open_loop(
     closed: Array, B: Array, limited: list[LimitedCorner], outputs: Any
 ) -> OpenLoop:
-    """Assemble :class:`OpenLoop`; ``outputs(A, B)`` gives the car's other outputs."""
+    """Assemble the :class:`~emdamper.vehicle.loop.OpenLoop` of a car with limited machines.
+
+    Parameters
+    ----------
+    closed : numpy.ndarray
+        The closed loop's ``A``, shape ``(n, n)``.
+    B : numpy.ndarray
+        Its road input columns, shape ``(n, k)``.
+    limited : list of LimitedCorner
+        The corners whose machines a limited run steps.
+    outputs : callable
+        ``outputs(A_open, B_open)`` gives the car's other outputs over the
+        open inputs (the limited forces are added here).
+
+    Returns
+    -------
+    OpenLoop
+        The loop with each machine's force and friction as inputs.
+
+    """
     A, Bo = _open_form(closed, B, limited)
     k = B.shape[1]
     laws = np.array([item.corner.law for item in limited])

@@ -167,7 +167,24 @@ HALF_CARS = MappingProxyType({h.name: h for h in (_PASSENGER,)})
 
 
 def half_car(name: str) -> HalfCar:
-    """A half-car preset by name (any case); an unknown name lists the valid ones."""
+    """A half-car preset by name.
+
+    Parameters
+    ----------
+    name : str
+        ``"passenger-half"`` (any case).
+
+    Returns
+    -------
+    HalfCar
+        The preset.
+
+    Raises
+    ------
+    InputError
+        For an unknown name; the message lists the valid ones.
+
+    """
     try:
         return HALF_CARS[name.lower()]
     except KeyError:
@@ -198,8 +215,13 @@ def build_half_ride(
     law, rear_law : Law, optional
         The front law, and the rear one (the front's by default). Skyhook
         feeds back the body's speed at that axle's mount.
-    machine, mode, R_ext
-        As for :func:`emdamper.vehicle.quarter_car.build_ride`, at both axles.
+    machine : Machine, optional
+        The absorbers' machine, for ``mode`` ``"current"`` or ``"shunt"``.
+    mode : {"ideal", "current", "shunt"}
+        How each machine is represented, as for
+        :func:`~emdamper.vehicle.quarter_car.build_ride`.
+    R_ext : float, optional
+        Shunt resistance [ohm].
     label : str
         For tables.
 

@@ -124,13 +124,25 @@ class Law:
 class OpenLoop:
     """The loop with each machine's force and friction as inputs, for limited runs.
 
-    ``x' = A x + B [road inputs, F_in_1, F_f_1, F_in_2, F_f_2, ...]`` with
-    one pair of columns per limited machine (after the model's ``k`` road
-    columns); ``laws[a] . x`` is the force the law asks of machine ``a``
-    (before its limits); ``v_eq[a]`` indexes its absorber's ``v_eq`` state
-    (where the power limit and the friction act); ``suffixes[a]`` names its
-    signals (``""`` front or single, ``"_rear"``); each output is
-    ``C x + D . inputs``.
+    ``x' = A x + B [road inputs, F_in_1, F_f_1, F_in_2, F_f_2, ...]``, with
+    one pair of columns per limited machine after the model's ``k`` road
+    columns.
+
+    Attributes
+    ----------
+    A, B : numpy.ndarray
+        ``(n, n)`` and ``(n, k + 2 m)`` for ``m`` limited machines.
+    outputs : dict of str to (numpy.ndarray, numpy.ndarray)
+        Name -> ``(C row, D)``: each output is ``C x + D . inputs``.
+    laws : numpy.ndarray
+        ``(m, n)``: ``laws[a] . x`` is the force [N] the law asks of machine
+        ``a``, before its limits.
+    v_eq : tuple of int
+        Per machine, the index of its absorber's ``v_eq`` state, where its
+        power limit and friction act.
+    suffixes : tuple of str
+        Per machine, its signals' suffix (``""`` front or single, ``"_rear"``).
+
     """
 
     A: Array
@@ -179,6 +191,9 @@ class RideModel:
     energy_weights : numpy.ndarray
         Per state, the weight of its square in the stored energy (0 when it
         stores none): they scale the time discretisation. ``(..., n)``.
+    open_loop : OpenLoop or None
+        The loop with the machines' forces as inputs, for runs with limited
+        machines (one design with an absorber that is not shunted).
 
     A batch indexes like an array: ``model[i]`` is design ``i``.
 
@@ -270,20 +285,45 @@ class RideModel:
         return None if self.harvest_form is None else self.harvest_form.matrix()
 
     def poles(self) -> NDArray[np.complex128]:
-        """Closed-loop eigenvalues [rad/s] (per design for a batch)."""
+        """The closed loop's eigenvalues.
+
+        Returns
+        -------
+        numpy.ndarray of complex
+            The poles [rad/s], shape ``(..., n)`` (per design for a batch).
+
+        """
         return np.asarray(np.linalg.eigvals(self.A), dtype=np.complex128)
 
     def stable(self) -> Any:
-        """Whether every pole is in the open left half-plane (per design)."""
+        """Whether every pole is in the open left half-plane.
+
+        Returns
+        -------
+        bool or numpy.ndarray of bool
+            Per design.
+
+        """
         poles = self.poles()
         scale = np.maximum(1.0, np.max(np.abs(poles), axis=-1))
         return np.all(poles.real < -1e-12 * scale[..., None], axis=-1)
 
     def unstable_modes(self) -> list[dict[str, float]]:
-        """Modes with a non-negative real part: frequency [Hz] and growth rate [1/s].
+        """Modes with a non-negative real part.
 
         A complex pair is one mode (reported once, from its upper pole). One
         design; a batch takes :meth:`stable`.
+
+        Returns
+        -------
+        list of dict
+            Per mode, ``frequency_hz`` [Hz] and ``growth_rate`` [1/s].
+
+        Raises
+        ------
+        InputError
+            For a batch.
+
         """
         if self.A.ndim > 2:
             raise InputError(
@@ -397,8 +437,22 @@ def response(
 def output_response(x: Any, delay: Any, C: Array, D: Array) -> NDArray[np.complex128]:
     """``C x + D . delay`` at each frequency, from :func:`state_response`'s two results.
 
-    ``C`` and ``D`` may be shared (``(n,)``, ``(k,)``) or per design
-    (``(..., n)``, ``(..., k)``); the result has shape ``(..., f)``.
+    Parameters
+    ----------
+    x : numpy.ndarray of complex
+        The state per unit road speed, shape ``(..., f, n)``.
+    delay : numpy.ndarray of complex
+        The inputs' delay factors, shape ``(f, k)``.
+    C : numpy.ndarray
+        The output's row over the state, shared ``(n,)`` or per design ``(..., n)``.
+    D : numpy.ndarray
+        Its direct terms per input, shared ``(k,)`` or per design ``(..., k)``.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        [the output's unit per m/s of road speed], shape ``(..., f)``.
+
     """
     direct = np.sum(delay * np.asarray(D)[..., None, :], axis=-1)
     return np.asarray(

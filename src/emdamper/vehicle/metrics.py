@@ -109,7 +109,14 @@ class RideMetrics:
     other_rms: dict[str, Any] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
-        """The metrics by name."""
+        """The metrics by name.
+
+        Returns
+        -------
+        dict
+            Field name -> value, in the units of the attributes.
+
+        """
         return dict(self.__dict__)
 
 
@@ -162,14 +169,27 @@ def ride_metrics(
     road : str or float
         Class letter or ``G_d(n0)`` [m^3].
     speed : float
-        [m/s]
+        Vehicle speed [m/s]: it scales the road's temporal spectrum and,
+        for a half car, sets the rear wheel's delay.
     w : float
-        Waviness; ``w = 2`` makes the road speed white.
+        Waviness [-]; ``w = 2`` makes the road speed white.
     n_band : tuple of float
         Spatial band [cycles/m] of the spectral route (the Lyapunov route
         covers all frequencies).
     method : {"auto", "lyapunov", "spectral"}
         ``auto`` is Lyapunov for ``w = 2``, spectral otherwise.
+
+    Returns
+    -------
+    RideMetrics
+        Floats for one design, arrays for a batch; NaN where a loop is
+        unstable.
+
+    Raises
+    ------
+    InputError
+        For a bad road, speed or method, the Lyapunov route with ``w != 2``,
+        or a batch of half cars.
 
     """
     G0, w = _roughness(road), _waviness(w)

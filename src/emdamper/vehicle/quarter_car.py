@@ -171,7 +171,24 @@ QUARTER_CARS = MappingProxyType({q.name: q for q in (_MATLAB, _PASSENGER)})
 
 
 def quarter_car(name: str) -> QuarterCar:
-    """A quarter-car preset by name (any case); an unknown name lists the valid ones."""
+    """A quarter-car preset by name.
+
+    Parameters
+    ----------
+    name : str
+        ``"matlab"`` or ``"passenger"`` (any case).
+
+    Returns
+    -------
+    QuarterCar
+        The preset, with its source in ``description``.
+
+    Raises
+    ------
+    InputError
+        For an unknown name; the message lists the valid ones.
+
+    """
     try:
         return QUARTER_CARS[name.lower()]
     except KeyError:
@@ -189,12 +206,42 @@ def build_ride(
     R_ext: float | None = None,
     label: str = "",
 ) -> RideModel:
-    """Assemble the quarter car with its force element and law (module docstring).
+    """Assemble the quarter car with its force element and law.
 
     A family of devices (array :class:`~emdamper.parameters.Parameters`), of
-    vehicles (array :class:`~emdamper.vehicle.quarter_car.QuarterCar` fields), or both
-    broadcast together, gives a batch of loops along leading axes, for
-    design sweeps.
+    vehicles (array :class:`QuarterCar` fields), or both broadcast together,
+    gives a batch of loops along leading axes, for design sweeps.
+
+    Parameters
+    ----------
+    vehicle : QuarterCar
+        The car, or a family of cars.
+    element : Parameters, "ideal" or None
+        The force element between body and wheel: an absorber (or a family),
+        an ideal actuator, or nothing (the passive damper only).
+    law : Law, optional
+        The control law; viscous with ``c_a = 0`` by default.
+    machine : Machine, optional
+        The absorber's machine, for ``mode`` ``"current"`` or ``"shunt"``.
+    mode : {"ideal", "current", "shunt"}
+        How the machine is represented (:mod:`emdamper.simulation.plant`).
+    R_ext : float, optional
+        Shunt resistance [ohm].
+    label : str
+        For tables and legends.
+
+    Returns
+    -------
+    RideModel
+        The closed loop (states: suspension deflection [m], body speed [m/s],
+        tyre deflection [m], wheel speed [m/s], then the absorber's), one
+        road input; a batch for families.
+
+    Raises
+    ------
+    InputError
+        For families that do not broadcast, or a bad element, law or mode.
+
     """
     law = law if law is not None else Law()
     plant = element_plant(element, machine, mode, R_ext)

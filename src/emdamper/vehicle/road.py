@@ -58,7 +58,22 @@ OMEGA0 = 1.0  # [rad/m]
 
 
 def class_roughness(road_class: str) -> tuple[float, float, float]:
-    """``G_d(n0)`` of an ISO 8608 class: (lower bound, geometric mean, upper bound) [m^3].
+    """``G_d(n0)`` of an ISO 8608 class.
+
+    Parameters
+    ----------
+    road_class : str
+        ``"A"`` to ``"H"`` (any case).
+
+    Returns
+    -------
+    lower, mean, upper : float
+        The class's bounds and geometric mean of ``G_d(n0)`` [m^3].
+
+    Raises
+    ------
+    InputError
+        For another letter.
 
     Examples
     --------
@@ -84,33 +99,98 @@ def _waviness(w: float) -> float:
 
 
 def displacement_psd(n: ArrayLike, road: str | float, w: float = 2.0) -> Array:
-    """``G_d(n) = G_d(n0) (n/n0)^-w`` [m^3] at spatial frequencies ``n`` [cycles/m].
+    """``G_d(n) = G_d(n0) (n/n0)^-w`` at spatial frequencies ``n``.
 
-    ``road`` is a class letter (its geometric mean) or ``G_d(n0)`` [m^3].
+    Parameters
+    ----------
+    n : array_like
+        Spatial frequencies [cycles/m].
+    road : str or float
+        An ISO 8608 class letter (its geometric mean) or ``G_d(n0)`` [m^3].
+    w : float
+        Waviness [-], > 0 (ISO 8608: 2).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``G_d(n)`` [m^3].
+
     """
     n = np.asarray(n, dtype=float)
     return np.asarray(_roughness(road) * (n / N0) ** -_waviness(w))
 
 
 def displacement_psd_angular(omega: ArrayLike, road: str | float, w: float = 2.0) -> Array:
-    """``G_d(Omega)`` [m^3/rad] at angular spatial frequencies ``Omega`` [rad/m].
+    """``G_d(Omega)`` at angular spatial frequencies ``Omega``.
 
     ``G_d(Omega) = G_d(n = Omega / 2 pi) / (2 pi)``, i.e.
-    ``G_d(Omega0) (Omega/Omega0)^-w`` with ``G_d(Omega0) = G_d(n0) (2 pi n0 / Omega0)^w / (2 pi)``.
+    ``G_d(Omega0) (Omega/Omega0)^-w`` with
+    ``G_d(Omega0) = G_d(n0) (2 pi n0 / Omega0)^w / (2 pi)``.
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular spatial frequencies [rad/m].
+    road : str or float
+        An ISO 8608 class letter (its geometric mean) or ``G_d(n0)`` [m^3].
+    w : float
+        Waviness [-], > 0 (ISO 8608: 2).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``G_d(Omega)`` [m^3/rad].
+
     """
     omega = np.asarray(omega, dtype=float)
     return displacement_psd(omega / (2 * math.pi), road, w) / (2 * math.pi)
 
 
 def temporal_psd(frequency_hz: ArrayLike, speed: float, road: str | float, w: float = 2.0) -> Array:
-    """Road displacement PSD at a speed, ``G_z(f) = G_d(f/V)/V`` [m^2/Hz]."""
+    """Road displacement PSD at a speed, ``G_z(f) = G_d(f/V)/V``.
+
+    Parameters
+    ----------
+    frequency_hz : array_like
+        Temporal frequencies [Hz].
+    speed : float
+        Vehicle speed ``V`` [m/s], > 0.
+    road : str or float
+        An ISO 8608 class letter (its geometric mean) or ``G_d(n0)`` [m^3].
+    w : float
+        Waviness [-], > 0 (ISO 8608: 2).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``G_z(f)`` [m^2/Hz], one-sided.
+
+    """
     V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
     f = np.asarray(frequency_hz, dtype=float)
     return displacement_psd(f / V, road, w) / V
 
 
 def velocity_psd(frequency_hz: ArrayLike, speed: float, road: str | float, w: float = 2.0) -> Array:
-    """Road-speed PSD ``(2 pi f)^2 G_z(f)`` [(m/s)^2/Hz]; constant for ``w = 2``."""
+    """Road-speed PSD ``(2 pi f)^2 G_z(f)``; constant for ``w = 2``.
+
+    Parameters
+    ----------
+    frequency_hz : array_like
+        Temporal frequencies [Hz].
+    speed : float
+        Vehicle speed [m/s], > 0.
+    road : str or float
+        An ISO 8608 class letter (its geometric mean) or ``G_d(n0)`` [m^3].
+    w : float
+        Waviness [-], > 0 (ISO 8608: 2).
+
+    Returns
+    -------
+    numpy.ndarray
+        [(m/s)^2/Hz], one-sided.
+
+    """
     f = np.asarray(frequency_hz, dtype=float)
     return (2 * math.pi * f) ** 2 * temporal_psd(f, speed, road, w)
 
@@ -128,14 +208,29 @@ def random_road(
     """A seeded realisation of an ISO 8608 road as driven at ``speed``.
 
     Spectral synthesis: on the grid of the record's discrete Fourier
-    transform, every bin inside the spatial band ``n_band`` [cycles/m] (ISO
-    8608's 0.011 to 2.83 by default) gets the amplitude of
-    ``G_z(f) df`` and a uniform random phase; the inverse transform gives a
-    periodic record whose periodogram equals ``G_z`` on the band.
+    transform, every bin inside the spatial band ``n_band`` (ISO 8608's 0.011
+    to 2.83 cycles/m by default) gets the amplitude of ``G_z(f) df`` and a
+    uniform random phase; the inverse transform gives a periodic record whose
+    periodogram equals ``G_z`` on the band.
 
-    ``delay`` [s] gives the same road met that much later (a half car's
-    rear wheel, ``wheelbase / speed``): each sine's phase is shifted by
-    ``2 pi f delay``, exactly.
+    Parameters
+    ----------
+    road : str or float
+        An ISO 8608 class letter (its geometric mean) or ``G_d(n0)`` [m^3].
+    speed : float
+        Vehicle speed [m/s], > 0.
+    duration, dt : float
+        Length and step of the record [s].
+    seed : int, Generator or None
+        Seed of the phases.
+    w : float
+        Waviness [-], > 0 (ISO 8608: 2).
+    n_band : tuple of float
+        The spatial band [cycles/m].
+    delay : float
+        The same road met that much later [s] (a half car's rear wheel,
+        ``wheelbase / speed``): each sine's phase is shifted by
+        ``2 pi f delay``, exactly.
 
     Returns
     -------
@@ -168,7 +263,27 @@ def _event(t: Array, profile: Array, rate: Array) -> Record:
 def bump(
     height: float, length: float, speed: float, duration: float, dt: float, start: float = 0.5
 ) -> Record:
-    """A cosine bump ``h (1 - cos(2 pi x / L)) / 2`` of length ``L`` [m], met at ``start`` [s]."""
+    """A cosine bump ``h (1 - cos(2 pi x / L)) / 2`` of length ``L``, met at ``start``.
+
+    Parameters
+    ----------
+    height : float
+        ``h`` [m] (negative for a dip).
+    length : float
+        ``L`` [m], > 0.
+    speed : float
+        Vehicle speed [m/s], > 0.
+    duration, dt : float
+        Length and step of the record [s].
+    start : float
+        When the wheel reaches the event [s].
+
+    Returns
+    -------
+    Record
+        The road's displacement [m] and speed [m/s] under the wheel.
+
+    """
     h = float(validate_value("height", height, "m", "finite", -math.inf, True))
     L = float(validate_value("length", length, "m", "finite and > 0", 0.0, False))
     V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
@@ -183,14 +298,54 @@ def bump(
 def pothole(
     depth: float, length: float, speed: float, duration: float, dt: float, start: float = 0.5
 ) -> Record:
-    """A cosine pothole of ``depth`` [m] (a negative bump)."""
+    """A cosine pothole of ``depth`` (a negative bump).
+
+    Parameters
+    ----------
+    depth : float
+        [m], > 0 for a hole.
+    length : float
+        Its length along the road [m], > 0.
+    speed : float
+        Vehicle speed [m/s], > 0.
+    duration, dt : float
+        Length and step of the record [s].
+    start : float
+        When the wheel reaches the event [s].
+
+    Returns
+    -------
+    Record
+        The road's displacement [m] and speed [m/s] under the wheel.
+
+    """
     return bump(-float(depth), length, speed, duration, dt, start)
 
 
 def road_step(
     height: float, rise: float, speed: float, duration: float, dt: float, start: float = 0.5
 ) -> Record:
-    """A step of ``height`` [m] with a half-cosine ramp over ``rise`` [m] of road."""
+    """A step of ``height`` with a half-cosine ramp over ``rise`` of road.
+
+    Parameters
+    ----------
+    height : float
+        [m].
+    rise : float
+        Length of the ramp along the road [m], > 0.
+    speed : float
+        Vehicle speed [m/s], > 0.
+    duration, dt : float
+        Length and step of the record [s].
+    start : float
+        When the wheel reaches the event [s].
+
+    Returns
+    -------
+    Record
+        The road's displacement [m] and speed [m/s] under the wheel.
+
+    """
     h = float(height)
     L = float(validate_value("rise", rise, "m", "finite and > 0", 0.0, False))
     V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))

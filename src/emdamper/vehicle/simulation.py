@@ -55,7 +55,24 @@ class RideRun:
     power: dict[str, Array]
 
     def rms(self, settle: float = 0.0) -> dict[str, float]:
-        """RMS of every signal after ``settle`` [s], and the mean of every power."""
+        """RMS of every signal after a settling time, and the mean of every power.
+
+        Parameters
+        ----------
+        settle : float
+            Time left out at the start [s], >= 0.
+
+        Returns
+        -------
+        dict of str to float
+            Each signal's RMS [its unit], and ``mean_<power>`` [W].
+
+        Raises
+        ------
+        InputError
+            When fewer than two samples are left.
+
+        """
         keep = self.time >= self.time[0] + settle
         if keep.sum() < 2:
             raise InputError(f"settle = {settle!r} s leaves fewer than two samples")
