@@ -120,3 +120,18 @@ def test_a_public_class_documents_its_fields(name, cls):
         for part in entry.name.split(",")
     }
     assert [f for f in _fields(cls) if f not in documented] == []
+
+
+def test_public_records_type_their_fields():
+    # Every field of a public record has a real type, so that a user (and
+    # the API reference) can tell a float from an array: no Any.
+    import dataclasses
+
+    loose = [
+        f"{name}.{f.name}"
+        for name, cls in CLASSES
+        if dataclasses.is_dataclass(cls)
+        for f in dataclasses.fields(cls)
+        if "Any" in str(f.type)
+    ]
+    assert loose == []

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from emdamper.network import Closure, check_closure, check_gain, transfer_function
-from emdamper.parameters import Parameters
+from emdamper.parameters import Parameters, Value
 from emdamper.rational import (
     Rational,
     level_crossing,
@@ -34,6 +34,8 @@ from emdamper.rational import (
 __all__ = ["FEATURE_UNITS", "Features", "features"]
 
 Array = NDArray[np.float64]
+#: Whether a feature exists: one device's bool, or an array of them.
+Flag = bool | NDArray[np.bool_]
 TWO_PI = 2.0 * math.pi
 
 #: Unit of every field of :class:`Features`, for tables and plots.
@@ -113,26 +115,26 @@ class Features:
 
     """
 
-    resonance_frequency_hz: Any
-    static_force_gain: Any
-    resonant_force_gain: Any
-    static_impedance_gain: Any
-    resonant_impedance_gain: Any
-    phase_at_resonance_deg: Any
-    has_force_resonance: Any
-    impedance_resonance_frequency_hz: Any
-    phase_peak_frequency_hz: Any
-    bandwidth_hz: Any
-    natural_frequency_hz: Any
-    damping_ratio: Any
-    high_frequency_impedance: Any
-    c_a: Any
+    resonance_frequency_hz: Value
+    static_force_gain: Value
+    resonant_force_gain: Value
+    static_impedance_gain: Value
+    resonant_impedance_gain: Value
+    phase_at_resonance_deg: Value
+    has_force_resonance: Flag
+    impedance_resonance_frequency_hz: Value
+    phase_peak_frequency_hz: Value
+    bandwidth_hz: Value
+    natural_frequency_hz: Value
+    damping_ratio: Value
+    high_frequency_impedance: Value
+    c_a: Value
     closure: str
-    active_band_start_hz: Any
-    active_band_end_hz: Any
-    active_band_min_real_part: Any
-    active_band_min_frequency_hz: Any
-    has_active_band: Any
+    active_band_start_hz: Value
+    active_band_end_hz: Value
+    active_band_min_real_part: Value
+    active_band_min_frequency_hz: Value
+    has_active_band: Flag
 
     def as_dict(self) -> dict[str, Any]:
         """The features by name, as plain Python values.

@@ -8,22 +8,25 @@ through pyplot, so nothing here touches global state, opens a window or calls
 from __future__ import annotations
 
 import io
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from emdamper.frequency import FrequencyResponse, response
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
 
     from emdamper.frequency import PlotQuantity
     from emdamper.identification.fitting import FitResult
     from emdamper.identification.frequency_fit import FrequencyData
     from emdamper.network import Closure
+    from emdamper.simulation.dyno import DynoResult
 
 __all__ = ["BodePlot", "bode", "dyno_loops", "figure_bytes", "fit_plot", "time_histories"]
 
@@ -42,8 +45,10 @@ class BodePlot:
     Attributes
     ----------
     figure : matplotlib.figure.Figure
+        The figure.
     magnitude_axes, phase_axes : matplotlib.axes.Axes
-    lines : list
+        Magnitude (log-log) and phase [deg] against frequency [Hz].
+    lines : list of (matplotlib.lines.Line2D, matplotlib.lines.Line2D)
         One ``(magnitude_line, phase_line)`` pair per response.
 
     """
@@ -51,7 +56,7 @@ class BodePlot:
     figure: Figure
     magnitude_axes: Axes
     phase_axes: Axes
-    lines: list[tuple[Any, Any]]
+    lines: list[tuple[Line2D, Line2D]]
 
 
 def bode(
@@ -191,12 +196,12 @@ def figure_bytes(figure: Figure, fmt: str, dpi: int = 150) -> bytes:
     return buffer.getvalue()
 
 
-def dyno_loops(result: Any, title: str | None = None) -> Figure:
+def dyno_loops(result: DynoResult, title: str | None = None) -> Figure:
     """Force-displacement and force-velocity loops of a dyno test.
 
     Parameters
     ----------
-    result : emdamper.simulation.dyno.DynoResult
+    result : DynoResult
         One steady cycle per frequency.
     title : str, optional
         Figure title.
@@ -231,7 +236,10 @@ def dyno_loops(result: Any, title: str | None = None) -> Figure:
 
 
 def time_histories(
-    time: Any, signals: dict[str, Any], units: dict[str, str], title: str | None = None
+    time: ArrayLike,
+    signals: Mapping[str, ArrayLike],
+    units: Mapping[str, str],
+    title: str | None = None,
 ) -> Figure:
     """One panel per signal against time (a ride run, a simulation).
 

@@ -17,7 +17,10 @@ extra).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # sympy is an optional extra, imported when a derivation runs
+    import sympy
 
 __all__ = ["Derivation", "derive"]
 
@@ -41,14 +44,14 @@ class Derivation:
 
     """
 
-    symbols: dict[str, Any]
-    equations_of_motion: list[Any]
-    H_a: Any
-    H_v: Any
-    c_t: Any
-    c_t_machine: Any
+    symbols: dict[str, sympy.Symbol]
+    equations_of_motion: list[sympy.Eq]
+    H_a: sympy.Expr
+    H_v: sympy.Expr
+    c_t: sympy.Expr
+    c_t_machine: sympy.Expr
 
-    def rigid(self, expression: Any) -> Any:
+    def rigid(self, expression: sympy.Expr) -> sympy.Expr:
         """The limit ``c_1 -> oo`` of an expression (a leak-free transmission).
 
         Parameters

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -259,7 +258,9 @@ def synthesize_electrical(
     return replace(record, actuator_force=None)
 
 
-def noisy(values: ArrayLike | None, noise: float, rng: np.random.Generator) -> Any:
+def noisy(
+    values: ArrayLike | None, noise: float, rng: np.random.Generator
+) -> NDArray[np.float64] | None:
     """``values`` plus Gaussian noise of RMS ``noise`` times their RMS.
 
     Parameters

@@ -22,6 +22,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from emdamper.parameters import Value
+
 __all__ = ["QuadraticForm", "bilinear"]
 
 Array = NDArray[np.float64]
@@ -39,7 +41,7 @@ class QuadraticForm:
 
     """
 
-    terms: tuple[tuple[Any, Array, Array], ...]
+    terms: tuple[tuple[Value, Array, Array], ...]
 
     @classmethod
     def product(cls, a: Array, b: Array, c: Any = 1.0) -> QuadraticForm:
@@ -68,7 +70,7 @@ class QuadraticForm:
     def __neg__(self) -> QuadraticForm:
         return self.scaled(-1.0)
 
-    def scaled(self, factor: Any) -> QuadraticForm:
+    def scaled(self, factor: Value) -> QuadraticForm:
         """The form times ``factor``.
 
         Parameters
@@ -164,7 +166,7 @@ class QuadraticForm:
             )
         return np.asarray(total)
 
-    def mean(self, P: Array) -> Any:
+    def mean(self, P: Array) -> Value:
         """``E[p]`` when ``w`` has zero mean and covariance ``P``.
 
         Parameters
@@ -181,10 +183,11 @@ class QuadraticForm:
         total: Any = 0.0
         for c, a, b in self.terms:
             total = total + c * bilinear(a, P, b)
-        return total
+        mean: Value = total
+        return mean
 
 
-def bilinear(a: Array, P: Array, b: Array) -> Any:
+def bilinear(a: Array, P: Array, b: Array) -> Value:
     """``a P b^T`` for rows ``a``, ``b`` and matrices ``P``, broadcast.
 
     A batch of matrices takes a compiled loop: ``einsum`` over 1e4 designs
@@ -204,7 +207,8 @@ def bilinear(a: Array, P: Array, b: Array) -> Any:
 
     """
     if P.ndim < 3:
-        return np.einsum("...i,...ij,...j->...", a, P, b)
+        value: Value = np.einsum("...i,...ij,...j->...", a, P, b)
+        return value
     from emdamper.simulation._kernels import bilinear as kernel
 
     shape = np.broadcast_shapes(a.shape[:-1], P.shape[:-2], b.shape[:-1])

@@ -24,7 +24,6 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,7 +47,7 @@ COMFORT_BANDS: tuple[tuple[float, float, str], ...] = (
 )
 
 
-def comfort_band(weighted_rms: Any) -> Any:
+def comfort_band(weighted_rms: ArrayLike) -> str | NDArray[np.object_]:
     """The ISO 2631-1 reaction(s) for a weighted RMS acceleration, joined by " / ".
 
     Parameters

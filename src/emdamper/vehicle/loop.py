@@ -295,7 +295,7 @@ class RideModel:
         """
         return np.asarray(np.linalg.eigvals(self.A), dtype=np.complex128)
 
-    def stable(self) -> Any:
+    def stable(self) -> bool | NDArray[np.bool_]:
         """Whether every pole is in the open left half-plane.
 
         Returns
@@ -306,7 +306,8 @@ class RideModel:
         """
         poles = self.poles()
         scale = np.maximum(1.0, np.max(np.abs(poles), axis=-1))
-        return np.all(poles.real < -1e-12 * scale[..., None], axis=-1)
+        stable = np.all(poles.real < -1e-12 * scale[..., None], axis=-1)
+        return bool(stable) if stable.ndim == 0 else stable
 
     def unstable_modes(self) -> list[dict[str, float]]:
         """Modes with a non-negative real part.

@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from scipy.linalg import expm, matrix_balance, solve_continuous_lyapunov
 
 from emdamper.errors import InputError
-from emdamper.parameters import validate_value
+from emdamper.parameters import Value, validate_value
 from emdamper.simulation.forms import bilinear
 from emdamper.vehicle.comfort import comfort_band, weighting
 from emdamper.vehicle.loop import RideModel, output_response, state_response
@@ -58,6 +58,9 @@ Array = NDArray[np.float64]
 @dataclass(frozen=True)
 class RideMetrics:
     """Stationary ride metrics on a random road (NaN when the loop is unstable).
+
+    Each value is a float for one design and an array of the batch's shape
+    for a sweep.
 
     Attributes
     ----------
@@ -91,22 +94,22 @@ class RideMetrics:
 
     """
 
-    body_acceleration_rms: float
-    weighted_body_acceleration_rms: float
-    weighted_body_acceleration_rms_wd: float
-    comfort: str
-    suspension_deflection_rms: float
-    tyre_deflection_rms: float
-    dynamic_tyre_load_rms: float
-    dynamic_load_ratio: float
-    absorber_force_rms: float
-    actuator_force_rms: float
-    mean_power_dissipated: float
-    mean_power_harvestable: float
-    stable: bool
+    body_acceleration_rms: Value
+    weighted_body_acceleration_rms: Value
+    weighted_body_acceleration_rms_wd: Value
+    comfort: str | NDArray[np.object_]
+    suspension_deflection_rms: Value
+    tyre_deflection_rms: Value
+    dynamic_tyre_load_rms: Value
+    dynamic_load_ratio: Value
+    absorber_force_rms: Value
+    actuator_force_rms: Value
+    mean_power_dissipated: Value
+    mean_power_harvestable: Value
+    stable: bool | NDArray[np.bool_]
     unstable_modes: list[dict[str, float]] = field(default_factory=list)
     method: str = "lyapunov"
-    other_rms: dict[str, Any] = field(default_factory=dict)
+    other_rms: dict[str, Value] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         """The metrics by name.
