@@ -1,8 +1,8 @@
-"""MODEL.md's formulas transcribed literally, as an independent route.
+"""The paper's formulas transcribed literally, as an independent route.
 
 Nothing here imports emdamper's evaluation code: D, H_a and H_v are written
-exactly as MODEL.md prints them (with the factor c_1), and the rigid case
-uses MODEL.md's separately printed c_1 -> inf formula.
+exactly as the paper prints them (with the factor c_1), and the rigid case
+uses the paper's separately printed c_1 -> inf formula.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ def series_impedance(s, m_eq, c_eq, c_1, c_m, k_m):
 
 
 def c_t(s, c_a, m_eq, c_eq, c_1, c_m, k_m):
-    """c_t of MODEL.md for F_a = -c_a v."""
+    """c_t of the paper for F_a = -c_a v."""
     return H_a(s, m_eq, c_eq, c_1, c_m, k_m) * (s * m_eq + c_eq + c_a)
 
 

@@ -32,7 +32,7 @@ def dense_maximum(function, f_low=1e-4, f_high=1e6, points=20001):
 
 
 def mp_peak(p, what):
-    """High-precision stationary point of |H_a|, |H_v| or arg H_v (MODEL.md formulas, mpmath).
+    """High-precision stationary point of |H_a|, |H_v| or arg H_v (the paper's formulas, mpmath).
 
     Independent of emdamper: 40-digit arithmetic on the printed formulas and
     a bracketing root-finder on the numerical derivative.
@@ -146,7 +146,7 @@ def test_bandwidth_is_the_minus_3_db_crossing(p):
 def test_natural_frequency_damping_ratio_and_high_frequency_impedance():
     p = ROT.parameters
     feat = features(p)
-    # Rigid ROT: D = m s^2 + (c_eq + c_m) s + k_m (MODEL.md).
+    # Rigid ROT: D = m s^2 + (c_eq + c_m) s + k_m (the paper's rigid limit).
     assert_allclose(feat.natural_frequency_hz, math.sqrt(2e5 / 5.6) / (2 * math.pi), **ALGEBRAIC)
     assert_allclose(feat.damping_ratio, 300.0 / (2 * math.sqrt(2e5 * 5.6)), **ALGEBRAIC)
     assert feat.high_frequency_impedance == 50.0

@@ -177,7 +177,7 @@ DYNO_F = np.geomspace(0.5, 40.0, 12)
 
 @pytest.mark.parametrize("device", [EHA, ROT], ids=["EHA", "ROT"])
 def test_sine_fits_of_dyno_records_give_the_closed_form_transfer(device):
-    # Reference: H_v of the network's closed form (MODEL.md) at each record's
+    # Reference: H_v of the network's closed form (the paper's) at each record's
     # frequency. The records come from the time-stepping dynamometer, so the
     # agreement also checks the simulation against the transfer function; the
     # residual 1e-4 is its discretization at 256 steps per cycle.

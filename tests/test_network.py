@@ -51,7 +51,7 @@ def test_state_space_route(p, f_hz, c_a):
 
 @given(parameters())
 def test_dc_gains(p):
-    # H_a(0) = 1/(1 + c_eq/c_1), H_v(0) = c_eq H_a(0): MODEL.md at s = 0.
+    # H_a(0) = 1/(1 + c_eq/c_1), H_v(0) = c_eq H_a(0): the paper's formulas at s = 0.
     g = 0.0 if math.isinf(p.c_1) else 1.0 / p.c_1
     assert_allclose(evaluate(p, "H_a", 0.0), 1.0 / (1.0 + p.c_eq * g), **ALGEBRAIC)
     assert_allclose(evaluate(p, "H_v", 0.0), p.c_eq / (1.0 + p.c_eq * g), **ALGEBRAIC)

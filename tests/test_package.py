@@ -8,16 +8,18 @@ import pytest
 
 import emdamper
 
+# Every module, the wings' included (a kernel module's doctests would compile numba).
 MODULES = sorted(
     m.name
-    for m in pkgutil.iter_modules(emdamper.__path__, "emdamper.")
-    if m.name != "emdamper.__main__"
+    for m in pkgutil.walk_packages(emdamper.__path__, "emdamper.")
+    if not m.name.endswith(("__main__", "_kernels"))
 )
 
 
 def test_import_loads_no_heavy_optional_library():
     code = (
         "import sys, emdamper, emdamper.io, emdamper.cli, emdamper.features\n"
+        "emdamper.vehicle, emdamper.simulation, emdamper.identification\n"
         "heavy = [m for m in ('matplotlib', 'pint', 'sympy', 'control') if m in sys.modules]\n"
         "print(','.join(heavy))"
     )

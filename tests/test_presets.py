@@ -6,7 +6,7 @@ from emdamper import EHA, PRESETS, ROT, InputError, preset
 
 
 def test_preset_values_are_the_model_table():
-    # MODEL.md, "The two case studies".
+    # The paper's table of the two case studies.
     assert EHA.parameters.as_dict() == {
         "m_eq": 100.0,
         "c_eq": 1000.0,

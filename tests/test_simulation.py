@@ -134,7 +134,7 @@ def test_energy_terms_are_integrals_of_the_powers():
     assert np.max(np.abs(run.energy["stored_rate"] - stored_change)) <= 1e-9 * np.max(
         np.abs(stored_change)
     )
-    # The power terms of MODEL.md balance instantaneously, too.
+    # The power terms of the model balance instantaneously, too.
     total = sum(run.balance[k] * v for k, v in run.power.items())
     stored_rate = np.gradient(run.stored_energy, 1e-4)
     assert np.max(np.abs(total - stored_rate)[10:-10]) <= 1e-4 * np.max(

@@ -1,4 +1,4 @@
-"""The dynamic features that compare technologies (``MODEL.md``, last table).
+"""The dynamic features that compare technologies (the paper's table of features).
 
 Every feature is found at an exact stationary point: on ``s = j omega`` the
 squared magnitudes, real parts and phase conditions of the model's rational
@@ -66,7 +66,7 @@ FEATURE_UNITS: dict[str, str] = {
 class Features:
     """Dynamic features of one device or of an array of devices.
 
-    The first six are ``MODEL.md``'s (at ``c_a = 0``); the rest go beyond the
+    The first six are the paper's (at ``c_a = 0``); the rest go beyond the
     paper. Each attribute is a float (one device) or an array (many).
 
     Attributes

@@ -8,7 +8,7 @@ phase is reported on the branch that contains its zero-frequency value. For
 ``H_a``, ``H_v`` and ``c_t`` that value is 0 deg (their DC values are
 positive) and the phase provably stays within (-180, 180) deg of it, so the
 principal angle is the continuous phase, independent of any grid. For
-``F/v = -H_v`` the branch is the one at -180 deg at 0 Hz (``MODEL.md``): the
+``F/v = -H_v`` the branch is the one at -180 deg at 0 Hz (the paper's convention): the
 phase is ``arg H_v - 180`` and lies in [-270, -90] deg because
 ``Re H_v >= 0``.
 """

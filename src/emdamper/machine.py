@@ -1,6 +1,6 @@
 """The electric machine: constants, reflection to the linear domain, shunt damping.
 
-``MODEL.md``, "The electric machine". The machine turns at ``omega_m`` with
+The electric machine behind the ideal force source. The machine turns at ``omega_m`` with
 the equivalent mass moving at ``v_eq = tau_m omega_m``; ``tau_m`` [m/rad]
 reflects its constants to the linear domain:
 

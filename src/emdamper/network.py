@@ -1,6 +1,6 @@
 """The network's physics: ``D(s)``, ``H_a``, ``H_v``, ``c_t`` and the state-space form.
 
-``MODEL.md``, sections "MISO transfer functions", "SISO mechanical
+The generalized model's transfer functions (the MISO pair and the SISO mechanical
 impedance" and "A state-space form". Sign convention (written once, here):
 ``F`` is the force the absorber exerts on the suspension at its free end,
 ``v`` the free end's speed relative to the other mount, and
@@ -10,7 +10,7 @@ impedance" and "A state-space form". Sign convention (written once, here):
 so the power into the absorber is ``-F v`` and ``F/v = -H_v``.
 
 The ``c_1 = inf`` limit is taken in one place: every polynomial below is
-``MODEL.md``'s divided by ``c_1``, i.e. written in ``g = 1/c_1``, which is
+the paper's divided by ``c_1``, i.e. written in ``g = 1/c_1``, which is
 exactly 0 for a rigid transmission. With ``D~ = D / c_1``:
 
     D~(s)   = (k_m + s c_m) + (s m_eq + c_eq) (g k_m + s (g c_m + 1))
@@ -181,7 +181,7 @@ def transfer_function(
     Returns
     -------
     Rational
-        Numerator and denominator coefficients (``MODEL.md``'s polynomials
+        Numerator and denominator coefficients (the paper's polynomials
         divided by ``c_1``), exact for ``c_1 = inf``.
 
     Examples
@@ -258,7 +258,7 @@ def evaluate(
 
 @dataclass(frozen=True)
 class StateSpace:
-    """The 2-state form of ``MODEL.md``: ``x' = A x + B u``, ``y = C x + D u``.
+    """The 2-state form of the model: ``x' = A x + B u``, ``y = C x + D u``.
 
     States ``delta`` (compliance deflection ``x - x1`` [m]) and ``v_eq``
     (equivalent-mass speed [m/s]); inputs ``v`` [m/s] and ``F_a`` [N] (only

@@ -1,7 +1,8 @@
 """The five lumped parameters of the generalized absorber model.
 
-``MODEL.md``, section "The network": an equivalent mass ``m_eq`` and damping
-``c_eq`` to the reference, a leakage damping ``c_1`` (infinite for a
+The network of the generalized model (the paper *A Generalized Model to
+Describe Electromagnetic Shock Absorbers*): an equivalent mass ``m_eq`` and
+damping ``c_eq`` to the reference, a leakage damping ``c_1`` (infinite for a
 mechanical transmission), and the transmission compliance ``k_m`` with its
 viscous loss ``c_m``.
 

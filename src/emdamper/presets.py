@@ -1,7 +1,8 @@
-"""The two prototypes of ``MODEL.md`` ("The two case studies").
+"""The two prototypes analysed in the paper, with their identified parameters.
 
 Both parameter sets were identified on test-rig prototypes and are quoted
-from the table of lumped parameters in ``MODEL.md``:
+from the paper's table of lumped parameters (*A Generalized Model to
+Describe Electromagnetic Shock Absorbers*):
 
 * ``EHA`` — electro-hydrostatic: motor, gerotor pump and monotube cylinder
   with an accumulator. Internal leakage, large friction and inertia, a soft
@@ -21,7 +22,10 @@ from emdamper.parameters import Parameters
 
 __all__ = ["EHA", "PRESETS", "ROT", "preset"]
 
-_SOURCE = "lumped parameters identified on the prototype (MODEL.md, the two case studies)"
+_SOURCE = (
+    "lumped parameters identified on the prototype (the case studies of "
+    "'A Generalized Model to Describe Electromagnetic Shock Absorbers')"
+)
 
 EHA = Device(
     name="EHA",

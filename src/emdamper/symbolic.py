@@ -1,6 +1,6 @@
 """A symbolic derivation of the model from its Lagrangian, with sympy.
 
-``MODEL.md``, "Equations of motion": kinetic energy ``T = m_eq xeq'^2/2``,
+The equations of motion of the generalized model: kinetic energy ``T = m_eq xeq'^2/2``,
 potential energy ``U = k_m (x - x1)^2/2``, dissipation function
 ``R = c_eq xeq'^2/2 + c_1 (x1' - xeq')^2/2 + c_m (x' - x1')^2/2`` and virtual
 work ``dW = F_a d(x_eq) - F d(x)``. Lagrange's equation for each coordinate

@@ -1,6 +1,6 @@
 """Rotary-to-linear reduction: from shaft inertias and friction to ``m_eq``, ``c_eq``.
 
-``MODEL.md``, "Rotary-to-linear reduction". The transmission ratio is
+The rotary-to-linear reduction of the generalized model. The transmission ratio is
 
     tau = v / omega_out   [m/rad]
 
@@ -208,7 +208,7 @@ def reflect_stages(stages: Sequence[Stage]) -> tuple[float, float]:
 
     Kinetic energy and dissipated power are preserved:
     ``J_out = sum J_i r_i**2`` and ``Gamma_out = sum Gamma_i r_i**2`` with
-    ``r_i = omega_i / omega_out`` (``MODEL.md``, rotary-to-linear reduction).
+    ``r_i = omega_i / omega_out`` (the rotary-to-linear reduction).
 
     Parameters
     ----------

@@ -4,7 +4,7 @@ Run from the repository root with the test extras installed:
 
     python tests/data/generate.py
 
-Nothing here imports emdamper: the polynomials are MODEL.md's, expanded by
+Nothing here imports emdamper: the polynomials are the paper's, expanded by
 hand below, evaluated by python-control; the peaks are found with mpmath at
 40 digits on the same printed formulas.
 """
@@ -21,7 +21,7 @@ import mpmath as mp
 import numpy as np
 
 HERE = Path(__file__).parent
-# MODEL.md, "The two case studies".
+# The paper's table of the two case studies.
 DEVICES = {
     "EHA": {"m_eq": 100.0, "c_eq": 1000.0, "c_1": 1.7e4, "c_m": 50.0, "k_m": 3.2e4},
     "ROT": {"m_eq": 5.6, "c_eq": 250.0, "c_1": math.inf, "c_m": 50.0, "k_m": 2e5},
@@ -30,7 +30,7 @@ FREQUENCIES_HZ = np.logspace(-1, 3, 41)
 
 
 def polynomials(m_eq, c_eq, c_1, c_m, k_m):
-    """MODEL.md's numerators and D(s), expanded in powers of s (highest first)."""
+    """The paper's numerators and D(s), expanded in powers of s (highest first)."""
     if math.isinf(c_1):
         # H_a = (k_m + s c_m) / (m_eq s^2 + (c_eq + c_m) s + k_m)
         den = [m_eq, c_eq + c_m, k_m]

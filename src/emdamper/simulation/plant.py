@@ -1,6 +1,6 @@
 """The absorber as a linear plant for time simulation, with its energy bookkeeping.
 
-``MODEL.md``, "A state-space form" and "Power". The plant extends
+The state-space form and the power balance of the generalized model. The plant extends
 :func:`emdamper.network.state_space` with what a simulation needs:
 
 * the input vector ``u = [v, F_in, F_f]``: the free-end speed [m/s], the
@@ -10,7 +10,7 @@
 * optionally a machine state (:mod:`emdamper.machine`): the force of a
   current-controlled machine, or the current of a shunted one;
 * output rows (``F``, ``F_a``, ``v1``, ...), all linear in ``w = [x; u]``;
-* every power term of ``MODEL.md`` as a quadratic form ``p = w^T Q w``, and
+* every power term of the balance as a quadratic form ``p = w^T Q w``, and
   the stored energy ``E = x^T S x``, with the signs in which they balance:
   ``dE/dt = sum_j sign_j p_j``.
 

@@ -1,7 +1,7 @@
 """Vehicle models with the absorber between body and wheel: the quarter car.
 
-``MODEL.md``, "Where the model is used". The quarter car has a sprung mass
-``m_s`` (body), an unsprung mass ``m_u`` (wheel), the suspension spring
+The absorber in a vehicle model (the paper's first use of it). The quarter
+car has a sprung mass ``m_s`` (body), an unsprung mass ``m_u`` (wheel), the suspension spring
 ``k_s``, an optional passive damper ``c_s``, the tyre stiffness ``k_t`` and
 an optional tyre damping ``c_tyre``. The absorber sits between body and
 wheel: its free-end speed is ``v = v_s - v_u`` (body minus wheel), the force
