@@ -135,6 +135,14 @@ class Family:
     #: What a design is, for messages ("device", "vehicle").
     FAMILY_KIND: ClassVar[str] = "family"
 
+    def _validate_fields(self, units: dict[str, str], positive: tuple[str, ...]) -> None:
+        """Validate each physical field: those in ``positive`` > 0, the others >= 0 (finite)."""
+        for name, unit in units.items():
+            strict = name in positive
+            allowed = "finite and > 0" if strict else "finite and >= 0"
+            value = validate_value(name, getattr(self, name), unit, allowed, 0.0, not strict)
+            object.__setattr__(self, name, value)
+
     def _check_family(self) -> None:
         try:
             self.shape  # noqa: B018 - the broadcast is the check

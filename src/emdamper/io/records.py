@@ -26,19 +26,12 @@ import numpy as np
 from emdamper.errors import InputError
 from emdamper.io.files import read_text
 from emdamper.simulation.absorber import Simulation
-from emdamper.simulation.signals import Record, RecordError
+from emdamper.simulation.signals import CHANNELS, Record, RecordError
 
 __all__ = ["SIGNAL_UNITS", "read_record", "record_from_csv", "record_to_csv", "simulation_to_csv"]
 
-_INPUT_UNITS = {
-    "time": "s",
-    "velocity": "m/s",
-    "displacement": "m",
-    "actuator_force": "N",
-    "force": "N",
-    "current": "A",
-    "voltage": "V",
-}
+#: The columns of an input record, with their units: time and a Record's channels.
+_INPUT_UNITS = {"time": "s", **CHANNELS}
 
 #: Unit of every simulated signal.
 SIGNAL_UNITS = {

@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 
 from emdamper.errors import InputError
 from emdamper.machine import Machine
-from emdamper.parameters import Family, Parameters, validate_value
+from emdamper.parameters import Family, Parameters
 from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.corner import (
     Corner,
@@ -119,17 +119,15 @@ class HalfCar(Family):
     FAMILY_KIND: ClassVar[str] = "half car"
 
     def __post_init__(self) -> None:
+        self._validate_fields(_UNITS, positive=tuple(k for k in _UNITS if not k.startswith("c_")))
         # One car: every field a float (a half car has no family sweeps).
-        for name, unit in _UNITS.items():
-            strict = not name.startswith("c_")
-            allowed = "finite and > 0" if strict else "finite and >= 0"
-            value = validate_value(name, getattr(self, name), unit, allowed, 0.0, not strict)
+        for name in _UNITS:
+            value = getattr(self, name)
             if np.ndim(value) != 0:
                 raise InputError(
                     f"{name} has shape {np.shape(value)}: a half car takes one value per field"
                 )
             object.__setattr__(self, name, float(value))
-        self._check_family()
 
     @property
     def wheelbase(self) -> float:

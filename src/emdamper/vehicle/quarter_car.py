@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from emdamper.errors import InputError
 from emdamper.machine import Machine
-from emdamper.parameters import Family, Parameters, Value, validate_value
+from emdamper.parameters import Family, Parameters, Value
 from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.corner import (
     Corner,
@@ -100,11 +100,7 @@ class QuarterCar(Family):
     FAMILY_KIND: ClassVar[str] = "vehicle"
 
     def __post_init__(self) -> None:
-        for name, unit in _PHYSICAL.items():
-            strict = name in ("m_s", "m_u", "k_s", "k_t")
-            allowed = "finite and > 0" if strict else "finite and >= 0"
-            value = validate_value(name, getattr(self, name), unit, allowed, 0.0, not strict)
-            object.__setattr__(self, name, value)
+        self._validate_fields(_PHYSICAL, positive=("m_s", "m_u", "k_s", "k_t"))
         self._check_family()
 
     def __getitem__(self, index: Any) -> QuarterCar:
