@@ -453,8 +453,11 @@ def test_indexing_a_batch_gives_the_single_design():
     for index in np.ndindex(2, 3):
         picked = batch[index]
         single = build_ride(vehicles[index[1]], devices[index[0], 0], law)
-        for name in ("A", "B", "energy_weights", "static_load", "harvest"):
+        for name in ("A", "B", "energy_weights", "harvest"):
             assert_allclose(getattr(picked, name), getattr(single, name), err_msg=name)
+        assert_allclose(
+            picked.static_loads["dynamic_tyre_load"], single.static_loads["dynamic_tyre_load"]
+        )
         for name, (C, D) in single.outputs.items():
             assert_allclose(picked.outputs[name][0], C, err_msg=name)
             assert_allclose(picked.outputs[name][1], D, err_msg=name)

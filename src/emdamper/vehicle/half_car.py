@@ -270,7 +270,9 @@ def build_half_ride(
         vehicle=car,
         label=label,
         lags=(0.0, car.wheelbase),
-        static_load=car.static_loads[0],
+        static_loads=dict(
+            zip(("dynamic_tyre_load", "dynamic_tyre_load_rear"), car.static_loads, strict=True)
+        ),
         energy_weights=weights,
         open_loop=open_loop,
     )

@@ -185,9 +185,10 @@ class RideModel:
         first: 0 for the front wheel, the wheelbase for a half car's rear.
         The model keeps this geometry; each analysis takes the speed and
         meets input ``i`` ``lags[i] / speed`` later (:meth:`delays`).
-    static_load : float or numpy.ndarray
-        Static load of the (front) tyre [N], for the dynamic load ratio (per
-        design for a vehicle family).
+    static_loads : dict of str to float or numpy.ndarray
+        Static load of each tyre [N], by the name of its dynamic-load output
+        (``dynamic_tyre_load``, ``dynamic_tyre_load_rear``), for the dynamic
+        load ratios (per design for a vehicle family).
     energy_weights : numpy.ndarray
         Per state, the weight of its square in the stored energy (0 when it
         stores none): they scale the time discretisation. ``(..., n)``.
@@ -207,7 +208,7 @@ class RideModel:
     vehicle: Vehicle
     label: str
     lags: tuple[float, ...] = (0.0,)
-    static_load: Value = math.nan
+    static_loads: dict[str, Value] = dataclasses.field(default_factory=dict)
     energy_weights: Array | None = None
     open_loop: OpenLoop | None = None
 
@@ -239,7 +240,7 @@ class RideModel:
             forms={name: form.select(take) for name, form in self.forms.items()},
             harvest_form=None if self.harvest_form is None else self.harvest_form.select(take),
             vehicle=vehicle,
-            static_load=take(self.static_load, 0),
+            static_loads={k: take(v, 0) for k, v in self.static_loads.items()},
             energy_weights=None if self.energy_weights is None else take(self.energy_weights, 1),
         )
 

@@ -77,7 +77,8 @@ class RideMetrics:
     dynamic_tyre_load_rms : float
         [N]
     dynamic_load_ratio : float
-        ``dynamic_tyre_load_rms`` over the static load ``(m_s + m_u) g`` [-].
+        ``dynamic_tyre_load_rms`` over the (front) tyre's static load, for a
+        quarter car ``(m_s + m_u) g`` [-].
     absorber_force_rms, actuator_force_rms : float
         [N]
     mean_power_dissipated : float
@@ -90,7 +91,8 @@ class RideMetrics:
         ``"lyapunov"`` or ``"spectral"``.
     other_rms : dict of str to float
         RMS of the model's other outputs (a half car's pitch acceleration
-        [rad/s^2] and rear-axle values).
+        [rad/s^2] and rear-axle values), and the other tyres' dynamic load
+        ratios (``dynamic_load_ratio_rear`` [-]).
 
     """
 
@@ -228,6 +230,11 @@ def ride_metrics(
         mean = {k: np.where(stable, v, np.nan) for k, v in mean.items()}
         weighted = {name: rms[name] for name in ("Wk", "Wd")}
     comfort = comfort_band(weighted["Wk"])
+    # Each tyre's dynamic load over its own static load.
+    ratios = {
+        load.replace("dynamic_tyre_load", "dynamic_load_ratio"): rms[load] / static
+        for load, static in model.static_loads.items()
+    }
     return RideMetrics(
         body_acceleration_rms=rms["body_acceleration"],
         weighted_body_acceleration_rms=weighted["Wk"],
@@ -236,14 +243,17 @@ def ride_metrics(
         suspension_deflection_rms=rms["suspension_deflection"],
         tyre_deflection_rms=rms["tyre_deflection"],
         dynamic_tyre_load_rms=rms["dynamic_tyre_load"],
-        dynamic_load_ratio=rms["dynamic_tyre_load"] / model.static_load,
+        dynamic_load_ratio=ratios.pop("dynamic_load_ratio"),
         absorber_force_rms=rms["absorber_force"],
         actuator_force_rms=rms["actuator_force"],
         mean_power_dissipated=sum(mean[k] for k in model.forms),
         mean_power_harvestable=mean.get("harvest", 0.0),
         stable=stable,
         method=method,
-        other_rms={k: v for k, v in rms.items() if k not in _FIXED and k not in ("Wk", "Wd")},
+        other_rms={
+            **{k: v for k, v in rms.items() if k not in _FIXED and k not in ("Wk", "Wd")},
+            **ratios,
+        },
     )
 
 

@@ -298,7 +298,7 @@ def build_ride(
         harvest_form=corner.harvest,
         vehicle=vehicle,
         label=label,
-        static_load=q.static_tyre_load,
+        static_loads={"dynamic_tyre_load": q.static_tyre_load},
         energy_weights=weights,
         open_loop=open_loop,
     )
