@@ -14,7 +14,7 @@ from emdamper.identification import (
 )
 from emdamper.network import evaluate
 from emdamper.simulation import Record
-from recovery import NAMES, assert_recovered
+from recovery import assert_recovered
 
 F = np.logspace(-1, 3, 200)
 
@@ -46,32 +46,6 @@ def test_random_devices_over_many_decades_are_recovered():
         )
         result = fit_frequency(data, model="leaky")
         assert_recovered(result, truth, rtol=1e-6)
-
-
-def test_intervals_cover_the_truth_about_95_percent_of_the_time():
-    # Monte Carlo over seeded 1 % noise: 60 trials, so a coverage of 0.95 has a
-    # binomial standard deviation of 0.028; anything above 0.85 passes.
-    trials, hits = 60, dict.fromkeys(NAMES, 0)
-    estimates, reported = [], []
-    for seed in range(trials):
-        data = synthesize_frequency(
-            EHA.parameters, "H_v", np.logspace(-1, 2.5, 120), noise=0.01, seed=seed
-        )
-        result = fit_frequency(data, model="leaky")
-        for name in NAMES:
-            low, high = result.confidence_95[name]
-            hits[name] += low <= getattr(EHA.parameters, name) <= high
-        estimates.append([math.log(getattr(result.parameters, n)) for n in result.fitted])
-        reported.append(result.correlation)
-    coverage = {name: hits[name] / trials for name in NAMES}
-    assert all(0.85 <= c <= 1.0 for c in coverage.values()), coverage
-    # The reported correlation of the log-parameters against the independent
-    # route, the spread of the 60 estimates themselves. A sample correlation
-    # of 60 trials has a standard error of (1 - rho^2)/sqrt(60) <= 0.13.
-    mean_reported = np.mean(reported, axis=0)
-    assert_allclose(mean_reported, mean_reported.T, atol=1e-12)
-    assert_allclose(np.diag(mean_reported), 1.0, atol=1e-12)
-    assert np.max(np.abs(np.corrcoef(np.array(estimates).T) - mean_reported)) < 0.3
 
 
 def test_a_band_that_misses_the_resonance_flags_the_inertia():

@@ -176,7 +176,10 @@ def records_to_frequency(records: Sequence[Record], settle: float = 0.5) -> Freq
     its last ``1 - settle`` of the samples (the steady state), a least-squares
     sine fit gives the phasors of the speed ``V`` and of the force ``F``, so
     ``H_v = -F/V``; the fit's residuals give the point's standard deviation,
-    ``|H| sqrt(2/N) sqrt((s_F/|F|)^2 + (s_V/|V|)^2)``.
+    ``|H| (2/sqrt(N)) sqrt((s_F/|F|)^2 + (s_V/|V|)^2)``: over ``N`` samples each
+    quadrature of a fitted phasor has the variance ``2 s^2 / N`` for noise
+    of RMS ``s``, so the phasor's complex error has ``E|dX|^2 = 4 s^2 / N``,
+    and the relative errors of ``F`` and ``V`` add in ``H = -F/V``.
 
     Parameters
     ----------
@@ -226,7 +229,7 @@ def records_to_frequency(records: Sequence[Record], settle: float = 0.5) -> Freq
         F, s_f = phasor(t[keep], np.asarray(record.force, dtype=float)[keep], omega)
         H = -F / V
         n = int(keep.sum())
-        sigma = abs(H) * math.sqrt(2.0 / n) * math.hypot(s_f / abs(F), s_v / abs(V))
+        sigma = abs(H) * (2.0 / math.sqrt(n)) * math.hypot(s_f / abs(F), s_v / abs(V))
         frequencies.append(frequency)
         values.append(H)
         sigmas.append(max(sigma, 1e-12 * abs(H)))
@@ -249,7 +252,9 @@ def record_spectra(record: Record, settle: float = 0.2) -> FrequencyData:
     50 % overlap, Hann window). Bins whose (multiple) coherence is below
     :data:`COHERENCE`, or where the speed's power is below :data:`EXCITED`
     of its peak, are dropped; the standard deviation of a kept bin is
-    ``|H| sqrt((1 - g^2) / (2 n g^2))`` for ``n`` averaged segments.
+    ``|H| sqrt((1 - g^2) / (n g^2))`` for ``n`` averaged segments (the
+    magnitude's and the phase's random errors together). It does not count
+    the leakage of a record's start from rest into its first segments.
 
     Parameters
     ----------
@@ -312,7 +317,9 @@ def record_spectra(record: Record, settle: float = 0.2) -> FrequencyData:
     g2 = np.minimum(coherence[good], 1.0 - 1e-12)
     # S_xf holds E[conj(x) f]: F = -H_v V + H_a F_a, so H[:, 0] = -H_v.
     response = -H[good, 0]
-    sigma = np.abs(response) * np.sqrt((1.0 - g2) / (2.0 * segments * g2))
+    # The magnitude's and the phase's normalised errors are each
+    # sqrt((1 - g^2) / (2 n g^2)) (Bendat and Piersol); the complex error adds both.
+    sigma = np.abs(response) * np.sqrt((1.0 - g2) / (segments * g2))
     return FrequencyData(
         f[good], response, "H_v", sigma=np.maximum(sigma, 1e-12 * np.abs(response))
     )
