@@ -117,3 +117,46 @@ def test_every_frequency_response_csv_has_one_layout(tmp_path, capsys):
     )
     rows = np.array([[float(x) for x in line.split(",")] for line in from_ride.splitlines()[1:]])
     assert np.array_equal(rows[:, 1] + 1j * rows[:, 2], ride)
+
+
+def _data_file(tmp_path):
+    path = tmp_path / "data.csv"
+    main(["synth", "rot", "--points", "30", "--output", str(path)])
+    return str(path)
+
+
+# Every option that writes a file, with a command that uses it.
+WRITERS = {
+    "response --output": lambda p, d: ["response", "rot", "--quantity", "H_v", "--output", p],
+    "bode --output": lambda p, d: ["bode", "rot", "--quantity", "H_a", "--output", p + ".svg"],
+    "simulate --output": lambda p, d: [
+        "simulate", "rot", "--sine", "0.01,2", "--duration", "0.1", "--dt", "1e-3",
+        "--output", p + ".csv",
+    ],
+    "ride --plot": lambda p, d: [
+        "ride", "rot", "--vehicle", "matlab", "--road-class", "C", "--speed", "20",
+        "--plot", p + ".svg",
+    ],
+    "transmissibility --output": lambda p, d: [
+        "transmissibility", "rot", "--vehicle", "matlab", "--quantity", "body_acceleration",
+        "--output", p,
+    ],
+    "fit --output": lambda p, d: ["fit", d, "--quantity", "H_v", "--output", p + ".toml"],
+    "fit --plot": lambda p, d: ["fit", d, "--quantity", "H_v", "--plot", p + ".svg"],
+    "synth --output": lambda p, d: ["synth", "rot", "--output", p + ".csv"],
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("option", sorted(WRITERS))
+def test_no_command_overwrites_a_file_without_force(option, tmp_path, capsys):
+    data = _data_file(tmp_path)
+    argv = WRITERS[option](str(tmp_path / "out"), data)
+    target = tmp_path / argv[-1].rsplit("/", 1)[-1]
+    target.write_text("keep me")
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "exists; use --force" in err
+    assert target.read_text() == "keep me"
+    assert main([*argv, "--force"]) == 0
+    assert target.read_text() != "keep me"
