@@ -30,7 +30,8 @@ def run(capsys, *argv):
 
 def test_features_json_contract(capsys):
     code, out, err = run(capsys, "features", "eha", "ROT", "--format", "json")
-    assert code == 0 and err == ""
+    assert code == 0
+    assert err == ""
     data = json.loads(out)
     assert list(data) == ["EHA", "ROT"]
     for name, device in (("EHA", EHA), ("ROT", ROT)):
@@ -48,18 +49,22 @@ def test_features_names_come_from_the_file_or_its_stem(capsys, tmp_path):
     stem = tmp_path / "my_stem.toml"
     stem.write_text("[parameters]\nm_eq=1\nc_eq=1\nc_1=inf\nc_m=1\nk_m=1e5\n")
     code, out, _ = run(capsys, "features", str(named), str(stem), "--format", "json")
-    assert code == 0 and list(json.loads(out)) == ["Prototype 7", "my_stem"]
+    assert code == 0
+    assert list(json.loads(out)) == ["Prototype 7", "my_stem"]
 
 
 @pytest.mark.parametrize("fmt", ["table", "markdown", "csv"])
 def test_features_text_formats(capsys, fmt):
     code, out, _ = run(capsys, "features", "eha", "rot", "--c-a", "3000", "--format", fmt)
-    assert code == 0 and "EHA" in out and "ROT" in out
+    assert code == 0
+    assert "EHA" in out
+    assert "ROT" in out
 
 
 def test_features_active_band_absent_is_null(capsys):
     code, out, _ = run(capsys, "features", "rot", "--format", "json")
-    assert code == 0 and json.loads(out)["ROT"]["active_band_start_hz"] is None
+    assert code == 0
+    assert json.loads(out)["ROT"]["active_band_start_hz"] is None
 
 
 def test_response_json_contract_is_H_v_itself(capsys):
@@ -82,7 +87,8 @@ def test_response_json_contract_is_H_v_itself(capsys):
     expected = ref.H_v(ref.jw(f), *ref.values(EHA.parameters))
     assert_allclose(np.array(data["real"]) + 1j * np.array(data["imag"]), expected, **ALGEBRAIC)
     assert_allclose(data["magnitude"], np.abs(expected), **ALGEBRAIC)
-    assert data["real"][0] > 0 and data["phase_deg"][0] == 0.0
+    assert data["real"][0] > 0
+    assert data["phase_deg"][0] == 0.0
 
 
 def test_response_csv_with_range_and_file_output(capsys, tmp_path):
@@ -104,36 +110,40 @@ def test_response_csv_with_range_and_file_output(capsys, tmp_path):
         "--output",
         str(out_file),
     )
-    assert code == 0 and out == ""
+    assert code == 0
+    assert out == ""
     lines = out_file.read_text().splitlines()
-    assert lines[0] == "frequency_hz,real,imag,magnitude,phase_deg" and len(lines) == 6
+    assert lines[0] == "frequency_hz,real,imag,magnitude,phase_deg"
+    assert len(lines) == 6
     first = [float(x) for x in lines[1].split(",")]
     expected = ref.c_t(ref.jw(1.0), 1000.0, *ref.values(ROT.parameters))
     assert_allclose(first[1] + 1j * first[2], expected, **ALGEBRAIC)
     code, _, err = run(capsys, "response", "rot", "--quantity", "H_a", "--output", str(out_file))
-    assert code == 2 and "--force" in err
-    assert (
-        out_file.read_text().splitlines()[0] == lines[0]
-        and len(out_file.read_text().splitlines()) == 6
-    )
+    assert code == 2
+    assert "--force" in err
+    assert out_file.read_text().splitlines()[0] == lines[0]
+    assert len(out_file.read_text().splitlines()) == 6
 
 
 def test_show_lumped_and_rotary(capsys, tmp_path):
     code, out, _ = run(capsys, "show", "rot")
-    assert code == 0 and "k_m" in out and "N/m" in out and "inf" in out
+    assert code == 0
+    assert "k_m" in out
+    assert "N/m" in out
+    assert "inf" in out
     path = tmp_path / "screw.toml"
     path.write_text(
         '[rotary]\nJ_out="2e-3 kg m^2"\nlead="20 mm"\nc_1=inf\nc_m=50\nk_m="200 kN/m"\n'
     )
     code, out, _ = run(capsys, "show", str(path))
-    assert (
-        code == 0 and "rotary inputs" in out and "derived lumped parameters" in out and "tau" in out
-    )
+    assert code == 0
+    assert "rotary inputs" in out
+    assert "derived lumped parameters" in out
+    assert "tau" in out
     code, out, _ = run(capsys, "show", str(path), "--format", "json")
     data = json.loads(out)
-    assert data["parameters"]["c_1"] == "inf" and math.isclose(
-        data["rotary"]["tau"], 0.02 / (2 * math.pi)
-    )
+    assert data["parameters"]["c_1"] == "inf"
+    assert math.isclose(data["rotary"]["tau"], 0.02 / (2 * math.pi))
 
 
 def test_bode_writes_an_image(capsys, tmp_path):
@@ -151,7 +161,8 @@ def test_bode_writes_an_image(capsys, tmp_path):
         "--output",
         str(target),
     )
-    assert code == 0 and err == ""
+    assert code == 0
+    assert err == ""
     assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -179,7 +190,9 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(
     code, out, err = run(capsys, *argv)
     assert code == 2
     assert out == ""
-    assert err.count("\n") == 1 and fragment in err and "Traceback" not in err
+    assert err.count("\n") == 1
+    assert fragment in err
+    assert "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
 
 
@@ -187,7 +200,9 @@ def test_bad_device_file_reports_the_key(capsys, tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text('[parameters]\nm_eq="5 N/m"\nc_eq=1\nc_1=inf\nc_m=1\nk_m=1\n')
     code, _, err = run(capsys, "features", str(path))
-    assert code == 2 and "parameters.m_eq" in err and "kg" in err
+    assert code == 2
+    assert "parameters.m_eq" in err
+    assert "kg" in err
 
 
 def test_module_and_console_script_entry_points(tmp_path):
@@ -197,11 +212,13 @@ def test_module_and_console_script_entry_points(tmp_path):
         text=True,
         check=False,
     )
-    assert result.returncode == 0 and "ROT" in json.loads(result.stdout)
+    assert result.returncode == 0
+    assert "ROT" in json.loads(result.stdout)
     bad = subprocess.run(
         [sys.executable, "-m", "emdamper", "features", "nope"],
         capture_output=True,
         text=True,
         check=False,
     )
-    assert bad.returncode == 2 and bad.stderr.count("\n") == 1
+    assert bad.returncode == 2
+    assert bad.stderr.count("\n") == 1

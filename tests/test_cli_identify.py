@@ -36,7 +36,8 @@ def test_synth_then_fit_round_trip(capsys, tmp_path):
     )
     assert code == 0
     result = json.loads(out)
-    assert JSON_KEYS <= set(result) and result["model"] == "rigid"
+    assert JSON_KEYS <= set(result)
+    assert result["model"] == "rigid"
     assert result["parameters"]["c_1"] == "inf"  # JSON has no infinity: c_1 of a rigid fit is "inf"
     assert_allclose(result["parameters"]["k_m"], ROT.parameters.k_m, rtol=1e-6)
     # The fitted file is accepted by every other command.
@@ -103,7 +104,9 @@ def test_fit_with_fixed_values_and_a_table(capsys, tmp_path):
         "--model",
         "leaky",
     )
-    assert code == 0 and "model: leaky" in out and "95 % interval" in out
+    assert code == 0
+    assert "model: leaky" in out
+    assert "95 % interval" in out
 
 
 def test_magnitude_phase_files_and_weights():
@@ -149,7 +152,10 @@ def test_malformed_measurements_name_the_line_and_column(text, match):
 def test_bad_fit_input_exits_2(capsys, tmp_path, monkeypatch, argv, fragment):
     monkeypatch.chdir(tmp_path)
     code, out, err = run(capsys, *argv)
-    assert code == 2 and out == "" and err.count("\n") == 1 and fragment in err
+    assert code == 2
+    assert out == ""
+    assert err.count("\n") == 1
+    assert fragment in err
     assert list(tmp_path.iterdir()) == []
 
 
@@ -173,14 +179,16 @@ def test_dyno_records_round_trip_through_the_cli(capsys, tmp_path):
         "--output",
         str(fitted),
     )
-    assert code == 0 and json.loads(out)["model"] == "leaky"
+    assert code == 0
+    assert json.loads(out)["model"] == "leaky"
     got = read_device(fitted).parameters
     for name in ("m_eq", "c_eq", "c_1", "c_m", "k_m"):
         assert_allclose(getattr(got, name), getattr(EHA.parameters, name), rtol=1e-2)
     # a second run refuses to write into the filled directory and leaves it as it was
     before = {f.name: f.read_bytes() for f in files}
     code, _, err = run(capsys, "synth", "rot", "--kind", "dyno", "--output", str(records))
-    assert code == 2 and "--force" in err
+    assert code == 2
+    assert "--force" in err
     assert {f.name: f.read_bytes() for f in sorted(records.glob("*.csv"))} == before
 
 
@@ -206,7 +214,8 @@ def test_fit_plot_shows_the_data_over_the_fitted_model(capsys, tmp_path):
     path.write_text(frequency_data_to_csv(data))
     plot = tmp_path / "fit.png"
     code, _, _ = run(capsys, "fit", str(path), "--quantity", "H_v", "--plot", str(plot))
-    assert code == 0 and plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert code == 0
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_a_broadband_record_takes_the_direct_route_through_the_cli(capsys, tmp_path):
@@ -234,7 +243,8 @@ def test_a_broadband_record_takes_the_direct_route_through_the_cli(capsys, tmp_p
         str(plot),
     )
     result = json.loads(out)
-    assert code == 0 and result["model"] == "rigid"
+    assert code == 0
+    assert result["model"] == "rigid"
     assert result["parameters"]["c_1"] == "inf"
     assert result["points"] == len(record.read_text().splitlines()) - 1
     got = read_device(fitted).parameters
@@ -243,7 +253,9 @@ def test_a_broadband_record_takes_the_direct_route_through_the_cli(capsys, tmp_p
     assert plot.read_text().lstrip().startswith("<?xml")
     # the frequency route is refused for a broadband record, naming the record
     code, _, err = run(capsys, "fit", str(record), "--quantity", "time", "--route", "frequency")
-    assert code == 2 and "record 0" in err and err.count("\n") == 1
+    assert code == 2
+    assert "record 0" in err
+    assert err.count("\n") == 1
 
 
 def test_fit_machine_reports_the_electrical_constants(capsys, tmp_path):
@@ -263,7 +275,8 @@ def test_fit_machine_reports_the_electrical_constants(capsys, tmp_path):
         capsys, "fit-machine", "rot", str(path), "--tau-m", "0.01", "--format", "json"
     )
     result = json.loads(out)
-    assert code == 0 and result["mode"] == "current"
+    assert code == 0
+    assert result["mode"] == "current"
     truth = {"K_f": 50.0, "K_e": 50.0, "R": 0.8, "L": 2e-3, "k_t": 0.5, "k_e": 0.5}
     for name, value in truth.items():
         assert_allclose(result["values"][name], value, rtol=1e-3, err_msg=name)
@@ -275,7 +288,12 @@ def test_fit_machine_reports_the_electrical_constants(capsys, tmp_path):
     spec = tmp_path / "machine.toml"
     spec.write_text(machine_to_toml(machine))
     code, out, _ = run(capsys, "fit-machine", "rot", str(path), "--machine", str(spec))
-    assert code == 0 and "k_t" in out and "N m/A" in out
+    assert code == 0
+    assert "k_t" in out
+    assert "N m/A" in out
     # a shunt fit without its resistance is one clear line and exit 2
     code, out, err = run(capsys, "fit-machine", "rot", str(path), "--mode", "shunt")
-    assert code == 2 and out == "" and "R_ext" in err and err.count("\n") == 1
+    assert code == 2
+    assert out == ""
+    assert "R_ext" in err
+    assert err.count("\n") == 1

@@ -44,7 +44,8 @@ def test_simulate_json_summary_matches_the_library(capsys):
         "--format",
         "json",
     )
-    assert code == 0 and err == ""
+    assert code == 0
+    assert err == ""
     data = json.loads(out)
     assert SUMMARY <= set(data)
     record = sine(0.02, 5.0, 1.0, 1e-4)
@@ -68,11 +69,14 @@ def test_simulate_from_a_csv_to_a_csv(capsys, tmp_path):
     code, out, _ = run(
         capsys, "simulate", "eha", "--input", str(record), "--hold", "zoh", "--output", str(output)
     )
-    assert code == 0 and "peak_force" in out
+    assert code == 0
+    assert "peak_force" in out
     lines = output.read_text().splitlines()
-    assert lines[0].startswith("time [s],F [N]") and len(lines) == 201
+    assert lines[0].startswith("time [s],F [N]")
+    assert len(lines) == 201
     code, _, err = run(capsys, "simulate", "eha", "--input", str(record), "--output", str(output))
-    assert code == 2 and "--force" in err
+    assert code == 2
+    assert "--force" in err
 
 
 def test_simulate_with_a_machine_and_limits(capsys, tmp_path):
@@ -96,7 +100,9 @@ def test_simulate_with_a_machine_and_limits(capsys, tmp_path):
         "json",
     )
     data = json.loads(out)
-    assert code == 0 and "energy_copper" in data and data["balance_residual"] < 1e-9
+    assert code == 0
+    assert "energy_copper" in data
+    assert data["balance_residual"] < 1e-9
     code, out, _ = run(
         capsys,
         "simulate",
@@ -115,7 +121,8 @@ def test_simulate_with_a_machine_and_limits(capsys, tmp_path):
         "json",
     )
     data = json.loads(out)
-    assert code == 0 and 0 < data["efficiency"] < 1
+    assert code == 0
+    assert 0 < data["efficiency"] < 1
     code, out, _ = run(
         capsys,
         "simulate",
@@ -135,7 +142,8 @@ def test_simulate_with_a_machine_and_limits(capsys, tmp_path):
         "--format",
         "json",
     )
-    assert code == 0 and json.loads(out)["balance_residual"] < 1e-9
+    assert code == 0
+    assert json.loads(out)["balance_residual"] < 1e-9
 
 
 def test_dyno_json_and_files(capsys, tmp_path):
@@ -173,7 +181,8 @@ def test_dyno_json_and_files(capsys, tmp_path):
     code, _, err = run(
         capsys, "dyno", "rot", "--amplitude", "0.01", "--frequencies", "1", "--output", str(target)
     )
-    assert code == 2 and "not empty" in err
+    assert code == 2
+    assert "not empty" in err
 
 
 @pytest.mark.parametrize(
@@ -242,8 +251,10 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(
 ):
     monkeypatch.chdir(tmp_path)
     code, out, err = run(capsys, *argv)
-    assert code == 2 and out == ""
-    assert err.count("\n") == 1 and fragment in err
+    assert code == 2
+    assert out == ""
+    assert err.count("\n") == 1
+    assert fragment in err
     assert list(tmp_path.iterdir()) == []
 
 
@@ -251,14 +262,16 @@ def test_malformed_csv_exits_2_naming_line_and_column(capsys, tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("time,velocity\n0,0.1\n0.001,oops\n")
     code, _, err = run(capsys, "simulate", "rot", "--input", str(bad))
-    assert code == 2 and "line 3, column velocity" in err
+    assert code == 2
+    assert "line 3, column velocity" in err
 
 
 def test_no_progress_output_when_not_a_terminal(capsys):
     code, _, err = run(
         capsys, "simulate", "rot", "--sine", "0.02,5", "--duration", "2", "--dt", "1e-5"
     )
-    assert code == 0 and err == ""
+    assert code == 0
+    assert err == ""
 
 
 def test_progress_bar_on_a_terminal(capsys, monkeypatch):
@@ -267,4 +280,6 @@ def test_progress_bar_on_a_terminal(capsys, monkeypatch):
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     code = main(["simulate", "rot", "--sine", "0.02,5", "--duration", "1", "--dt", "1e-4"])
     err = capsys.readouterr().err
-    assert code == 0 and "simulate: [" in err and "100%" in err
+    assert code == 0
+    assert "simulate: [" in err
+    assert "100%" in err

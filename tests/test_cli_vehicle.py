@@ -42,9 +42,11 @@ def test_ride_json_contract(capsys):
         "--format",
         "json",
     )
-    assert code == 0 and err == ""
+    assert code == 0
+    assert err == ""
     data = json.loads(out)
-    assert CONTRACT <= set(data) and data["stable"] is True
+    assert CONTRACT <= set(data)
+    assert data["stable"] is True
     expected = ride_metrics(
         build_ride(quarter_car("matlab"), ROT.parameters, Law("viscous", 1500.0)), "C", 20.0
     )
@@ -65,7 +67,8 @@ def test_ride_none_and_compare(capsys):
         "--format",
         "json",
     )
-    assert code == 0 and json.loads(out)["mean_power_harvestable"] == 0.0
+    assert code == 0
+    assert json.loads(out)["mean_power_harvestable"] == 0.0
     code, out, _ = run(
         capsys,
         "ride",
@@ -84,9 +87,8 @@ def test_ride_none_and_compare(capsys):
         "json",
     )
     data = json.loads(out)
-    assert list(data) == ["none", "ideal", "EHA", "ROT"] and all(
-        CONTRACT <= set(v) for v in data.values()
-    )
+    assert list(data) == ["none", "ideal", "EHA", "ROT"]
+    assert all(CONTRACT <= set(v) for v in data.values())
     code, out, _ = run(
         capsys,
         "ride",
@@ -100,7 +102,9 @@ def test_ride_none_and_compare(capsys):
         "--compare",
         "none,rot",
     )
-    assert code == 0 and "weighted_body_acceleration_rms" in out and "comfort" in out
+    assert code == 0
+    assert "weighted_body_acceleration_rms" in out
+    assert "comfort" in out
 
 
 def test_unstable_law_is_reported(capsys):
@@ -120,8 +124,12 @@ def test_unstable_law_is_reported(capsys):
         "json",
     )
     data = json.loads(out)
-    assert code == 0 and data["stable"] is False and data["body_acceleration_rms"] is None
-    assert "unstable" in err and "Hz" in err and data["unstable_modes"][0]["growth_rate"] > 0
+    assert code == 0
+    assert data["stable"] is False
+    assert data["body_acceleration_rms"] is None
+    assert "unstable" in err
+    assert "Hz" in err
+    assert data["unstable_modes"][0]["growth_rate"] > 0
 
 
 def test_transmissibility_json(capsys):
@@ -142,7 +150,8 @@ def test_transmissibility_json(capsys):
         "json",
     )
     data = json.loads(out)
-    assert code == 0 and {"frequency_hz", "real", "imag", "magnitude", "phase_deg"} <= set(data)
+    assert code == 0
+    assert {"frequency_hz", "real", "imag", "magnitude", "phase_deg"} <= set(data)
     from emdamper import EHA
 
     model = build_ride(quarter_car("matlab"), EHA.parameters, Law("viscous", 500.0))
@@ -156,7 +165,10 @@ def test_vehicle_file_with_units(tmp_path, capsys):
         'm_s = "400 kg"\nm_u = "40 kg"\nk_s = "20 kN/m"\nk_t = "200 kN/m"\nc_s = "1.2 kN s/m"\n'
     )
     car = load_vehicle(str(path))
-    assert car.name == "car" and car.k_s == 20e3 and car.c_s == 1200.0 and car.c_tyre == 0.0
+    assert car.name == "car"
+    assert car.k_s == 20e3
+    assert car.c_s == 1200.0
+    assert car.c_tyre == 0.0
     code, out, _ = run(
         capsys,
         "ride",
@@ -170,7 +182,8 @@ def test_vehicle_file_with_units(tmp_path, capsys):
         "--format",
         "json",
     )
-    assert code == 0 and json.loads(out)["stable"]
+    assert code == 0
+    assert json.loads(out)["stable"]
 
 
 @pytest.mark.parametrize(
@@ -226,7 +239,10 @@ def test_bad_vehicle_files(text, match):
 def test_bad_input_exits_2(capsys, tmp_path, monkeypatch, argv, fragment):
     monkeypatch.chdir(tmp_path)
     code, out, err = run(capsys, *argv)
-    assert code == 2 and out == "" and err.count("\n") == 1 and fragment in err
+    assert code == 2
+    assert out == ""
+    assert err.count("\n") == 1
+    assert fragment in err
     assert list(tmp_path.iterdir()) == []
 
 
@@ -247,7 +263,9 @@ def test_ride_on_a_half_car(capsys):
         "json",
     )
     data = json.loads(out)
-    assert code == 0 and CONTRACT <= set(data) and data["stable"]
+    assert code == 0
+    assert CONTRACT <= set(data)
+    assert data["stable"]
     assert {"pitch_acceleration", "suspension_deflection_rear"} <= set(data["other_rms"])
     code, out, _ = run(
         capsys,
@@ -265,7 +283,8 @@ def test_ride_on_a_half_car(capsys):
         "--format",
         "json",
     )
-    assert code == 0 and len(json.loads(out)["magnitude"]) == 2
+    assert code == 0
+    assert len(json.loads(out)["magnitude"]) == 2
 
 
 def test_compare_writes_the_bode_plots(capsys, tmp_path):
@@ -287,7 +306,8 @@ def test_compare_writes_the_bode_plots(capsys, tmp_path):
         "--plot",
         str(target),
     )
-    assert code == 0 and b"<svg" in target.read_bytes()[:400]
+    assert code == 0
+    assert b"<svg" in target.read_bytes()[:400]
     code, _, err = run(
         capsys,
         "ride",
@@ -303,7 +323,8 @@ def test_compare_writes_the_bode_plots(capsys, tmp_path):
         "--plot",
         str(target),
     )
-    assert code == 2 and "--force" in err
+    assert code == 2
+    assert "--force" in err
 
 
 def test_a_half_car_s_transmissibility_needs_the_speed_and_follows_it(capsys):

@@ -35,7 +35,8 @@ def test_markdown_and_table_have_a_row_per_feature_and_a_column_per_device():
     assert len(markdown) == 2 + len(comparison.rows())
     assert any(line.startswith("| resonance frequency | Hz |") for line in markdown)
     table = comparison.to_table().splitlines()
-    assert table[0].split()[:2] == ["feature", "unit"] and len(table) == 2 + len(comparison.rows())
+    assert table[0].split()[:2] == ["feature", "unit"]
+    assert len(table) == 2 + len(comparison.rows())
 
 
 def test_render_checks_format_and_names():

@@ -40,8 +40,10 @@ def test_a_driven_machine_gives_every_constant():
     for name, value in truth.items():
         assert relative(result.values[name], value) < 1e-3, name
         assert result.identifiable[name], name
-    assert result.units()["K_f"] == "N/A" and result.units()["k_e"] == "V s/rad"
-    assert result.residual_rms["force"] < 1e-3 and result.residual_rms["voltage"] < 1e-3
+    assert result.units()["K_f"] == "N/A"
+    assert result.units()["k_e"] == "V s/rad"
+    assert result.residual_rms["force"] < 1e-3
+    assert result.residual_rms["voltage"] < 1e-3
 
 
 def test_one_percent_noise_still_gives_the_constants_to_half_a_percent():

@@ -123,7 +123,8 @@ def test_no_grid_point_exceeds_the_exact_peak(p):
     else:
         # No interior peak: |H_a| never rises above its DC value.
         assert grid.max() <= feat.static_force_gain * (1 + 1e-9)
-        assert math.isnan(feat.resonance_frequency_hz) and math.isnan(feat.resonant_force_gain)
+        assert math.isnan(feat.resonance_frequency_hz)
+        assert math.isnan(feat.resonant_force_gain)
 
 
 def test_heavily_damped_device_reports_no_resonance():
@@ -188,7 +189,8 @@ def test_unbounded_band_without_compliance_loss():
     # c_m = 0: Re c_t |D|^2 is linear in omega^2 and can stay negative to infinity.
     p = Parameters(m_eq=5.0, c_eq=10.0, c_1=math.inf, c_m=0.0, k_m=1e5)
     feat = features(p, 2000.0)
-    assert feat.has_active_band and math.isinf(feat.active_band_end_hz)
+    assert feat.has_active_band
+    assert math.isinf(feat.active_band_end_hz)
     value = ref.c_t(ref.jw(feat.active_band_start_hz * 100), 2000.0, *ref.values(p))
     assert value.real < 0
 
@@ -241,4 +243,5 @@ def test_pole_zero_cancellation_has_no_spurious_peak():
     flat = np.abs(ref.H_v(ref.jw(np.logspace(-3, 5, 50)), *ref.values(p)))
     assert_allclose(flat, 100.0 / 11.0, rtol=1e-12)
     feat = features(p)
-    assert math.isnan(feat.resonant_impedance_gain) and math.isnan(feat.phase_at_resonance_deg)
+    assert math.isnan(feat.resonant_impedance_gain)
+    assert math.isnan(feat.phase_at_resonance_deg)

@@ -24,7 +24,8 @@ from tolerances import ALGEBRAIC
 def test_record_fields_and_units():
     f = frequency_grid(0.1, 1000.0, 50)
     r = response(EHA.parameters, "H_v", f)
-    assert r.frequency_hz.shape == (50,) and r.unit == "N s/m"
+    assert r.frequency_hz.shape == (50,)
+    assert r.unit == "N s/m"
     assert_allclose(r.response, ref.H_v(ref.jw(f), *ref.values(EHA.parameters)), **ALGEBRAIC)
     assert_allclose(r.magnitude, np.abs(r.response), **ALGEBRAIC)
     data = r.as_dict()
@@ -36,7 +37,8 @@ def test_force_per_speed_phase_is_on_the_minus_180_branch(p):
     f = np.logspace(-3, 5, 300)
     phase = response(p, "F/v", f).phase_deg
     # Passivity puts the phase of -H_v in [-270, -90]; at DC it is -180 when c_eq > 0.
-    assert np.all(phase >= -270 - 1e-9) and np.all(phase <= -90 + 1e-9)
+    assert np.all(phase >= -270 - 1e-9)
+    assert np.all(phase <= -90 + 1e-9)
     if p.c_eq > 0:
         assert_allclose(response(p, "F/v", [0.0]).phase_deg, -180.0, atol=1e-12)
     h_v_phase = response(p, "H_v", f).phase_deg

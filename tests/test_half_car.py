@@ -161,7 +161,9 @@ def test_half_car_files_and_checks(tmp_path):
         'k_sf = "28 kN/m"\nk_sr = 24e3\nk_tf = 2e5\nk_tr = 2e5\nc_sf = 1800\n'
     )
     car = vehicle_from_toml(text, "car")
-    assert isinstance(car, HalfCar) and car.k_sf == 28e3 and car.c_sr == 0.0
+    assert isinstance(car, HalfCar)
+    assert car.k_sf == 28e3
+    assert car.c_sr == 0.0
     with pytest.raises(InputError, match="missing key k_tr"):
         vehicle_from_toml(text.replace("k_tr = 2e5\n", ""), "car", "car.toml")
     with pytest.raises(InputError, match=r"I_y = -1\.0 kg m"):
@@ -179,7 +181,8 @@ def test_limited_machines_at_both_axles():
     car = half_car("passenger-half")
     model = build_half_ride(car, ROT.parameters, EHA.parameters, Law("skyhook", 2500.0))
     loop = model.open_loop
-    assert loop.suffixes == ("", "_rear") and loop.laws.shape == (2, model.A.shape[0])
+    assert loop.suffixes == ("", "_rear")
+    assert loop.laws.shape == (2, model.A.shape[0])
     # The open loop with both laws closed again is the loop itself, exactly.
     k = model.B.shape[1]
     assert_allclose(

@@ -54,7 +54,8 @@ def test_a_band_that_misses_the_resonance_flags_the_inertia():
     data = synthesize_frequency(EHA.parameters, "H_v", np.logspace(1.3, 3, 100), noise=0.01, seed=1)
     result = fit_frequency(data, model="leaky")
     assert features(EHA.parameters).natural_frequency_hz < 20
-    assert not result.identifiable["m_eq"] and not result.identifiable["k_m"]
+    assert not result.identifiable["m_eq"]
+    assert not result.identifiable["k_m"]
     assert (
         "outside the measured band" in result.reasons["m_eq"]
         or "factor 3" in result.reasons["m_eq"]
@@ -68,7 +69,8 @@ def test_joint_fit_of_several_quantities_and_gains():
         synthesize_frequency(EHA.parameters, "c_t", F, c_a=1000.0, closure="machine"),
     ]
     result = fit_frequency(sets)
-    assert result.model == "leaky" and result.points == 600
+    assert result.model == "leaky"
+    assert result.points == 600
     assert_recovered(result, EHA.parameters, rtol=1e-6)
 
 
@@ -88,11 +90,13 @@ def test_force_transfer_alone_has_no_absolute_scale():
 def test_fixed_parameters_bounds_and_weights():
     data = synthesize_frequency(ROT.parameters, "H_v", F, noise=0.005, seed=3)
     result = fit_frequency(data, model="rigid", fixed={"c_m": 50.0})
-    assert result.parameters.c_m == 50.0 and "c_m" not in result.fitted
+    assert result.parameters.c_m == 50.0
+    assert "c_m" not in result.fitted
     assert result.standard_errors["c_m"] == 0.0
     bounded = fit_frequency(data, model="rigid", bounds={"m_eq": (6.0, 10.0)})
     assert bounded.parameters.m_eq == pytest.approx(6.0, rel=1e-6)
-    assert not bounded.identifiable["m_eq"] and "bound" in bounded.reasons["m_eq"]
+    assert not bounded.identifiable["m_eq"]
+    assert "bound" in bounded.reasons["m_eq"]
     assert 0.4 < data.weights()[0] * abs(data.response[0]) * 0.005 < 2.5  # 1/sigma weighting
     rigid_by_value = fit_frequency(
         synthesize_frequency(ROT.parameters, "H_v", F), fixed={"c_1": math.inf}

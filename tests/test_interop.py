@@ -1,6 +1,8 @@
+# Test extras: a missing one fails here instead of skipping the module.
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from scipy import signal
 
 import reference as ref
 from emdamper import EHA, ROT, InputError, Parameters, transfer_function
@@ -14,8 +16,6 @@ from emdamper.interop import (
 )
 from emdamper.rational import Rational
 
-control = pytest.importorskip("control")
-signal = pytest.importorskip("scipy.signal")
 OMEGA = 2 * np.pi * np.logspace(-2, 3, 60)
 
 
@@ -23,7 +23,8 @@ OMEGA = 2 * np.pi * np.logspace(-2, 3, 60)
 def test_python_control_state_space_and_miso(device):
     p = device.parameters
     ss = to_control_state_space(p)
-    assert ss.input_labels == ["v", "F_a"] and ss.output_labels == ["F"]
+    assert ss.input_labels == ["v", "F_a"]
+    assert ss.output_labels == ["F"]
     assert ss.state_labels == ["delta", "v_eq"]
     response = ss.frequency_response(OMEGA).complex
     assert_allclose(response[0, 0], -ref.H_v(1j * OMEGA, *ref.values(p)), rtol=1e-10)

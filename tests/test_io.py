@@ -50,7 +50,8 @@ k_m = "2e5 N/m"
 
 def test_lumped_file_with_unit_strings():
     device = device_from_toml(LUMPED, "stem")
-    assert device.name == "ROT" and device.description == "the rotary prototype"
+    assert device.name == "ROT"
+    assert device.description == "the rotary prototype"
     assert device.parameters == ROT.parameters
 
 
@@ -59,7 +60,8 @@ def test_rotary_file_reduces_to_lumped_parameters():
     tau = 0.02 / (2 * math.pi)
     assert_allclose(device.parameters.m_eq, 2e-3 / tau**2 + 0.5, **ALGEBRAIC)
     assert_allclose(device.parameters.c_eq, 0.01 / tau**2, **ALGEBRAIC)
-    assert device.rotary is not None and device.rotary.tau == tau_from_ball_screw(0.02)
+    assert device.rotary is not None
+    assert device.rotary.tau == tau_from_ball_screw(0.02)
 
 
 @pytest.mark.parametrize(
@@ -134,7 +136,8 @@ def test_rotary_round_trip_is_exact(j_out, tau, c_1):
     )
     device = Device.from_rotary("r", rotary, "d")
     again = device_from_toml(device_to_toml(device), "x")
-    assert again == device and again.rotary == rotary
+    assert again == device
+    assert again.rotary == rotary
 
 
 def test_read_and_load(tmp_path):
@@ -223,4 +226,6 @@ def test_a_latin1_vehicle_file_is_one_line_and_exit_2(tmp_path, capsys):
     path.write_bytes('name = "Citro\xebn"\nm_s = 300\n'.encode("latin-1"))
     code = main(["ride", "rot", "--vehicle", str(path), "--road-class", "C", "--speed", "20"])
     err = capsys.readouterr().err
-    assert code == 2 and err.count("\n") == 1 and "is not UTF-8 text" in err
+    assert code == 2
+    assert err.count("\n") == 1
+    assert "is not UTF-8 text" in err

@@ -48,7 +48,8 @@ def test_a_bad_target_is_refused_before_the_work(command, target, tmp_path, caps
         (path / "keep.txt").write_text("keep me")
     code = main([*argv, str(path)])
     err = capsys.readouterr().err
-    assert code == 2 and err.count("\n") == 1
+    assert code == 2
+    assert err.count("\n") == 1
     expected = "exists and is not a directory" if target == "file" else "is not empty"
     assert expected in err
     assert (path.read_text() if target == "file" else (path / "keep.txt").read_text()) == "keep me"
@@ -111,7 +112,8 @@ def test_every_frequency_response_csv_has_one_layout(tmp_path, capsys):
     assert from_response == expected
     (tmp_path / "r.csv").write_text(from_response)
     back = read_frequency_data(tmp_path / "r.csv", "H_v")
-    assert np.array_equal(back.frequency_hz, f) and np.array_equal(back.response, exact)
+    assert np.array_equal(back.frequency_hz, f)
+    assert np.array_equal(back.response, exact)
     ride = transmissibility(
         build_ride(quarter_car("matlab"), EHA.parameters), "body_acceleration", f
     )

@@ -17,7 +17,9 @@ def test_valid_device_keeps_floats():
     p = Parameters(**GOOD)
     assert p.as_dict() == GOOD
     assert all(type(v) is float for v in p.as_dict().values())
-    assert p.is_rigid and p.inverse_c_1 == 0.0 and p.shape == ()
+    assert p.is_rigid
+    assert p.inverse_c_1 == 0.0
+    assert p.shape == ()
 
 
 def test_keyword_only_and_frozen():
@@ -63,12 +65,14 @@ def test_each_rule_names_field_value_unit_and_range(name, value):
 
 def test_zero_is_allowed_for_the_dampings():
     p = Parameters(**with_value("c_eq", 0.0) | {"c_m": 0.0})
-    assert p.c_eq == 0.0 and p.c_m == 0.0
+    assert p.c_eq == 0.0
+    assert p.c_m == 0.0
 
 
 def test_integers_and_numpy_scalars_are_accepted():
     p = Parameters(m_eq=np.float32(2.0), c_eq=np.int64(3), c_1=10, c_m=0, k_m=100)
-    assert p.m_eq == 2.0 and type(p.c_eq) is float
+    assert p.m_eq == 2.0
+    assert type(p.c_eq) is float
 
 
 def test_arrays_are_validated_elementwise_and_read_only():

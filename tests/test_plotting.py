@@ -5,9 +5,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+import emdamper.plotting as plotting
 from emdamper import EHA, ROT, frequency_grid, response
-
-plotting = pytest.importorskip("emdamper.plotting")
 
 
 def curves(quantity="F/v"):
@@ -22,8 +21,10 @@ def test_bode_returns_handles_with_units_and_data():
     assert_allclose(magnitude.get_ydata(), curves()[1].magnitude)
     assert_allclose(phase.get_ydata(), curves()[1].phase_deg)
     assert "[N s/m]" in plot.magnitude_axes.get_ylabel()
-    assert "[deg]" in plot.phase_axes.get_ylabel() and "[Hz]" in plot.phase_axes.get_xlabel()
-    assert plot.magnitude_axes.get_xscale() == "log" and plot.magnitude_axes.get_yscale() == "log"
+    assert "[deg]" in plot.phase_axes.get_ylabel()
+    assert "[Hz]" in plot.phase_axes.get_xlabel()
+    assert plot.magnitude_axes.get_xscale() == "log"
+    assert plot.magnitude_axes.get_yscale() == "log"
     assert [t.get_text() for t in plot.magnitude_axes.get_legend().get_texts()] == ["EHA", "ROT"]
 
 
@@ -33,7 +34,8 @@ def test_bode_draws_into_given_axes():
     figure = Figure()
     axes = figure.subplots(2, 1)
     plot = plotting.bode(curves("H_a"), ["a", "b"], title="mine", axes=tuple(axes))
-    assert plot.figure is figure and plot.magnitude_axes.get_title() == "mine"
+    assert plot.figure is figure
+    assert plot.magnitude_axes.get_title() == "mine"
 
 
 def test_rendering_and_argument_checks():
@@ -68,7 +70,8 @@ def test_time_histories_of_a_ride_run():
     figure = plotting.time_histories(
         run.time, {n: run.signals[n] for n in names}, {"body_acceleration": "m/s^2"}, "bump"
     )
-    assert len(figure.axes) == 3 and "[m/s^2]" in figure.axes[0].get_ylabel()
+    assert len(figure.axes) == 3
+    assert "[m/s^2]" in figure.axes[0].get_ylabel()
     assert plotting.figure_bytes(figure, "png")[:4] == b"\x89PNG"
 
 

@@ -21,7 +21,8 @@ def test_preset_values_are_the_model_table():
         "c_m": 50.0,
         "k_m": 2e5,
     }
-    assert "identified" in EHA.description and "identified" in ROT.description
+    assert "identified" in EHA.description
+    assert "identified" in ROT.description
 
 
 @pytest.mark.parametrize("name", ["eha", "EHA", "Eha", "rot", "ROT", "rOt"])

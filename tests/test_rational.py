@@ -1,5 +1,5 @@
 import numpy as np
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
@@ -16,8 +16,7 @@ def sorted_real(roots):
 def test_roots_of_polynomials_built_from_known_real_roots(roots, scale):
     roots = np.array(roots)
     # Skip near-multiple roots, whose conditioning limits any method.
-    if len(roots) > 1 and np.min(np.diff(np.sort(roots))) < 1e-2:
-        return
+    assume(len(roots) == 1 or np.min(np.diff(np.sort(roots))) >= 1e-2)
     coefficients = scale * np.poly(roots)
     padded = np.concatenate([np.zeros(4 - coefficients.size), coefficients])
     found = sorted_real(real_roots(padded))
@@ -40,8 +39,8 @@ def test_complex_roots_are_nan_and_batches_work():
 def test_cubic_roots_many_decades_apart_keep_relative_accuracy(exponents, signs, scale):
     roots = np.array([s * 10.0**e for s, e in zip(signs, exponents, strict=True)])
     ratios = np.abs(roots[:, None] / roots[None, :])
-    if np.any((ratios > 1 / 1.5) & (ratios < 1.5) & ~np.eye(3, dtype=bool)):
-        return  # near-multiple roots are ill-conditioned for any method
+    # Near-multiple roots are ill-conditioned for any method.
+    assume(not np.any((ratios > 1 / 1.5) & (ratios < 1.5) & ~np.eye(3, dtype=bool)))
     coefficients = scale * np.poly(roots)
     found = sorted_real(real_roots(coefficients))
     assert found.size == 3

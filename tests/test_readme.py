@@ -26,7 +26,8 @@ def test_setup_block_has_the_two_commands():
     commands = re.search(r"```\n(.*?)```", after, flags=re.S).group(1).strip().splitlines()
     assert len(commands) == 2
     assert commands[0].endswith("emdamper report")
-    assert "[test]" in commands[1] and commands[1].endswith("pytest")
+    assert "[test]" in commands[1]
+    assert commands[1].endswith("pytest")
 
 
 def test_cli_examples_run(tmp_path, monkeypatch, capsys):

@@ -65,7 +65,8 @@ def test_simulation_csv_has_units_and_reads_back():
     run = simulate(ROT.parameters, record.time, velocity=record.velocity, c_a=500.0)
     text = simulation_to_csv(run)
     header = text.splitlines()[0].split(",")
-    assert header[:3] == ["time [s]", "F [N]", "F_a [N]"] and "energy_suspension [J]" in header
+    assert header[:3] == ["time [s]", "F [N]", "F_a [N]"]
+    assert "energy_suspension [J]" in header
     assert "balance_residual [J]" in header
     back = record_from_csv(text)  # the output is itself a valid input record
     assert_allclose(back.velocity, record.velocity, rtol=1e-15)
@@ -119,7 +120,8 @@ def test_a_written_record_reads_back_with_its_force_column():
     again = record_from_csv(record_to_csv(record))
     for name in ("time", "velocity", "force"):
         assert_allclose(getattr(again, name), getattr(record, name), rtol=0, atol=0)
-    assert again.actuator_force is None and again.displacement is None
+    assert again.actuator_force is None
+    assert again.displacement is None
 
 
 # A Record validates itself on construction, so every consumer (simulate_ride,
@@ -161,8 +163,10 @@ def test_a_record_holds_float_arrays_and_knows_its_step():
     from emdamper.simulation import Record
 
     record = Record([0, 1, 2, 3], [1, 2, 3, 4], force=[0, 0, 1, 1])
-    assert record.time.dtype == float and record.force.dtype == float
-    assert record.step == 1.0 and record.samples == 4
+    assert record.time.dtype == float
+    assert record.force.dtype == float
+    assert record.step == 1.0
+    assert record.samples == 4
 
 
 def test_consumers_meet_the_record_s_own_check():

@@ -20,7 +20,8 @@ def report_dir(tmp_path_factory):
 def test_report_writes_figures_tables_parameters_and_page(report_dir):
     names = {p.name for p in report_dir.iterdir()}
     for stem in FIGURES:
-        assert f"{stem}.png" in names and f"{stem}.svg" in names
+        assert f"{stem}.png" in names
+        assert f"{stem}.svg" in names
         assert (report_dir / f"{stem}.png").read_bytes()[:4] == b"\x89PNG"
         assert b"<svg" in (report_dir / f"{stem}.svg").read_bytes()[:500]
     assert {"features.md", "features.csv", "features.json", "index.html"} <= names
@@ -34,8 +35,10 @@ def test_report_writes_figures_tables_parameters_and_page(report_dir):
 def test_index_is_self_contained(report_dir):
     page = (report_dir / "index.html").read_text()
     assert page.count("data:image/png;base64,") == 4
-    assert "<table>" in page and "resonance frequency" in page
-    assert "http://" not in page and "https://" not in page
+    assert "<table>" in page
+    assert "resonance frequency" in page
+    assert "http://" not in page
+    assert "https://" not in page
 
 
 def test_report_refuses_a_non_empty_directory(report_dir, capsys):
@@ -48,7 +51,8 @@ def test_report_refuses_a_non_empty_directory(report_dir, capsys):
 def test_report_force_rewrites(report_dir, capsys):
     assert main(["report", "--output", str(report_dir), "--force"]) == 0
     out = capsys.readouterr().out
-    assert "resonance frequency" in out and "report written" in out
+    assert "resonance frequency" in out
+    assert "report written" in out
 
 
 def test_progress_callback_reports_every_figure():

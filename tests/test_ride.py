@@ -97,7 +97,8 @@ def test_metrics_scale_with_roughness_and_speed():
     assert_allclose(d.mean_power_dissipated, 4 * c.mean_power_dissipated, rtol=1e-12)
     fast = ride_metrics(model, "C", 80.0)
     assert_allclose(fast.suspension_deflection_rms, 2 * c.suspension_deflection_rms, rtol=1e-12)
-    assert 0 < c.dynamic_load_ratio < 1 and c.comfort
+    assert 0 < c.dynamic_load_ratio < 1
+    assert c.comfort
 
 
 def test_a_destabilising_law_is_reported_with_its_mode():
@@ -107,14 +108,13 @@ def test_a_destabilising_law_is_reported_with_its_mode():
     band = features(ROT.parameters, 3000.0)
     model = build_ride(CAR, ROT.parameters, Law("viscous", 3000.0))
     modes = model.unstable_modes()
-    assert len(modes) == 1 and modes[0]["growth_rate"] > 0
+    assert len(modes) == 1
+    assert modes[0]["growth_rate"] > 0
     assert band.active_band_start_hz < modes[0]["frequency_hz"] < band.active_band_end_hz
     metrics = ride_metrics(model, "C", 20.0)
-    assert (
-        not metrics.stable
-        and math.isnan(metrics.body_acceleration_rms)
-        and metrics.unstable_modes == modes
-    )
+    assert not metrics.stable
+    assert math.isnan(metrics.body_acceleration_rms)
+    assert metrics.unstable_modes == modes
     assert build_ride(CAR, "ideal", Law("viscous", 3000.0)).unstable_modes() == []
     assert build_ride(CAR, ROT.parameters, Law("viscous", 3000.0, "machine")).unstable_modes() == []
 
@@ -256,7 +256,8 @@ def test_mode_estimates_of_the_quarter_car():
     M = np.diag([q.m_s, q.m_u])
     exact = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * np.pi)
     assert_allclose([q.body_frequency_hz, q.wheel_frequency_hz], exact, rtol=3e-2)
-    assert 1.0 < q.body_frequency_hz < 1.5 and 9.0 < q.wheel_frequency_hz < 15.0
+    assert 1.0 < q.body_frequency_hz < 1.5
+    assert 9.0 < q.wheel_frequency_hz < 15.0
 
 
 @pytest.mark.parametrize("mode", ["current", "shunt"])
@@ -442,7 +443,8 @@ def test_the_compiled_covariance_of_dense_random_loops():
             C_big = np.concatenate([Df[0, 0] * c[k], Cf[0]])
             full = solve_continuous_lyapunov(big, -0.7 * np.outer(B_big, B_big))
             assert_allclose(weighted[k, 0], C_big @ full @ C_big, rtol=1e-7)
-        assert np.all(np.isnan(P[~stable])) and np.all(np.isnan(weighted[~stable]))
+        assert np.all(np.isnan(P[~stable]))
+        assert np.all(np.isnan(weighted[~stable]))
 
 
 def test_indexing_a_batch_gives_the_single_design():
@@ -480,7 +482,8 @@ def test_a_batch_on_a_road_of_any_waviness(monkeypatch):
     law = Law("skyhook", 1500.0)
     model = build_ride(vehicles, devices, law)
     batch = ride_metrics(model, "C", 20.0, w=2.5)
-    assert batch.method == "spectral" and batch.body_acceleration_rms.shape == (2, 3)
+    assert batch.method == "spectral"
+    assert batch.body_acceleration_rms.shape == (2, 3)
     monkeypatch.setattr(ride_metrics_module, "_SPECTRAL_BUDGET", 1.0)
     taken = ride_metrics(model, "C", 20.0, w=2.5)
     for index in np.ndindex(2, 3):

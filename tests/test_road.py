@@ -25,7 +25,8 @@ def test_class_values_and_bounds():
     for k, letter in enumerate("ABCDEFGH"):
         low, mean, high = class_roughness(letter)
         assert_allclose(mean, 16e-6 * 4**k, **ALGEBRAIC)
-        assert high == 2 * mean and (low == 0.0 if letter == "A" else low == mean / 2)
+        assert high == 2 * mean
+        assert low == 0.0 if letter == "A" else low == mean / 2
     assert class_roughness("c") == class_roughness("C")
     with pytest.raises(InputError, match="road class 'Z'"):
         class_roughness("Z")
@@ -87,4 +88,5 @@ def test_events():
     assert_allclose(integral, b.displacement, rtol=0, atol=1e-6)
     assert_allclose(pothole(0.03, 0.4, 10.0, 1.0, 1e-4).displacement.min(), -0.03, rtol=1e-6)
     s = road_step(0.02, 0.1, 10.0, 1.0, 1e-4)
-    assert s.displacement[-1] == pytest.approx(0.02) and s.displacement[0] == 0.0
+    assert s.displacement[-1] == pytest.approx(0.02)
+    assert s.displacement[0] == 0.0

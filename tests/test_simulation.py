@@ -237,7 +237,8 @@ def test_current_loop_tends_to_the_ideal_source():
         run = simulate(p, t, velocity=v, c_a=1000.0, machine=machine, mode="current")
         errors.append(np.max(np.abs(run.signals["F"] - ideal)))
         summary = run.summary()
-        assert summary["balance_residual"] < 1e-9 and summary["energy_copper"] > 0
+        assert summary["balance_residual"] < 1e-9
+        assert summary["energy_copper"] > 0
     assert errors[1] < errors[0] / 5
 
 
@@ -264,7 +265,8 @@ def test_nonlinear_engine_converges_at_second_order():
     for dt in (4e-4, 2e-4, 1e-4):
         stride = round(dt / (1e-4 / 16))
         errors.append(np.max(np.abs(nonlinear_run(dt, limits).signals["F"] - reference[::stride])))
-    assert errors[0] / errors[1] > 3 and errors[1] / errors[2] > 3
+    assert errors[0] / errors[1] > 3
+    assert errors[1] / errors[2] > 3
 
 
 def test_limits_hold_and_energy_still_balances():

@@ -1,15 +1,15 @@
 import math
 
 import numpy as np
-import pytest
+
+# A test extra: a missing one fails here instead of skipping the module.
+import sympy
 from hypothesis import given, settings
 from numpy.testing import assert_allclose
 
 from emdamper import evaluate
+from emdamper.symbolic import derive
 from strategies import log_uniform, parameters
-
-sympy = pytest.importorskip("sympy")
-from emdamper.symbolic import derive  # noqa: E402
 
 DERIVATION = derive()
 

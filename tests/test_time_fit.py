@@ -90,9 +90,11 @@ def test_record_spectra_agree_with_the_exact_impedance():
     # edge, where leakage counts), 2 % in between (leakage of each
     # segment's transient, even without noise).
     inner = (data.frequency_hz > 1.0) & (data.frequency_hz < 100.0)
-    assert np.max(error[inner]) < 2e-2 and np.max(error) < 4e-2
+    assert np.max(error[inner]) < 2e-2
+    assert np.max(error) < 4e-2
     # Only the excited band 0.3 to 200 Hz is kept.
-    assert data.frequency_hz.min() < 1.0 and 190.0 < data.frequency_hz.max() <= 201.0
+    assert data.frequency_hz.min() < 1.0
+    assert 190.0 < data.frequency_hz.max() <= 201.0
 
 
 def test_sinusoidal_records_take_the_frequency_route_unless_asked():
