@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from emdamper import EHA, ROT, InputError, evaluate
+from emdamper import EHA, ROT, InputError, Parameters, evaluate
 from emdamper.machine import Machine, shunted_impedance
 from emdamper.simulation import Limits, dyno, sinusoidal_power
 
@@ -57,7 +57,12 @@ def test_frequency_domain_powers_match_the_dyno():
 def test_dyno_with_a_force_limit_settles_and_respects_it():
     result = dyno(ROT.parameters, 0.02, [2.0, 5.0], c_a=3000.0, limits=Limits(force=150.0))
     assert np.all(result.cycles > 1)
+    for loop in result.loops:
+        # The machine's force stays within the limit, and reaches it.
+        assert np.max(np.abs(loop["actuator_force"])) <= 150.0 * (1 + 1e-12)
+        assert np.max(np.abs(loop["actuator_force"])) == pytest.approx(150.0, rel=1e-3)
     unlimited = dyno(ROT.parameters, 0.02, [2.0, 5.0], c_a=3000.0)
+    assert np.max(np.abs(unlimited.loops[0]["actuator_force"])) > 150.0
     assert np.all(result.energy_per_cycle < unlimited.energy_per_cycle)
 
 
@@ -99,3 +104,36 @@ def test_bad_dyno_arguments(kwargs, match):
     arguments = {"amplitude": 0.01, "frequencies_hz": [1.0], **kwargs}
     with pytest.raises(InputError, match=match):
         dyno(ROT.parameters, **arguments)
+
+
+def test_the_peak_force_and_energy_are_exact_by_default_over_random_devices():
+    # Lightly damped, stiff devices whose compliance mode the sampled cycle
+    # cannot resolve: the table is still the exact steady state, |c_t| X omega
+    # and pi omega X^2 Re c_t (the network's closed form), to 1e-6.
+    rng = np.random.default_rng(7)
+    for _ in range(25):
+        p = Parameters(
+            m_eq=10 ** rng.uniform(-1, 2),
+            c_eq=10 ** rng.uniform(0, 3),
+            c_1=math.inf if rng.random() < 0.5 else 10 ** rng.uniform(3, 5),
+            c_m=10 ** rng.uniform(-1, 1),
+            k_m=10 ** rng.uniform(5, 9),
+        )
+        c_a = rng.uniform(0, 3000)
+        result = dyno(p, 0.01, FREQUENCIES, c_a=c_a)
+        omega = 2 * np.pi * np.array(FREQUENCIES)
+        ct = evaluate(p, "c_t", 1j * omega, c_a)
+        assert_allclose(result.peak_force, np.abs(ct) * 0.01 * omega, rtol=1e-6)
+        assert_allclose(result.energy_per_cycle, np.pi * omega * 0.01**2 * ct.real, rtol=1e-6)
+
+
+def test_the_loop_is_the_steady_state_in_phase():
+    # F = -Re(c_t X omega e^{j omega t}) for x = X sin(omega t), sample by sample.
+    p = EHA.parameters
+    result = dyno(p, 0.01, [2.0], c_a=1000.0)
+    loop = result.loops[0]
+    omega = 2 * np.pi * 2.0
+    ct = complex(evaluate(p, "c_t", 1j * omega, 1000.0))
+    expected = -np.real(ct * 0.01 * omega * np.exp(1j * omega * loop["time"]))
+    assert_allclose(loop["force"], expected, rtol=0, atol=1e-9 * abs(ct) * 0.01 * omega)
+    assert_allclose(loop["velocity"], 0.01 * omega * np.cos(omega * loop["time"]), rtol=1e-12)

@@ -5,19 +5,22 @@ free end (``X`` is half the stroke) at a list of frequencies and records the
 force-displacement and force-velocity loops, the energy dissipated per cycle
 and the peak force against the peak velocity.
 
-Each frequency is simulated in the time domain (:func:`emdamper.simulation.simulate`)
-from the periodic steady state of the linear plant, found from its resolvent
-``(j omega I - A)^-1 B``: a linear run is periodic from its first cycle, and
-with force, power or friction limits the run goes on cycle after cycle until
-the energy per cycle settles. In the linear steady state the energy per cycle
-is ``pi omega X^2 Re c_t(j omega)`` (:func:`sinusoidal_power` gives it, and
-the mean powers, directly in the frequency domain).
+A linear device's steady state is exact: the plant's resolvent
+``(j omega I - A)^-1 B`` gives the phasors of every state and force (any
+machine mode included), so the table is exact whatever the sampling of the
+loop: the peak force ``|F_hat|`` and the energy per cycle, which for the
+ideal machine is ``pi omega X^2 Re c_t(j omega)`` (:func:`sinusoidal_power`
+gives it and the mean powers). With force, power or friction limits the
+time-stepping engine (:func:`emdamper.simulation.absorber.simulate`) runs
+cycle after cycle from that linear steady state until the energy per cycle
+settles; the peak is then the sampled cycle's.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -28,7 +31,7 @@ from emdamper.network import Closure, evaluate
 from emdamper.parameters import Parameters, validate_value
 from emdamper.simulation.absorber import simulate
 from emdamper.simulation.engine import Limits
-from emdamper.simulation.plant import build_plant
+from emdamper.simulation.plant import Plant, build_plant
 
 __all__ = ["DynoResult", "SinusoidalPower", "dyno", "sinusoidal_power"]
 
@@ -48,7 +51,7 @@ class DynoResult:
     loops : list of dict
         Per frequency, one steady cycle: ``time`` [s], ``displacement`` [m],
         ``velocity`` [m/s], ``force`` [N] (the force on the suspension,
-        ``F``).
+        ``F``) and ``actuator_force`` [N] (the machine's, ``F_a``).
     amplitude : float
         Displacement amplitude [m].
 
@@ -89,22 +92,75 @@ class DynoResult:
         ]
 
 
-def _steady_state(
+def _steady_state(plant: Plant, omega: float, amplitude: float) -> Array:
+    """The plant's periodic state for ``v = X omega cos(omega t)``: its complex phasor.
+
+    ``x(t) = Re(x_hat e^{j omega t})`` with ``x_hat = (j omega I - A)^-1 B e_v X omega``.
+    """
+    n = plant.n_states
+    return np.asarray(
+        np.linalg.solve(1j * omega * np.eye(n) - plant.A, plant.B[..., 0] * amplitude * omega)
+    )
+
+
+def _output_phasor(plant: Plant, name: str, state: Array, speed: float) -> complex:
+    """An output's phasor from the state's and the speed's (``F_in = F_f = 0``)."""
+    C, D = plant.output(name)
+    return complex(C @ state + D[0] * speed)
+
+
+def _exact_cycle(
+    plant: Plant, omega: float, amplitude: float, t: Array
+) -> tuple[float, float, dict[str, Array]]:
+    """Peak force [N], energy per cycle [J] and the loop of a linear device's steady state.
+
+    ``F_hat`` is the force's phasor: the peak is ``|F_hat|`` and the energy
+    the suspension puts in over a cycle ``pi X Re(-F_hat)`` (``v`` in phase
+    with the cosine, of amplitude ``X omega``), exactly, whatever the
+    sampling of the loop.
+    """
+    speed = amplitude * omega
+    state = _steady_state(plant, omega, amplitude)
+    turn = np.exp(1j * omega * t)
+    force = _output_phasor(plant, "F", state, speed)
+    actuator = _output_phasor(plant, "F_a", state, speed)
+    loop = {
+        "force": np.real(force * turn),
+        "actuator_force": np.real(actuator * turn),
+    }
+    return abs(force), math.pi * amplitude * (-force.real), loop
+
+
+def _settled_cycle(
     params: Parameters,
-    c_a: float,
-    closure: Closure,
-    machine: Machine | None,
-    mode: str,
-    R_ext: float | None,
+    plant: Plant,
+    settings: dict[str, Any],
     omega: float,
     amplitude: float,
-) -> Array:
-    # The plant's periodic response to v = X omega cos(omega t): the state
-    # phasor (j omega I - A)^-1 B e_v X omega, taken at t = 0.
-    plant = build_plant(params, c_a, closure, machine, mode, True, R_ext)
-    n = plant.n_states
-    phasor = np.linalg.solve(1j * omega * np.eye(n) - plant.A, plant.B[..., 0] * amplitude * omega)
-    return np.asarray(phasor.real, dtype=float)
+    samples_per_cycle: int,
+    max_cycles: int,
+    tolerance: float,
+) -> tuple[float, float, int, Array, dict[str, Array]]:
+    """A limited device's cycle, simulated from the linear steady state until it settles."""
+    period = 2.0 * math.pi / omega
+    dt = period / samples_per_cycle
+    x0 = np.real(_steady_state(plant, omega, amplitude))  # a close start
+    energy_previous = math.nan
+    for cycles in range(1, max_cycles + 1):
+        t = np.arange(samples_per_cycle + 1, dtype=np.float64) * dt + (cycles - 1) * period
+        run = simulate(
+            params, t, velocity=amplitude * omega * np.cos(omega * t), initial_state=x0, **settings
+        )
+        energy = float(run.energy["suspension"][-1])
+        x0 = _final_state(run, settings["mode"])
+        if abs(energy - energy_previous) <= tolerance * abs(energy):
+            loop = {"force": run.signals["F"], "actuator_force": run.signals["F_a"]}
+            return float(np.max(np.abs(loop["force"]))), energy, cycles, t, loop
+        energy_previous = energy
+    raise InputError(
+        f"the limited dyno run at {omega / (2 * math.pi):g} Hz did not settle "
+        f"within {max_cycles} cycles"
+    )
 
 
 def dyno(
@@ -173,46 +229,33 @@ def dyno(
     if samples_per_cycle < 16:
         raise InputError(f"samples_per_cycle = {samples_per_cycle!r} is too few: use at least 16")
     nonlinear = limits is not None and limits.active
+    plant = build_plant(params, c_a, closure, machine, mode, True, R_ext)
+    settings = {
+        "c_a": c_a,
+        "closure": closure,
+        "machine": machine,
+        "mode": mode,
+        "R_ext": R_ext,
+        "limits": limits,
+    }
     rows: list[tuple[float, float, float, int, dict[str, Array]]] = []
     for frequency in f:
         omega = 2.0 * math.pi * frequency
-        period = 1.0 / frequency
-        dt = period / samples_per_cycle
-        # The linear steady state: exact without limits, a close start with them.
-        x0 = _steady_state(params, c_a, closure, machine, mode, R_ext, omega, amplitude)
-        energy_previous = math.nan
-        for cycles in range(1, (max_cycles if nonlinear else 1) + 1):
-            t = np.arange(samples_per_cycle + 1) * dt + (cycles - 1) * period
-            run = simulate(
-                params,
-                t,
-                velocity=amplitude * omega * np.cos(omega * t),
-                c_a=c_a,
-                closure=closure,
-                machine=machine,
-                mode=mode,
-                R_ext=R_ext,
-                limits=limits,
-                initial_state=x0,
+        t = np.arange(samples_per_cycle + 1) / (frequency * samples_per_cycle)
+        cycles = 1
+        if nonlinear:
+            peak, energy, cycles, t, forces = _settled_cycle(
+                params, plant, settings, omega, amplitude, samples_per_cycle, max_cycles, tolerance
             )
-            energy = float(run.energy["suspension"][-1])
-            x0 = _final_state(run, mode)
-            if not nonlinear or abs(energy - energy_previous) <= tolerance * abs(energy):
-                break
-            energy_previous = energy
         else:
-            raise InputError(
-                f"the limited dyno run at {frequency:g} Hz did not settle "
-                f"within {max_cycles} cycles"
-            )
-        force = run.signals["F"]
+            peak, energy, forces = _exact_cycle(plant, omega, amplitude, t)
         loop = {
             "time": t - t[0],
             "displacement": amplitude * np.sin(omega * t),
             "velocity": amplitude * omega * np.cos(omega * t),
-            "force": force,
+            **forces,
         }
-        rows.append((amplitude * omega, float(np.max(np.abs(force))), energy, cycles, loop))
+        rows.append((amplitude * omega, peak, energy, cycles, loop))
     return DynoResult(
         frequency_hz=f,
         peak_velocity=np.array([r[0] for r in rows]),
