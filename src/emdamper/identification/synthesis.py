@@ -2,8 +2,8 @@
 
 * :func:`synthesize_frequency` — frequency-response samples with a complex
   relative error;
-* :func:`synthesize_dyno` — damper-dynamometer records from the
-  time-stepping engine;
+* :func:`synthesize_dyno` — damper-dynamometer records of the device's
+  exact steady state;
 * :func:`synthesize_record` — the device driven by any motion (a sweep,
   noise, a road), optionally with its machine's current and voltage;
 * :func:`synthesize_electrical` — records of a device with its machine.
