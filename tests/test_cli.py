@@ -18,7 +18,10 @@ CONTRACT = {
     "resonant_force_gain",
     "static_impedance_gain",
     "resonant_impedance_gain",
-    "phase_at_resonance_deg",
+    "peak_phase_deg",
+    "peak_phase_frequency_hz",
+    "phase_at_force_resonance_deg",
+    "phase_at_resonance_deg",  # deprecated, kept one release
 }
 
 
@@ -38,7 +41,7 @@ def test_features_json_contract(capsys):
         assert CONTRACT <= set(data[name])
         expected = features(device.parameters)
         for key in CONTRACT:
-            assert data[name][key] == getattr(expected, key)
+            assert data[name][key] == expected.as_dict()[key]
 
 
 def test_features_names_come_from_the_file_or_its_stem(capsys, tmp_path):

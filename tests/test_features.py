@@ -1,3 +1,4 @@
+import cmath
 import math
 
 import mpmath as mp
@@ -9,7 +10,7 @@ from numpy.testing import assert_allclose
 from scipy.optimize import minimize_scalar
 
 import reference as ref
-from emdamper import EHA, ROT, InputError, Parameters, features
+from emdamper import EHA, ROT, InputError, Parameters, evaluate, features
 from strategies import log_uniform, parameters
 from tolerances import ALGEBRAIC, NUMERIC
 
@@ -85,8 +86,8 @@ def test_six_features_against_dense_search(device):
     assert_allclose(feat.resonant_force_gain, peak_a, **NUMERIC)
     assert_allclose(feat.impedance_resonance_frequency_hz, f_v, rtol=1e-6)
     assert_allclose(feat.resonant_impedance_gain, peak_v, **NUMERIC)
-    assert_allclose(feat.phase_peak_frequency_hz, f_p, rtol=1e-6)
-    assert_allclose(feat.phase_at_resonance_deg, peak_p, **NUMERIC)
+    assert_allclose(feat.peak_phase_frequency_hz, f_p, rtol=1e-6)
+    assert_allclose(feat.peak_phase_deg, peak_p, **NUMERIC)
     assert_allclose(feat.static_force_gain, abs(ref.H_a(0.0, *ref.values(p))), **ALGEBRAIC)
     assert_allclose(feat.static_impedance_gain, abs(ref.H_v(0.0, *ref.values(p))), **ALGEBRAIC)
 
@@ -100,7 +101,7 @@ def test_peaks_are_exact_stationary_points(p):
     checks = [
         ("H_a", feat.resonance_frequency_hz, feat.resonant_force_gain),
         ("H_v", feat.impedance_resonance_frequency_hz, feat.resonant_impedance_gain),
-        ("phase", feat.phase_peak_frequency_hz, feat.phase_at_resonance_deg),
+        ("phase", feat.peak_phase_frequency_hz, feat.peak_phase_deg),
     ]
     for what, f_hz, value in checks:
         if math.isnan(f_hz):
@@ -244,4 +245,31 @@ def test_pole_zero_cancellation_has_no_spurious_peak():
     assert_allclose(flat, 100.0 / 11.0, rtol=1e-12)
     feat = features(p)
     assert math.isnan(feat.resonant_impedance_gain)
-    assert math.isnan(feat.phase_at_resonance_deg)
+    assert math.isnan(feat.peak_phase_deg)
+
+
+def test_the_phase_at_the_force_resonance_is_not_the_peak_phase():
+    # The paper's "phase lag at resonance" is the peak of the phase of F/v,
+    # reached below the force resonance; at the resonance itself the phase
+    # of F/v = -H_v is arg H_v(j omega_r) - 180 deg (the network directly).
+    for device, below in ((EHA, 2.0), (ROT, 20.0)):
+        feat = features(device.parameters)
+        omega = 2 * math.pi * feat.resonance_frequency_hz
+        direct = math.degrees(cmath.phase(complex(evaluate(device.parameters, "H_v", 1j * omega))))
+        assert_allclose(feat.phase_at_force_resonance_deg, direct - 180.0, rtol=1e-12)
+        assert feat.peak_phase_frequency_hz < below < feat.resonance_frequency_hz
+        assert feat.phase_at_force_resonance_deg < feat.peak_phase_deg
+    # No force resonance, no phase there.
+    flat = features(Parameters(m_eq=1.0, c_eq=1e4, c_1=math.inf, c_m=0.0, k_m=1e2))
+    assert not flat.has_force_resonance
+    assert math.isnan(flat.phase_at_force_resonance_deg)
+
+
+def test_the_old_phase_names_still_answer_with_a_warning():
+    feat = features(EHA.parameters)
+    with pytest.warns(DeprecationWarning, match="peak_phase_deg"):
+        assert feat.phase_at_resonance_deg == feat.peak_phase_deg
+    with pytest.warns(DeprecationWarning, match="peak_phase_frequency_hz"):
+        assert feat.phase_peak_frequency_hz == feat.peak_phase_frequency_hz
+    values = feat.as_dict()
+    assert values["phase_at_resonance_deg"] == values["peak_phase_deg"]

@@ -15,6 +15,7 @@ edge is never passed off as a peak.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -45,10 +46,11 @@ FEATURE_UNITS: dict[str, str] = {
     "resonant_force_gain": "N/N",
     "static_impedance_gain": "N s/m",
     "resonant_impedance_gain": "N s/m",
-    "phase_at_resonance_deg": "deg",
+    "peak_phase_deg": "deg",
+    "phase_at_force_resonance_deg": "deg",
     "has_force_resonance": "-",
     "impedance_resonance_frequency_hz": "Hz",
-    "phase_peak_frequency_hz": "Hz",
+    "peak_phase_frequency_hz": "Hz",
     "bandwidth_hz": "Hz",
     "natural_frequency_hz": "Hz",
     "damping_ratio": "-",
@@ -58,6 +60,10 @@ FEATURE_UNITS: dict[str, str] = {
     "active_band_end_hz": "Hz",
     "active_band_min_real_part": "N s/m",
     "active_band_min_frequency_hz": "Hz",
+    # Deprecated names of peak_phase_deg and peak_phase_frequency_hz, kept
+    # for one release in the tables and files (their values are the same).
+    "phase_at_resonance_deg": "deg",
+    "phase_peak_frequency_hz": "Hz",
     "has_active_band": "-",
 }
 
@@ -82,14 +88,19 @@ class Features:
         ``|H_v(0)| = c_eq / (1 + c_eq/c_1)`` [N s/m].
     resonant_impedance_gain : float or ndarray
         The largest interior maximum of ``|H_v|`` [N s/m]; NaN when none.
-    phase_at_resonance_deg : float or ndarray
+    peak_phase_deg : float or ndarray
         The largest interior maximum of the phase of ``F/v = -H_v`` on the
         branch that is -180 deg at 0 Hz [deg]; NaN when the phase has no
-        interior maximum.
+        interior maximum. The paper's "phase lag at resonance": it is
+        reached below the force resonance (at 1.3 Hz for the EHA, 16 Hz for
+        the ROT), where the absorber is most nearly an inerter.
+    phase_at_force_resonance_deg : float or ndarray
+        The phase of ``F/v`` at ``resonance_frequency_hz``, on the same
+        branch [deg]; NaN without a force resonance.
     has_force_resonance : bool or ndarray
         Whether ``|H_a|`` has an interior maximum.
-    impedance_resonance_frequency_hz, phase_peak_frequency_hz : float or ndarray
-        Where those two maxima are [Hz].
+    impedance_resonance_frequency_hz, peak_phase_frequency_hz : float or ndarray
+        Where the maxima of ``|H_v|`` and of the phase are [Hz].
     bandwidth_hz : float or ndarray
         The -3 dB bandwidth of ``H_a``: the frequency above which ``|H_a|``
         stays below ``|H_a(0)|/sqrt(2)`` [Hz] (that crossing is unique).
@@ -120,10 +131,11 @@ class Features:
     resonant_force_gain: Value
     static_impedance_gain: Value
     resonant_impedance_gain: Value
-    phase_at_resonance_deg: Value
+    peak_phase_deg: Value
+    phase_at_force_resonance_deg: Value
     has_force_resonance: Flag
     impedance_resonance_frequency_hz: Value
-    phase_peak_frequency_hz: Value
+    peak_phase_frequency_hz: Value
     bandwidth_hz: Value
     natural_frequency_hz: Value
     damping_ratio: Value
@@ -136,6 +148,29 @@ class Features:
     active_band_min_frequency_hz: Value
     has_active_band: Flag
 
+    @property
+    def phase_at_resonance_deg(self) -> Value:
+        """Deprecated name of :attr:`peak_phase_deg` (the peak phase is not at the resonance)."""
+        warnings.warn(
+            "Features.phase_at_resonance_deg is deprecated and goes in the next release: "
+            "it is peak_phase_deg (the phase at the force resonance is "
+            "phase_at_force_resonance_deg)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self.peak_phase_deg
+
+    @property
+    def phase_peak_frequency_hz(self) -> Value:
+        """Deprecated name of :attr:`peak_phase_frequency_hz`."""
+        warnings.warn(
+            "Features.phase_peak_frequency_hz is deprecated and goes in the next release: "
+            "it is peak_phase_frequency_hz",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self.peak_phase_frequency_hz
+
     def as_dict(self) -> dict[str, Any]:
         """The features by name, as plain Python values.
 
@@ -143,10 +178,16 @@ class Features:
         -------
         dict
             Field name -> value (the units of :data:`FEATURE_UNITS`); NumPy
-            scalars become Python floats and bools, arrays stay arrays.
+            scalars become Python floats and bools, arrays stay arrays. For
+            one release it also holds the deprecated ``phase_at_resonance_deg``
+            and ``phase_peak_frequency_hz`` (equal to ``peak_phase_deg`` and
+            ``peak_phase_frequency_hz``), so that files keep their keys.
 
         """
-        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
+        values = {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
+        values["phase_at_resonance_deg"] = values["peak_phase_deg"]
+        values["phase_peak_frequency_hz"] = values["peak_phase_frequency_hz"]
+        return values
 
 
 def _plain(value: Any) -> Any:
@@ -185,6 +226,16 @@ def _best_maximum(derivative: Array, kind: str, tf: Rational) -> tuple[Array, Ar
     value = np.empty_like(u)
     best_maximum(rows(padded), KINDS[kind], rows(tf.numerator), rows(tf.denominator), u, value)
     return u.reshape(shape), value.reshape(shape)
+
+
+def _phase_at(tf: Rational, u: Array) -> Array:
+    """The principal phase [deg] of ``tf`` at ``s = j sqrt(u)`` per device; NaN where ``u`` is."""
+    omega = np.sqrt(np.where(np.isfinite(u), u, 0.0))
+    # An undamped resonance is a pole on the axis: no phase there (NaN).
+    with np.errstate(divide="ignore", invalid="ignore"):
+        value = tf(1j * omega)
+    defined = np.isfinite(u) & np.isfinite(value)
+    return np.where(defined, np.degrees(np.angle(np.where(defined, value, 1.0))), np.nan)
 
 
 def _squeeze(value: Any) -> Any:
@@ -251,6 +302,7 @@ def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-
     # arg(H_v) is the principal angle because Re H_v >= 0 (passivity).
     u_p, phase_peak = _best_maximum(phase_stationary(h_v.real_part(), imaginary), "phase_deg", h_v)
     phase_peak = phase_peak - 180.0
+    phase_at_resonance = _phase_at(h_v, u_a) - 180.0
 
     # -3 dB: |H_a|^2 = |H_a(0)|^2 / 2, i.e. N(u) D(0) - N(0) D(u) / 2 = 0.
     crossing = level_crossing(num_a * den_a[..., 2:3], den_a, 0.5 * num_a[..., 2])
@@ -272,10 +324,11 @@ def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-
         "resonant_force_gain": peak_a,
         "static_impedance_gain": static_impedance,
         "resonant_impedance_gain": peak_v,
-        "phase_at_resonance_deg": phase_peak,
+        "peak_phase_deg": phase_peak,
+        "phase_at_force_resonance_deg": phase_at_resonance,
         "has_force_resonance": np.isfinite(u_a),
         "impedance_resonance_frequency_hz": _hz(u_v),
-        "phase_peak_frequency_hz": _hz(u_p),
+        "peak_phase_frequency_hz": _hz(u_p),
         "bandwidth_hz": _hz(bandwidth_u),
         "natural_frequency_hz": omega_n / TWO_PI,
         "damping_ratio": zeta,

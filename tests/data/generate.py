@@ -77,9 +77,10 @@ def mp_peaks(m_eq, c_eq, c_1, c_m, k_m):
         "resonant_force_gain": float(g_a),
         "static_impedance_gain": float(abs(h_v(mp.mpf(0)))),
         "resonant_impedance_gain": float(g_v),
-        "phase_at_resonance_deg": float(mp.degrees(phase) - 180),
+        "peak_phase_deg": float(mp.degrees(phase) - 180),
+        "phase_at_force_resonance_deg": float(mp.degrees(mp.arg(h_v(w_a))) - 180),
         "impedance_resonance_frequency_hz": hz(w_v),
-        "phase_peak_frequency_hz": hz(w_p),
+        "peak_phase_frequency_hz": hz(w_p),
     }
 
 
