@@ -186,3 +186,72 @@ def test_each_comfort_threshold_switches_the_reactions_exactly_there(edge):
     assert below == expected(edge * (1 - 1e-9))
     assert above == expected(edge * (1 + 1e-9))
     assert below != above
+
+
+def _machine():
+    from emdamper.machine import Machine
+
+    # k_e = k_t in SI: the machine converts without loss but for its copper.
+    return Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, bandwidth_hz=800.0)
+
+
+SETTINGS = {
+    "passive": (None, Law(), "ideal", None),
+    "ideal actuator": ("ideal", Law("skyhook", 2000.0), "ideal", None),
+    "absorber, ideal machine": (ROT.parameters, Law("skyhook", 2000.0), "ideal", None),
+    "absorber, current loop": (EHA.parameters, Law("viscous", 1500.0), "current", None),
+    "absorber, shunt": (EHA.parameters, Law(), "shunt", 1.5),
+}
+
+
+@pytest.mark.parametrize("setting", sorted(SETTINGS))
+@pytest.mark.parametrize("method", ["lyapunov", "spectral"])
+def test_the_power_balance_closes_for_every_machine_mode(setting, method):
+    # A white road speed of two-sided intensity W puts k_t W / 2 into a
+    # quarter car without tyre damping (E[k_t (z_r - z_u) w] with the tyre
+    # deflection driven by -w): all of it must be dissipated or taken by the
+    # machine, and what the machine takes goes to its copper and its load.
+    element, law, mode, R_ext = SETTINGS[setting]
+    machine = _machine() if mode != "ideal" else None
+    car = QuarterCar(m_s=320.0, m_u=45.0, k_s=18e3, k_t=210e3, c_s=300.0)
+    model = build_ride(car, element, law, machine, mode, R_ext)
+    band = (1e-5, 1e3) if method == "spectral" else (0.011, 2.83)
+    m = ride_metrics(model, "C", 20.0, method=method, n_band=band)
+    W = 4 * math.pi**2 * 256e-6 * 0.1**2 * 20.0 / 2
+    rtol = 1e-9 if method == "lyapunov" else 5e-3
+    assert m.mean_power_road == pytest.approx(car.k_t * W / 2, rel=rtol)
+    assert m.mean_power_dissipated + m.mean_power_machine == pytest.approx(
+        m.mean_power_road, rel=rtol
+    )
+    assert m.mean_power_copper + m.mean_power_load == pytest.approx(m.mean_power_machine, rel=1e-9)
+    if mode == "ideal":
+        assert m.mean_power_copper == 0.0
+    else:
+        assert m.mean_power_copper > 0
+    assert m.mean_power_harvestable == m.mean_power_load  # its deprecated name
+
+
+def test_a_shunt_s_power_is_counted_once():
+    # The power into R_ext is the load's, not also a dissipation.
+    car = QuarterCar(m_s=320.0, m_u=45.0, k_s=18e3, k_t=210e3, c_s=300.0)
+    model = build_ride(car, EHA.parameters, Law(), _machine(), "shunt", 1.5)
+    m = ride_metrics(model, "C", 20.0)
+    assert m.mean_power_load > 0
+    assert m.mean_power_dissipated + m.mean_power_load < m.mean_power_road
+    assert set(model.forms) == {
+        "passive_damper", "dissipated_eq", "dissipated_leakage", "dissipated_compliance",
+    }  # fmt: skip
+
+
+def test_a_law_that_feeds_energy_in_draws_power():
+    # The free-end law pushes energy into the suspension in the EHA's active
+    # band: on a road the machine's take is then negative, and so is its
+    # load (the ideal machine loses nothing): power drawn, not harvested.
+    from emdamper.vehicle import quarter_car
+
+    m = ride_metrics(
+        build_ride(quarter_car("matlab"), EHA.parameters, Law("viscous", 1500.0)), "C", 20.0
+    )
+    assert m.mean_power_machine < 0
+    assert m.mean_power_load == m.mean_power_machine
+    assert m.mean_power_dissipated > m.mean_power_road  # the road and the machine both feed it

@@ -39,7 +39,10 @@ _METRIC_UNITS = {
     "absorber_force_rms": "N",
     "actuator_force_rms": "N",
     "mean_power_dissipated": "W",
-    "mean_power_harvestable": "W",
+    "mean_power_road": "W",
+    "mean_power_machine": "W",
+    "mean_power_copper": "W",
+    "mean_power_load": "W",
 }
 
 
@@ -102,6 +105,10 @@ def _ride(args: argparse.Namespace) -> None:
             f"{key:<34} {unit:<6} "
             + " ".join(f"{format_number(results[n][key]):>{width}}" for n in names)
         )
+    drawn = [n for n in names if results[n]["mean_power_load"] < 0]
+    if drawn:
+        # A negative load is power drawn from the supply, not harvested.
+        lines.append(f"{'power drawn (mean_power_load < 0)':<34} {'':<6} " + ", ".join(drawn))
     lines.append(
         f"{'comfort (ISO 2631-1)':<34} {'':<6} "
         + " | ".join(results[n]["comfort"] or "-" for n in names)

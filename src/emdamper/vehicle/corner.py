@@ -28,7 +28,11 @@ from emdamper.simulation.forms import QuadraticForm
 from emdamper.simulation.plant import Plant, build_plant
 from emdamper.vehicle.loop import Law, OpenLoop
 
+#: The absorber's mechanical losses, by the names of its plant's power forms.
+MECHANICAL_LOSSES = ("dissipated_eq", "dissipated_leakage", "dissipated_compliance")
+
 __all__ = [
+    "MECHANICAL_LOSSES",
     "Corner",
     "LimitedCorner",
     "build_open_loop",
@@ -91,9 +95,15 @@ class Corner:
     actuator : numpy.ndarray
         The force its machine applies [N per unit state], ``(..., n)``.
     forms : dict of str to QuadraticForm
-        Its dissipations [W], in ``x``.
+        Its mechanical dissipations [W] (internal friction, leakage,
+        compliance), in ``x``.
     harvest : QuadraticForm or None
-        What its machine (or an ideal actuator) takes from the mechanics [W].
+        What its machine (or an ideal actuator) takes from the mechanics
+        [W]: ``-F_a v_eq`` (``-F v`` for an ideal actuator).
+    electrical : dict of str to QuadraticForm
+        With a machine model, where that power goes: ``copper`` (the
+        winding's loss) and ``load`` (into ``R_ext``, or back to the
+        supply of a current loop; negative when drawn from it) [W].
     open_rows, open_inputs : numpy.ndarray or None
         The equations with the machine force ``F_in`` and the friction
         ``F_f`` left as inputs (the law not folded in): rows over ``x``
@@ -114,6 +124,7 @@ class Corner:
     actuator: Array
     forms: dict[str, QuadraticForm]
     harvest: QuadraticForm | None
+    electrical: dict[str, QuadraticForm] = dataclasses.field(default_factory=dict)
     open_rows: Array | None = None
     open_inputs: Array | None = None
     open_force: Array | None = None
@@ -176,18 +187,18 @@ def couple(
     C_F, D_F = plant.output("F")
     C_A, D_A = plant.output("F_a")
     F_row, A_row = np.concatenate([C_F, D_F], axis=-1), np.concatenate([C_A, D_A], axis=-1)
-    forms = {
-        name: form.substituted(T)
-        for name, form in plant.forms.items()
-        if plant.balance.get(name, 0) < 0
-    }
-    # The machine takes -F_a v_eq from the mechanics (harvested, if shunted).
-    harvest = (
-        plant.forms["harvested"].substituted(T)
-        if mode == "shunt"
-        else -plant.forms["machine"].substituted(T)
+    forms = {name: plant.forms[name].substituted(T) for name in MECHANICAL_LOSSES}
+    # The machine takes -F_a v_eq from the mechanics; with a machine model it
+    # goes into the copper and the load (R_ext, or back to the supply).
+    harvest = -plant.forms["machine"].substituted(T)
+    electrical = {}
+    if mode != "ideal":
+        electrical["copper"] = plant.forms["copper"].substituted(T)
+        load = plant.forms["harvested"] if mode == "shunt" else -plant.forms["electrical_input"]
+        electrical["load"] = load.substituted(T)
+    corner = Corner(
+        _times(equations, T), _times(F_row, T), _times(A_row, T), forms, harvest, electrical
     )
-    corner = Corner(_times(equations, T), _times(F_row, T), _times(A_row, T), forms, harvest)
     if plant.A.ndim > 2:
         return corner  # a sweep: limited runs (the open form) take one device
     # Open form: F_in and F_f are inputs; T_open maps x, T_in maps (F_in, F_f).

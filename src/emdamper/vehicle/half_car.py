@@ -256,6 +256,10 @@ def build_half_ride(
         **{f"{k}_rear": v for k, v in corners[1].forms.items()},
     }
     harvests = [c.harvest for c in corners if c.harvest is not None]
+    electrical: dict[str, QuadraticForm] = {}
+    for corner in corners:
+        for name, form in corner.electrical.items():
+            electrical[name] = electrical[name] + form if name in electrical else form
     weights = np.zeros(n)
     weights[:8] = 0.5 * np.array(
         [car.k_sf, car.k_sr, car.m_s, car.I_y, car.k_tf, car.k_tr, car.m_uf, car.m_ur]
@@ -267,6 +271,7 @@ def build_half_ride(
         outputs=outputs,
         forms=forms,
         harvest_form=sum(harvests[1:], harvests[0]) if harvests else None,
+        electrical_forms=electrical,
         vehicle=car,
         label=label,
         lags=(0.0, car.wheelbase),

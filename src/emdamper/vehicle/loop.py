@@ -173,8 +173,12 @@ class RideModel:
         (:mod:`emdamper.simulation.forms`): dissipations are positive. :attr:`powers`
         gives their ``(..., n, n)`` matrices.
     harvest_form : QuadraticForm or None
-        The power the machine(s) take from the mechanics; :attr:`harvest`
-        gives its matrix.
+        The power the machine(s) take from the mechanics, ``-F_a v_eq``
+        (``-F v`` for an ideal actuator); :attr:`harvest` gives its matrix.
+    electrical_forms : dict of str to QuadraticForm
+        With a machine model, where the machines' power goes: ``copper``
+        (the windings' loss) and ``load`` (into ``R_ext``, or back to a
+        current loop's supply).
     vehicle : Vehicle
         The car (a :class:`~emdamper.vehicle.quarter_car.QuarterCar`, a
         :class:`~emdamper.vehicle.half_car.HalfCar`).
@@ -211,6 +215,7 @@ class RideModel:
     static_loads: dict[str, Value] = dataclasses.field(default_factory=dict)
     energy_weights: Array | None = None
     open_loop: OpenLoop | None = None
+    electrical_forms: dict[str, QuadraticForm] = dataclasses.field(default_factory=dict)
 
     def __getitem__(self, index: Any) -> RideModel:
         """One design (or a sub-batch) of a batch, by NumPy index on the designs' axes."""
@@ -239,6 +244,7 @@ class RideModel:
             outputs={name: (take(C, 1), take(D, 1)) for name, (C, D) in self.outputs.items()},
             forms={name: form.select(take) for name, form in self.forms.items()},
             harvest_form=None if self.harvest_form is None else self.harvest_form.select(take),
+            electrical_forms={k: f.select(take) for k, f in self.electrical_forms.items()},
             vehicle=vehicle,
             static_loads={k: take(v, 0) for k, v in self.static_loads.items()},
             energy_weights=None if self.energy_weights is None else take(self.energy_weights, 1),

@@ -35,7 +35,7 @@ from scipy.linalg import expm, matrix_balance, solve_continuous_lyapunov
 
 from emdamper.errors import InputError
 from emdamper.parameters import Value, validate_value
-from emdamper.simulation.forms import bilinear
+from emdamper.simulation.forms import QuadraticForm, bilinear
 from emdamper.vehicle.comfort import comfort_band, weighting
 from emdamper.vehicle.loop import RideModel, output_response, state_response
 from emdamper.vehicle.road import N0, _roughness, _waviness, velocity_psd
@@ -81,10 +81,27 @@ class RideMetrics:
         quarter car ``(m_s + m_u) g`` [-].
     absorber_force_rms, actuator_force_rms : float
         [N]
+    mean_power_road : float
+        The power the road puts into the car [W]: the mean of each tyre's
+        force on its wheel times the road's speed. Infinite on a white road
+        speed with tyre damping (the tyre damper then takes white power).
     mean_power_dissipated : float
-        All dissipation in the suspension: passive damper and absorber [W].
+        The mechanical losses: passive dampers (and tyre damping) and the
+        absorbers' internal friction, leakage and compliance [W].
+    mean_power_machine : float
+        What the machines take from the suspension, ``-F_a v_eq`` [W];
+        negative when the law feeds energy in (power drawn).
+    mean_power_copper : float
+        The windings' loss [W] (0 without a machine model).
+    mean_power_load : float
+        What reaches the electrical load [W]: ``R_ext`` of a shunt, the
+        supply of a current loop (negative: power drawn from it), or with an
+        ideal machine everything it takes. The balance: ``mean_power_road =
+        mean_power_dissipated + mean_power_machine`` and
+        ``mean_power_machine = mean_power_copper + mean_power_load`` (for a
+        machine with ``k_e = k_t``).
     mean_power_harvestable : float
-        Mean power the machine takes from the mechanics [W].
+        Deprecated name of ``mean_power_load``, kept for one release.
     stable : bool
     unstable_modes : list of dict
     method : str
@@ -112,6 +129,10 @@ class RideMetrics:
     unstable_modes: list[dict[str, float]] = field(default_factory=list)
     method: str = "lyapunov"
     other_rms: dict[str, Value] = field(default_factory=dict)
+    mean_power_road: Value = math.nan
+    mean_power_machine: Value = math.nan
+    mean_power_copper: Value = math.nan
+    mean_power_load: Value = math.nan
 
     def as_dict(self) -> dict[str, Any]:
         """The metrics by name.
@@ -247,7 +268,11 @@ def ride_metrics(
         absorber_force_rms=rms["absorber_force"],
         actuator_force_rms=rms["actuator_force"],
         mean_power_dissipated=sum(mean[k] for k in model.forms),
-        mean_power_harvestable=mean.get("harvest", 0.0),
+        mean_power_harvestable=mean["load"],
+        mean_power_road=mean["road"],
+        mean_power_machine=mean["harvest"],
+        mean_power_copper=mean["copper"],
+        mean_power_load=mean["load"],
         stable=stable,
         method=method,
         other_rms={
@@ -367,7 +392,9 @@ def _lyapunov_batch(
     }
     for w, name in enumerate(("Wk", "Wd")):
         rms[name] = _rms(weighted[:, w].reshape(shape), D_acc)
-    return rms, _means(model, P), stable.reshape(shape)
+    mean = _means(model, P)
+    mean["road"] = _road_power(model, intensity, (0.0,))
+    return rms, mean, stable.reshape(shape)
 
 
 def _per_design(row: Array, shape: tuple[int, ...], n: int) -> Array:
@@ -384,12 +411,56 @@ def _rms(variance: Any, D: Array) -> Any:
     return _plain(np.sqrt(np.maximum(0.0, variance)))
 
 
-def _means(model: RideModel, P: Array) -> dict[str, Any]:
-    """Mean of each power (and of the harvest) for the state covariance ``P``."""
-    mean = {name: _plain(form.mean(P)) for name, form in model.forms.items()}
+def _machine_forms(model: RideModel) -> dict[str, QuadraticForm]:
+    """The machines' take (``harvest``) and, with a machine model, its ``copper`` and ``load``."""
+    forms = dict(model.electrical_forms)
     if model.harvest_form is not None:
-        mean["harvest"] = _plain(model.harvest_form.mean(P))
+        forms["harvest"] = model.harvest_form
+    return forms
+
+
+def _completed(mean: dict[str, Any]) -> dict[str, Any]:
+    """The balance's terms that a model without them has: zero, and ``load`` its whole take."""
+    mean.setdefault("harvest", 0.0)
+    mean.setdefault("copper", 0.0)
+    mean.setdefault("load", mean["harvest"])
     return mean
+
+
+def _means(model: RideModel, P: Array) -> dict[str, Any]:
+    """Mean of each power for the state covariance ``P`` (without the road's)."""
+    forms = {**model.forms, **_machine_forms(model)}
+    return _completed({name: _plain(form.mean(P)) for name, form in forms.items()})
+
+
+def _road_power(model: RideModel, intensity: float, delays: tuple[float, ...]) -> Value:
+    """Mean power the road puts in: the sum over wheels of ``E[F_i w_i]``.
+
+    ``F_i`` is wheel ``i``'s tyre force (its dynamic-load output, in the
+    order of the road inputs) and ``w_i`` the road speed under it, white of
+    two-sided ``intensity`` and met ``delays[i]`` after the first wheel. For
+    ``x' = A x + sum_j B_j w(t - tau_j)``,
+    ``E[x w_i] = intensity sum_j c_ij e^{A (tau_i - tau_j)} B_j`` with
+    ``c_ij = 1/2`` when ``tau_j = tau_i`` and 1 when ``tau_j < tau_i`` (the
+    earlier wheels' road has reached the state). A tyre damper (``D != 0``)
+    makes it infinite.
+    """
+    A, B = model.A, model.B
+    total: Any = 0.0
+    for i, name in enumerate(model.static_loads):
+        C, D = model.outputs[name]
+        if np.any(np.asarray(D)[..., i] != 0):
+            return math.inf
+        for j in range(B.shape[-1]):
+            if delays[j] > delays[i]:
+                continue
+            if delays[j] == delays[i]:
+                reach = 0.5 * B[..., j]
+            else:
+                reach = expm(A * (delays[i] - delays[j])) @ B[..., j]
+            total = total + intensity * np.sum(np.asarray(C) * reach, axis=-1)
+    power: Value = _plain(total)
+    return power
 
 
 def _lyapunov(
@@ -409,7 +480,9 @@ def _lyapunov(
 
     rms = {name: rms_of(C, D, P) for name, (C, D) in model.outputs.items()}
     rms.update({name: rms_of(C, D, P_full) for name, (C, D) in weighted.items()})
-    return rms, _means(model, P), True
+    mean = _means(model, P)
+    mean["road"] = _road_power(model, intensity, delays)
+    return rms, mean, True
 
 
 def _plain(value: Any) -> Any:
@@ -453,7 +526,12 @@ def _spectral(
         rms[name] = np.sqrt(integral(np.abs(acc * weighting(name)(f)) ** 2))
     rms = {name: _plain(value) for name, value in rms.items()}
     # Mean of a power: int Re(x^H Q x) G df.
-    mean = {name: integral(form.hermitian(x)) for name, form in model.forms.items()}
-    if model.harvest_form is not None:
-        mean["harvest"] = integral(model.harvest_form.hermitian(x))
+    forms = {**model.forms, **_machine_forms(model)}
+    mean = _completed({name: integral(form.hermitian(x)) for name, form in forms.items()})
+    # The road's power: each tyre's force against the road speed under it.
+    road = [
+        np.real(output_response(x, delay, *model.outputs[name]) * np.conj(delay[:, i]))
+        for i, name in enumerate(model.static_loads)
+    ]
+    mean["road"] = integral(np.sum(road, axis=0))
     return rms, mean

@@ -296,6 +296,7 @@ def build_ride(
         outputs=outputs,
         forms=forms,
         harvest_form=corner.harvest,
+        electrical_forms=corner.electrical,
         vehicle=vehicle,
         label=label,
         static_loads={"dynamic_tyre_load": q.static_tyre_load},

@@ -45,8 +45,9 @@ class RideRun:
         ``absorber_force`` [N], ``actuator_force`` [N]), plus
         ``weighted_body_acceleration`` [m/s^2] (``Wk``).
     power : dict of str to numpy.ndarray
-        The model's power forms at the samples [W]: each dissipation, and
-        ``harvest`` (what the machine takes from the mechanics).
+        The model's power forms at the samples [W]: each mechanical
+        dissipation, ``harvest`` (what the machine takes from the
+        mechanics) and, with a machine model, ``copper`` and ``load``.
 
     """
 
@@ -188,6 +189,8 @@ def simulate_ride(
     power = {name: np.sum((x @ Q) * x, axis=1) for name, Q in model.powers.items()}
     if model.harvest is not None:
         power["harvest"] = np.sum((x @ model.harvest) * x, axis=1)
+    for name, form in model.electrical_forms.items():
+        power[name] = np.sum((x @ form.matrix()) * x, axis=1)
     return RideRun(time=np.asarray(road.time, dtype=float), signals=signals, power=power)
 
 
