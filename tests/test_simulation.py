@@ -382,3 +382,30 @@ def test_fast_path_matches_the_full_simulation(hold):
 def test_band_limited_noise_refuses_a_band_without_frequencies():
     with pytest.raises(InputError, match="holds no frequency"):
         band_limited_noise(0.1, 0.5, 0.6, 4.0, 1e-3)
+
+
+def test_a_device_keeps_its_accuracy_beside_a_stiff_one():
+    # Each device of a family is sampled with its own step splitting: the
+    # ROT beside a device 5e6 times stiffer runs exactly as it runs alone.
+    t = np.arange(2001) * 1e-4
+    v = 0.1 * np.sin(2 * np.pi * 7 * t) + 0.05 * np.sin(2 * np.pi * 53 * t)
+    family = Parameters(
+        m_eq=np.array([5.6, 1.0]),
+        c_eq=250.0,
+        c_1=math.inf,
+        c_m=np.array([50.0, 0.1]),
+        k_m=np.array([2e5, 1e12]),
+    )
+    batch = simulate(family, t, velocity=np.broadcast_to(v, (2, t.size)), c_a=500.0)
+    alone = simulate(ROT.parameters, t, velocity=v, c_a=500.0)
+    for name, signal in alone.signals.items():
+        assert_allclose(
+            batch.signals[name][0],
+            signal,
+            rtol=0,
+            atol=1e-14 * np.max(np.abs(signal)) + 1e-300,
+            err_msg=name,
+        )
+    residual = batch.summary()["balance_residual"]
+    assert residual[0] == alone.summary()["balance_residual"]
+    assert np.all(residual < 1e-12)

@@ -19,7 +19,6 @@ balance to rounding) and of every linear one (a displacement from a speed).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -152,9 +151,11 @@ def discretize(
     # exponentials:
     #   E(2 tau) = E(tau)^2,  I(2 tau) = I(tau) + E(tau) I(tau),
     #   W(2 tau) = W(tau) + E(tau)^T W(tau) E(tau).
-    norm = float(np.max(np.linalg.norm(M, ord=1, axis=(-2, -1)))) * dt
-    doublings = max(0, math.ceil(math.log2(norm / 0.5))) if norm > 0.5 else 0
-    tau = dt / 2**doublings
+    # Each device of a family takes its own number of doublings: a benign
+    # device beside a stiff one keeps the accuracy it has alone.
+    norm = np.linalg.norm(M, ord=1, axis=(-2, -1)) * dt
+    doublings = np.ceil(np.log2(np.maximum(norm, 0.5) / 0.5)).astype(np.int64)
+    tau = (dt / 2.0**doublings)[..., None, None]
     width = 2 * size if integrals else size
     block = np.zeros((*M.shape[:-2], width, width))
     block[..., :size, :size] = M * tau
@@ -176,12 +177,13 @@ def discretize(
             block[..., size:, size:] = M * tau
             F = _exponential(block)
             forms[name] = np.swapaxes(F[..., size:, size:], -1, -2) @ F[..., :size, size:]
-    for _ in range(doublings):
+    for k in range(int(np.max(doublings, initial=0))):
+        active = (doublings > k)[..., None, None]
         step_t = np.swapaxes(step, -1, -2)
-        forms = {k: W + step_t @ W @ step for k, W in forms.items()}
+        forms = {name: np.where(active, W + step_t @ W @ step, W) for name, W in forms.items()}
         if integral is not None:
-            integral = integral + step @ integral
-        step = step @ step
+            integral = np.where(active, integral + step @ integral, integral)
+        step = np.where(active, step @ step, step)
     # Back to the plant's coordinates: z~ = z * z_scale.
     outer = z_scale[..., :, None] * z_scale[..., None, :]
     forms = {k: 0.5 * (W + np.swapaxes(W, -1, -2)) * outer for k, W in forms.items()}
