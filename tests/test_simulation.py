@@ -398,12 +398,12 @@ def test_a_device_keeps_its_accuracy_beside_a_stiff_one():
     )
     batch = simulate(family, t, velocity=np.broadcast_to(v, (2, t.size)), c_a=500.0)
     alone = simulate(ROT.parameters, t, velocity=v, c_a=500.0)
-    for name, signal in alone.signals.items():
+    for name, values in alone.signals.items():
         assert_allclose(
             batch.signals[name][0],
-            signal,
+            values,
             rtol=0,
-            atol=1e-14 * np.max(np.abs(signal)) + 1e-300,
+            atol=1e-14 * np.max(np.abs(values)) + 1e-300,
             err_msg=name,
         )
     residual = batch.summary()["balance_residual"]
