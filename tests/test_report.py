@@ -7,7 +7,8 @@ from emdamper import EHA, ROT
 from emdamper.cli import main
 from emdamper.io import device_from_toml
 
-FIGURES = ["fig1_H_a", "fig2_F_over_v", "fig3_c_t_EHA", "fig4_c_t_ROT"]
+# The paper numbers its figures 6 to 9: H_a, F/v, then c_t of the EHA and the ROT.
+FIGURES = ["fig6_H_a", "fig7_F_over_v", "fig8_c_t_EHA", "fig9_c_t_ROT"]
 
 
 @pytest.fixture(scope="module")
@@ -37,6 +38,7 @@ def test_index_is_self_contained(report_dir):
     assert page.count("data:image/png;base64,") == 4
     assert "<table>" in page
     assert "resonance frequency" in page
+    assert "A Generalized Model to Describe Electromagnetic Shock Absorbers" in page
     assert "http://" not in page
     assert "https://" not in page
 
@@ -66,3 +68,31 @@ def test_progress_callback_reports_every_figure():
 def test_no_progress_output_when_not_a_terminal(tmp_path, capsys):
     assert main(["report", "--output", str(tmp_path / "r")]) == 0
     assert capsys.readouterr().err == ""
+
+
+def test_page_sets_table_2_beside_the_computed_values(report_dir):
+    from emdamper.presets import TABLE_2
+    from emdamper.report import _half_unit
+
+    page = (report_dir / "index.html").read_text()
+    assert "Table 2" in page
+    # The published resonance frequencies (2.6 Hz and 30 Hz) are on the page,
+    # each beside the computed value that agrees with it to the paper's digits.
+    for name, device in (("EHA", EHA), ("ROT", ROT)):
+        from emdamper import features
+
+        computed = features(device.parameters).resonance_frequency_hz
+        published = TABLE_2[name]["resonance_frequency_hz"]
+        assert abs(computed - published) <= _half_unit(published)
+    # The static gains the paper prints are the curves' values at 0.1 Hz: the
+    # page says so for the EHA (0.95 published, 0.944 at 0 Hz, 0.9453 at 0.1 Hz).
+    assert "the published value is the curve&#x27;s at 0.1 Hz (0.9453)" in page
+
+
+@pytest.mark.parametrize(
+    ("published", "half"), [(2.6, 0.05), (30.0, 5.0), (948.0, 0.5), (0.95, 0.005), (-161.0, 0.5)]
+)
+def test_half_unit_in_the_last_published_digit(published, half):
+    from emdamper.report import _half_unit
+
+    assert _half_unit(published) == pytest.approx(half)

@@ -20,7 +20,7 @@ from emdamper.device import Device
 from emdamper.errors import InputError
 from emdamper.parameters import Parameters
 
-__all__ = ["EHA", "PRESETS", "ROT", "preset"]
+__all__ = ["EHA", "PAPER", "PRESETS", "ROT", "TABLE_2", "preset"]
 
 _SOURCE = (
     "lumped parameters identified on the prototype (the case studies of "
@@ -38,6 +38,36 @@ ROT = Device(
     parameters=Parameters(m_eq=5.6, c_eq=250.0, c_1=math.inf, c_m=50.0, k_m=2e5),
     description="Electro-mechanical rotary absorber: PMSM, two-stage planetary multiplier, "
     "rocker arm and rod; " + _SOURCE,
+)
+
+#: The paper's title, as every output that reproduces it cites it.
+PAPER = "A Generalized Model to Describe Electromagnetic Shock Absorbers"
+
+#: The paper's Table 2: the dynamic features of each prototype as published
+#: (read off its figures), by the names of :class:`~emdamper.features.Features`.
+TABLE_2: MappingProxyType[str, MappingProxyType[str, float]] = MappingProxyType(
+    {
+        "EHA": MappingProxyType(
+            {
+                "resonance_frequency_hz": 2.6,
+                "static_force_gain": 0.95,
+                "resonant_force_gain": 1.5,
+                "static_impedance_gain": 948.0,
+                "resonant_impedance_gain": 2931.0,
+                "peak_phase_deg": -161.0,
+            }
+        ),
+        "ROT": MappingProxyType(
+            {
+                "resonance_frequency_hz": 30.0,
+                "static_force_gain": 1.0,
+                "resonant_force_gain": 3.6,
+                "static_impedance_gain": 250.0,
+                "resonant_impedance_gain": 3837.0,
+                "peak_phase_deg": -124.0,
+            }
+        ),
+    }
 )
 
 #: Presets by upper-case name.

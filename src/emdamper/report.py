@@ -1,21 +1,26 @@
-"""The main job: the paper's frequency-domain analysis of the two prototypes.
+"""The main job: the reproduction of the paper's frequency-domain analysis.
 
-``emdamper report`` renders, in memory, then writes all at once
+The paper is *A Generalized Model to Describe Electromagnetic Shock
+Absorbers*. ``emdamper report`` renders, in memory, then writes all at once
 (:func:`emdamper.io.write_files`):
 
-* ``fig1_H_a.{png,svg}`` — ``H_a`` of every device;
-* ``fig2_F_over_v.{png,svg}`` — ``F/v = -H_v`` of every device;
-* ``fig3_c_t_<name>.{png,svg}``, ``fig4_...`` — ``c_t`` of the first two devices
-  for each ``c_a`` (0 to 3 kN s/m in steps of 0.5 kN s/m by default);
+* ``fig6_H_a.{png,svg}`` — the paper's Figure 6, ``H_a`` of every device;
+* ``fig7_F_over_v.{png,svg}`` — Figure 7, ``F/v = -H_v`` of every device;
+* ``fig8_c_t_<name>.{png,svg}``, ``fig9_...`` — Figures 8 and 9, ``c_t`` of
+  each device for each ``c_a`` (0 to 3 kN s/m in steps of 0.5 kN s/m by
+  default); a device beyond the paper's two gets ``fig10_...`` and on;
 * ``features.md``, ``features.csv``, ``features.json`` — the comparison table;
 * ``parameters_<name>.toml`` — the parameters used, as device files;
-* ``index.html`` — a self-contained page with all of the above.
+* ``index.html`` — a self-contained page with all of the above: the paper's
+  Table 2 with the published value beside each computed one and a note
+  where they differ, and what each figure shows, in numbers computed here.
 """
 
 from __future__ import annotations
 
 import base64
 import html
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -23,11 +28,12 @@ import numpy as np
 
 from emdamper.comparison import Comparison, compare, format_number
 from emdamper.device import Device
+from emdamper.features import FEATURE_UNITS, Features, features
 from emdamper.frequency import PlotQuantity, frequency_grid, response
 from emdamper.io import device_to_toml
-from emdamper.network import Closure, check_gain
+from emdamper.network import Closure, check_gain, evaluate
 from emdamper.plotting import bode, figure_bytes
-from emdamper.presets import EHA, ROT
+from emdamper.presets import EHA, PAPER, ROT, TABLE_2
 
 __all__ = ["DEFAULT_GAINS", "Report", "build_report"]
 
@@ -58,23 +64,77 @@ def _figures(
     closure: Closure,
     frequency_hz: np.ndarray,
 ) -> list[tuple[str, str, object]]:
+    """``(file stem, title, figure)`` of Figures 6 and 7, then one ``c_t`` figure per device."""
     figures: list[tuple[str, str, object]] = []
     names = [d.name for d in devices]
     for stem, quantity, title in (
-        ("fig1_H_a", "H_a", "Force transfer H_a = F / F_a"),
-        ("fig2_F_over_v", "F/v", "Force per free-end speed F / v = -H_v"),
+        ("fig6_H_a", "H_a", "Figure 6: force transfer H_a = F / F_a"),
+        ("fig7_F_over_v", "F/v", "Figure 7: force per free-end speed F / v = -H_v"),
     ):
         q: PlotQuantity = quantity  # type: ignore[assignment]
         curves = [response(d.parameters, q, frequency_hz) for d in devices]
         figures.append((stem, title, bode(curves, names, title).figure))
-    for number, device in zip((3, 4), devices[:2], strict=False):
+    for number, device in enumerate(devices, start=8):
         curves = [response(device.parameters, "c_t", frequency_hz, c_a, closure) for c_a in gains]
         labels = [f"c_a = {c_a / 1000:g} kN s/m" for c_a in gains]
-        title = f"{device.name}: c_t = -F / v, {closure} damping law"
+        title = f"Figure {number}: {device.name}, c_t = -F / v under the {closure} damping law"
         figures.append(
             (f"fig{number}_c_t_{device.name}", title, bode(curves, labels, title).figure)
         )
     return figures
+
+
+def _captions(devices: Sequence[Device], gains: Sequence[float], closure: Closure) -> list[str]:
+    """What each figure shows, in numbers computed from the devices."""
+    at_rest = {d.name: features(d.parameters) for d in devices}
+    strongest = max(gains)
+    driven = {d.name: features(d.parameters, strongest, closure) for d in devices}
+
+    def each(text: Callable[[str, Features], str]) -> str:
+        return "; ".join(text(name, f) for name, f in at_rest.items())
+
+    def resonance(name: str, f: Features) -> str:
+        if not f.has_force_resonance:
+            return f"{name} has no force resonance"
+        return (
+            f"{name} resonates at {f.resonance_frequency_hz:.3g} Hz, where the machine's "
+            f"force is amplified {f.resonant_force_gain:.3g} times"
+        )
+
+    def low_and_high(name: str, f: Features) -> str:
+        return (
+            f"{name}: {f.static_impedance_gain:.4g} N s/m at 0 Hz with the machine idle "
+            f"(its open-circuit damping, c_eq in series with the leak), the phase peaking "
+            f"at {f.peak_phase_deg:.0f} deg at {f.peak_phase_frequency_hz:.3g} Hz and "
+            f"tending to -90 deg above: an inerter, F = -m_eq dv/dt, at high frequency"
+        )
+
+    def band(name: str, f: Features) -> str:
+        if not f.has_active_band:
+            return f"{name} has no active band at c_a = {strongest / 1000:g} kN s/m"
+        return (
+            f"{name} at c_a = {strongest / 1000:g} kN s/m: Re c_t < 0 from "
+            f"{f.active_band_start_hz:.3g} to {f.active_band_end_hz:.3g} Hz (down to "
+            f"{f.active_band_min_real_part:.3g} N s/m)"
+        )
+
+    caption_8 = (
+        f"Under the {closure} law F_a = -c_a {'v' if closure == 'free-end' else 'v_eq'} "
+        "the impedance c_t rises with c_a at low frequency; "
+        + "; ".join(band(name, f) for name, f in driven.items())
+        + (
+            ": in that active band the 'damper' pushes energy into the suspension."
+            if any(f.has_active_band for f in driven.values())
+            else "."
+        )
+    )
+    return [
+        "The machine's force reaches the suspension through the mass, the leak and the "
+        "compliance: " + each(resonance) + ". A leak lowers the static gain below 1 "
+        "(1 / (1 + c_eq / c_1)).",
+        "At low frequency the absorber is a damper, F = -H_v(0) v; " + each(low_and_high) + ".",
+        *[caption_8] * len(devices),
+    ]
 
 
 def build_report(
@@ -89,8 +149,8 @@ def build_report(
     Parameters
     ----------
     devices : sequence of Device
-        Devices to compare (the two prototypes by default); the ``c_t``
-        figures are drawn for the first two.
+        Devices to compare (the two prototypes by default); each gets its
+        ``c_t`` figure.
     gains : sequence of float
         ``c_a`` values of the ``c_t`` figures [N s/m].
     closure : {"free-end", "machine"}
@@ -116,7 +176,10 @@ def build_report(
     files: dict[str, bytes] = {}
     sections = []
     figures = _figures(devices, gains, closure, f)
-    for number, (stem, title, figure) in enumerate(figures, start=1):
+    captions = _captions(devices, gains, closure)
+    for number, ((stem, title, figure), caption) in enumerate(
+        zip(figures, captions, strict=True), start=1
+    ):
         if progress is not None:
             progress(f"rendering figure {number}/{len(figures)}: {stem}")
         png = figure_bytes(figure, "png")  # type: ignore[arg-type]
@@ -125,7 +188,8 @@ def build_report(
         encoded = base64.b64encode(png).decode("ascii")
         sections.append(
             f'<figure><img alt="{html.escape(title)}" src="data:image/png;base64,{encoded}">'
-            f'<figcaption>{html.escape(title)} (<a href="{stem}.svg">SVG</a>)</figcaption></figure>'
+            f'<figcaption><b>{html.escape(title)}</b> (<a href="{stem}.svg">SVG</a>). '
+            f"{html.escape(caption)}</figcaption></figure>"
         )
     files["features.md"] = comparison.to_markdown().encode()
     files["features.csv"] = comparison.to_csv().encode()
@@ -137,11 +201,89 @@ def build_report(
         parameter_blocks.append(
             f"<h3>{html.escape(device.name)}</h3><pre>{html.escape(toml_text)}</pre>"
         )
-    files["index.html"] = _page(comparison, sections, parameter_blocks).encode()
+    page = _page(comparison, _table_2(devices), sections, parameter_blocks, closure)
+    files["index.html"] = page.encode()
     return Report(files, comparison)
 
 
-def _page(comparison: Comparison, figures: list[str], parameters: list[str]) -> str:
+#: The paper's Table 2, row by row: the feature, and its label there.
+_TABLE_2_ROWS = (
+    ("resonance_frequency_hz", "resonance frequency"),
+    ("static_force_gain", "static force gain"),
+    ("resonant_force_gain", "resonant force gain"),
+    ("static_impedance_gain", "static impedance gain"),
+    ("resonant_impedance_gain", "resonant impedance gain"),
+    ("peak_phase_deg", "phase lag at resonance (peak phase of F/v)"),
+)
+
+
+def _half_unit(published: float) -> float:
+    """Half a unit in the last digit the paper gives (``2.6`` -> 0.05, ``30`` -> 5)."""
+    text = repr(abs(published))
+    if text.endswith(".0"):
+        digits = text[:-2]
+        return 0.5 * 10.0 ** (len(digits) - len(digits.rstrip("0")))
+    return 0.5 * 10.0 ** -len(text.split(".")[1])
+
+
+def _note(device: Device, key: str, published: float, computed: float) -> str:
+    """Why a published value differs from the computed one, when it does beyond its digits."""
+    if abs(published - computed) <= _half_unit(published) * (1 + 1e-9):
+        return ""
+    if key in ("static_force_gain", "static_impedance_gain"):
+        s = 2j * math.pi * 0.1
+        if key == "static_force_gain":
+            low = abs(complex(evaluate(device.parameters, "H_a", s)))
+        else:
+            low = abs(complex(evaluate(device.parameters, "H_v", s)))
+        if abs(published - low) < abs(published - computed):
+            return (
+                f"the published value is the curve's at 0.1 Hz ({low:.4g}), the left edge "
+                "of the paper's figures, not the value at 0 Hz"
+            )
+    return (
+        f"differs by {computed - published:+.3g} {FEATURE_UNITS[key]} "
+        f"({(computed - published) / abs(published):+.1%}), more than the published digits "
+        "allow: read off the paper's figure"
+    )
+
+
+def _table_2(devices: Sequence[Device]) -> str:
+    """The paper's Table 2 beside the computed values, for the devices it lists."""
+    listed = [d for d in devices if d.name in TABLE_2]
+    if not listed:
+        return "<p>None of these devices is in the paper's Table 2.</p>"
+    head = "".join(
+        f"<th>{html.escape(d.name)} {what}</th>" for d in listed for what in ("paper", "computed")
+    )
+    rows = []
+    for key, label in _TABLE_2_ROWS:
+        cells, notes = [], []
+        for device in listed:
+            published = TABLE_2[device.name][key]
+            computed = float(features(device.parameters).as_dict()[key])
+            cells += [format_number(published), format_number(computed)]
+            note = _note(device, key, published, computed)
+            if note:
+                notes.append(f"{device.name}: {note}")
+        rows.append(
+            f"<tr><td>{html.escape(label)}</td><td>{html.escape(FEATURE_UNITS[key])}</td>"
+            + "".join(f"<td>{html.escape(c)}</td>" for c in cells)
+            + f"<td class=note>{html.escape('; '.join(notes))}</td></tr>"
+        )
+    return (
+        f"<table><tr><th>feature</th><th>unit</th>{head}<th>note</th></tr>{''.join(rows)}</table>"
+        "<p>All at c_a = 0 (the machine idle), as in the paper.</p>"
+    )
+
+
+def _page(
+    comparison: Comparison,
+    table_2: str,
+    figures: list[str],
+    parameters: list[str],
+    closure: Closure,
+) -> str:
     header = "".join(
         f"<th>{html.escape(h)}</th>" for h in ["feature", "unit", *comparison.features]
     )
@@ -152,19 +294,27 @@ def _page(comparison: Comparison, figures: list[str], parameters: list[str]) -> 
         for label, unit, values in comparison.rows()
     )
     style = (
-        "body{font-family:sans-serif;max-width:60em;margin:auto;padding:1em}"
-        "img{max-width:100%}table{border-collapse:collapse}"
+        "body{font-family:sans-serif;max-width:60em;margin:auto;padding:1em;line-height:1.4}"
+        "img{max-width:100%}table{border-collapse:collapse;margin:.5em 0}"
         "td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right}"
-        "td:first-child,td:nth-child(2){text-align:left}"
+        "td:first-child,td:nth-child(2){text-align:left}td.note{text-align:left;font-size:90%}"
+        "figure{margin:1.5em 0}figcaption{font-size:95%}"
     )
     return (
         '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
         f"<title>emdamper report</title><style>{style}</style></head><body>"
-        "<h1>Electromagnetic shock absorbers: frequency-domain analysis</h1>"
-        "<p>Sign convention: F is the force the absorber exerts on the suspension, v the "
-        "free end's relative speed; F(s) = H_a F_a - H_v v.</p>"
-        f"<h2>Dynamic features</h2><table><tr>{header}</tr>{rows}</table>"
+        "<h1>Electromagnetic shock absorbers: the frequency-domain analysis reproduced</h1>"
+        f"<p>This report reproduces the analysis of the paper <i>{html.escape(PAPER)}</i>: "
+        "its Table 2 and its Figures 6 to 9, computed from the generalized five-parameter "
+        "model of each device (its parameters are at the end). Sign convention: F is the "
+        "force the absorber exerts on the suspension, v the free end's relative speed; "
+        "F(s) = H_a F_a - H_v v.</p>"
+        f"<h2>Table 2: the dynamic features, published and computed</h2>{table_2}"
         f"<h2>Figures</h2>{''.join(figures)}"
+        "<h2>Every dynamic feature</h2>"
+        f"<p>At c_a = 0; the natural frequency, damping ratio and active band are for the "
+        f"{html.escape(closure)} closure (features.csv, .json and .md hold them all).</p>"
+        f"<table><tr>{header}</tr>{rows}</table>"
         f"<h2>Parameters</h2>{''.join(parameters)}</body></html>\n"
     )
 
