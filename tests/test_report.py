@@ -96,3 +96,28 @@ def test_half_unit_in_the_last_published_digit(published, half):
     from emdamper.report import _half_unit
 
     assert _half_unit(published) == pytest.approx(half)
+
+
+def test_each_impedance_figure_is_explained_for_its_own_device(report_dir):
+    import html
+    import re
+
+    from emdamper import features
+
+    page = html.unescape((report_dir / "index.html").read_text())
+    captions = re.findall(r"<figcaption>(.*?)</figcaption>", page)
+    assert len(captions) == 4
+    for caption, device in zip(captions[2:], (EHA, ROT), strict=True):
+        other = ROT if device is EHA else EHA
+        driven = features(device.parameters, 3000.0)
+        assert caption.count(f"{device.name} under the free-end law") == 1
+        assert f"{other.name} under" not in caption
+        assert f"from {driven.active_band_start_hz:.3g} to {driven.active_band_end_hz:.3g} Hz" in (
+            caption
+        )
+    # Figure 7: the ROT's mass shows as an inerter well below its resonance
+    # (c_eq / (2 pi m_eq) = 250 / (2 pi 5.6) = 7.11 Hz against 29.5 Hz); the
+    # EHA's corner, 1000 / (2 pi 100) = 1.59 Hz, is too near its 2.57 Hz.
+    assert "an inerter band from c_eq / (2 pi m_eq) = 7.11 Hz" in captions[1]
+    assert "hardly an inerter: c_eq / (2 pi m_eq) = 1.59 Hz" in captions[1]
+    assert "open-circuit damping" in captions[1]

@@ -86,6 +86,7 @@ def _figures(
 
 def _captions(devices: Sequence[Device], gains: Sequence[float], closure: Closure) -> list[str]:
     """What each figure shows, in numbers computed from the devices."""
+    by_name = {d.name: d.parameters for d in devices}
     at_rest = {d.name: features(d.parameters) for d in devices}
     strongest = max(gains)
     driven = {d.name: features(d.parameters, strongest, closure) for d in devices}
@@ -102,38 +103,56 @@ def _captions(devices: Sequence[Device], gains: Sequence[float], closure: Closur
         )
 
     def low_and_high(name: str, f: Features) -> str:
+        p = by_name[name]
+        corner = float(np.asarray(p.c_eq)) / (2 * math.pi * float(np.asarray(p.m_eq)))
+        # The mass shows as an inerter only where jw m_eq outweighs c_eq well
+        # before the compliance takes over at the resonance.
+        inerter = (
+            f"an inerter band from c_eq / (2 pi m_eq) = {corner:.3g} Hz to the resonance"
+            if corner < f.resonance_frequency_hz / 2
+            else f"hardly an inerter: c_eq / (2 pi m_eq) = {corner:.3g} Hz lies so close to "
+            "the resonance that the damping hides the mass"
+        )
         return (
-            f"{name}: {f.static_impedance_gain:.4g} N s/m at 0 Hz with the machine idle "
-            f"(its open-circuit damping, c_eq in series with the leak), the phase peaking "
-            f"at {f.peak_phase_deg:.0f} deg at {f.peak_phase_frequency_hz:.3g} Hz and "
-            f"tending to -90 deg above: an inerter, F = -m_eq dv/dt, at high frequency"
+            f"{name} is a damper of {f.static_impedance_gain:.4g} N s/m at low frequency "
+            f"with the machine idle (its open-circuit damping: c_eq in series with the leak "
+            f"c_1). Towards its resonance at {f.resonance_frequency_hz:.3g} Hz the phase "
+            f"rises from -180 deg towards -90 deg, the phase of an inerter "
+            f"(F = -m_eq dv/dt), and peaks at {f.peak_phase_deg:.0f} deg at "
+            f"{f.peak_phase_frequency_hz:.3g} Hz: {inerter}. Above the resonance the "
+            f"compliance carries the force (phase towards -270 deg) and at high frequency "
+            f"only c_m is left (|F/v| tends to {f.high_frequency_impedance:.3g} N s/m)"
         )
 
     def band(name: str, f: Features) -> str:
+        at = f"c_a = {strongest / 1000:g} kN s/m"
         if not f.has_active_band:
-            return f"{name} has no active band at c_a = {strongest / 1000:g} kN s/m"
+            return f"{name} has no active band up to {at}."
         return (
-            f"{name} at c_a = {strongest / 1000:g} kN s/m: Re c_t < 0 from "
-            f"{f.active_band_start_hz:.3g} to {f.active_band_end_hz:.3g} Hz (down to "
-            f"{f.active_band_min_real_part:.3g} N s/m)"
+            f"At {at}, Re c_t < 0 from {f.active_band_start_hz:.3g} to "
+            f"{f.active_band_end_hz:.3g} Hz (down to {f.active_band_min_real_part:.3g} N s/m): "
+            "in that active band the absorber, driven by a pure damping law, pushes energy "
+            "into the suspension instead of taking it out."
         )
 
-    caption_8 = (
-        f"Under the {closure} law F_a = -c_a {'v' if closure == 'free-end' else 'v_eq'} "
-        "the impedance c_t rises with c_a at low frequency; "
-        + "; ".join(band(name, f) for name, f in driven.items())
-        + (
-            ": in that active band the 'damper' pushes energy into the suspension."
-            if any(f.has_active_band for f in driven.values())
-            else "."
+    speed = "v" if closure == "free-end" else "v_eq"
+
+    def impedance(name: str, f: Features) -> str:
+        p = by_name[name]
+        low = complex(evaluate(p, "c_t", 0.0, strongest, closure)).real
+        return (
+            f"{name} under the {closure} law F_a = -c_a {speed}: c_t rises "
+            f"with c_a at low frequency (from {at_rest[name].static_impedance_gain:.4g} N s/m "
+            f"at c_a = 0 to {low:.4g} N s/m at {strongest / 1000:g} kN s/m, at 0 Hz). "
+            + band(name, f)
         )
-    )
+
     return [
         "The machine's force reaches the suspension through the mass, the leak and the "
         "compliance: " + each(resonance) + ". A leak lowers the static gain below 1 "
         "(1 / (1 + c_eq / c_1)).",
-        "At low frequency the absorber is a damper, F = -H_v(0) v; " + each(low_and_high) + ".",
-        *[caption_8] * len(devices),
+        "At c_a = 0. " + ". ".join(low_and_high(n, f) for n, f in at_rest.items()) + ".",
+        *[impedance(name, f) for name, f in driven.items()],
     ]
 
 
