@@ -317,7 +317,7 @@ def _page(
         "img{max-width:100%}table{border-collapse:collapse;margin:.5em 0}"
         "td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right}"
         "td:first-child,td:nth-child(2){text-align:left}td.note{text-align:left;font-size:90%}"
-        "figure{margin:1.5em 0}figcaption{font-size:95%}"
+        "figure{margin:1.5em 0}figcaption{font-size:95%}pre{white-space:pre-wrap}"
     )
     return (
         '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
