@@ -13,6 +13,7 @@ recursion of the same two-state system writing only the force; the floor of
 from __future__ import annotations
 
 import argparse
+import tracemalloc
 
 import control
 import numba
@@ -88,6 +89,19 @@ def bench_long(samples: int, peer_samples: int) -> tuple[float, float, float]:
         ("floor: compiled scalar recursion (numba)", floor, ""),
     ]
     report(f"(1) {samples:.0e} samples of the linear model (ROT, c_a = 500 N s/m)", rows, ours)
+    # Peak memory of the run with every signal, traced on a tenth of the
+    # record (numpy reports its buffers to tracemalloc) and given per sample.
+    tenth = samples // 10
+    tracemalloc.start()
+    result = simulate(p, t[:tenth], velocity=v[:tenth], c_a=500.0)
+    held, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    del result
+    print(
+        f"  every signal: peak memory {peak / tenth:.0f} bytes per sample "
+        f"({peak / tenth * samples / 1e9:.2g} GB for {samples:.0e} samples), of which "
+        f"the result holds {held / tenth:.0f}"
+    )
     return lsim * scale / ours, forced * scale / ours, ours / floor
 
 
