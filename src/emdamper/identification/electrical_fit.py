@@ -57,6 +57,7 @@ from numpy.typing import NDArray
 from scipy import signal, stats
 
 from emdamper.errors import InputError
+from emdamper.identification.fitting import spectral_sandwich
 from emdamper.parameters import Parameters, validate_value
 from emdamper.simulation.absorber import simulate
 from emdamper.simulation.signals import Record
@@ -149,7 +150,8 @@ def _least_squares(X: Array, y: Array, names: tuple[str, ...]) -> _Linear:
     a lag-window (Newey-West) estimate with a short window misses most of
     it: at 1 % noise on every channel the spread of ``K_f`` was 2.5 times
     such a standard error. So the covariance is ``(X'X)^-1 S (X'X)^-1`` with
-    ``S = Var(X'e)`` from the frequency domain (:func:`_frequency_sandwich`).
+    ``S = Var(X'e)`` from the frequency domain
+    (:func:`~emdamper.identification.fitting.spectral_sandwich`).
     """
     # Columns scaled to unit norm: the unknowns span many decades.
     norms = np.linalg.norm(X, axis=0)
@@ -161,7 +163,7 @@ def _least_squares(X: Array, y: Array, names: tuple[str, ...]) -> _Linear:
     scaled = (Vt.T * inverse) @ (U.T @ y)
     residual = y - Xs @ scaled
     dof = max(1, y.size - int(np.sum(singular > tolerance)))
-    S = _frequency_sandwich(Xs, residual) * y.size / dof
+    S = spectral_sandwich(Xs, residual) * y.size / dof
     bread = (Vt.T * inverse**2) @ Vt
     cov = bread @ S @ bread / np.outer(norms, norms)
     flat = np.zeros(len(norms), dtype=bool)
@@ -181,30 +183,6 @@ def _least_squares(X: Array, y: Array, names: tuple[str, ...]) -> _Linear:
     ]
     rms = float(np.sqrt(np.mean(residual**2)) / max(np.sqrt(np.mean(y**2)), 1e-300))
     return _Linear(names, scaled / norms, cov, doubts, rms, dof)
-
-
-def _frequency_sandwich(X: Array, residual: Array, half_width: int = 8) -> Array:
-    """``Var(X'e)`` for a stationary residual ``e``, independent of ``X``, with a smooth spectrum.
-
-    ``Var(X'e) = sum_{t,s} x_t x_s^T gamma(t - s)``, which with ``2n``-point
-    transforms (zero padding, so no wrap-around) is exactly
-    ``(1 / 2n) sum_k Re(X_k^H X_k) S_k``, ``S_k`` being the transform of
-    the autocovariance ``gamma``. Its estimate is the residual's
-    periodogram ``|E_k|^2 / n``, smoothed over ``2 half_width + 1`` bins (a
-    Daniell window) so that each bin averages several.
-    """
-    n = residual.size
-    E = np.fft.rfft(residual, 2 * n)
-    Xf = np.fft.rfft(X, 2 * n, axis=0)
-    power = np.abs(E) ** 2 / n
-    # Mirrored ends keep the smoothed periodogram's length and level there.
-    padded = np.concatenate([power[half_width:0:-1], power, power[-2 : -half_width - 2 : -1]])
-    window = np.full(2 * half_width + 1, 1.0 / (2 * half_width + 1))
-    smooth = np.convolve(padded, window, "valid")
-    weight = np.full(E.size, 2.0)  # each inner rfft bin stands for its negative twin too
-    weight[0] = weight[-1] = 1.0
-    weighted = Xf * np.sqrt(weight * smooth / (2 * n))[:, None]
-    return np.asarray(np.real(np.conj(weighted).T @ weighted))
 
 
 class _Record:

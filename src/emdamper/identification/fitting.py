@@ -54,6 +54,7 @@ __all__ = [
     "log_bounds",
     "report",
     "solve",
+    "spectral_sandwich",
 ]
 
 Array = NDArray[np.float64]
@@ -332,6 +333,45 @@ def report(
         residual_rms=residual_rms,
         points=points,
     )
+
+
+def spectral_sandwich(X: Array, residual: Array, half_width: int = 8) -> Array:
+    """``Var(X'e)`` for a stationary residual ``e``, independent of ``X``, with a smooth spectrum.
+
+    ``Var(X'e) = sum_{t,s} x_t x_s^T gamma(t - s)``, which with ``2n``-point
+    transforms (zero padding, so no wrap-around) is exactly
+    ``(1 / 2n) sum_k Re(X_k^H X_k) S_k``, ``S_k`` being the transform of
+    the autocovariance ``gamma``. Its estimate is the residual's
+    periodogram ``|E_k|^2 / n``, smoothed over ``2 half_width + 1`` bins (a
+    Daniell window) so that each bin averages several.
+
+    Parameters
+    ----------
+    X : numpy.ndarray
+        Regressors (or a Jacobian), shape ``(n, p)`` [any unit].
+    residual : numpy.ndarray
+        The residual, shape ``(n,)`` [any unit].
+    half_width : int
+        Half-width of the smoothing window [bins].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``Var(X'e)``, shape ``(p, p)``.
+
+    """
+    n = residual.size
+    E = np.fft.rfft(residual, 2 * n)
+    Xf = np.fft.rfft(X, 2 * n, axis=0)
+    power = np.abs(E) ** 2 / n
+    # Mirrored ends keep the smoothed periodogram's length and level there.
+    padded = np.concatenate([power[half_width:0:-1], power, power[-2 : -half_width - 2 : -1]])
+    window = np.full(2 * half_width + 1, 1.0 / (2 * half_width + 1))
+    smooth = np.convolve(padded, window, "valid")
+    weight = np.full(E.size, 2.0)  # each inner rfft bin stands for its negative twin too
+    weight[0] = weight[-1] = 1.0
+    weighted = Xf * np.sqrt(weight * smooth / (2 * n))[:, None]
+    return np.asarray(np.real(np.conj(weighted).T @ weighted))
 
 
 def akaike(cost: float, n_obs: int, n_params: int) -> float:
