@@ -77,6 +77,7 @@ def _json(result: FitResult) -> dict[str, Any]:
         "residual_rms": result.residual_rms,
         "aic": result.aic,
         "points": result.points,
+        "uncertainty_basis": result.uncertainty_basis,
     }
 
 
@@ -94,6 +95,7 @@ def _table(result: FitResult) -> str:
             f"{name:<10} {value:>13.6g} {error:>12.3g} {low:>14.6g} {high:>14.6g}  {unit}{mark}"
         )
     lines.append(f"residual RMS {result.residual_rms:.3g} over {result.points} points")
+    lines.append(f"the intervals assume {result.uncertainty_basis}")
     return "\n".join(lines) + "\n"
 
 

@@ -15,8 +15,13 @@ least squares; this module holds what they do alike.
   rounding level (a relative residual of 1e-12), so that two fits that are
   both exact are told apart by their number of parameters.
 * **Uncertainty**: ``Cov(log p) = s^2 (J^T J)^-1`` with
-  ``s^2 = RSS/(N - p)``; 95 % intervals ``exp(log p +/- t sigma)`` (Student's
-  ``t``). Standard errors follow by the delta method.
+  ``s^2 = RSS/(N - p)`` for independent errors; for a correlated residual
+  (a time record) the sandwich ``(J^T J)^-1 Var(J^T e) (J^T J)^-1`` with
+  ``Var(J^T e)`` from the residual's smoothed spectrum
+  (:func:`spectral_sandwich`). 95 % intervals ``exp(log p +/- t sigma)``
+  (Student's ``t``); standard errors follow by the delta method. Each
+  result says in :attr:`FitResult.uncertainty_basis` what its intervals
+  assume.
 * **Identifiability**: a parameter is flagged, never presented as a
   confident number, when any of these holds:
 
@@ -43,6 +48,7 @@ from emdamper.errors import InputError
 from emdamper.parameters import FIELDS, Parameters, validate_value
 
 __all__ = [
+    "INDEPENDENT_ERRORS",
     "NAMES",
     "RESIDUAL_FLOOR",
     "SEARCH_DECADES",
@@ -63,6 +69,11 @@ NAMES = tuple(FIELDS)  # m_eq, c_eq, c_1, c_m, k_m
 RESIDUAL_FLOOR = 1e-12
 #: Decades either way of the start that a parameter without bounds may move.
 SEARCH_DECADES = 8.0
+#: What ``s^2 (J'J)^-1`` assumes.
+INDEPENDENT_ERRORS = (
+    "independent errors of one spread on every point, the model right and the "
+    "inputs exact; linearised at the estimate"
+)
 
 
 @dataclass(frozen=True)
@@ -96,6 +107,8 @@ class FitResult:
         The criterion of each structure fitted.
     points : int
         Number of complex samples.
+    uncertainty_basis : str
+        What the standard errors and intervals assume, in one sentence.
 
     """
 
@@ -110,6 +123,7 @@ class FitResult:
     residual_rms: float
     aic: dict[str, float] = field(default_factory=dict)
     points: int = 0
+    uncertainty_basis: str = ""
 
 
 class LogProblem:
@@ -245,6 +259,8 @@ def report(
     model: str,
     bounds: tuple[Array, Array],
     points: int,
+    meat: Array | None = None,
+    basis: str = INDEPENDENT_ERRORS,
 ) -> FitResult:
     """Uncertainty and identifiability of a least-squares fit (module docstring).
 
@@ -264,6 +280,12 @@ def report(
         The log-parameters' bounds (:func:`log_bounds`).
     points : int
         Number of samples, reported as is.
+    meat : numpy.ndarray, optional
+        ``Var(J'e)`` of correlated residuals (:func:`spectral_sandwich`);
+        the covariance is then ``(J'J)^-1 Var(J'e) (J'J)^-1`` instead of
+        ``s^2 (J'J)^-1``.
+    basis : str
+        The sentence that says what the intervals assume.
 
     Returns
     -------
@@ -285,7 +307,8 @@ def report(
     inverse = np.where(
         singular > tolerance, 1.0 / np.where(singular > tolerance, singular, 1.0) ** 2, 0.0
     )
-    cov = (Vt.T * inverse) @ Vt * s2
+    pseudo_inverse = (Vt.T * inverse) @ Vt  # (J'J)^+
+    cov = pseudo_inverse * s2 if meat is None else pseudo_inverse @ meat @ pseudo_inverse
     sigma_log = np.sqrt(np.maximum(np.diag(cov), 0.0))
     t = float(stats.t.ppf(0.975, dof))
     standard_errors = {n: 0.0 for n in NAMES}
@@ -332,6 +355,7 @@ def report(
         reasons=reasons,
         residual_rms=residual_rms,
         points=points,
+        uncertainty_basis=basis,
     )
 
 

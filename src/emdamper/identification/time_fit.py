@@ -26,13 +26,27 @@ The fit
 * **Parameters** as logarithms, fixed subsets, bounds, the two structures
   and AIC exactly as in :mod:`emdamper.identification`; the Jacobian is a
   central difference computed in one batched simulation per record.
-* **Uncertainty** and **identifiability** as there, with one observation
-  per sample; the "measured band" of the resonance check is the band the
-  start used (where the records carry coherent excitation).
+* **Uncertainty**: the residual of a time record is not white. Noise on
+  the measured motion reaches it through the device (the motion noise times
+  ``H_v``, coloured by the device's response), and force noise on a real
+  rig is seldom white either. ``s^2 (J'J)^-1``, which
+  counts every sample as an independent observation, then understates the
+  spread many times over (with 1 % noise on the motion, 95 % intervals
+  held the truth about half the time). The covariance is the sandwich
+  ``(J'J)^-1 Var(J'e) (J'J)^-1``, ``Var(J'e)`` from each record's smoothed
+  residual spectrum (:func:`~emdamper.identification.fitting.spectral_sandwich`),
+  the records independent of each other. Monte Carlo over 300 records of
+  the ROT with 1 % noise gives 94 % to 96 % coverage with noise on the
+  force, on the motion or on both (``tests/test_time_fit_coverage.py``).
+* **Identifiability** as in :mod:`emdamper.identification`; the "measured
+  band" of the resonance check is the band the start used (where the
+  records carry coherent excitation).
 
-Noise on the force is what the least squares assumes; noise on the measured
-motion is an error in the input, which biases any output-error fit a little
-(it acts like extra force noise filtered by the device).
+Noise on the measured motion is an error in the input: it also biases an
+output-error fit a little towards a device that passes less of the noise,
+by about a tenth of a standard error in that Monte Carlo; the intervals do
+not hold that bias, and :attr:`FitResult.uncertainty_basis` says what they
+assume.
 """
 
 from __future__ import annotations
@@ -56,6 +70,7 @@ from emdamper.identification.fitting import (
     log_bounds,
     report,
     solve,
+    spectral_sandwich,
 )
 from emdamper.identification.frequency_fit import fit_frequency
 from emdamper.identification.spectra import (
@@ -75,6 +90,12 @@ __all__ = ["fit_time"]
 Array = NDArray[np.float64]
 #: Relative step of the central-difference Jacobian, in log-parameters.
 STEP = 1e-5
+#: What the direct route's intervals assume.
+SANDWICH_BASIS = (
+    "errors on the measured force and motion, stationary within each record and "
+    "independent between records, of any smooth spectrum (a sandwich over the "
+    "residual's spectrum); the model right; linearised at the estimate"
+)
 
 
 def _responses(record: Steady, params: Parameters) -> Array:
@@ -143,6 +164,24 @@ class _TimeProblem(LogProblem):
         steps = STEP * np.eye(p)
         rows = self._errors(np.concatenate([theta + steps, theta - steps]))
         return np.asarray((rows[:p] - rows[p:]).T / (2 * STEP))
+
+
+def _meat(result: Any, records: list[Steady]) -> Array:
+    """``Var(J'e)`` of the residual, summed over the records (independent of each other).
+
+    Within a record the residual is not white: noise on the measured motion
+    reaches it through the device (``H_v`` times the noise, coloured by the
+    device's response), and a sum over correlated samples has a variance
+    that ``s^2 J'J`` understates many times over. Its spectrum, smoothed,
+    gives the variance for noise of any colour on force and motion alike.
+    """
+    ends = np.cumsum([int(r.keep.sum()) for r in records])[:-1]
+    residuals = np.split(np.asarray(result.fun), ends)
+    jacobians = np.split(np.asarray(result.jac), ends)
+    return sum(
+        (spectral_sandwich(J, e) for J, e in zip(jacobians, residuals, strict=True)),
+        start=np.zeros((result.jac.shape[1],) * 2),
+    )
 
 
 def fit_time(
@@ -237,6 +276,16 @@ def fit_time(
         problem = _TimeProblem(steady, free, held)
         low, high = log_bounds(free, bounds, begin)
         result = solve(problem, np.log([begin[n] for n in free]), (low, high), max_nfev=200)
-        fits[structure] = report(result, problem, samples, band, structure, (low, high), samples)
+        fits[structure] = report(
+            result,
+            problem,
+            samples,
+            band,
+            structure,
+            (low, high),
+            samples,
+            meat=_meat(result, steady),
+            basis=SANDWICH_BASIS,
+        )
         aic[structure] = akaike(result.cost, samples, len(free))
     return replace(fits[min(aic, key=aic.__getitem__)], aic=aic)
