@@ -38,15 +38,23 @@ def test_series_impedance_route(p, f_hz):
 @given(parameters(), log_uniform(1e-3, 1e5), st.one_of(st.just(0.0), log_uniform(1.0, 1e5)))
 def test_state_space_route(p, f_hz, c_a):
     s = ref.jw([f_hz])
-    # This route solves (sI - A) x = B, whose conditioning reaches ~1e7 over
-    # these decades of parameters and frequency: 1e-8 is its honest accuracy.
-    G = state_space_response(state_space(p), s)
+
+    def accuracy(ss):
+        # This route solves (sI - A) x = B: it loses the digits of that
+        # system's condition number, which reaches ~5e7 over these decades
+        # of parameters and frequency (a relative error of ~1e-8 then).
+        system = s[0] * np.eye(ss.A.shape[0]) - ss.A
+        return max(1e-10, 16 * np.finfo(float).eps * np.linalg.cond(system))
+
+    open_loop = state_space(p)
+    G = state_space_response(open_loop, s)
     # F = H_a F_a - H_v v: the v column is -H_v, the F_a column H_a.
-    assert_allclose(G[:, 0, 0], -evaluate(p, "H_v", s), rtol=1e-8)
-    assert_allclose(G[:, 0, 1], evaluate(p, "H_a", s), rtol=1e-8)
+    assert_allclose(G[:, 0, 0], -evaluate(p, "H_v", s), rtol=accuracy(open_loop))
+    assert_allclose(G[:, 0, 1], evaluate(p, "H_a", s), rtol=accuracy(open_loop))
     for closure in ("free-end", "machine"):
-        closed = state_space_response(state_space(p, c_a, closure), s)
-        assert_allclose(closed[:, 0, 0], -evaluate(p, "c_t", s, c_a, closure), rtol=1e-8)
+        loop = state_space(p, c_a, closure)
+        closed = state_space_response(loop, s)
+        assert_allclose(closed[:, 0, 0], -evaluate(p, "c_t", s, c_a, closure), rtol=accuracy(loop))
 
 
 @given(parameters())
