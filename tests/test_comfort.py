@@ -89,14 +89,31 @@ def test_comfort_bands_overlap_as_in_the_standard():
     assert comfort_band(0.2) == "not uncomfortable"
     assert comfort_band(0.55) == "a little uncomfortable / fairly uncomfortable"
     assert comfort_band(3.0) == "extremely uncomfortable"
-    with pytest.raises(InputError, match="Wz"):
+    with pytest.raises(InputError, match=r"'Wz' is not one of Wk, Wd$"):
         weighting("Wz")
+
+
+def test_a_weighting_knows_its_name():
+    assert weighting("Wk").name == "Wk"
+    assert weighting("Wd").name == "Wd"
+
+
+def test_each_band_holds_its_lower_edge_and_not_its_upper():
+    # The standard's ranges run "from ... to less than ...": 0.315 m/s^2 is a
+    # little uncomfortable, and nothing below it but still 0 is not.
+    assert comfort_band(0.0) == "not uncomfortable"
+    assert comfort_band(0.315) == "a little uncomfortable"
+    assert comfort_band(0.5) == "a little uncomfortable / fairly uncomfortable"
+    assert comfort_band(0.63) == "fairly uncomfortable"
 
 
 def test_comfort_bands_of_a_sweep_are_those_of_each_value():
     values = np.array([[0.2, 0.55, 0.9], [1.3, 3.0, np.nan]])
     bands = comfort_band(values)
     assert bands.shape == values.shape
+    assert bands.dtype == object  # strings of any length, as documented
+    row = comfort_band(values[0])  # a 1-D sweep is an array too, not one label
+    assert list(row) == [comfort_band(float(v)) for v in values[0]]
     for index in np.ndindex(values.shape):
         assert bands[index] == comfort_band(float(values[index]))
     assert comfort_band(float("inf")) == ""  # no stationary value

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,7 +63,7 @@ def comfort_band(weighted_rms: ArrayLike) -> str | NDArray[np.object_]:
         has no stationary value); for an array, an object array of them.
 
     """
-    values = np.asarray(weighted_rms, dtype=float)
+    values = np.asarray(weighted_rms, dtype=float)  # pragma: no mutate (ints compare alike)
     # One bit per band the value falls in; each distinct set is labelled once.
     code = np.zeros(values.shape, dtype=np.int64)
     for bit, (low, high, _) in enumerate(COMFORT_BANDS):
@@ -77,7 +78,8 @@ def comfort_band(weighted_rms: ArrayLike) -> str | NDArray[np.object_]:
     )
     if values.ndim == 0:
         return str(labels[0])
-    return labels[where.reshape(values.shape)]
+    # numpy 2 returns the inverse in the input's shape, numpy 1 flat.
+    return labels[where.reshape(values.shape)]  # pragma: no mutate
 
 
 @dataclass(frozen=True)
@@ -99,11 +101,9 @@ class Weighting:
 
     def __call__(self, frequency_hz: ArrayLike) -> NDArray[np.complex128]:
         """The weighting's complex response at ``frequency_hz`` [Hz]."""
-        s = 2j * np.pi * np.asarray(frequency_hz, dtype=float)
-        value = np.ones_like(s)
-        for num, den in self.sections:
-            value = value * np.polyval(num, s) / np.polyval(den, s)
-        return np.asarray(value, dtype=np.complex128)
+        s = 2j * np.pi * np.asarray(frequency_hz)
+        factors = [np.polyval(num, s) / np.polyval(den, s) for num, den in self.sections]
+        return np.asarray(np.prod(factors, axis=0))
 
     def state_space(self) -> tuple[Array, Array, Array, Array]:
         """The cascade as a state-space system (single input, single output), cached.
@@ -149,8 +149,8 @@ def _sections(
     f3: float,
     f4: float,
     q4: float,
-    step: tuple[float, float, float, float] | None,
-) -> Weighting:
+    step: tuple[float, ...] | None,
+) -> tuple[tuple[tuple[float, ...], tuple[float, ...]], ...]:
     w1, w2, w3, w4 = (2 * math.pi * f for f in (f1, f2, f3, f4))
     sections = [
         ((1.0, 0.0, 0.0), (1.0, math.sqrt(2) * w1, w1**2)),
@@ -161,15 +161,36 @@ def _sections(
         f5, q5, f6, q6 = step
         w5, w6 = 2 * math.pi * f5, 2 * math.pi * f6
         sections.append(((1.0, w5 / q5, w5**2), (1.0, w6 / q6, w6**2)))
-    return Weighting("", tuple(sections))
+    return tuple(sections)
 
 
-WEIGHTINGS = {
-    "Wk": Weighting(
-        "Wk", _sections(0.4, 100.0, 12.5, 12.5, 0.63, (2.37, 0.91, 3.35, 0.91)).sections
-    ),
-    "Wd": Weighting("Wd", _sections(0.4, 100.0, 2.0, 2.0, 0.63, None).sections),
+#: ISO 8041 parameters of each weighting: f1, f2, f3, f4 [Hz], Q4 [-] and the
+#: upward step (f5 [Hz], Q5 [-], f6 [Hz], Q6 [-]) or None.
+_ISO_8041: dict[str, tuple[float, float, float, float, float, tuple[float, ...] | None]] = {
+    "Wk": (0.4, 100.0, 12.5, 12.5, 0.63, (2.37, 0.91, 3.35, 0.91)),
+    "Wd": (0.4, 100.0, 2.0, 2.0, 0.63, None),
 }
+
+
+class _Weightings(Mapping[str, Weighting]):
+    """The weightings by name, each built when asked for (a few operations).
+
+    Nothing is computed at import, so that every use of a weighting runs the
+    code that builds it (mutation testing sees which tests depend on it).
+    """
+
+    def __getitem__(self, name: str) -> Weighting:
+        return Weighting(name, _sections(*_ISO_8041[name]))
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(_ISO_8041)
+
+    def __len__(self) -> int:
+        return len(_ISO_8041)
+
+
+#: ``Wk`` and ``Wd`` by name (a read-only mapping).
+WEIGHTINGS: Mapping[str, Weighting] = _Weightings()
 
 
 def weighting(name: str) -> Weighting:
