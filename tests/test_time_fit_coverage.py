@@ -26,6 +26,8 @@ from emdamper.identification.synthesis import noisy, synthesize_record
 from emdamper.identification.time_fit import fit_time
 from emdamper.simulation.signals import band_limited_noise
 
+pytestmark = pytest.mark.slow
+
 NAMES = ("m_eq", "c_eq", "c_m", "k_m")
 TRIALS = 300
 
