@@ -134,16 +134,20 @@ def test_time_domain_half_car_with_the_exact_rear_road():
 
     car = half_car("passenger-half")
     model = build_half_ride(car, ROT.parameters, ROT.parameters, Law("viscous", 1000.0))
-    exact = ride_metrics(model, "C", V)
-    band = (1e-4, 25.0)
+    # 400 s on the band 1e-4 to 5 cycles/m (up to 100 Hz at 20 m/s), against
+    # the spectral route on the same band. Over 24 seeds (0-11, 100-111) the
+    # relative errors scatter by 0.12 % (heave), 0.09 % (pitch) and 0.25 %
+    # (rear deflection) around biases below 0.08 %: each bound is four
+    # standard deviations plus the bias.
+    band = (1e-4, 5.0)
+    exact = ride_metrics(model, "C", V, n_band=band, method="spectral")
     front = random_road("C", V, 400.0, 1e-3, seed=3, n_band=band)
     rear = random_road("C", V, 400.0, 1e-3, seed=3, n_band=band, delay=car.wheelbase / V)
     rms = simulate_ride(model, front, rear=rear).rms(settle=5.0)
-    # Statistical tolerance of a 400 s record: about 1 % (3 % allowed).
-    assert_allclose(rms["body_acceleration"], exact.body_acceleration_rms, rtol=3e-2)
-    assert_allclose(rms["pitch_acceleration"], exact.other_rms["pitch_acceleration"], rtol=3e-2)
+    assert_allclose(rms["body_acceleration"], exact.body_acceleration_rms, rtol=6e-3)
+    assert_allclose(rms["pitch_acceleration"], exact.other_rms["pitch_acceleration"], rtol=5e-3)
     assert_allclose(
-        rms["suspension_deflection_rear"], exact.other_rms["suspension_deflection_rear"], rtol=3e-2
+        rms["suspension_deflection_rear"], exact.other_rms["suspension_deflection_rear"], rtol=1.1e-2
     )
     # The delayed record is the same road: x_rear(t) = x_front(t - L/V), exactly.
     shift = round(car.wheelbase / V / 1e-3)

@@ -138,23 +138,28 @@ def test_time_domain_run_reproduces_the_stationary_metrics():
     from emdamper.vehicle import random_road, simulate_ride
 
     model = build_ride(CAR, ROT.parameters, Law("viscous", 1500.0))
-    exact = ride_metrics(model, "C", 20.0)
-    # A 400 s realisation, band 1e-4 to 25 cycles/m (0.002 to 500 Hz at
-    # 20 m/s, so nearly the white road of the Lyapunov route). Statistical
-    # tolerance: the estimates of a record this long scatter by about 1 %.
-    road = random_road("C", 20.0, 400.0, 1e-3, seed=11, n_band=(1e-4, 25.0))
+    # A 400 s realisation on the band 1e-4 to 5 cycles/m (0.002 to 100 Hz at
+    # 20 m/s, ten samples per period at the top), against the spectral route
+    # on the same band. Tolerances: over 24 seeds (0-11 and 100-111) the
+    # relative errors scatter with a standard deviation of 0.07 % (the
+    # accelerations and the tyre load), 0.13 % (power dissipated), 0.17 % (the
+    # deflection and the power harvested), around a bias of at most 0.12 % from
+    # sampling; each bound is four standard deviations plus the bias.
+    band = (1e-4, 5.0)
+    exact = ride_metrics(model, "C", 20.0, n_band=band, method="spectral")
+    road = random_road("C", 20.0, 400.0, 1e-3, seed=11, n_band=band)
     run = simulate_ride(model, road)
     rms = run.rms(settle=5.0)
-    for key in (
-        "body_acceleration",
-        "weighted_body_acceleration",
-        "suspension_deflection",
-        "dynamic_tyre_load",
+    for key, rtol in (
+        ("body_acceleration", 4e-3),
+        ("weighted_body_acceleration", 4e-3),
+        ("suspension_deflection", 8e-3),
+        ("dynamic_tyre_load", 4e-3),
     ):
-        assert_allclose(rms[key], getattr(exact, key + "_rms"), rtol=3e-2, err_msg=key)
+        assert_allclose(rms[key], getattr(exact, key + "_rms"), rtol=rtol, err_msg=key)
     dissipated = sum(v for k, v in rms.items() if k.startswith("mean_") and k != "mean_harvest")
-    assert_allclose(dissipated, exact.mean_power_dissipated, rtol=3e-2)
-    assert_allclose(rms["mean_harvest"], exact.mean_power_harvestable, rtol=3e-2)
+    assert_allclose(dissipated, exact.mean_power_dissipated, rtol=7e-3)
+    assert_allclose(rms["mean_harvest"], exact.mean_power_harvestable, rtol=8e-3)
 
 
 def test_events_and_refusals_in_the_time_domain():
