@@ -69,12 +69,14 @@ def test_realisation_is_seeded_and_has_the_psd():
     assert_allclose(
         np.mean(a.displacement**2), np.sum(temporal_psd(f[inside], 20.0, "C")) * df, rtol=1e-9
     )
-    # A Welch estimate follows G_z (statistical tolerance: 30 segments, ~20 %).
-    fw, pw = signal.welch(a.displacement, fs=1000.0, nperseg=2**16)
+    # A Welch estimate follows G_z: 16.4 s segments, 21 bins (1.3 Hz) around
+    # each frequency. Over 40 seeds the ratio scatters by 2.5 % (at most 7 %)
+    # around biases below 0.8 %: the bound is four deviations plus the bias.
+    fw, pw = signal.welch(a.displacement, fs=1000.0, nperseg=2**14)
     for target in (1.0, 5.0, 20.0):
         i = np.argmin(np.abs(fw - target))
-        band = slice(i - 3, i + 4)
-        assert_allclose(np.mean(pw[band]), np.mean(temporal_psd(fw[band], 20.0, "C")), rtol=0.2)
+        band = slice(i - 10, i + 11)
+        assert_allclose(np.mean(pw[band]), np.mean(temporal_psd(fw[band], 20.0, "C")), rtol=0.11)
     # The speed is the exact derivative of the same sum of sines: bin by bin,
     # its transform is j 2 pi f times the displacement's.
     Z, V = np.fft.rfft(a.displacement), np.fft.rfft(a.velocity)
