@@ -119,7 +119,9 @@ def test_sinusoidal_records_take_the_frequency_route_unless_asked():
 def test_intervals_cover_the_truth_with_force_noise():
     # 1 % force noise, 40 seeded records: each of the four fitted parameters'
     # 95 % interval should hold the truth in about 95 % of the trials. With
-    # 160 intervals the binomial standard error is 1.7 %; we accept 88 % to 100 %.
+    # 160 intervals the binomial standard error is 1.7 %; we accept 88 % to 99 %
+    # (seeds 11 to 16 give 91 % to 96 %; intervals twice too wide would give
+    # 100 %). The 300-trial check in test_time_fit_coverage is the tight one.
     p = ROT.parameters
     motion = sweep(0.004, 2.0, 100.0, 2.0, 1e-3)
     clean = synthesize_record(p, motion)
@@ -138,9 +140,10 @@ def test_intervals_cover_the_truth_with_force_noise():
         for name in ("m_eq", "c_eq", "c_m", "k_m"):
             low, high = result.confidence_95[name]
             hits.append(low <= getattr(p, name) <= high)
-    assert 0.88 <= np.mean(hits) <= 1.0
-    # The residual is the noise, relative to the RMS force.
-    assert 0.008 < result.residual_rms < 0.012
+    assert 0.88 <= np.mean(hits) <= 0.99
+    # The residual is the noise, relative to the RMS force: over 240 records
+    # (seeds 11-16) it scatters by 1.5 % around 0.0100, so four deviations.
+    assert 0.0094 < result.residual_rms < 0.0106
 
 
 def test_a_band_below_the_resonance_flags_the_inertia():
