@@ -115,9 +115,12 @@ def test_superposition():
 def test_energy_balance_closes_at_every_step(p, hold, closure, c_a, seed):
     record = band_limited_noise(0.3, 0.5, 30.0, 1.0, 1e-3, seed=seed)
     run = simulate(p, record.time, velocity=record.velocity, c_a=c_a, closure=closure, hold=hold)
+    # Rounding bound: the balance closes to 1e-12 of the throughput for about
+    # 99 % of such devices; those with a mode some 500 times faster than the
+    # step reach 3e-11 (the per-step energy forms of a stiff exponential).
     throughput = sum(np.max(np.abs(e)) for e in run.energy.values())
-    assert np.max(np.abs(run.balance_residual)) <= 1e-9 * throughput
-    assert run.summary()["balance_residual"] <= 1e-9
+    assert np.max(np.abs(run.balance_residual)) <= 1e-10 * throughput
+    assert run.summary()["balance_residual"] <= 1e-10
 
 
 def test_energy_terms_are_integrals_of_the_powers():
