@@ -147,7 +147,9 @@ def test_time_domain_half_car_with_the_exact_rear_road():
     assert_allclose(rms["body_acceleration"], exact.body_acceleration_rms, rtol=6e-3)
     assert_allclose(rms["pitch_acceleration"], exact.other_rms["pitch_acceleration"], rtol=5e-3)
     assert_allclose(
-        rms["suspension_deflection_rear"], exact.other_rms["suspension_deflection_rear"], rtol=1.1e-2
+        rms["suspension_deflection_rear"],
+        exact.other_rms["suspension_deflection_rear"],
+        rtol=1.1e-2,
     )
     # The delayed record is the same road: x_rear(t) = x_front(t - L/V), exactly.
     shift = round(car.wheelbase / V / 1e-3)

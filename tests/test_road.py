@@ -86,9 +86,88 @@ def test_realisation_is_seeded_and_has_the_psd():
 def test_events():
     b = bump(0.05, 0.5, 10.0, 1.0, 1e-4)
     assert_allclose(b.displacement.max(), 0.05, rtol=1e-6)
+    # Nothing but the bump: the road is flat, and still, before 0.5 s and
+    # after 0.55 s (0.5 m at 10 m/s).
+    outside = (b.time < 0.5) | (b.time > 0.55 + 1e-9)
+    assert np.all(b.displacement[outside] == 0.0)
+    assert np.all(b.velocity[outside] == 0.0)
+    assert b.time[np.argmax(b.displacement)] == pytest.approx(0.525, abs=1e-4)
     integral = integrate.cumulative_trapezoid(b.velocity, dx=1e-4, initial=0.0)
     assert_allclose(integral, b.displacement, rtol=0, atol=1e-6)
     assert_allclose(pothole(0.03, 0.4, 10.0, 1.0, 1e-4).displacement.min(), -0.03, rtol=1e-6)
+    # A pothole is the bump turned over, met at the time asked for.
+    hole = pothole(0.03, 0.4, 10.0, 1.0, 1e-4, start=0.2)
+    assert np.array_equal(hole.displacement, -bump(0.03, 0.4, 10.0, 1.0, 1e-4, 0.2).displacement)
+    assert hole.time[np.argmin(hole.displacement)] == pytest.approx(0.2 + 0.02, abs=1e-4)
     s = road_step(0.02, 0.1, 10.0, 1.0, 1e-4)
     assert s.displacement[-1] == pytest.approx(0.02)
     assert s.displacement[0] == 0.0
+
+
+def test_a_road_step_ramps_with_the_speed_its_profile_implies():
+    s = road_step(0.02, 0.1, 10.0, 1.0, 1e-5, start=0.3)
+    # Flat before the wheel reaches it (t < 0.3 s), at the height once past
+    # the ramp (0.1 m at 10 m/s: 10 ms), half-way up in the middle.
+    t = s.time
+    assert np.all(s.displacement[t < 0.3] == 0.0)
+    assert np.all(s.displacement[t > 0.31 + 1e-9] == pytest.approx(0.02))
+    assert s.displacement[np.argmin(np.abs(t - 0.305))] == pytest.approx(0.01)
+    # The speed is the derivative of the profile (the trapezoid rule's error
+    # over the ramp is about 3e-8 m at this step); peak h pi V / (2 rise).
+    integral = integrate.cumulative_trapezoid(s.velocity, dx=1e-5, initial=0.0)
+    assert_allclose(integral, s.displacement, rtol=0, atol=1e-7)
+    assert s.velocity.max() == pytest.approx(0.02 * math.pi * 10.0 / 0.2, rel=1e-6)
+    assert np.all(s.velocity[(t < 0.3) | (t > 0.31 + 1e-9)] == 0.0)
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (
+            lambda: road_step(0.02, 0.0, 10.0, 1.0, 1e-3),
+            "rise = 0.0 m is not allowed: rise must be finite and > 0",
+        ),
+        (
+            lambda: road_step(0.02, 0.1, 0.0, 1.0, 1e-3),
+            "speed = 0.0 m/s is not allowed: speed must be finite and > 0",
+        ),
+        (
+            lambda: bump(math.nan, 0.5, 10.0, 1.0, 1e-3),
+            "height = nan m is not allowed: height must be finite",
+        ),
+        (
+            lambda: bump(0.05, 0.0, 10.0, 1.0, 1e-3),
+            "length = 0.0 m is not allowed: length must be finite and > 0",
+        ),
+        (
+            lambda: bump(0.05, 0.5, -1.0, 1.0, 1e-3),
+            "speed = -1.0 m/s is not allowed: speed must be finite and > 0",
+        ),
+        (
+            lambda: random_road("C", 0.0, 1.0, 1e-3),
+            "speed = 0.0 m/s is not allowed: speed must be finite and > 0",
+        ),
+        (
+            lambda: temporal_psd([1.0], 0.0, "C"),
+            "speed = 0.0 m/s is not allowed: speed must be finite and > 0",
+        ),
+        (
+            lambda: temporal_psd([1.0], 1.0, 0.0),
+            r"G_d(n0) = 0.0 m^3 is not allowed: G_d(n0) must be finite and > 0",
+        ),
+        (
+            lambda: temporal_psd([1.0], 1.0, "C", w=0.0),
+            "w = 0.0 - is not allowed: w must be finite and > 0",
+        ),
+    ],
+)
+def test_each_event_and_spectrum_names_the_value_it_refuses(call, message):
+    with pytest.raises(InputError) as raised:
+        call()
+    assert str(raised.value) == message
+
+
+def test_events_take_a_speed_or_a_length_just_above_zero():
+    # The bounds are "> 0", not ">= 1": a slow crawl over a short event is fine.
+    assert bump(0.05, 0.5, 0.5, 2.0, 1e-3).displacement.max() > 0
+    assert road_step(0.02, 0.5, 0.5, 2.0, 1e-3).displacement[-1] == pytest.approx(0.02)

@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from emdamper.errors import InputError
 from emdamper.network import Closure, Quantity, transfer_function
-from emdamper.parameters import Parameters, validate_value
+from emdamper.parameters import Parameters, validate_non_negative, validate_positive
 
 __all__ = [
     "PLOT_QUANTITIES",
@@ -167,8 +167,8 @@ def frequency_grid(
         Unless ``0 < f_min < f_max`` (finite) and ``points >= 2``.
 
     """
-    f_min = float(validate_value("f_min", f_min, "Hz", "finite and > 0", 0.0, False))
-    f_max = float(validate_value("f_max", f_max, "Hz", "finite and > 0", 0.0, False))
+    f_min = float(validate_positive("f_min", f_min, "Hz"))
+    f_max = float(validate_positive("f_max", f_max, "Hz"))
     if f_max <= f_min:
         raise InputError(
             f"f_max = {f_max!r} Hz is not allowed: f_max must exceed f_min = {f_min!r} Hz"
@@ -219,9 +219,7 @@ def response(
             f"quantity = {quantity!r} is not allowed: quantity must be one of "
             f"{', '.join(PLOT_QUANTITIES)}"
         )
-    f = np.atleast_1d(
-        validate_value("frequency_hz", frequency_hz, "Hz", "finite and >= 0", 0.0, True)
-    )
+    f = np.atleast_1d(validate_non_negative("frequency_hz", frequency_hz, "Hz"))
     model_quantity: Quantity = "H_v" if quantity == "F/v" else quantity
     values = transfer_function(params, model_quantity, c_a, closure).on_imaginary_axis(
         2.0 * np.pi * f

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from emdamper.errors import InputError
-from emdamper.parameters import Parameters, validate_value
+from emdamper.parameters import Parameters, validate_non_negative
 from emdamper.rational import Rational
 
 __all__ = [
@@ -107,7 +107,7 @@ def check_gain(c_a: ArrayLike) -> float | Array:
         For a negative, infinite or non-numeric gain.
 
     """
-    return validate_value("c_a", c_a, "N s/m", "finite and >= 0", 0.0, True)
+    return validate_non_negative("c_a", c_a, "N s/m")
 
 
 def _stack(*columns: ArrayLike) -> Array:

@@ -25,7 +25,15 @@ from numpy.typing import NDArray
 
 from emdamper.errors import InputError
 
-__all__ = ["FIELDS", "Family", "Parameters", "Value", "validate_value"]
+__all__ = [
+    "FIELDS",
+    "Family",
+    "Parameters",
+    "Value",
+    "validate_non_negative",
+    "validate_positive",
+    "validate_value",
+]
 
 #: A parameter value: one device (float) or many (array of floats).
 Value: TypeAlias = float | NDArray[np.float64]
@@ -119,6 +127,48 @@ def validate_value(
     return array
 
 
+def validate_positive(name: str, value: Any, unit: str) -> Value:
+    """Check that ``value`` [``unit``] is finite and > 0 (see :func:`validate_value`).
+
+    Parameters
+    ----------
+    name : str
+        Name used in the error message.
+    value : float or array_like
+        The value [in ``unit``].
+    unit : str
+        SI unit, for the message only.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        As :func:`validate_value` returns it.
+
+    """
+    return validate_value(name, value, unit, "finite and > 0", 0.0, False)
+
+
+def validate_non_negative(name: str, value: Any, unit: str) -> Value:
+    """Check that ``value`` [``unit``] is finite and >= 0 (see :func:`validate_value`).
+
+    Parameters
+    ----------
+    name : str
+        Name used in the error message.
+    value : float or array_like
+        The value [in ``unit``].
+    unit : str
+        SI unit, for the message only.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        As :func:`validate_value` returns it.
+
+    """
+    return validate_value(name, value, unit, "finite and >= 0", 0.0, True)
+
+
 class Family:
     """A frozen dataclass whose physical fields may be arrays: one design, or a family of them.
 
@@ -138,9 +188,8 @@ class Family:
     def _validate_fields(self, units: dict[str, str], positive: tuple[str, ...]) -> None:
         """Validate each physical field: those in ``positive`` > 0, the others >= 0 (finite)."""
         for name, unit in units.items():
-            strict = name in positive
-            allowed = "finite and > 0" if strict else "finite and >= 0"
-            value = validate_value(name, getattr(self, name), unit, allowed, 0.0, not strict)
+            check = validate_positive if name in positive else validate_non_negative
+            value = check(name, getattr(self, name), unit)
             object.__setattr__(self, name, value)
 
     def _check_family(self) -> None:

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from emdamper.errors import InputError
-from emdamper.parameters import Parameters, validate_value
+from emdamper.parameters import Parameters, validate_non_negative, validate_positive
 
 __all__ = [
     "RotaryDesign",
@@ -35,14 +35,6 @@ __all__ = [
     "tau_to_modelica_ratio",
     "tau_to_simscape_lead",
 ]
-
-
-def _positive(name: str, value: float, unit: str) -> float:
-    return float(validate_value(name, value, unit, "finite and > 0", 0.0, False))
-
-
-def _non_negative(name: str, value: float, unit: str) -> float:
-    return float(validate_value(name, value, unit, "finite and >= 0", 0.0, True))
 
 
 def tau_from_ball_screw(lead: float) -> float:
@@ -64,7 +56,7 @@ def tau_from_ball_screw(lead: float) -> float:
     0.003183
 
     """
-    return _positive("lead", lead, "m") / (2.0 * math.pi)
+    return float(validate_positive("lead", lead, "m")) / (2.0 * math.pi)
 
 
 def tau_from_pump(displacement: float, piston_area: float) -> float:
@@ -83,8 +75,8 @@ def tau_from_pump(displacement: float, piston_area: float) -> float:
         ``tau = D / (2 pi A)`` [m/rad]: the piston speed per shaft speed.
 
     """
-    displacement = _positive("displacement", displacement, "m^3")
-    piston_area = _positive("piston_area", piston_area, "m^2")
+    displacement = float(validate_positive("displacement", displacement, "m^3"))
+    piston_area = float(validate_positive("piston_area", piston_area, "m^2"))
     return displacement / (2.0 * math.pi * piston_area)
 
 
@@ -103,7 +95,7 @@ def tau_from_lever(arm: float) -> float:
         radian.
 
     """
-    return _positive("lever_arm", arm, "m")
+    return float(validate_positive("lever_arm", arm, "m"))
 
 
 def tau_to_modelica_ratio(tau: float) -> float:
@@ -120,7 +112,7 @@ def tau_to_modelica_ratio(tau: float) -> float:
         ``ratio = 1 / tau`` [rad/m].
 
     """
-    return 1.0 / _positive("tau", tau, "m/rad")
+    return 1.0 / float(validate_positive("tau", tau, "m/rad"))
 
 
 def tau_from_modelica_ratio(ratio: float) -> float:
@@ -137,7 +129,7 @@ def tau_from_modelica_ratio(ratio: float) -> float:
         ``tau = 1 / ratio`` [m/rad].
 
     """
-    return 1.0 / _positive("ratio", ratio, "rad/m")
+    return 1.0 / float(validate_positive("ratio", ratio, "rad/m"))
 
 
 def tau_to_simscape_lead(tau: float) -> float:
@@ -157,7 +149,7 @@ def tau_to_simscape_lead(tau: float) -> float:
         ``lead = 2 pi tau`` [m/rev].
 
     """
-    return 2.0 * math.pi * _positive("tau", tau, "m/rad")
+    return 2.0 * math.pi * float(validate_positive("tau", tau, "m/rad"))
 
 
 def tau_from_simscape_lead(lead: float) -> float:
@@ -198,9 +190,15 @@ class Stage:
     speed_ratio: float = 1.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "inertia", _non_negative("inertia", self.inertia, "kg m^2"))
-        object.__setattr__(self, "friction", _non_negative("friction", self.friction, "N m s/rad"))
-        object.__setattr__(self, "speed_ratio", _positive("speed_ratio", self.speed_ratio, "-"))
+        object.__setattr__(
+            self, "inertia", float(validate_non_negative("inertia", self.inertia, "kg m^2"))
+        )
+        object.__setattr__(
+            self, "friction", float(validate_non_negative("friction", self.friction, "N m s/rad"))
+        )
+        object.__setattr__(
+            self, "speed_ratio", float(validate_positive("speed_ratio", self.speed_ratio, "-"))
+        )
 
 
 def reflect_stages(stages: Sequence[Stage]) -> tuple[float, float]:
@@ -287,8 +285,10 @@ class RotaryDesign:
             "c_linear": "N s/m",
         }
         for name, unit in checks.items():
-            object.__setattr__(self, name, _non_negative(name, getattr(self, name), unit))
-        object.__setattr__(self, "tau", _positive("tau", self.tau, "m/rad"))
+            object.__setattr__(
+                self, name, float(validate_non_negative(name, getattr(self, name), unit))
+            )
+        object.__setattr__(self, "tau", float(validate_positive("tau", self.tau, "m/rad")))
         # c_1, c_m, k_m are checked by Parameters, with the same messages.
         self.parameters()
 

@@ -58,7 +58,7 @@ from scipy import signal, stats
 
 from emdamper.errors import InputError
 from emdamper.identification.fitting import spectral_sandwich
-from emdamper.parameters import Parameters, validate_value
+from emdamper.parameters import Parameters, validate_non_negative, validate_positive
 from emdamper.simulation.absorber import simulate
 from emdamper.simulation.signals import Record
 
@@ -293,9 +293,9 @@ def fit_electrical(
     if mode == "shunt":
         if R_ext is None:
             raise InputError("mode = 'shunt' needs R_ext [ohm]")
-        R_ext = float(validate_value("R_ext", R_ext, "ohm", "finite and >= 0", 0.0, True))
+        R_ext = float(validate_non_negative("R_ext", R_ext, "ohm"))
     if tau_m is not None:
-        tau_m = float(validate_value("tau_m", tau_m, "m/rad", "finite and > 0"))
+        tau_m = float(validate_positive("tau_m", tau_m, "m/rad"))
     checked = [_Record(r, i, mode == "current") for i, r in enumerate(raw)]
     sign = 1.0 if mode == "current" else -1.0
     runs = [r.runs(params, sign) for r in checked]

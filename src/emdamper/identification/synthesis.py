@@ -24,7 +24,7 @@ from emdamper.errors import InputError
 from emdamper.identification.frequency_fit import FrequencyData
 from emdamper.machine import Machine
 from emdamper.network import Closure, evaluate
-from emdamper.parameters import Parameters, validate_value
+from emdamper.parameters import Parameters, validate_non_negative
 from emdamper.simulation.absorber import simulate
 from emdamper.simulation.dyno import dyno
 from emdamper.simulation.signals import Record
@@ -77,7 +77,7 @@ def synthesize_frequency(
         The samples [N s/m or N/N], with ``sigma`` when ``noise > 0``.
 
     """
-    noise = float(validate_value("noise", noise, "-", "finite and >= 0"))
+    noise = float(validate_non_negative("noise", noise, "-"))
     f = np.asarray(frequency_hz, dtype=float)
     clean = evaluate(params, quantity, 2j * np.pi * f, c_a, closure)  # type: ignore[arg-type]
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
@@ -123,7 +123,7 @@ def synthesize_dyno(
         With ``velocity``, ``displacement`` and ``force``.
 
     """
-    noise = float(validate_value("noise", noise, "-", "finite and >= 0"))
+    noise = float(validate_non_negative("noise", noise, "-"))
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     test = dyno(params, amplitude, frequencies_hz, samples_per_cycle=samples_per_cycle)
     records = []
@@ -189,7 +189,7 @@ def synthesize_record(
         ``current`` [A] and ``voltage`` [V].
 
     """
-    noise = float(validate_value("noise", noise, "-", "finite and >= 0"))
+    noise = float(validate_non_negative("noise", noise, "-"))
     if params.shape != ():
         raise InputError("synthesize_record takes one device, not a family")
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)

@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.network import Closure, evaluate
-from emdamper.parameters import Parameters, validate_value
+from emdamper.parameters import Parameters, validate_positive
 from emdamper.simulation.absorber import simulate
 from emdamper.simulation.engine import Limits
 from emdamper.simulation.plant import Plant, build_plant
@@ -222,10 +222,10 @@ def dyno(
     """
     if params.shape != ():
         raise InputError("the dyno test takes one device; index a family first (params[i])")
-    amplitude = float(validate_value("amplitude", amplitude, "m", "finite and > 0", 0.0, False))
+    amplitude = float(validate_positive("amplitude", amplitude, "m"))
     f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
     for i, value in enumerate(f):
-        validate_value(f"frequencies_hz[{i}]", value, "Hz", "finite and > 0", 0.0, False)
+        validate_positive(f"frequencies_hz[{i}]", value, "Hz")
     if samples_per_cycle < 16:
         raise InputError(f"samples_per_cycle = {samples_per_cycle!r} is too few: use at least 16")
     nonlinear = limits is not None and limits.active
@@ -335,7 +335,7 @@ def sinusoidal_power(
         energy per cycle [J] at each frequency.
 
     """
-    amplitude = float(validate_value("amplitude", amplitude, "m", "finite and > 0", 0.0, False))
+    amplitude = float(validate_positive("amplitude", amplitude, "m"))
     f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
     omega = 2.0 * np.pi * f
     ct = evaluate(params, "c_t", 1j * omega, c_a, closure)

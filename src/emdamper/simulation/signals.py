@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from emdamper.errors import InputError
-from emdamper.parameters import validate_value
+from emdamper.parameters import validate_positive
 
 __all__ = [
     "CHANNELS",
@@ -223,10 +223,6 @@ class Record:
         return float((self.time[-1] - self.time[0]) / (self.time.size - 1))
 
 
-def _positive(name: str, value: float, unit: str) -> float:
-    return float(validate_value(name, value, unit, "finite and > 0", 0.0, False))
-
-
 def times(duration: float, dt: float) -> Array:
     """Uniform samples ``0, dt, ..., duration`` (``duration/dt`` rounded to an integer).
 
@@ -248,7 +244,10 @@ def times(duration: float, dt: float) -> Array:
         Unless both are finite and positive with ``duration >= dt``.
 
     """
-    duration, dt = _positive("duration", duration, "s"), _positive("dt", dt, "s")
+    duration, dt = (
+        float(validate_positive("duration", duration, "s")),
+        float(validate_positive("dt", dt, "s")),
+    )
     if duration < dt:
         raise InputError(
             f"duration = {duration!r} s is not allowed: it must be at least dt = {dt!r} s"
@@ -275,8 +274,8 @@ def sine(amplitude: float, frequency_hz: float, duration: float, dt: float) -> R
         The speed [m/s] and the displacement [m], both exact.
 
     """
-    amplitude = _positive("amplitude", amplitude, "m")
-    omega = 2.0 * math.pi * _positive("frequency_hz", frequency_hz, "Hz")
+    amplitude = float(validate_positive("amplitude", amplitude, "m"))
+    omega = 2.0 * math.pi * float(validate_positive("frequency_hz", frequency_hz, "Hz"))
     t = times(duration, dt)
     return Record(t, amplitude * omega * np.cos(omega * t), amplitude * np.sin(omega * t))
 
@@ -315,8 +314,8 @@ def multisine(
     if not (X.shape == f.shape == phi.shape) or X.ndim != 1:
         raise InputError("multisine needs as many amplitudes, frequencies and phases")
     for i in range(X.size):
-        _positive(f"amplitudes[{i}]", X[i], "m")
-        _positive(f"frequencies_hz[{i}]", f[i], "Hz")
+        float(validate_positive(f"amplitudes[{i}]", X[i], "m"))
+        float(validate_positive(f"frequencies_hz[{i}]", f[i], "Hz"))
     t = times(duration, dt)
     arg = 2.0 * np.pi * f[:, None] * t + phi[:, None]
     omega = 2.0 * np.pi * f[:, None]
@@ -353,8 +352,11 @@ def sweep(
         The speed (the exact derivative) [m/s] and the displacement [m].
 
     """
-    amplitude = _positive("amplitude", amplitude, "m")
-    f0, f1 = _positive("f_start_hz", f_start_hz, "Hz"), _positive("f_stop_hz", f_stop_hz, "Hz")
+    amplitude = float(validate_positive("amplitude", amplitude, "m"))
+    f0, f1 = (
+        float(validate_positive("f_start_hz", f_start_hz, "Hz")),
+        float(validate_positive("f_stop_hz", f_stop_hz, "Hz")),
+    )
     t = times(duration, dt)
     T = t[-1]
     if kind == "linear":
@@ -453,8 +455,11 @@ def band_limited_noise(
         no frequency of the record.
 
     """
-    rms = _positive("rms", rms, "m/s")
-    f_low, f_high = _positive("f_low_hz", f_low_hz, "Hz"), _positive("f_high_hz", f_high_hz, "Hz")
+    rms = float(validate_positive("rms", rms, "m/s"))
+    f_low, f_high = (
+        float(validate_positive("f_low_hz", f_low_hz, "Hz")),
+        float(validate_positive("f_high_hz", f_high_hz, "Hz")),
+    )
     if f_high <= f_low:
         raise InputError(f"f_high_hz = {f_high!r} Hz must exceed f_low_hz = {f_low!r} Hz")
     t = times(duration, dt)

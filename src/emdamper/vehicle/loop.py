@@ -39,7 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from emdamper.errors import InputError
 from emdamper.network import check_closure, check_gain
-from emdamper.parameters import Value, validate_value
+from emdamper.parameters import Value, validate_positive
 from emdamper.simulation.forms import QuadraticForm
 
 __all__ = [
@@ -278,7 +278,7 @@ class RideModel:
                 "speed [m/s] is needed: the rear wheel meets the road "
                 f"{max(self.lags):g} m behind the front one, so every analysis takes the speed"
             )
-        V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+        V = float(validate_positive("speed", speed, "m/s"))
         return tuple(lag / V for lag in self.lags)
 
     @functools.cached_property

@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from scipy.linalg import expm, matrix_balance, solve_continuous_lyapunov
 
 from emdamper.errors import InputError
-from emdamper.parameters import Value, validate_value
+from emdamper.parameters import Value, validate_positive
 from emdamper.simulation.forms import QuadraticForm, bilinear
 from emdamper.vehicle.comfort import comfort_band, weighting
 from emdamper.vehicle.loop import RideModel, output_response, state_response
@@ -219,7 +219,7 @@ def ride_metrics(
 
     """
     G0, w = _roughness(road), _waviness(w)
-    speed = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+    speed = float(validate_positive("speed", speed, "m/s"))
     if method == "auto":
         method = "lyapunov" if w == 2.0 else "spectral"
     if method not in ("lyapunov", "spectral"):

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from emdamper.errors import InputError
-from emdamper.parameters import validate_value
+from emdamper.parameters import validate_positive, validate_value
 from emdamper.simulation.signals import Record, times
 
 __all__ = [
@@ -91,11 +91,11 @@ def class_roughness(road_class: str) -> tuple[float, float, float]:
 def _roughness(road: str | float) -> float:
     if isinstance(road, str):
         return class_roughness(road)[1]
-    return float(validate_value("G_d(n0)", road, "m^3", "finite and > 0", 0.0, False))
+    return float(validate_positive("G_d(n0)", road, "m^3"))
 
 
 def _waviness(w: float) -> float:
-    return float(validate_value("w", w, "-", "finite and > 0", 0.0, False))
+    return float(validate_positive("w", w, "-"))
 
 
 def displacement_psd(n: ArrayLike, road: str | float, w: float = 2.0) -> Array:
@@ -142,8 +142,7 @@ def displacement_psd_angular(omega: ArrayLike, road: str | float, w: float = 2.0
         ``G_d(Omega)`` [m^3/rad].
 
     """
-    omega = np.asarray(omega, dtype=float)
-    return displacement_psd(omega / (2 * math.pi), road, w) / (2 * math.pi)
+    return displacement_psd(np.divide(omega, 2 * math.pi), road, w) / (2 * math.pi)
 
 
 def temporal_psd(frequency_hz: ArrayLike, speed: float, road: str | float, w: float = 2.0) -> Array:
@@ -166,7 +165,7 @@ def temporal_psd(frequency_hz: ArrayLike, speed: float, road: str | float, w: fl
         ``G_z(f)`` [m^2/Hz], one-sided.
 
     """
-    V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+    V = float(validate_positive("speed", speed, "m/s"))
     f = np.asarray(frequency_hz, dtype=float)
     return displacement_psd(f / V, road, w) / V
 
@@ -239,7 +238,7 @@ def random_road(
         the same sum of sines).
 
     """
-    V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+    V = float(validate_positive("speed", speed, "m/s"))
     t = times(duration, dt)
     size = t.size
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
@@ -285,13 +284,14 @@ def bump(
 
     """
     h = float(validate_value("height", height, "m", "finite", -math.inf, True))
-    L = float(validate_value("length", length, "m", "finite and > 0", 0.0, False))
-    V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+    L = float(validate_positive("length", length, "m"))
+    V = float(validate_positive("speed", speed, "m/s"))
     t = times(duration, dt)
-    x = (t - start) * V
-    on = (x >= 0) & (x <= L)
-    profile = np.where(on, 0.5 * h * (1 - np.cos(2 * math.pi * x / L)), 0.0)
-    rate = np.where(on, 0.5 * h * (2 * math.pi * V / L) * np.sin(2 * math.pi * x / L), 0.0)
+    # Road distance into the event, held at its ends: the profile is then 0
+    # before and after, and the speed 0 before (sin 0); after, it is cut.
+    x = np.clip((t - start) * V, 0.0, L)
+    profile = 0.5 * h * (1 - np.cos(2 * math.pi * x / L))
+    rate = np.where(x < L, 0.5 * h * (2 * math.pi * V / L) * np.sin(2 * math.pi * x / L), 0.0)
     return _event(t, profile, rate)
 
 
@@ -347,11 +347,10 @@ def road_step(
 
     """
     h = float(height)
-    L = float(validate_value("rise", rise, "m", "finite and > 0", 0.0, False))
-    V = float(validate_value("speed", speed, "m/s", "finite and > 0", 0.0, False))
+    L = float(validate_positive("rise", rise, "m"))
+    V = float(validate_positive("speed", speed, "m/s"))
     t = times(duration, dt)
-    x = np.clip((t - start) * V, 0.0, L)
+    x = np.clip((t - start) * V, 0.0, L)  # held at the ramp's ends, as in bump
     profile = 0.5 * h * (1 - np.cos(math.pi * x / L))
-    on = ((t - start) * V > 0) & ((t - start) * V < L)
-    rate = np.where(on, 0.5 * h * (math.pi * V / L) * np.sin(math.pi * x / L), 0.0)
+    rate = np.where(x < L, 0.5 * h * (math.pi * V / L) * np.sin(math.pi * x / L), 0.0)
     return _event(t, profile, rate)
