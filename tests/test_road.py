@@ -55,7 +55,9 @@ def test_temporal_psds():
     assert_allclose(temporal_psd(f, V, "C"), displacement_psd(f / V, "C") / V, **ALGEBRAIC)
     # w = 2: the road speed is white, 4 pi^2 G_d(n0) n0^2 V.
     assert_allclose(velocity_psd(f, V, "C"), 4 * math.pi**2 * 256e-6 * 0.01 * V, rtol=1e-12)
-    assert np.ptp(velocity_psd(f, V, "C", w=2.5)) > 0
+    # Any other waviness, written out: (2 pi f)^2 G_d(n0) (f / (V n0))^-w / V.
+    expected = (2 * math.pi * f) ** 2 * 256e-6 * (f / (V * 0.1)) ** -2.5 / V
+    assert_allclose(velocity_psd([0.5, 3, 30], V, "C", w=2.5), expected, rtol=1e-12)
 
 
 def test_realisation_is_seeded_and_has_the_psd():

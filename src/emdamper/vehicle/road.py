@@ -190,7 +190,7 @@ def velocity_psd(frequency_hz: ArrayLike, speed: float, road: str | float, w: fl
         [(m/s)^2/Hz], one-sided.
 
     """
-    f = np.asarray(frequency_hz, dtype=float)
+    f = np.asarray(frequency_hz)
     return (2 * math.pi * f) ** 2 * temporal_psd(f, speed, road, w)
 
 
