@@ -173,3 +173,33 @@ def test_events_take_a_speed_or_a_length_just_above_zero():
     # The bounds are "> 0", not ">= 1": a slow crawl over a short event is fine.
     assert bump(0.05, 0.5, 0.5, 2.0, 1e-3).displacement.max() > 0
     assert road_step(0.02, 0.5, 0.5, 2.0, 1e-3).displacement[-1] == pytest.approx(0.02)
+    assert random_road("C", 0.5, 10.0, 1e-2, seed=1).displacement.std() > 0
+
+
+def test_the_band_holds_both_its_edges_and_not_the_mean():
+    # 1e4 samples at 10 ms: bins every 0.01 Hz, so at 10 m/s the band edges
+    # 0.01 and 1 cycles/m fall on bins 10 and 1000 exactly.
+    road = random_road(2e-4, 10.0, 99.99, 1e-2, seed=4, n_band=(0.01, 1.0))
+    spectrum = np.abs(np.fft.rfft(road.displacement))
+    f = np.fft.rfftfreq(road.time.size, 1e-2)
+    assert (f[10], f[1000]) == (0.01 * 10.0, 1.0 * 10.0)
+    assert spectrum[10] > 0 and spectrum[1000] > 0, "an edge bin was left out"
+    assert spectrum[9] < 1e-12 * spectrum[10] and spectrum[1001] < 1e-12 * spectrum[1000]
+    # A band from 0 still leaves the mean out (G_d is infinite there).
+    from_zero = random_road(2e-4, 10.0, 99.99, 1e-2, seed=4, n_band=(0.0, 1.0))
+    assert np.all(np.isfinite(from_zero.displacement))
+    assert abs(np.mean(from_zero.displacement)) < 1e-15
+
+
+def test_a_realisation_follows_its_waviness_and_takes_a_generator():
+    # The variance is the band integral of the PSD of the w asked for.
+    road = random_road("C", 20.0, 200.0, 1e-3, seed=5, w=2.5)
+    f = np.fft.rfftfreq(road.time.size, 1e-3)
+    inside = (f >= 0.011 * 20) & (f <= 2.83 * 20)
+    band = np.sum(temporal_psd(f[inside], 20.0, "C", w=2.5)) * f[1]
+    assert_allclose(np.mean(road.displacement**2), band, rtol=1e-9)
+    # A Generator is used as given, an int seeds a new one.
+    by_generator = random_road("C", 20.0, 1.0, 1e-3, seed=np.random.default_rng(7))
+    assert np.array_equal(
+        by_generator.displacement, random_road("C", 20.0, 1.0, 1e-3, seed=7).displacement
+    )

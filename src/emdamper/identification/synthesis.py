@@ -80,7 +80,7 @@ def synthesize_frequency(
     noise = float(validate_non_negative("noise", noise, "-"))
     f = np.asarray(frequency_hz, dtype=float)
     clean = evaluate(params, quantity, 2j * np.pi * f, c_a, closure)  # type: ignore[arg-type]
-    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    rng = np.random.default_rng(seed)  # a Generator is returned as it is
     error = (rng.standard_normal(f.size) + 1j * rng.standard_normal(f.size)) / math.sqrt(2.0)
     sigma = noise * np.abs(clean) if noise > 0 else None
     return FrequencyData(f, clean * (1 + noise * error), quantity, c_a, closure, sigma)
@@ -124,7 +124,7 @@ def synthesize_dyno(
 
     """
     noise = float(validate_non_negative("noise", noise, "-"))
-    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    rng = np.random.default_rng(seed)  # a Generator is returned as it is
     test = dyno(params, amplitude, frequencies_hz, samples_per_cycle=samples_per_cycle)
     records = []
     for frequency, loop in zip(test.frequency_hz, test.loops, strict=True):
@@ -192,7 +192,7 @@ def synthesize_record(
     noise = float(validate_non_negative("noise", noise, "-"))
     if params.shape != ():
         raise InputError("synthesize_record takes one device, not a family")
-    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    rng = np.random.default_rng(seed)  # a Generator is returned as it is
     run = simulate(
         params,
         motion.time,

@@ -467,7 +467,7 @@ def band_limited_noise(
         raise InputError(
             f"f_high_hz = {f_high!r} Hz is above the Nyquist frequency {0.5 / dt!r} Hz"
         )
-    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    rng = np.random.default_rng(seed)  # a Generator is returned as it is
     spectrum = np.fft.rfft(rng.standard_normal(t.size))
     f = np.fft.rfftfreq(t.size, dt)
     outside = (f < f_low) | (f > f_high)

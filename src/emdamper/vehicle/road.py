@@ -241,7 +241,7 @@ def random_road(
     V = float(validate_positive("speed", speed, "m/s"))
     t = times(duration, dt)
     size = t.size
-    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    rng = np.random.default_rng(seed)  # a Generator is returned as it is
     f = np.fft.rfftfreq(size, dt)
     df = 1.0 / (size * dt)
     inside = (f >= n_band[0] * V) & (f <= n_band[1] * V) & (f > 0)
