@@ -174,6 +174,7 @@ def test_events_take_a_speed_or_a_length_just_above_zero():
     assert bump(0.05, 0.5, 0.5, 2.0, 1e-3).displacement.max() > 0
     assert road_step(0.02, 0.5, 0.5, 2.0, 1e-3).displacement[-1] == pytest.approx(0.02)
     assert random_road("C", 0.5, 10.0, 1e-2, seed=1).displacement.std() > 0
+    assert temporal_psd([1.0], 0.5, 2e-4, w=0.5)[0] > 0
 
 
 def test_the_band_holds_both_its_edges_and_not_the_mean():
