@@ -116,8 +116,7 @@ def displacement_psd(n: ArrayLike, road: str | float, w: float = 2.0) -> Array:
         ``G_d(n)`` [m^3].
 
     """
-    n = np.asarray(n, dtype=float)
-    return np.asarray(_roughness(road) * (n / N0) ** -_waviness(w))
+    return np.asarray(_roughness(road) * (np.divide(n, N0)) ** -_waviness(w))
 
 
 def displacement_psd_angular(omega: ArrayLike, road: str | float, w: float = 2.0) -> Array:
@@ -166,8 +165,7 @@ def temporal_psd(frequency_hz: ArrayLike, speed: float, road: str | float, w: fl
 
     """
     V = float(validate_positive("speed", speed, "m/s"))
-    f = np.asarray(frequency_hz, dtype=float)
-    return displacement_psd(f / V, road, w) / V
+    return displacement_psd(np.divide(frequency_hz, V), road, w) / V
 
 
 def velocity_psd(frequency_hz: ArrayLike, speed: float, road: str | float, w: float = 2.0) -> Array:
