@@ -28,8 +28,11 @@ def test_class_values_and_bounds():
         assert high == 2 * mean
         assert low == 0.0 if letter == "A" else low == mean / 2
     assert class_roughness("c") == class_roughness("C")
-    with pytest.raises(InputError, match="road class 'Z'"):
-        class_roughness("Z")
+    assert class_roughness(" d ") == class_roughness("D")
+    for bad in ("Z", "", "AB", 3, None):
+        with pytest.raises(InputError) as raised:
+            class_roughness(bad)
+        assert str(raised.value) == f"road class {bad!r} is not one of A, B, C, D, E, F, G, H"
 
 
 def test_angular_convention_matches_the_iso_reference_values():

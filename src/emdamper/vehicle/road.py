@@ -81,10 +81,10 @@ def class_roughness(road_class: str) -> tuple[float, float, float]:
     (0.000128, 0.000256, 0.000512)
 
     """
-    key = road_class.strip().upper() if isinstance(road_class, str) else ""
-    if len(key) != 1 or key not in CLASSES:
+    key = road_class.strip().upper() if isinstance(road_class, str) else road_class
+    if key not in tuple(CLASSES):  # letters, not substrings: "" and "AB" are refused
         raise InputError(f"road class {road_class!r} is not one of {', '.join(CLASSES)}")
-    mean = 16e-6 * 4 ** CLASSES.index(key)
+    mean = 16e-6 * 4 ** (ord(key) - ord("A"))
     return (0.0 if key == "A" else mean / 2, mean, mean * 2)
 
 
