@@ -281,7 +281,7 @@ def bump(
         The road's displacement [m] and speed [m/s] under the wheel.
 
     """
-    h = float(validate_value("height", height, "m", "finite", -math.inf, True))
+    h = float(validate_value("height", height, "m", "finite", -math.inf))
     L = float(validate_positive("length", length, "m"))
     V = float(validate_positive("speed", speed, "m/s"))
     t = times(duration, dt)
