@@ -137,6 +137,10 @@ def test_a_road_step_ramps_with_the_speed_its_profile_implies():
             "speed = 0.0 m/s is not allowed: speed must be finite and > 0",
         ),
         (
+            lambda: road_step(math.inf, 0.1, 10.0, 1.0, 1e-3),
+            "height = inf m is not allowed: height must be finite",
+        ),
+        (
             lambda: bump(math.nan, 0.5, 10.0, 1.0, 1e-3),
             "height = nan m is not allowed: height must be finite",
         ),

@@ -344,7 +344,7 @@ def road_step(
         The road's displacement [m] and speed [m/s] under the wheel.
 
     """
-    h = float(height)
+    h = float(validate_value("height", height, "m", "finite", -math.inf))
     L = float(validate_positive("rise", rise, "m"))
     V = float(validate_positive("speed", speed, "m/s"))
     t = times(duration, dt)
