@@ -213,9 +213,18 @@ def test_limited_machines_at_both_axles():
         errors.append(
             [
                 np.max(np.abs(free[key] - linear[key]))
-                for key in ("pitch_acceleration", "actuator_force", "actuator_force_rear")
+                for key in (
+                    "pitch_acceleration",
+                    "actuator_force",
+                    "actuator_force_rear",
+                    "absorber_force",
+                    "absorber_force_rear",
+                )
             ]
         )
+        # A limited run reports every signal of the linear one, and the friction.
+        assert set(free) - set(linear) == {"friction_force", "friction_force_rear"}
+        assert set(linear) <= set(free)
     assert np.all(np.array(errors[0]) / np.array(errors[1]) > 3)
     assert np.max(errors[1][0]) < 1e-3 * np.max(np.abs(linear["pitch_acceleration"]))
 

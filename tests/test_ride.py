@@ -241,10 +241,14 @@ def test_limited_machine_in_the_vehicle():
     errors = []
     for dt in (1e-3, 5e-4):
         r = random_road("C", 20.0, 10.0, dt, seed=2, n_band=(0.011, 2.0))
-        linear = simulate_ride(model, r).signals["body_acceleration"]
-        free = simulate_ride(model, r, limits=Limits(force=1e12)).signals["body_acceleration"]
-        errors.append(np.max(np.abs(free - linear)))
-    assert errors[0] / errors[1] > 3
+        linear = simulate_ride(model, r).signals
+        free = simulate_ride(model, r, limits=Limits(force=1e12)).signals
+        # A limited run reports every signal of the linear one, and the friction.
+        assert set(free) - set(linear) == {"friction_force"}
+        assert set(linear) <= set(free)
+        keys = ("body_acceleration", "absorber_force", "actuator_force")
+        errors.append([np.max(np.abs(free[key] - linear[key])) for key in keys])
+    assert np.all(np.array(errors[0]) / np.array(errors[1]) > 3)
     # A machine in current-loop mode, limited at its current limit.
     machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=3.0)
     current = build_ride(CAR, ROT.parameters, Law("viscous", 1500.0), machine, "current")

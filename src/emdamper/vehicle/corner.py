@@ -294,16 +294,16 @@ def _open_form(closed: Array, B: Array, limited: list[LimitedCorner]) -> tuple[A
     Bo[:, :k] = B
     for a, item in enumerate(limited):
         c = item.corner
-        assert c.open_rows is not None and c.open_inputs is not None
-        assert c.open_force is not None and c.open_force_inputs is not None
-        rows, columns = (
-            slice(item.offset, item.offset + c.open_rows.shape[-2]),
-            slice(k + 2 * a, k + 2 * a + 2),
-        )
+        assert c.open_rows is not None
+        assert c.open_inputs is not None
+        # The absorber's force on the body has no direct term in F_in or F_f
+        # (both act on m_eq, and reach F through the states), so opening the
+        # law changes the absorber's own equations only, not the car's rows.
+        assert not np.any(c.open_force_inputs), "F has a direct term in F_in or F_f"
+        start = k + 2 * a
+        rows = slice(item.offset, item.offset + c.open_rows.shape[-2])
         A[rows] = c.open_rows
-        Bo[rows, columns] = c.open_inputs
-        A += np.outer(item.direction, c.open_force - c.force)
-        Bo[:, columns] += np.outer(item.direction, c.open_force_inputs)
+        Bo[rows, start : start + 2] = c.open_inputs
     return A, Bo
 
 
@@ -312,14 +312,17 @@ def _open_forces(limited: list[LimitedCorner], width: int, k: int) -> dict[str, 
     outputs = {}
     for a, item in enumerate(limited):
         c = item.corner
-        assert c.open_force is not None and c.open_force_inputs is not None
-        assert c.open_actuator is not None and c.open_actuator_inputs is not None
+        assert c.open_force is not None
+        assert c.open_force_inputs is not None
+        assert c.open_actuator is not None
+        assert c.open_actuator_inputs is not None
+        start = k + 2 * a
         for name, row, direct in (
             ("absorber_force", c.open_force, c.open_force_inputs),
             ("actuator_force", c.open_actuator, c.open_actuator_inputs),
         ):
             D = np.zeros(width)
-            D[k + 2 * a : k + 2 * a + 2] = direct
+            D[start : start + 2] = direct
             outputs[name + item.suffix] = (row, D)
     return outputs
 
