@@ -241,13 +241,17 @@ def test_limited_machine_in_the_vehicle():
     errors = []
     for dt in (1e-3, 5e-4):
         r = random_road("C", 20.0, 10.0, dt, seed=2, n_band=(0.011, 2.0))
-        linear = simulate_ride(model, r).signals
-        free = simulate_ride(model, r, limits=Limits(force=1e12)).signals
+        linear_run = simulate_ride(model, r)
+        free_run = simulate_ride(model, r, limits=Limits(force=1e12))
+        linear, free = linear_run.signals, free_run.signals
         # A limited run reports every signal of the linear one, and the friction.
         assert set(free) - set(linear) == {"friction_force"}
         assert set(linear) <= set(free)
         keys = ("body_acceleration", "absorber_force", "actuator_force")
         errors.append([np.max(np.abs(free[key] - linear[key])) for key in keys])
+        # The power the machine takes, -F_a v_eq, at the machine's own speed.
+        harvest = linear_run.power["harvest"]
+        assert np.max(np.abs(free_run.power["harvest"] - harvest)) < 1e-3 * np.max(np.abs(harvest))
     assert np.all(np.array(errors[0]) / np.array(errors[1]) > 3)
     # A machine in current-loop mode, limited at its current limit.
     machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=3.0)
