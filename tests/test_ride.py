@@ -124,7 +124,9 @@ def test_bad_ride_inputs():
         Law("fuzzy", 1.0)
     with pytest.raises(InputError, match="alpha = 2"):
         Law("hybrid", 1.0, alpha=2.0)
-    with pytest.raises(InputError, match="machine-speed closure needs an absorber"):
+    with pytest.raises(
+        InputError, match=r"^the machine-speed closure needs an absorber \(it feeds back v_eq\)$"
+    ):
         build_ride(CAR, "ideal", Law("viscous", 1.0, "machine"))
     with pytest.raises(InputError, match=r"m_s = -1\.0 kg"):
         QuarterCar(m_s=-1.0, m_u=1.0, k_s=1.0, k_t=1.0)

@@ -220,7 +220,8 @@ def couple(
 
 def _times(X: Array, T: Array) -> Array:
     """``X @ T`` for a stack ``X`` (..., k) and one ``T`` (k, n), as a single product."""
-    return (X.reshape(-1, X.shape[-1]) @ T).reshape(*X.shape[:-1], T.shape[-1])
+    rows = X.reshape(-1, X.shape[-1])  # pragma: no mutate (numpy reads any size < 0 as -1)
+    return (rows @ T).reshape(*X.shape[:-1], T.shape[1])
 
 
 def element_plant(
