@@ -107,6 +107,30 @@ def test_ride_none_and_compare(capsys):
     assert "comfort" in out
 
 
+def test_a_law_for_the_passive_car_alone_is_refused(capsys):
+    # Alone, 'none' has nothing to apply --c-a through (in --compare it is the
+    # baseline of the others, as above).
+    code, out, err = run(
+        capsys,
+        "ride",
+        "none",
+        "--vehicle",
+        "matlab",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--c-a",
+        "1000",
+    )
+    assert code == 2
+    assert out == ""
+    assert err.strip().splitlines() == [
+        "emdamper: --c-a 1000.0 N s/m: the passive car 'none' has no force element "
+        "for the law; give 'ideal' or a device"
+    ]
+
+
 def test_unstable_law_is_reported(capsys):
     code, out, err = run(
         capsys,

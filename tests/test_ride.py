@@ -76,7 +76,7 @@ def test_the_absorber_tends_to_the_ideal_damper():
     "law", [Law("viscous", 1000.0), Law("skyhook", 2000.0), Law("hybrid", 1500.0, alpha=0.3)]
 )
 def test_lyapunov_and_spectral_integration_agree(element, law):
-    model = build_ride(CAR, element, law)
+    model = build_ride(CAR, element, law if element is not None else Law())
     exact = ride_metrics(model, "C", 20.0)
     spectral = ride_metrics(model, "C", 20.0, method="spectral", n_band=(1e-6, 1e3))
     for key in (
@@ -128,6 +128,8 @@ def test_bad_ride_inputs():
         InputError, match=r"^the machine-speed closure needs an absorber \(it feeds back v_eq\)$"
     ):
         build_ride(CAR, "ideal", Law("viscous", 1.0, "machine"))
+    with pytest.raises(InputError, match=r"^law = skyhook with gain 2500\.0 N s/m needs a force"):
+        build_ride(CAR, None, Law("skyhook", 2500.0))  # a law with nothing to act through
     with pytest.raises(InputError, match=r"m_s = -1\.0 kg"):
         QuarterCar(m_s=-1.0, m_u=1.0, k_s=1.0, k_t=1.0)
     with pytest.raises(InputError, match="Lyapunov route needs w = 2"):

@@ -46,9 +46,19 @@ _METRIC_UNITS = {
 }
 
 
-def _model(spec: str, args: argparse.Namespace) -> RideModel:
+def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideModel:
+    """The ride model of one device spec; ``compared``: one of several in a comparison."""
     vehicle = load_vehicle(args.vehicle)
     law = Law(args.law, args.c_a, args.closure, args.alpha)
+    if spec.lower() == "none":
+        # The passive car has no element to apply a law to: in a comparison
+        # it is the baseline of the others, alone the law would be ignored.
+        if args.c_a != 0 and not compared:
+            raise InputError(
+                f"--c-a {args.c_a} N s/m: the passive car 'none' has no force element "
+                "for the law; give 'ideal' or a device"
+            )
+        law = Law()
     machine = read_machine(args.machine) if args.machine else None
     mode = "shunt" if args.r_ext is not None else ("current" if machine else "ideal")
     label = spec.lower() if spec.lower() in ("none", "ideal") else ""
@@ -77,7 +87,7 @@ def _ride(args: argparse.Namespace) -> None:
     specs = args.compare.split(",") if args.compare else [args.device]
     results = {}
     for spec in specs:
-        model = _model(spec.strip(), args)
+        model = _model(spec.strip(), args, compared=len(specs) > 1)
         results[model.label] = _metrics(model, args)
     for name, metrics in results.items():
         if not metrics["stable"]:
@@ -126,7 +136,7 @@ def _comparison_plot(specs: list[str], args: argparse.Namespace) -> None:
     f = frequency_grid(0.1, 100.0, 600)
     curves, labels = [], []
     for spec in specs:
-        model = _model(spec.strip(), args)
+        model = _model(spec.strip(), args, compared=True)
         values = transmissibility(model, "body_acceleration", f, args.speed)
         curves.append(FrequencyResponse(f, values, "body_acceleration", "m/s^2 per m"))
         labels.append(model.label)

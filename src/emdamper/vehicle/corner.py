@@ -170,18 +170,23 @@ def couple(
     """
     n = body.size
     v_row = body - wheel  # the free-end speed v = body - wheel
-    if plant is None:
-        force = np.zeros(n) if element is None else law_row(law, body, wheel, None)
-        # -F v, ideal actuator
-        harvest = None if element is None else QuadraticForm.product(force, v_row, -1.0)
-        return Corner(None, force, force, {}, harvest)
+    if element is None:
+        if law.gain != 0:
+            raise InputError(
+                f"law = {law.kind} with gain {law.gain} N s/m needs a force element: "
+                "give 'ideal' or a device, not None"
+            )
+        return Corner(None, np.zeros(n), np.zeros(n), {}, None)
+    if plant is None:  # an ideal actuator, which takes -F v
+        force = law_row(law, body, wheel, None)
+        return Corner(None, force, force, {}, QuadraticForm.product(force, v_row, -1.0))
     na = plant.n_states
     asked = law_row(law, body, wheel, offset + 1)
     # w_a = [x_a; v; F_in; F_f] = T x
     T = np.zeros((na + 3, n))
     T[:na, offset : offset + na] = np.eye(na)
     T[na] = v_row
-    if mode != "shunt":
+    if mode != "shunt":  # pragma: no mutate (a shunted machine has no F_in column to take it)
         T[na + 1] = asked
     equations = np.concatenate([plant.A, plant.B], axis=-1)
     C_F, D_F = plant.output("F")
