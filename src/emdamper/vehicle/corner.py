@@ -204,8 +204,10 @@ def couple(
     corner = Corner(
         _times(equations, T), _times(F_row, T), _times(A_row, T), forms, harvest, electrical
     )
-    if plant.A.ndim > 2:
-        return corner  # a sweep: limited runs (the open form) take one device
+    # A sweep: limited runs (the open form) take one device, and the car
+    # builds no open loop for it, so this only saves the work.
+    if plant.A.ndim > 2:  # pragma: no mutate (the open form of a sweep would go unused)
+        return corner
     # Open form: F_in and F_f are inputs; T_open maps x, T_in maps (F_in, F_f).
     T_open = T.copy()
     T_open[na + 1] = 0.0
