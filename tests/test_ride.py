@@ -522,3 +522,27 @@ def test_a_batch_on_a_road_of_any_waviness(monkeypatch):
             assert_allclose(
                 getattr(taken, key)[index], getattr(single, key), rtol=1e-10, err_msg=key
             )
+
+
+def test_a_limited_corner_is_the_stand_alone_absorber_driven_by_its_stroke():
+    # Independent route: the absorber engine of emdamper.simulation, driven by
+    # the vehicle run's suspension deflection and the machine force it applied,
+    # with the same Coulomb friction, gives the same absorber force. The two
+    # discretise differently (the car's state vs the stroke's first-order
+    # hold); at 0.1 ms they agree to 3e-5 of the peak force.
+    from emdamper.simulation import Limits, simulate
+    from emdamper.vehicle import random_road, simulate_ride
+
+    model = build_ride(CAR, ROT.parameters, Law("viscous", 1500.0))
+    road = random_road("C", 20.0, 5.0, 1e-4, seed=2, n_band=(0.011, 2.0))
+    run = simulate_ride(model, road, limits=Limits(force=150.0, coulomb=20.0))
+    s = run.signals
+    alone = simulate(
+        ROT.parameters,
+        run.time,
+        displacement=s["suspension_deflection"],
+        actuator_force=s["actuator_force"],
+        limits=Limits(coulomb=20.0),
+    )
+    peak = np.max(np.abs(s["absorber_force"]))
+    assert np.max(np.abs(alone.signals["F"] - s["absorber_force"])) < 2e-4 * peak
