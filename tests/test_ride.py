@@ -128,6 +128,9 @@ def test_bad_ride_inputs():
         InputError, match=r"^the machine-speed closure needs an absorber \(it feeds back v_eq\)$"
     ):
         build_ride(CAR, "ideal", Law("viscous", 1.0, "machine"))
+    with pytest.raises(InputError) as raised:
+        build_ride(CAR, "eha")  # a preset's name is not a device: load it first
+    assert str(raised.value) == "element 'eha' is not allowed: use None, 'ideal' or Parameters"
     with pytest.raises(InputError, match=r"^law = skyhook with gain 2500\.0 N s/m needs a force"):
         build_ride(CAR, None, Law("skyhook", 2500.0))  # a law with nothing to act through
     with pytest.raises(InputError, match=r"m_s = -1\.0 kg"):

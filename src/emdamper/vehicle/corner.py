@@ -261,7 +261,8 @@ def element_plant(
     if isinstance(element, str) and element != "ideal":
         raise InputError(f"element {element!r} is not allowed: use None, 'ideal' or Parameters")
     if isinstance(element, Parameters):
-        return build_plant(element, 0.0, "free-end", machine, mode, fold_law=False, R_ext=R_ext)
+        # No law in the plant (c_a = 0): F_in stays the force the car's law asks for.
+        return build_plant(element, machine=machine, mode=mode, R_ext=R_ext)
     return None
 
 
