@@ -123,6 +123,9 @@ def test_a_road_step_ramps_with_the_speed_its_profile_implies():
     assert_allclose(integral, s.displacement, rtol=0, atol=1e-7)
     assert s.velocity.max() == pytest.approx(0.02 * math.pi * 10.0 / 0.2, rel=1e-6)
     assert np.all(s.velocity[(t < 0.3) | (t > 0.31 + 1e-9)] == 0.0)
+    # A step down is the step up turned over.
+    down = road_step(-0.02, 0.1, 10.0, 1.0, 1e-5, start=0.3)
+    assert np.array_equal(down.displacement, -s.displacement)
 
 
 @pytest.mark.parametrize(
