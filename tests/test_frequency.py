@@ -60,19 +60,58 @@ def test_phase_rule():
 
 
 @pytest.mark.parametrize(
-    ("call", "match"),
+    ("call", "message"),
     [
-        (lambda: frequency_grid(0.0, 10.0, 5), "f_min = 0.0 Hz"),
-        (lambda: frequency_grid(10.0, 1.0, 5), "f_max = 1.0 Hz"),
-        (lambda: frequency_grid(1.0, 10.0, 1), "points = 1"),
-        (lambda: frequency_grid(1.0, math.inf, 5), "f_max = inf"),
-        (lambda: response(EHA.parameters, "H_a", [-1.0]), "frequency_hz = -1.0 Hz"),
-        (lambda: response(EHA.parameters, "G", [1.0]), "quantity = 'G'"),
+        (
+            lambda: frequency_grid(0.0, 10.0, 5),
+            "f_min = 0.0 Hz is not allowed: f_min must be finite and > 0",
+        ),
+        (
+            lambda: frequency_grid(10.0, 1.0, 5),
+            "f_max = 1.0 Hz is not allowed: f_max must exceed f_min = 10.0 Hz",
+        ),
+        (
+            lambda: frequency_grid(10.0, 10.0, 5),
+            "f_max = 10.0 Hz is not allowed: f_max must exceed f_min = 10.0 Hz",
+        ),
+        (
+            lambda: frequency_grid(1.0, 10.0, 1),
+            "points = 1 is not allowed: points must be an integer >= 2",
+        ),
+        (
+            lambda: frequency_grid(1.0, 10.0, True),
+            "points = True is not allowed: points must be an integer >= 2",
+        ),
+        (
+            lambda: frequency_grid(1.0, 10.0, 2.5),
+            "points = 2.5 is not allowed: points must be an integer >= 2",
+        ),
+        (
+            lambda: frequency_grid(1.0, math.inf, 5),
+            "f_max = inf Hz is not allowed: f_max must be finite and > 0",
+        ),
+        (
+            lambda: response(EHA.parameters, "H_a", [-1.0]),
+            "frequency_hz = -1.0 Hz is not allowed: frequency_hz must be finite and >= 0",
+        ),
+        (
+            lambda: response(EHA.parameters, "G", [1.0]),
+            "quantity = 'G' is not allowed: quantity must be one of H_a, H_v, c_t, F/v",
+        ),
     ],
 )
-def test_bad_frequency_inputs(call, match):
-    with pytest.raises(InputError, match=match):
+def test_bad_frequency_inputs(call, message):
+    # Each refusal names the parameter, its value, its unit and what is allowed.
+    with pytest.raises(InputError) as raised:
         call()
+    assert str(raised.value) == message
+
+
+def test_the_grid_s_edges_are_allowed():
+    # Two points, a numpy integer, and 0 Hz in a response are all allowed.
+    assert_allclose(frequency_grid(1.0, 10.0, 2), [1.0, 10.0], rtol=1e-15)
+    assert frequency_grid(0.5, 2.0, np.int64(3)).size == 3
+    assert response(EHA.parameters, "H_a", [0.0]).response.shape == (1,)
 
 
 @given(parameters(), st.floats(0.0, 1e6))
