@@ -17,6 +17,7 @@ from emdamper import (
     response,
     transfer_function,
 )
+from emdamper.frequency import FrequencyResponse
 from strategies import parameters
 from tolerances import ALGEBRAIC
 
@@ -29,7 +30,24 @@ def test_record_fields_and_units():
     assert_allclose(r.response, ref.H_v(ref.jw(f), *ref.values(EHA.parameters)), **ALGEBRAIC)
     assert_allclose(r.magnitude, np.abs(r.response), **ALGEBRAIC)
     data = r.as_dict()
-    assert set(data) >= {"frequency_hz", "real", "imag", "magnitude", "phase_deg"}
+    assert data == {
+        "quantity": "H_v",
+        "unit": "N s/m",
+        "c_a": 0.0,
+        "closure": "free-end",
+        "frequency_hz": f.tolist(),
+        "real": r.response.real.tolist(),
+        "imag": r.response.imag.tolist(),
+        "magnitude": np.abs(r.response).tolist(),
+        "phase_deg": r.phase_deg.tolist(),
+    }
+    # c_t keeps the law it was computed for; F/v is -H_v, in N s/m.
+    c_t = response(EHA.parameters, "c_t", f, 3000.0, "machine")
+    assert (c_t.c_a, c_t.closure, c_t.unit, c_t.quantity) == (3000.0, "machine", "N s/m", "c_t")
+    f_v = response(EHA.parameters, "F/v", f)
+    assert np.array_equal(f_v.response, -r.response)
+    assert (f_v.unit, f_v.quantity) == ("N s/m", "F/v")
+    assert response(EHA.parameters, "H_a", f).unit == "N/N"
 
 
 @given(parameters())
@@ -129,3 +147,12 @@ def test_outer_layout_of_devices_and_frequencies():
     r = response(p, "H_a", f)
     assert r.response.shape == (3, 2, 4)
     assert_allclose(r.response[2, 1], ref.H_a(ref.jw(f), 1.0, 1.0, np.inf, 1.0, 2e4), **ALGEBRAIC)
+
+
+def test_a_quantity_without_a_known_dc_phase_is_unwrapped_along_frequency():
+    # Pure delays of 0.01 and 0.02 s: the unwrapped phase is -360 f tau, row by
+    # row, past many turns (a vehicle transmissibility takes this path).
+    f = np.linspace(0.0, 200.0, 2001)
+    tau = np.array([[0.01], [0.02]])
+    record = FrequencyResponse(f, np.exp(-2j * np.pi * f * tau), "body_acceleration", "-")
+    assert_allclose(record.phase_deg, -360.0 * f * tau, rtol=0, atol=1e-9)
