@@ -147,14 +147,28 @@ def test_poles_natural_frequency_and_damping_ratio():
 
 
 @pytest.mark.parametrize(
-    ("call", "match"),
+    ("call", "message"),
     [
-        (lambda: transfer_function(EHA.parameters, "H_x"), "quantity = 'H_x'"),
-        (lambda: transfer_function(EHA.parameters, "c_t", -1.0), "c_a = -1.0 N s/m"),
-        (lambda: transfer_function(EHA.parameters, "c_t", 1.0, "wheel"), "closure = 'wheel'"),
-        (lambda: state_space(EHA.parameters, math.nan), "c_a = nan"),
+        (
+            lambda: transfer_function(EHA.parameters, "H_x"),
+            "quantity = 'H_x' is not allowed: quantity must be one of H_a, H_v, c_t",
+        ),
+        (
+            lambda: transfer_function(EHA.parameters, "c_t", -1.0),
+            "c_a = -1.0 N s/m is not allowed: c_a must be finite and >= 0",
+        ),
+        (
+            lambda: transfer_function(EHA.parameters, "c_t", 1.0, "wheel"),
+            "closure = 'wheel' is not allowed: closure must be one of free-end, machine",
+        ),
+        (
+            lambda: state_space(EHA.parameters, math.nan),
+            "c_a = nan N s/m is not allowed: c_a must be finite and >= 0",
+        ),
     ],
 )
-def test_bad_arguments(call, match):
-    with pytest.raises(InputError, match=match):
+def test_bad_arguments(call, message):
+    # Each refusal names the parameter, its value, its unit and what is allowed.
+    with pytest.raises(InputError) as raised:
         call()
+    assert str(raised.value) == message
