@@ -308,7 +308,7 @@ def _open_form(closed: Array, B: Array, limited: list[LimitedCorner]) -> tuple[A
         # The absorber's force on the body has no direct term in F_in or F_f
         # (both act on m_eq, and reach F through the states), so opening the
         # law changes the absorber's own equations only, not the car's rows.
-        assert not np.any(c.open_force_inputs), "F has a direct term in F_in or F_f"
+        assert not np.any(c.open_force_inputs)  # pragma: no mutate (an invariant: never fires)
         start = k + 2 * a
         rows = slice(item.offset, item.offset + c.open_rows.shape[-2])
         A[rows] = c.open_rows
