@@ -131,8 +131,12 @@ def test_bad_ride_inputs():
     with pytest.raises(InputError) as raised:
         build_ride(CAR, "eha")  # a preset's name is not a device: load it first
     assert str(raised.value) == "element 'eha' is not allowed: use None, 'ideal' or Parameters"
-    with pytest.raises(InputError, match=r"^law = skyhook with gain 2500\.0 N s/m needs a force"):
+    with pytest.raises(InputError) as raised:
         build_ride(CAR, None, Law("skyhook", 2500.0))  # a law with nothing to act through
+    assert str(raised.value) == (
+        "law = skyhook with gain 2500.0 N s/m needs a force element: "
+        "give 'ideal' or a device, not None"
+    )
     with pytest.raises(InputError, match=r"m_s = -1\.0 kg"):
         QuarterCar(m_s=-1.0, m_u=1.0, k_s=1.0, k_t=1.0)
     with pytest.raises(InputError, match="Lyapunov route needs w = 2"):
