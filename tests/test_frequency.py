@@ -125,6 +125,13 @@ def test_bad_frequency_inputs(call, message):
     assert str(raised.value) == message
 
 
+def test_the_default_grid_spans_the_suspension_band():
+    # 0.1 Hz to 1 kHz, 500 log-spaced points (the paper's plotting range).
+    grid = frequency_grid()
+    assert grid.size == 500
+    assert (grid[0], grid[-1]) == pytest.approx((0.1, 1000.0), rel=1e-14)
+
+
 def test_the_grid_s_edges_are_allowed():
     # Two points, a numpy integer, and 0 Hz in a response are all allowed.
     assert_allclose(frequency_grid(1.0, 10.0, 2), [1.0, 10.0], rtol=1e-15)
