@@ -126,7 +126,7 @@ def test_bad_frequency_inputs(call, message):
 
 
 def test_the_default_grid_spans_the_suspension_band():
-    # 0.1 Hz to 1 kHz, 500 log-spaced points (the paper's plotting range).
+    # 0.1 Hz to 1 kHz, 500 log-spaced points, as documented in the CLI help.
     grid = frequency_grid()
     assert grid.size == 500
     assert (grid[0], grid[-1]) == pytest.approx((0.1, 1000.0), rel=1e-14)
