@@ -72,6 +72,11 @@ def test_phase_is_continuous_on_a_dense_grid():
 
 
 def test_phase_rule():
+    # The branch is (dc - 180, dc + 180]: by default (-180, 180], for any dc.
+    assert_allclose(phase_deg(np.exp(-1j * np.radians(179.5))), -179.5, **ALGEBRAIC)
+    assert_allclose(phase_deg(np.exp(1j * np.radians(250.0)), 90.0), 250.0, **ALGEBRAIC)
+    assert_allclose(phase_deg(np.exp(1j * np.radians(-60.0)), -200.0), -60.0, **ALGEBRAIC)
+    assert_allclose(phase_deg(np.exp(1j * np.radians(-60.0)), 200.0), 300.0, **ALGEBRAIC)
     assert phase_deg(-1.0 + 0j, -180.0) == -180.0
     assert_allclose(phase_deg(1j, 0.0), 90.0, **ALGEBRAIC)
     assert_allclose(phase_deg(-1j, -180.0), -90.0, **ALGEBRAIC)
