@@ -44,6 +44,10 @@ def test_record_fields_and_units():
     # c_t keeps the law it was computed for; F/v is -H_v, in N s/m.
     c_t = response(EHA.parameters, "c_t", f, 3000.0, "machine")
     assert (c_t.c_a, c_t.closure, c_t.unit, c_t.quantity) == (3000.0, "machine", "N s/m", "c_t")
+    machine = transfer_function(EHA.parameters, "c_t", 3000.0, "machine")
+    assert_allclose(c_t.response, machine.on_imaginary_axis(2 * np.pi * f), rtol=1e-14)
+    free_end = response(EHA.parameters, "c_t", f, 3000.0).response
+    assert np.max(np.abs(free_end - c_t.response)) > 1e-3 * np.max(np.abs(c_t.response))
     f_v = response(EHA.parameters, "F/v", f)
     assert np.array_equal(f_v.response, -r.response)
     assert (f_v.unit, f_v.quantity) == ("N s/m", "F/v")
