@@ -227,7 +227,7 @@ def response(
     if quantity == "F/v":
         values = -values
     return FrequencyResponse(
-        frequency_hz=np.asarray(f, dtype=np.float64),
+        frequency_hz=f,
         response=values,
         quantity=quantity,
         unit=UNITS[quantity],
