@@ -110,19 +110,8 @@ def test_ride_none_and_compare(capsys):
 def test_a_law_for_the_passive_car_alone_is_refused(capsys):
     # Alone, 'none' has nothing to apply --c-a through (in --compare it is the
     # baseline of the others, as above).
-    code, out, err = run(
-        capsys,
-        "ride",
-        "none",
-        "--vehicle",
-        "matlab",
-        "--road-class",
-        "C",
-        "--speed",
-        "20",
-        "--c-a",
-        "1000",
-    )
+    argv = "ride none --vehicle matlab --road-class C --speed 20 --c-a 1000".split()
+    code, out, err = run(capsys, *argv)
     assert code == 2
     assert out == ""
     assert err.strip().splitlines() == [
