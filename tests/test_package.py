@@ -43,3 +43,16 @@ def test_public_names_are_documented():
         obj = getattr(emdamper, name)
         if callable(obj):
             assert obj.__doc__, name
+
+
+def test_installed_distribution_carries_the_mit_license():
+    # The package metadata says MIT; the license text must ship with it.
+    from importlib.metadata import distribution
+
+    dist = distribution("emdamper")
+    assert dist.metadata["License-Expression"] == "MIT"
+    files = [f for f in dist.files or () if f.name == "LICENSE"]
+    assert len(files) == 1
+    text = files[0].read_text(encoding="utf-8")
+    assert text.startswith("MIT License\n")
+    assert "THE SOFTWARE IS PROVIDED \"AS IS\"" in text
