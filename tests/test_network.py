@@ -1,5 +1,7 @@
 import math
 
+import mpmath
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -16,9 +18,21 @@ PRESETS = [EHA.parameters, ROT.parameters]
 
 
 def state_space_response(ss, s):
-    """C (sI - A)^-1 B + D at each s, by solving the 2x2 system."""
-    eye = np.eye(ss.A.shape[-1])
-    return np.array([ss.C @ np.linalg.solve(si * eye - ss.A, ss.B) + ss.D for si in s])
+    """C (sI - A)^-1 B + D at each s, for the float matrices exactly (40 digits).
+
+    The matrices' entries are taken as the exact binary numbers they are, so
+    the only error left is the rounding of those entries: a float solve of
+    ``(sI - A) x = B`` would lose the digits of that system's condition
+    number (~5e7 over the decades of the strategies) and blur the check.
+    """
+    A, B, C, D = (mpmath.matrix(np.asarray(m).tolist()) for m in (ss.A, ss.B, ss.C, ss.D))
+    out = []
+    with mpmath.workdps(40):
+        for si in s:
+            system = mpmath.mpc(si) * mpmath.eye(A.rows) - A
+            G = C * (mpmath.inverse(system) * B) + D
+            out.append([[complex(G[i, j]) for j in range(G.cols)] for i in range(G.rows)])
+    return np.array(out)
 
 
 @pytest.mark.parametrize("p", PRESETS, ids=["EHA", "ROT"])
@@ -39,22 +53,15 @@ def test_series_impedance_route(p, f_hz):
 def test_state_space_route(p, f_hz, c_a):
     s = ref.jw([f_hz])
 
-    def accuracy(ss):
-        # This route solves (sI - A) x = B: it loses the digits of that
-        # system's condition number, which reaches ~5e7 over these decades
-        # of parameters and frequency (a relative error of ~1e-8 then).
-        system = s[0] * np.eye(ss.A.shape[0]) - ss.A
-        return max(1e-10, 16 * np.finfo(float).eps * np.linalg.cond(system))
-
     open_loop = state_space(p)
     G = state_space_response(open_loop, s)
     # F = H_a F_a - H_v v: the v column is -H_v, the F_a column H_a.
-    assert_allclose(G[:, 0, 0], -evaluate(p, "H_v", s), rtol=accuracy(open_loop))
-    assert_allclose(G[:, 0, 1], evaluate(p, "H_a", s), rtol=accuracy(open_loop))
+    assert_allclose(G[:, 0, 0], -evaluate(p, "H_v", s), rtol=1e-10)
+    assert_allclose(G[:, 0, 1], evaluate(p, "H_a", s), rtol=1e-10)
     for closure in ("free-end", "machine"):
         loop = state_space(p, c_a, closure)
         closed = state_space_response(loop, s)
-        assert_allclose(closed[:, 0, 0], -evaluate(p, "c_t", s, c_a, closure), rtol=accuracy(loop))
+        assert_allclose(closed[:, 0, 0], -evaluate(p, "c_t", s, c_a, closure), rtol=1e-10)
 
 
 @given(parameters())
