@@ -55,4 +55,4 @@ def test_installed_distribution_carries_the_mit_license():
     assert len(files) == 1
     text = files[0].read_text(encoding="utf-8")
     assert text.startswith("MIT License\n")
-    assert "THE SOFTWARE IS PROVIDED \"AS IS\"" in text
+    assert 'THE SOFTWARE IS PROVIDED "AS IS"' in text
