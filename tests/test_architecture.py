@@ -15,10 +15,11 @@ import pytest
 SOURCE = Path(__file__).parent.parent / "src" / "emdamper"
 MODULES = sorted(SOURCE.rglob("*.py"))
 
-#: What a function may import on first use: heavy or optional libraries, and
+#: What a function may import on first use: heavy or optional libraries
+#: (scipy's signal, stats and optimize take most of a second together), and
 #: the compiled kernels (numba's start-up). Anything else belongs at the top
 #: of its module, where an import that delays nothing says so plainly.
-LAZY = ("matplotlib", "pint", "sympy", "control", "numba")
+LAZY = ("matplotlib", "pint", "sympy", "control", "numba", "scipy")
 
 
 def _name(path):
@@ -153,14 +154,15 @@ def test_a_wing_is_an_attribute_of_the_package_loaded_on_first_use(wing):
 
 
 def test_importing_every_wing_loads_no_heavy_library():
-    # The kernels (numba), matplotlib, pint, sympy and python-control load
-    # when a computation needs them, not when any other module is imported.
+    # The kernels (numba), scipy, matplotlib, pint, sympy and python-control
+    # load when a computation needs them, not when any other module is
+    # imported: the command line's start-up is numpy's and ours.
     code = (
         "import sys, importlib, pkgutil, emdamper\n"
         "for m in pkgutil.walk_packages(emdamper.__path__, 'emdamper.'):\n"
         "    if not m.name.endswith(('__main__', '_kernels')):\n"
         "        importlib.import_module(m.name)\n"
-        "heavy = ('numba', 'matplotlib', 'pint', 'sympy', 'control')\n"
+        "heavy = ('numba', 'scipy', 'matplotlib', 'pint', 'sympy', 'control')\n"
         "print(','.join(h for h in heavy if h in sys.modules))\n"
     )
     result = subprocess.run(

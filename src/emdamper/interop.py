@@ -14,7 +14,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy import signal
 
 from emdamper.errors import InputError
 from emdamper.network import Closure, Quantity, StateSpace, state_space, transfer_function
@@ -104,6 +103,8 @@ def to_scipy_state_space(
     """
     _single(params)
     ss = state_space(params, c_a, closure)
+    from scipy import signal  # slow to import: kept out of start-up
+
     return signal.StateSpace(ss.A, ss.B, ss.C, ss.D)
 
 
@@ -136,6 +137,8 @@ def to_scipy_transfer_function(
     """
     _single(params)
     num, den = proper_coefficients(transfer_function(params, quantity, c_a, closure))
+    from scipy import signal  # slow to import: kept out of start-up
+
     return signal.TransferFunction(num, den)
 
 

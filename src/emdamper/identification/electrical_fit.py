@@ -54,7 +54,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import signal, stats
 
 from emdamper.errors import InputError
 from emdamper.identification.fitting import spectral_sandwich
@@ -242,6 +241,8 @@ def _state_variable_filter(
     share = np.cumsum(power) / max(float(power.sum()), 1e-300)
     corner = min(2.0 * float(f[min(int(np.searchsorted(share, 0.999)), f.size - 1)]), 0.4 * nyquist)
     corner = max(corner, 4.0 * float(f[1]))
+    from scipy import signal  # slow to import: kept out of start-up
+
     sos = signal.butter(4, corner / nyquist, output="sos")
     out = [signal.sosfiltfilt(sos, np.asarray(x, dtype=float)) for x in signals if x is not None]
     rate = np.gradient(out[0], time)
@@ -318,6 +319,8 @@ def fit_electrical(
                 estimates[rotary] = (value * tau_m, se * tau_m, doubt)
                 if linear in assumed:
                     assumed[rotary] = assumed[linear]
+    from scipy import stats  # slow to import: kept out of start-up
+
     t_force = float(stats.t.ppf(0.975, force_fit.dof))
     t_circuit = float(stats.t.ppf(0.975, fit.dof))
     return _result(mode, estimates, t_force, t_circuit, assumed, residual_rms)

@@ -42,7 +42,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import optimize, stats
 
 from emdamper.errors import InputError
 from emdamper.parameters import FIELDS, Parameters, validate_value
@@ -186,6 +185,8 @@ def solve(problem: Any, start: Array, bounds: tuple[Array, Array], max_nfev: int
         scipy's result (``x``, ``cost``, ``jac``, ...).
 
     """
+    from scipy import optimize  # slow to import: kept out of start-up
+
     start = np.clip(start, bounds[0] + 1e-9, bounds[1] - 1e-9)
     return optimize.least_squares(
         problem.residual,
@@ -310,6 +311,8 @@ def report(
     pseudo_inverse = (Vt.T * inverse) @ Vt  # (J'J)^+
     cov = pseudo_inverse * s2 if meat is None else pseudo_inverse @ meat @ pseudo_inverse
     sigma_log = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    from scipy import stats  # slow to import: kept out of start-up
+
     t = float(stats.t.ppf(0.975, dof))
     standard_errors = {n: 0.0 for n in NAMES}
     confidence: dict[str, tuple[float, float]] = {n: (values[n], values[n]) for n in NAMES}

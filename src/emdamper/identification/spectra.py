@@ -21,7 +21,6 @@ from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import optimize, signal
 
 from emdamper.errors import InputError
 from emdamper.identification.fitting import check_settle
@@ -159,6 +158,8 @@ def frequency_of(t: Array, speed: Array) -> float:
     f = np.fft.rfftfreq(t.size, dt)
     k = int(np.argmax(spectrum[1:]) + 1)
     width = f[1]
+    from scipy import optimize  # slow to import: kept out of start-up
+
     result = optimize.minimize_scalar(
         lambda x: phasor(t, speed, 2 * math.pi * x)[1],
         bounds=(max(f[k] - width, width / 2), f[k] + width),
@@ -286,6 +287,8 @@ def record_spectra(record: Record, settle: float = 0.2) -> FrequencyData:
     if steady.actuator_force is not None:
         inputs.append(steady.actuator_force[keep])
     force = steady.force[keep]
+
+    from scipy import signal  # slow to import: kept out of start-up
 
     def cross(a: Array, b: Array) -> tuple[Array, NDArray[np.complex128]]:
         f, s = signal.csd(a, b, fs=fs, nperseg=segment)

@@ -28,7 +28,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import signal
 
 from emdamper.errors import InputError
 
@@ -123,6 +122,8 @@ def _realisation(
     sections: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...],
 ) -> tuple[Array, Array, Array, Array]:
     # Second-order sections in series: x_i' = A_i x_i + B_i u_i, u_{i+1} = C_i x_i + D_i u_i.
+    from scipy import signal  # slow to import: kept out of start-up
+
     A = np.zeros((0, 0))
     B = np.zeros((0, 1))
     C = np.zeros((1, 0))

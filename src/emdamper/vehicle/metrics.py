@@ -31,7 +31,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import expm, matrix_balance, solve_continuous_lyapunov
 
 from emdamper.errors import InputError
 from emdamper.parameters import Value, validate_positive
@@ -292,6 +291,12 @@ def _covariance(A: Array, B: Array, intensity: float, delays: tuple[float, ...] 
     (``tau_j >= tau_i``) adds ``e^{A (tau_j - tau_i)} X_ij`` and its transpose,
     with ``A X_ij + X_ij A^T = -W B_i B_j^T`` (module docstring).
     """
+    from scipy.linalg import (  # slow to import: kept out of start-up
+        expm,
+        matrix_balance,
+        solve_continuous_lyapunov,
+    )
+
     _, (scale, _) = matrix_balance(A, permute=False, separate=True)
     At = A / scale[:, None] * scale[None, :]
     Bt = B / scale[:, None]
@@ -331,6 +336,8 @@ def _filter_constants(
     modes: list[complex] = []
     terms: list[list[tuple[complex, complex]]] = []
     direct = np.zeros(len(names))
+    from scipy.linalg import solve_continuous_lyapunov  # slow to import: kept out of start-up
+
     for w, name in enumerate(names):
         Af, Bf, Cf, Df = weighting(name).state_space()
         mu, V = np.linalg.eig(Af)
@@ -445,6 +452,8 @@ def _road_power(model: RideModel, intensity: float, delays: tuple[float, ...]) -
     earlier wheels' road has reached the state). A tyre damper (``D != 0``)
     makes it infinite.
     """
+    from scipy.linalg import expm  # slow to import: kept out of start-up
+
     A, B = model.A, model.B
     total: Any = 0.0
     for i, name in enumerate(model.static_loads):
