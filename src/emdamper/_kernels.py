@@ -1,18 +1,20 @@
-"""Compiled loops (numba) of the device core: responses and exact stationary points.
+"""The loops of the device core: responses and exact stationary points.
 
-Imported lazily by the functions that need them, so ``import emdamper`` does
-not pay for numba's start-up. Kernels are cached on disk after their first
-compilation. Each wing that needs compiled loops has a ``_kernels`` module
-of its own beside the code it serves.
+Written as plain Python and run through :data:`KERNELS`: as they are for a
+few devices (a command on one device never waits for numba's start-up), and
+compiled by numba, cached on disk, for batches and long frequency grids.
+Each wing that needs compiled loops has a ``_kernels`` module of its own
+beside the code it serves.
 """
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["KINDS", "best_maximum", "rational_on_imaginary_axis", "real_roots"]
+from emdamper._jit import Kernels
+
+__all__ = ["KERNELS", "KINDS", "best_maximum", "rational_on_imaginary_axis", "real_roots"]
 
 #: What :func:`best_maximum` evaluates at ``s = j omega``, by name: the
 #: magnitude, the phase [deg] or minus the real part of a rational function.
@@ -20,10 +22,9 @@ MAGNITUDE, PHASE_DEG, NEGATIVE_REAL_PART = 0, 1, 2
 KINDS = {"magnitude": MAGNITUDE, "phase_deg": PHASE_DEG, "negative_real_part": NEGATIVE_REAL_PART}
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
 def rational_on_imaginary_axis(
     coefficients: NDArray[np.float64], omega: NDArray[np.float64], out: NDArray[np.complex128]
-) -> None:  # pragma: no cover - compiled
+) -> None:
     """Fill ``out[i, j] = N_i(j omega_j) / D_i(j omega_j)`` for degree-2 ``N_i``, ``D_i``.
 
     ``coefficients[i] = [n2, n1, n0, d2, d1, d0]``. On ``s = j omega`` a
@@ -52,8 +53,7 @@ def rational_on_imaginary_axis(
 _NAN = np.nan
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _quadratic(a: float, b: float, c: float) -> tuple[float, float]:  # pragma: no cover
+def _quadratic(a: float, b: float, c: float) -> tuple[float, float]:
     # Real roots of a x^2 + b x + c, NaN where complex or absent. The form
     # q = -(b + sign(b) sqrt(disc))/2, roots q/a and c/q, never cancels.
     if a == 0.0:
@@ -69,8 +69,7 @@ def _quadratic(a: float, b: float, c: float) -> tuple[float, float]:  # pragma: 
     return q / a, c / q
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _newton(a: float, b: float, c: float, d: float, x: float) -> float:  # pragma: no cover
+def _newton(a: float, b: float, c: float, d: float, x: float) -> float:
     # Polish a root of a x^3 + b x^2 + c x + d; a step larger than half the
     # root means a (nearly) multiple root, where the estimate is kept.
     for _ in range(3):
@@ -85,10 +84,7 @@ def _newton(a: float, b: float, c: float, d: float, x: float) -> float:  # pragm
     return x
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _cubic(
-    a: float, b: float, c: float, d: float
-) -> tuple[float, float, float]:  # pragma: no cover
+def _cubic(a: float, b: float, c: float, d: float) -> tuple[float, float, float]:
     """Real roots of ``a x^3 + b x^2 + c x + d`` (NaN for complex or absent ones).
 
     The root of largest magnitude comes from the trigonometric or Cardano
@@ -144,10 +140,7 @@ def _cubic(
     return r, r2, r3
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def real_roots(
-    coefficients: NDArray[np.float64], out: NDArray[np.float64]
-) -> None:  # pragma: no cover
+def real_roots(coefficients: NDArray[np.float64], out: NDArray[np.float64]) -> None:
     """Real roots of each row of ``coefficients`` (degree <= 3, highest first).
 
     ``out`` has one column fewer than ``coefficients``; NaN fills the slots
@@ -166,10 +159,7 @@ def real_roots(
             out[i, 0] = -row[1] / row[0] if row[0] != 0.0 else _NAN
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _value(
-    kind: int, num: NDArray[np.float64], den: NDArray[np.float64], u: float
-) -> float:  # pragma: no cover
+def _value(kind: int, num: NDArray[np.float64], den: NDArray[np.float64], u: float) -> float:
     w = np.sqrt(u)
     re_n, im_n = num[2] - num[0] * u, num[1] * w
     re_d, im_d = den[2] - den[0] * u, den[1] * w
@@ -182,7 +172,6 @@ def _value(
     return float(-re / (re_d * re_d + im_d * im_d))
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
 def best_maximum(
     derivative: NDArray[np.float64],
     kind: int,
@@ -190,7 +179,7 @@ def best_maximum(
     den: NDArray[np.float64],
     u_out: NDArray[np.float64],
     value_out: NDArray[np.float64],
-) -> None:  # pragma: no cover
+) -> None:
     """Per row: the best interior maximum of a function of ``u = omega^2``.
 
     ``derivative[i]`` (4 coefficients, a cubic or a padded quadratic) has the
@@ -213,3 +202,22 @@ def best_maximum(
                 best_u, best = r, value
         u_out[i] = best_u
         value_out[i] = best if best_u == best_u else _NAN
+
+
+#: The kernels above, each after the ones it calls, and the work (devices, or
+#: devices times frequencies) up to which an entry kernel runs as plain
+#: Python: there a device's roots take tens of microseconds and a response
+#: point one or two, far less than importing numba.
+KERNELS = Kernels(
+    globals(),
+    (
+        "rational_on_imaginary_axis",
+        "_quadratic",
+        "_newton",
+        "_cubic",
+        "real_roots",
+        "_value",
+        "best_maximum",
+    ),
+    small={"rational_on_imaginary_axis": 2048, "real_roots": 64, "best_maximum": 64},
+)

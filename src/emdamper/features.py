@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from emdamper._kernels import KERNELS, KINDS
 from emdamper.network import Closure, check_closure, check_gain, transfer_function
 from emdamper.parameters import Parameters, Value
 from emdamper.rational import (
@@ -211,8 +212,6 @@ def _best_maximum(derivative: Array, kind: str, tf: Rational) -> tuple[Array, Ar
     positive roots where it falls from + to -. Returns ``(u, value)``, NaN
     where no such root exists.
     """
-    from emdamper._kernels import KINDS, best_maximum
-
     shape = np.broadcast_shapes(derivative.shape[:-1], tf.shape)
     padded = np.zeros((*shape, 4))
     padded[..., 4 - derivative.shape[-1] :] = derivative
@@ -224,7 +223,8 @@ def _best_maximum(derivative: Array, kind: str, tf: Rational) -> tuple[Array, Ar
 
     u = np.empty(padded[..., 0].size)
     value = np.empty_like(u)
-    best_maximum(rows(padded), KINDS[kind], rows(tf.numerator), rows(tf.denominator), u, value)
+    kernel = KERNELS.pick("best_maximum", u.size)
+    kernel(rows(padded), KINDS[kind], rows(tf.numerator), rows(tf.denominator), u, value)
     return u.reshape(shape), value.reshape(shape)
 
 

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from emdamper._kernels import KERNELS
+
 __all__ = [
     "Rational",
     "level_crossing",
@@ -74,12 +76,10 @@ class Rational:
         -------
         numpy.ndarray of complex
             Shape ``self.shape + omega.shape``: the outer product of devices
-            and frequencies, computed in one fused compiled pass (the layout
-            of a design sweep, and of a single response).
+            and frequencies, computed in one fused pass (compiled for long
+            grids): the layout of a design sweep, and of a single response.
 
         """
-        from emdamper._kernels import rational_on_imaginary_axis
-
         w = np.asarray(omega, dtype=np.float64)
         if w.ndim > 1:
             raise ValueError(f"omega must be 1-D, got shape {w.shape}")
@@ -89,7 +89,8 @@ class Rational:
         coefficients = np.ascontiguousarray(np.concatenate([num, den], axis=1))
         flat = np.atleast_1d(w)
         out = np.empty((coefficients.shape[0], flat.size), dtype=np.complex128)
-        rational_on_imaginary_axis(coefficients, np.ascontiguousarray(flat), out)
+        kernel = KERNELS.pick("rational_on_imaginary_axis", out.size)
+        kernel(coefficients, np.ascontiguousarray(flat), out)
         return out.reshape(*shape, *w.shape)
 
     def squared_magnitude(self) -> tuple[Array, Array]:
@@ -161,18 +162,16 @@ def real_roots(c: ArrayLike) -> Array:
         slots of complex or absent roots. Closed forms, cancellation-free
         deflation and Newton polishing keep each root's relative accuracy to
         a few ulps unless it is (nearly) multiple, even for roots many
-        decades apart (compiled, one device at a time).
+        decades apart (one device at a time; compiled for batches).
 
     """
-    from emdamper._kernels import real_roots as kernel
-
     coefficients = np.asarray(c, dtype=np.float64)
     size = coefficients.shape[-1]
     if size not in (2, 3, 4):
         raise ValueError(f"degree {size - 1} polynomials are not supported (1 to 3)")
     rows = np.ascontiguousarray(coefficients.reshape(-1, size))
     out = np.empty((rows.shape[0], size - 1))
-    kernel(rows, out)
+    KERNELS.pick("real_roots", rows.shape[0])(rows, out)
     return out.reshape(*coefficients.shape[:-1], size - 1)
 
 
