@@ -11,25 +11,64 @@ device core (``report``, ``show``, ``features``, ``response``, ``bode``),
 
 from __future__ import annotations
 
+import argparse
+import importlib
 import sys
 from collections.abc import Sequence
 
 from emdamper._version import __version__
-from emdamper.cli import core, identification, simulation, vehicle
 from emdamper.cli.common import Parser
 from emdamper.errors import InputError
 
-__all__ = ["main"]
+__all__ = ["COMMANDS", "main"]
+
+#: Every command, in the order of ``emdamper --help``: the module of
+#: :mod:`emdamper.cli` that builds its arguments and runs it, and its summary.
+COMMANDS: dict[str, tuple[str, str]] = {
+    "report": ("core", "the paper's analysis of the two prototypes: figures, tables, index.html"),
+    "show": ("core", "a device's parameters with units"),
+    "features": ("core", "dynamic features of one or more devices"),
+    "response": ("core", "a frequency response as CSV or JSON"),
+    "bode": ("core", "a Bode plot of devices and c_a values to an image file"),
+    "simulate": ("simulation", "time histories of the absorber for a motion of its free end"),
+    "dyno": ("simulation", "damper-dynamometer test: loops, peak force, energy per cycle"),
+    "ride": ("vehicle", "stationary ride metrics on an ISO 8608 road (quarter or half car)"),
+    "transmissibility": ("vehicle", "response per unit road displacement (quarter or half car)"),
+    "fit": ("identification", "identify the lumped parameters from measured data"),
+    "fit-machine": (
+        "identification",
+        "the electrical constants from records with current (and voltage)",
+    ),
+    "synth": ("identification", "synthetic test-rig data of a device, with seeded noise"),
+}
 
 
-def _parser() -> Parser:
+def _command(argv: Sequence[str]) -> str | None:
+    # The top level has only --help and --version: the first word that is
+    # not an option names the command.
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
+def _parser(argv: Sequence[str]) -> Parser:
+    """The parser, with the arguments of the command ``argv`` names only.
+
+    Every command is listed, but only the one that runs has its arguments
+    built, and only its module (with the library it fronts) is imported: the
+    command line starts in the time of numpy's import and ours.
+    """
     parser = Parser(prog="emdamper", description="Dynamics of electromagnetic shock absorbers.")
     parser.add_argument("--version", action="version", version=f"emdamper {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    core.register(sub)
-    simulation.register(sub)
-    vehicle.register(sub)
-    identification.register(sub)
+    wanted = _command(argv)
+    for name, (module, summary) in COMMANDS.items():
+        p = sub.add_parser(
+            name,
+            help=summary,
+            description=summary[0].upper() + summary[1:] + ".",
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+        if name == wanted:
+            importlib.import_module(f"emdamper.cli.{module}").arguments(name, p)
     return parser
 
 
@@ -47,8 +86,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         The exit code: 0 on success, 2 on bad input (one line on stderr).
 
     """
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        args = _parser().parse_args(argv)
+        args = _parser(argv).parse_args(argv)
         args.handler(args)
         return 0
     except InputError as error:

@@ -12,17 +12,26 @@ from emdamper.errors import InputError
 from emdamper.frequency import frequency_grid
 from emdamper.io import write_text
 from emdamper.network import CLOSURES
+from emdamper.presets import PRESETS
 
 __all__ = [
+    "DEVICE_HELP",
     "Parser",
     "Progress",
+    "add_device",
     "add_frequencies",
     "add_law",
     "check_new_file",
     "emit",
+    "examples",
     "frequencies",
     "number",
 ]
+
+#: What a DEVICE argument may be, with every preset by name.
+DEVICE_HELP = (
+    f"a preset ({', '.join(name.lower() for name in PRESETS)}, any case) or a TOML device file"
+)
 
 
 class Parser(argparse.ArgumentParser):
@@ -68,6 +77,40 @@ def number(text: str) -> float:
         return float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
+def examples(*lines: str) -> str:
+    """The closing section of a command's help: example calls, one per line.
+
+    Parameters
+    ----------
+    *lines : str
+        Complete command lines, each starting with ``emdamper``.
+
+    Returns
+    -------
+    str
+        The text for the parser's ``epilog``.
+
+    """
+    return "examples:\n" + "".join(f"  {line}\n" for line in lines)
+
+
+def add_device(parser: argparse.ArgumentParser, several: bool = False) -> None:
+    """Add the DEVICE positional argument (one, or ``several``) to a command.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+    several : bool
+        Take one or more devices.
+
+    """
+    if several:
+        parser.add_argument("devices", nargs="+", metavar="DEVICE", help=f"{DEVICE_HELP}; several")
+    else:
+        parser.add_argument("device", metavar="DEVICE", help=DEVICE_HELP)
 
 
 def add_law(parser: argparse.ArgumentParser) -> None:

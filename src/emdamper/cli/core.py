@@ -5,14 +5,17 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import Any
 
 from emdamper.cli.common import (
+    DEVICE_HELP,
+    Parser,
     Progress,
+    add_device,
     add_frequencies,
     add_law,
     check_new_file,
     emit,
+    examples,
     frequencies,
     number,
 )
@@ -32,7 +35,7 @@ from emdamper.parameters import FIELDS
 from emdamper.plotting import bode, figure_bytes
 from emdamper.report import build_report
 
-__all__ = ["register"]
+__all__ = ["arguments"]
 
 
 def _show(device: Device, fmt: str) -> str:
@@ -113,18 +116,7 @@ def _features(args: argparse.Namespace) -> None:
     sys.stdout.write(compare(devices, args.c_a, args.closure).render(args.format))
 
 
-def register(sub: Any) -> None:
-    """Add report, show, features, response and bode to the command line.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The subcommands of the ``emdamper`` parser.
-
-    """
-    p = sub.add_parser(
-        "report", help="the paper's analysis of the two prototypes: figures, tables, index.html"
-    )
+def _report_arguments(p: Parser) -> None:
     p.add_argument(
         "--output",
         default="emdamper-report",
@@ -137,42 +129,73 @@ def register(sub: Any) -> None:
         nargs="+",
         metavar="DEVICE",
         default=["eha", "rot"],
-        help="devices to analyse (default eha rot)",
+        help=f"devices to analyse: {DEVICE_HELP} (default eha rot)",
     )
     p.add_argument(
         "--closure",
         choices=CLOSURES,
         default="free-end",
-        help="damping-law closure of the c_t figures",
+        help="damping-law closure of the c_t figures (default free-end)",
     )
     p.set_defaults(handler=_report)
+    p.epilog = examples("emdamper report --output my-report", "emdamper report --device eha")
 
-    p = sub.add_parser("show", help="a device's parameters with units")
-    p.add_argument("device", metavar="DEVICE")
-    p.add_argument("--format", choices=("table", "json", "toml"), default="table")
+
+def _show_arguments(p: Parser) -> None:
+    add_device(p)
+    p.add_argument(
+        "--format",
+        choices=("table", "json", "toml"),
+        default="table",
+        help="table (default), JSON, or a device file to start one's own from (toml)",
+    )
     p.set_defaults(
         handler=lambda args: sys.stdout.write(_show(load_device(args.device), args.format))
     )
+    p.epilog = examples("emdamper show rot", "emdamper show eha --format toml > my-eha.toml")
 
-    p = sub.add_parser("features", help="dynamic features of one or more devices")
-    p.add_argument("devices", nargs="+", metavar="DEVICE")
+
+def _features_arguments(p: Parser) -> None:
+    add_device(p, several=True)
     add_law(p)
-    p.add_argument("--format", choices=FORMATS, default="table")
+    p.add_argument(
+        "--format",
+        choices=FORMATS,
+        default="table",
+        help="table (default), Markdown, CSV or JSON",
+    )
     p.set_defaults(handler=_features)
+    p.epilog = examples("emdamper features eha rot", "emdamper features rot --c-a 2000")
 
-    p = sub.add_parser("response", help="a frequency response as CSV or JSON")
-    p.add_argument("device", metavar="DEVICE")
-    p.add_argument("--quantity", choices=QUANTITIES, required=True)
+
+def _response_arguments(p: Parser) -> None:
+    add_device(p)
+    p.add_argument(
+        "--quantity",
+        choices=QUANTITIES,
+        required=True,
+        help="H_a = F/F_a [-], H_v [N s/m] (no law), c_t = -F/v [N s/m] under the law",
+    )
     add_law(p)
     add_frequencies(p)
-    p.add_argument("--format", choices=("csv", "json"), default="csv")
+    p.add_argument("--format", choices=("csv", "json"), default="csv", help="CSV (default) or JSON")
     p.add_argument("--output", metavar="FILE", help="write to FILE instead of standard output")
     p.add_argument("--force", action="store_true", help="overwrite FILE")
     p.set_defaults(handler=lambda args: emit(_response_text(load_device(args.device), args), args))
+    p.epilog = examples(
+        "emdamper response rot --quantity H_v --points 50",
+        "emdamper response eha --quantity c_t --c-a 2000 --format json --output eha-ct.json",
+    )
 
-    p = sub.add_parser("bode", help="a Bode plot of devices and c_a values to an image file")
-    p.add_argument("devices", nargs="+", metavar="DEVICE")
-    p.add_argument("--quantity", choices=(*QUANTITIES, "F/v"), required=True)
+
+def _bode_arguments(p: Parser) -> None:
+    add_device(p, several=True)
+    p.add_argument(
+        "--quantity",
+        choices=(*QUANTITIES, "F/v"),
+        required=True,
+        help="H_a, H_v, c_t (under each --c-a) or F/v = -H_v",
+    )
     p.add_argument(
         "--c-a",
         type=number,
@@ -181,10 +204,42 @@ def register(sub: Any) -> None:
         metavar="X",
         help="c_a values [N s/m] (c_t only)",
     )
-    p.add_argument("--closure", choices=CLOSURES, default="free-end")
+    p.add_argument(
+        "--closure",
+        choices=CLOSURES,
+        default="free-end",
+        help="speed the damping law feeds back (default free-end)",
+    )
     add_frequencies(p)
     p.add_argument(
         "--output", required=True, metavar="FILE", help="image file (.png, .svg or .pdf)"
     )
     p.add_argument("--force", action="store_true", help="overwrite FILE")
     p.set_defaults(handler=_bode)
+    p.epilog = examples(
+        "emdamper bode eha rot --quantity H_v --output hv.png",
+        "emdamper bode rot --quantity c_t --c-a 500 2000 8000 --output rot-ct.svg",
+    )
+
+
+_ARGUMENTS = {
+    "report": _report_arguments,
+    "show": _show_arguments,
+    "features": _features_arguments,
+    "response": _response_arguments,
+    "bode": _bode_arguments,
+}
+
+
+def arguments(command: str, parser: Parser) -> None:
+    """Add the arguments and the handler of one of this module's commands.
+
+    Parameters
+    ----------
+    command : str
+        ``report``, ``show``, ``features``, ``response`` or ``bode``.
+    parser : Parser
+        The command's parser.
+
+    """
+    _ARGUMENTS[command](parser)

@@ -7,7 +7,7 @@ import json
 import sys
 from typing import Any
 
-from emdamper.cli.common import check_new_file, number
+from emdamper.cli.common import DEVICE_HELP, Parser, add_device, check_new_file, examples, number
 from emdamper.comparison import json_number
 from emdamper.device import Device
 from emdamper.errors import InputError
@@ -38,7 +38,7 @@ from emdamper.parameters import FIELDS
 from emdamper.plotting import figure_bytes, fit_plot
 from emdamper.simulation.signals import band_limited_noise
 
-__all__ = ["register"]
+__all__ = ["arguments"]
 
 
 def _fix(text: str) -> tuple[str, float]:
@@ -224,28 +224,41 @@ def _synth(args: argparse.Namespace) -> None:
     write_text(output, frequency_data_to_csv(data), args.force)
 
 
-def register(sub: Any) -> None:
-    """Add fit, fit-machine and synth to the command line.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The subcommands of the ``emdamper`` parser.
-
-    """
-    p = sub.add_parser("fit", help="identify the lumped parameters from measured data")
-    p.add_argument("data", nargs="+", metavar="DATA.csv")
-    p.add_argument("--quantity", choices=("H_v", "c_t", "H_a", "time"), required=True)
+def _fit_arguments(p: Parser) -> None:
+    p.add_argument(
+        "data",
+        nargs="+",
+        metavar="DATA.csv",
+        help="frequency-response measurements, or time records with --quantity time",
+    )
+    p.add_argument(
+        "--quantity",
+        choices=("H_v", "c_t", "H_a", "time"),
+        required=True,
+        help="what the files hold: a response (H_v, c_t, H_a) or time records (time)",
+    )
     p.add_argument("--c-a", type=number, default=0.0, metavar="X", help="c_a of c_t data [N s/m]")
-    p.add_argument("--closure", choices=CLOSURES, default="free-end")
-    p.add_argument("--model", choices=("auto", "leaky", "rigid"), default="auto")
+    p.add_argument(
+        "--closure",
+        choices=CLOSURES,
+        default="free-end",
+        help="closure of c_t data (default free-end)",
+    )
+    p.add_argument(
+        "--model",
+        choices=("auto", "leaky", "rigid"),
+        default="auto",
+        help="leaky (finite c_1), rigid (c_1 = inf) or auto: the one of lower AIC (default)",
+    )
     p.add_argument(
         "--fix", type=_fix, nargs="+", metavar="NAME=VALUE", help="hold parameters at SI values"
     )
     p.add_argument("--output", metavar="FITTED.toml", help="write the fitted device file")
     p.add_argument("--plot", metavar="FILE", help="data over the fit, a Bode plot (.png/.svg/.pdf)")
     p.add_argument("--force", action="store_true", help="overwrite FITTED.toml and FILE")
-    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument(
+        "--format", choices=("table", "json"), default="table", help="table (default) or JSON"
+    )
     p.add_argument(
         "--route",
         choices=("auto", "direct", "frequency"),
@@ -253,30 +266,67 @@ def register(sub: Any) -> None:
         help="time records: phasors of sine tests, or the simulated force (auto: by the records)",
     )
     p.set_defaults(handler=_fit)
-
-    p = sub.add_parser(
-        "fit-machine", help="the electrical constants from records with current (and voltage)"
+    p.epilog = examples(
+        "emdamper synth rot --noise 0.02 --output rot-hv.csv",
+        "emdamper fit rot-hv.csv --quantity H_v --output fitted.toml --plot fit.png",
     )
-    p.add_argument("device", metavar="DEVICE", help="the fitted device (preset or TOML)")
-    p.add_argument("data", nargs="+", metavar="RECORD.csv")
-    p.add_argument("--mode", choices=("current", "shunt"), default="current")
+
+
+def _fit_machine_arguments(p: Parser) -> None:
+    p.add_argument("device", metavar="DEVICE", help=f"the fitted device: {DEVICE_HELP}")
+    p.add_argument(
+        "data",
+        nargs="+",
+        metavar="RECORD.csv",
+        help="time records with current [A] (and voltage [V] in current mode)",
+    )
+    p.add_argument(
+        "--mode",
+        choices=("current", "shunt"),
+        default="current",
+        help="current: driven with measured voltage; shunt: across --r-ext (default current)",
+    )
     p.add_argument("--r-ext", type=number, metavar="OHM", help="shunt resistance [ohm]")
     p.add_argument("--tau-m", type=number, metavar="M_PER_RAD", help="transmission [m/rad]")
     p.add_argument("--machine", metavar="FILE", help="machine TOML file: its tau_m is used")
     p.add_argument(
         "--assume-equal", action="store_true", help="shunt: take k_e = k_t (SI) for K_e, R, L"
     )
-    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument(
+        "--format", choices=("table", "json"), default="table", help="table (default) or JSON"
+    )
     p.set_defaults(handler=_fit_machine)
+    p.epilog = examples(
+        "emdamper fit-machine fitted.toml run1.csv run2.csv --tau-m 0.0127",
+        "emdamper fit-machine rot shunt1.csv --mode shunt --r-ext 2.5 --machine motor.toml",
+    )
 
-    p = sub.add_parser("synth", help="synthetic test-rig data of a device, with seeded noise")
-    p.add_argument("device", metavar="DEVICE")
-    p.add_argument("--kind", choices=("frequency", "dyno", "random"), default="frequency")
-    p.add_argument("--quantity", choices=("H_v", "c_t", "H_a"), default="H_v")
-    p.add_argument("--c-a", type=number, default=0.0, metavar="X")
-    p.add_argument("--closure", choices=CLOSURES, default="free-end")
-    p.add_argument("--noise", type=number, default=0.0, help="relative RMS noise (default 0)")
-    p.add_argument("--seed", type=int, default=0)
+
+def _synth_arguments(p: Parser) -> None:
+    add_device(p)
+    p.add_argument(
+        "--kind",
+        choices=("frequency", "dyno", "random"),
+        default="frequency",
+        help="a response CSV (default), dyno records (a directory) or one random-speed record",
+    )
+    p.add_argument(
+        "--quantity",
+        choices=("H_v", "c_t", "H_a"),
+        default="H_v",
+        help="the response of --kind frequency (default H_v)",
+    )
+    p.add_argument("--c-a", type=number, default=0.0, metavar="X", help="c_a of c_t [N s/m]")
+    p.add_argument(
+        "--closure",
+        choices=CLOSURES,
+        default="free-end",
+        help="closure of c_t (default free-end)",
+    )
+    p.add_argument(
+        "--noise", type=number, default=0.0, metavar="R", help="relative RMS noise (default 0)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the noise (default 0)")
     p.add_argument("--f-min", type=number, metavar="F", help="[Hz] (0.1; dyno, random 0.5)")
     p.add_argument("--f-max", type=number, metavar="F", help="[Hz] (1000; dyno 40; random 200)")
     p.add_argument("--points", type=int, metavar="N", help="frequencies (200; dyno 12)")
@@ -292,5 +342,31 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--output", required=True, metavar="DATA.csv|DIR", help="a CSV; for dyno a directory"
     )
-    p.add_argument("--force", action="store_true")
+    p.add_argument("--force", action="store_true", help="overwrite the CSV, or write into DIR")
     p.set_defaults(handler=_synth)
+    p.epilog = examples(
+        "emdamper synth eha --noise 0.01 --seed 3 --output eha-hv.csv",
+        "emdamper synth rot --kind dyno --amplitude 0.005 --output rot-dyno",
+        "emdamper synth rot --kind random --rms 0.1 --duration 5 --output rot-random.csv",
+    )
+
+
+_ARGUMENTS = {
+    "fit": _fit_arguments,
+    "fit-machine": _fit_machine_arguments,
+    "synth": _synth_arguments,
+}
+
+
+def arguments(command: str, parser: Parser) -> None:
+    """Add the arguments and the handler of ``fit``, ``fit-machine`` or ``synth``.
+
+    Parameters
+    ----------
+    command : str
+        ``fit``, ``fit-machine`` or ``synth``.
+    parser : Parser
+        The command's parser.
+
+    """
+    _ARGUMENTS[command](parser)

@@ -11,7 +11,15 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from emdamper.cli.common import Progress, add_law, check_new_file, number
+from emdamper.cli.common import (
+    Parser,
+    Progress,
+    add_device,
+    add_law,
+    check_new_file,
+    examples,
+    number,
+)
 from emdamper.comparison import json_number
 from emdamper.errors import InputError
 from emdamper.io import check_output_directory, load_device, write_files, write_text
@@ -25,7 +33,7 @@ from emdamper.simulation.dyno import DynoResult, dyno
 from emdamper.simulation.engine import Limits
 from emdamper.simulation.signals import Record, band_limited_noise, sine, step, sweep
 
-__all__ = ["register"]
+__all__ = ["arguments"]
 
 #: Units of the summary's fields, for the table.
 SUMMARY_UNITS = {
@@ -201,19 +209,8 @@ def _dyno(args: argparse.Namespace) -> None:
     sys.stdout.write(header + units + body)
 
 
-def register(sub: Any) -> None:
-    """Add simulate and dyno to the command line.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The subcommands of the ``emdamper`` parser.
-
-    """
-    p = sub.add_parser(
-        "simulate", help="time histories of the absorber for a motion of its free end"
-    )
-    p.add_argument("device", metavar="DEVICE")
+def _simulate_arguments(p: Parser) -> None:
+    add_device(p)
     source = p.add_mutually_exclusive_group(required=True)
     source.add_argument(
         "--input",
@@ -251,11 +248,21 @@ def register(sub: Any) -> None:
         "--output", metavar="FILE.csv", help="write the time histories (columns with units)"
     )
     p.add_argument("--force", action="store_true", help="overwrite FILE.csv")
-    p.add_argument("--format", choices=("table", "json"), default="table", help="summary format")
+    p.add_argument(
+        "--format",
+        choices=("table", "json"),
+        default="table",
+        help="summary format (default table)",
+    )
     p.set_defaults(handler=_simulate)
+    p.epilog = examples(
+        "emdamper simulate rot --sine 0.01,2 --duration 3 --dt 1e-4",
+        "emdamper simulate eha --noise 0.2,0.5,50 --duration 10 --dt 1e-3 --output eha.csv",
+    )
 
-    p = sub.add_parser("dyno", help="damper-dynamometer test: loops, peak force, energy per cycle")
-    p.add_argument("device", metavar="DEVICE")
+
+def _dyno_arguments(p: Parser) -> None:
+    add_device(p)
     p.add_argument(
         "--amplitude",
         type=number,
@@ -277,5 +284,28 @@ def register(sub: Any) -> None:
         "--output", metavar="DIR", help="write loops (PNG, SVG) and the table (CSV, JSON) here"
     )
     p.add_argument("--force", action="store_true", help="write into a non-empty DIR")
-    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument(
+        "--format", choices=("table", "json"), default="table", help="table (default) or JSON"
+    )
     p.set_defaults(handler=_dyno)
+    p.epilog = examples(
+        "emdamper dyno eha --amplitude 0.005 --frequencies 1 2 5 10",
+        "emdamper dyno rot --amplitude 0.01 --frequencies 0.5 1 2 --output rot-dyno",
+    )
+
+
+_ARGUMENTS = {"simulate": _simulate_arguments, "dyno": _dyno_arguments}
+
+
+def arguments(command: str, parser: Parser) -> None:
+    """Add the arguments and the handler of ``simulate`` or ``dyno``.
+
+    Parameters
+    ----------
+    command : str
+        ``simulate`` or ``dyno``.
+    parser : Parser
+        The command's parser.
+
+    """
+    _ARGUMENTS[command](parser)

@@ -9,7 +9,17 @@ from typing import Any
 
 import numpy as np
 
-from emdamper.cli.common import add_frequencies, check_new_file, emit, frequencies, number
+from emdamper.cli.common import (
+    DEVICE_HELP,
+    Parser,
+    add_device,
+    add_frequencies,
+    check_new_file,
+    emit,
+    examples,
+    frequencies,
+    number,
+)
 from emdamper.comparison import format_number, json_number
 from emdamper.errors import InputError
 from emdamper.frequency import FrequencyResponse, frequency_grid
@@ -20,13 +30,13 @@ from emdamper.io.vehicles import load_vehicle
 from emdamper.network import CLOSURES
 from emdamper.parameters import Parameters
 from emdamper.plotting import bode, figure_bytes
-from emdamper.vehicle.half_car import HalfCar, build_half_ride
+from emdamper.vehicle.half_car import HALF_CARS, HalfCar, build_half_ride
 from emdamper.vehicle.loop import LAWS, QUANTITIES, Law, RideModel, transmissibility
 from emdamper.vehicle.metrics import ride_metrics
-from emdamper.vehicle.quarter_car import build_ride
+from emdamper.vehicle.quarter_car import QUARTER_CARS, build_ride
 from emdamper.vehicle.road import CLASSES
 
-__all__ = ["register"]
+__all__ = ["arguments"]
 
 _METRIC_UNITS = {
     "body_acceleration_rms": "m/s^2",
@@ -170,13 +180,25 @@ def _add_common(p: argparse.ArgumentParser) -> None:
         "--vehicle",
         required=True,
         metavar="PRESET|FILE",
-        help="quarter-car preset (matlab, passenger) or TOML file",
+        help=(
+            f"quarter-car preset ({', '.join(QUARTER_CARS)}), half-car preset "
+            f"({', '.join(HALF_CARS)}) or TOML file"
+        ),
     )
-    p.add_argument("--law", choices=LAWS, default="viscous", help="control law (default viscous)")
+    p.add_argument(
+        "--law",
+        choices=LAWS,
+        default="viscous",
+        help="control law of the absorber's machine (default viscous)",
+    )
     p.add_argument("--c-a", type=number, default=0.0, metavar="X", help="law gain c_a [N s/m]")
     p.add_argument("--closure", choices=CLOSURES, default="free-end", help="viscous-law closure")
     p.add_argument(
-        "--alpha", type=number, default=0.5, help="hybrid blend: 1 skyhook, 0 groundhook"
+        "--alpha",
+        type=number,
+        default=0.5,
+        metavar="A",
+        help="hybrid blend: 1 skyhook, 0 groundhook (default 0.5)",
     )
     p.add_argument(
         "--machine", metavar="FILE", help="machine TOML file: current loop (or shunt with --r-ext)"
@@ -192,23 +214,20 @@ def _road_class(text: str) -> str:
     return text.upper()
 
 
-def register(sub: Any) -> None:
-    """Add ride and transmissibility to the command line.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The subcommands of the ``emdamper`` parser.
-
-    """
-    p = sub.add_parser("ride", help="stationary ride metrics on an ISO 8608 road (quarter car)")
+def _ride_arguments(p: Parser) -> None:
     p.add_argument(
         "device",
         metavar="DEVICE",
-        help="preset, TOML file, 'none' (passive only) or 'ideal' (ideal actuator)",
+        help=f"{DEVICE_HELP}, 'none' (passive car only) or 'ideal' (ideal actuator)",
     )
     _add_common(p)
-    p.add_argument("--road-class", type=_road_class, required=True, metavar="A..H")
+    p.add_argument(
+        "--road-class",
+        type=_road_class,
+        required=True,
+        metavar="A..H",
+        help=f"ISO 8608 road class ({', '.join(CLASSES)}; A is the smoothest)",
+    )
     p.add_argument("--speed", type=number, required=True, metavar="V", help="vehicle speed [m/s]")
     p.add_argument(
         "--compare",
@@ -219,13 +238,28 @@ def register(sub: Any) -> None:
         "--plot", metavar="FILE", help="also write Bode plots of the devices' transmissibilities"
     )
     p.add_argument("--force", action="store_true", help="overwrite the --plot FILE")
-    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument(
+        "--format", choices=("table", "json"), default="table", help="table (default) or JSON"
+    )
     p.set_defaults(handler=_ride)
+    p.epilog = examples(
+        "emdamper ride rot --vehicle passenger --road-class C --speed 20 --c-a 1000",
+        "emdamper ride rot --vehicle passenger-half --road-class B --speed 25 --law skyhook "
+        "--c-a 2000",
+        "emdamper ride none --vehicle matlab --road-class C --speed 20 "
+        "--compare none,ideal,eha,rot --c-a 1000",
+    )
 
-    p = sub.add_parser("transmissibility", help="response per unit road displacement (quarter car)")
-    p.add_argument("device", metavar="DEVICE")
+
+def _transmissibility_arguments(p: Parser) -> None:
+    add_device(p)
     _add_common(p)
-    p.add_argument("--quantity", choices=tuple(QUANTITIES), required=True)
+    p.add_argument(
+        "--quantity",
+        choices=tuple(QUANTITIES),
+        required=True,
+        help="the response per metre of road: " + ", ".join(QUANTITIES),
+    )
     p.add_argument(
         "--speed",
         type=number,
@@ -233,7 +267,29 @@ def register(sub: Any) -> None:
         help="vehicle speed [m/s]: a half car's front-to-rear delay (required for a half car)",
     )
     add_frequencies(p)
-    p.add_argument("--format", choices=("csv", "json"), default="csv")
+    p.add_argument("--format", choices=("csv", "json"), default="csv", help="CSV (default) or JSON")
     p.add_argument("--output", metavar="FILE", help="write to FILE instead of standard output")
     p.add_argument("--force", action="store_true", help="overwrite FILE")
     p.set_defaults(handler=_transmissibility)
+    p.epilog = examples(
+        "emdamper transmissibility rot --vehicle matlab --quantity body_acceleration --c-a 1000",
+        "emdamper transmissibility eha --vehicle passenger-half --quantity suspension_deflection "
+        "--speed 20 --output deflection.csv",
+    )
+
+
+_ARGUMENTS = {"ride": _ride_arguments, "transmissibility": _transmissibility_arguments}
+
+
+def arguments(command: str, parser: Parser) -> None:
+    """Add the arguments and the handler of ``ride`` or ``transmissibility``.
+
+    Parameters
+    ----------
+    command : str
+        ``ride`` or ``transmissibility``.
+    parser : Parser
+        The command's parser.
+
+    """
+    _ARGUMENTS[command](parser)
