@@ -1,7 +1,6 @@
 import math
 
 import mpmath
-
 import numpy as np
 import pytest
 from hypothesis import given
@@ -149,8 +148,34 @@ def test_poles_natural_frequency_and_damping_ratio():
         )
         assert_allclose(ss.natural_frequency(), math.sqrt(d0 / d2), **ALGEBRAIC)
         assert_allclose(ss.damping_ratio(), d1 / (2 * math.sqrt(d0 * d2)), **ALGEBRAIC)
-    assert state_space(EHA.parameters, 100.0).inputs == ("v",)
     assert state_space(EHA.parameters).states == ("delta", "v_eq")
+    assert state_space(EHA.parameters).inputs == ("v", "F_a")
+    assert state_space(EHA.parameters).outputs == ("F",)
+    for closure in ("free-end", "machine"):
+        assert state_space(EHA.parameters, 100.0, closure).inputs == ("v",)
+
+
+def test_poles_are_complex_even_when_real():
+    # An overdamped device has real poles; numpy would return them as floats.
+    p = Parameters(m_eq=1.0, c_eq=1e4, c_1=math.inf, c_m=1.0, k_m=1e3)
+    poles = state_space(p).poles()
+    assert poles.dtype == np.complex128
+    assert np.all(poles.imag == 0.0)
+
+
+def test_state_space_of_a_family_is_each_device_state_space():
+    m = np.array([1.0, 5.6, 40.0])
+    family = Parameters(m_eq=m, c_eq=[100.0, 300.0, 900.0], c_1=2e4, c_m=50.0, k_m=2e5)
+    for c_a, closure in ((None, "free-end"), (500.0, "free-end"), (500.0, "machine")):
+        ss = state_space(family, c_a, closure)
+        assert ss.A.shape == (3, 2, 2)
+        for i in range(3):
+            one = Parameters(m_eq=m[i], c_eq=[100.0, 300.0, 900.0][i], c_1=2e4, c_m=50.0, k_m=2e5)
+            single = state_space(one, c_a, closure)
+            for name in ("A", "B", "C", "D"):
+                assert_allclose(getattr(ss, name)[i], getattr(single, name), **ALGEBRAIC)
+            assert_allclose(ss.natural_frequency()[i], single.natural_frequency(), **ALGEBRAIC)
+            assert_allclose(ss.damping_ratio()[i], single.damping_ratio(), **ALGEBRAIC)
 
 
 @pytest.mark.parametrize(

@@ -302,7 +302,7 @@ class StateSpace:
             [rad/s], one per device.
 
         """
-        return np.asarray(np.sqrt(np.linalg.det(self.A)), dtype=np.float64)
+        return np.asarray(np.sqrt(np.linalg.det(self.A)))
 
     def damping_ratio(self) -> Array:
         """Damping ratio ``-trace(A) / (2 sqrt(det A))``.
@@ -313,7 +313,7 @@ class StateSpace:
             [-], one per device.
 
         """
-        trace = np.asarray(np.trace(self.A, axis1=-2, axis2=-1), dtype=np.float64)
+        trace: Array = np.trace(self.A, axis1=-2, axis2=-1)
         return -trace / (2.0 * self.natural_frequency())
 
 
