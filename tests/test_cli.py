@@ -208,6 +208,7 @@ def test_bad_device_file_reports_the_key(capsys, tmp_path):
     assert "kg" in err
 
 
+@pytest.mark.slow
 def test_module_and_console_script_entry_points(tmp_path):
     result = subprocess.run(
         [sys.executable, "-m", "emdamper", "features", "rot", "--format", "json"],

@@ -218,6 +218,7 @@ def test_fit_plot_shows_the_data_over_the_fitted_model(capsys, tmp_path):
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_a_broadband_record_takes_the_direct_route_through_the_cli(capsys, tmp_path):
     # synth --kind random writes one record of band-limited speed noise; fit
     # --quantity time sees that it is not a sine test and fits the simulated

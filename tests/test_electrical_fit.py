@@ -116,6 +116,7 @@ def test_errors_name_what_is_missing():
         fit_electrical([], P)
 
 
+@pytest.mark.slow
 def test_the_intervals_hold_with_noise_on_every_channel():
     # 1 % noise on the measured motion, force, current and voltage, over 60
     # seeds: the spread of each constant against its stated standard error,

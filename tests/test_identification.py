@@ -48,6 +48,7 @@ def test_random_devices_over_many_decades_are_recovered():
         assert_recovered(result, truth, rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_a_band_that_misses_the_resonance_flags_the_inertia():
     # The EHA's natural frequency is 2.9 Hz: data from 20 Hz up cannot tell
     # the mass and the compliance apart reliably.

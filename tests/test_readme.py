@@ -5,6 +5,8 @@ import re
 import shlex
 from pathlib import Path
 
+import pytest
+
 from emdamper.cli import main
 
 README = (Path(__file__).parent.parent / "README.md").read_text()
@@ -14,6 +16,7 @@ def blocks(language):
     return re.findall(rf"```{language}\n(.*?)```", README, flags=re.S)
 
 
+@pytest.mark.slow
 def test_python_examples_run_in_order():
     # The examples build on each other, as a reader would run them.
     namespace: dict[str, object] = {}
@@ -30,6 +33,7 @@ def test_setup_block_has_the_two_commands():
     assert commands[1].endswith("pytest")
 
 
+@pytest.mark.slow
 def test_cli_examples_run(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "my_damper.toml").write_text(

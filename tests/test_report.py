@@ -50,6 +50,7 @@ def test_report_refuses_a_non_empty_directory(report_dir, capsys):
     assert {p.name: p.stat().st_mtime_ns for p in report_dir.iterdir()} == before
 
 
+@pytest.mark.slow
 def test_report_force_rewrites(report_dir, capsys):
     assert main(["report", "--output", str(report_dir), "--force"]) == 0
     out = capsys.readouterr().out
@@ -57,6 +58,7 @@ def test_report_force_rewrites(report_dir, capsys):
     assert "report written" in out
 
 
+@pytest.mark.slow
 def test_progress_callback_reports_every_figure():
     from emdamper.report import build_report
 
@@ -65,6 +67,7 @@ def test_progress_callback_reports_every_figure():
     assert [m.split(":")[0] for m in messages] == [f"rendering figure {i}/4" for i in range(1, 5)]
 
 
+@pytest.mark.slow
 def test_no_progress_output_when_not_a_terminal(tmp_path, capsys):
     assert main(["report", "--output", str(tmp_path / "r")]) == 0
     assert capsys.readouterr().err == ""

@@ -332,6 +332,7 @@ def test_a_batch_with_a_machine_stiff_devices_and_tyre_damping_matches_single_de
             )
 
 
+@pytest.mark.slow
 def test_the_batch_route_holds_its_digits_on_a_stiff_design():
     # A compliance mode at about 16 kHz over a 1 Hz body mode: against a
     # 40-digit Lyapunov solution (tests/reference.py) of the loop and of the
@@ -433,6 +434,7 @@ def test_transmissibilities_of_a_batch_are_those_of_each_design():
                 )
 
 
+@pytest.mark.slow
 def test_the_compiled_covariance_of_dense_random_loops():
     # Away from the vehicle's sparsity: dense random loops of 3 to 8 states,
     # stable (spectrum shifted left) and unstable, against scipy's

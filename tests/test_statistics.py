@@ -68,6 +68,7 @@ def monte_carlo(trials, first_seed):
     return coverage, np.corrcoef(np.array(estimates).T), np.mean(reported, axis=0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("first_seed", [1000, 5000])
 def test_the_intervals_and_correlations_are_those_of_the_estimates_spread(first_seed):
     # 300 seeded fits of 1 % noise (two blocks of seeds, so that the check

@@ -1,6 +1,7 @@
 import math
 
 import numpy as np
+import pytest
 
 # A test extra: a missing one fails here instead of skipping the module.
 import sympy
@@ -48,6 +49,7 @@ def test_equations_of_motion_are_those_of_the_model():
     assert sympy.simplify(eqs[2].lhs - eqs[2].rhs - third) == 0
 
 
+@pytest.mark.slow
 @settings(max_examples=40)
 @given(parameters(), log_uniform(1e-2, 1e4), log_uniform(1.0, 1e4))
 def test_symbolic_transfer_functions_match_the_closed_forms(p, f_hz, c_a):

@@ -29,6 +29,7 @@ def broadband(f_high=200.0, duration=10.0, seed=1):
     return band_limited_noise(0.1, 0.3, f_high, duration, 1.0 / (10 * f_high), seed)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("device", "model"), [(EHA, "leaky"), (ROT, "rigid")], ids=["EHA", "ROT"])
 def test_noise_free_broadband_record_is_recovered_and_the_structure_selected(device, model):
     # Truth: the record is simulated by the same engine, so the exact
@@ -57,6 +58,7 @@ def test_displacement_sweep_and_unknown_initial_state():
     assert result.residual_rms < 1e-9
 
 
+@pytest.mark.slow
 def test_actuator_force_records_are_fitted_with_both_paths():
     # The two-input H1 start separates H_v from H_a; the fit recovers the device.
     p = EHA.parameters
@@ -97,6 +99,7 @@ def test_record_spectra_agree_with_the_exact_impedance():
     assert 190.0 < data.frequency_hz.max() <= 201.0
 
 
+@pytest.mark.slow
 def test_sinusoidal_records_take_the_frequency_route_unless_asked():
     records = synthesize_dyno(EHA.parameters, 0.005, np.geomspace(0.5, 40, 8))
     auto = fit_time(records)
@@ -116,6 +119,7 @@ def test_sinusoidal_records_take_the_frequency_route_unless_asked():
     assert len(records_data(records)) == 1
 
 
+@pytest.mark.slow
 def test_intervals_cover_the_truth_with_force_noise():
     # 1 % force noise, 40 seeded records: each of the four fitted parameters'
     # 95 % interval should hold the truth in about 95 % of the trials. With
