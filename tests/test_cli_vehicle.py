@@ -1,4 +1,5 @@
 import json
+import re
 
 import numpy as np
 import pytest
@@ -7,7 +8,14 @@ from numpy.testing import assert_allclose
 from emdamper import ROT, InputError
 from emdamper.cli import main
 from emdamper.io.vehicles import load_vehicle, vehicle_from_toml
-from emdamper.vehicle import Law, build_ride, quarter_car, ride_metrics, transmissibility
+from emdamper.vehicle import (
+    Law,
+    build_ride,
+    comfort_band,
+    quarter_car,
+    ride_metrics,
+    transmissibility,
+)
 
 CONTRACT = {
     "body_acceleration_rms",
@@ -350,3 +358,28 @@ def test_a_half_car_s_transmissibility_needs_the_speed_and_follows_it(capsys):
         assert main([*argv, "--speed", speed]) == 0
         magnitudes[speed] = json.loads(capsys.readouterr().out)["magnitude"][0]
     assert magnitudes["10"] != magnitudes["30"]
+
+
+def test_the_comparison_table_is_aligned_and_gives_each_device_its_comfort(capsys):
+    argv = "ride none --vehicle matlab --road-class C --speed 20 --compare none,ideal,eha,rot"
+    code, out, _ = run(capsys, *argv.split(), "--c-a", "1000")
+    assert code == 0
+    lines = out.splitlines()
+    split = next(i for i, line in enumerate(lines) if line.startswith("comfort (ISO 2631-1)"))
+    table, comfort = lines[:split], lines[split + 1 :]
+    # Right-aligned columns: every row of the table ends at the same place,
+    # and each cell ends where its header does.
+    assert len({len(line) for line in table}) == 1
+    header_ends = [m.end() for m in re.finditer(r"\S+", table[0])][2:]
+    assert len(header_ends) == 4
+    for line in table[1:]:
+        ends = [m.end() for m in re.finditer(r"\S+", line)]
+        assert ends[-4:] == header_ends, line
+    assert [c.split()[0] for c in comfort] == ["none", "ideal", "EHA", "ROT"]
+    # Each device's band is the one of its weighted acceleration.
+    code, out, _ = run(capsys, *argv.split(), "--c-a", "1000", "--format", "json")
+    data = json.loads(out)
+    for line in comfort:
+        name, band = line.split(maxsplit=1)
+        assert band == data[name]["comfort"]
+        assert band == comfort_band(data[name]["weighted_body_acceleration_rms"])

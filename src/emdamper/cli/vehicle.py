@@ -117,27 +117,34 @@ def _ride(args: argparse.Namespace) -> None:
             json.dumps(clean if args.compare else clean[next(iter(clean))], indent=2) + "\n"
         )
         return
+    sys.stdout.write(_ride_table(results))
+
+
+def _ride_table(results: dict[str, dict[str, Any]]) -> str:
+    """The metrics of each device in aligned columns, then the comfort of each."""
     names = list(results)
     width = max(12, *(len(n) for n in names))
-    lines = [f"{'metric':<34} {'unit':<6} " + " ".join(f"{n:>{width}}" for n in names)]
+
+    def row(label: str, unit: str, cells: list[str]) -> str:
+        return f"{label:<34} {unit:<6} " + " ".join(f"{c:>{width}}" for c in cells)
+
+    lines = [row("metric", "unit", names)]
     for key, unit in _METRIC_UNITS.items():
-        lines.append(
-            f"{key:<34} {unit:<6} "
-            + " ".join(f"{format_number(results[n][key]):>{width}}" for n in names)
+        lines.append(row(key, unit, [format_number(results[n][key]) for n in names]))
+    # A negative load is power drawn from the supply, not harvested.
+    lines.append(
+        row(
+            "draws power (mean_power_load < 0)",
+            "",
+            [format_number(bool(results[n]["mean_power_load"] < 0)) for n in names],
         )
-    drawn = [n for n in names if results[n]["mean_power_load"] < 0]
-    if drawn:
-        # A negative load is power drawn from the supply, not harvested.
-        lines.append(f"{'power drawn (mean_power_load < 0)':<34} {'':<6} " + ", ".join(drawn))
-    lines.append(
-        f"{'comfort (ISO 2631-1)':<34} {'':<6} "
-        + " | ".join(results[n]["comfort"] or "-" for n in names)
     )
-    lines.append(
-        f"{'stable':<34} {'':<6} "
-        + " ".join(f"{format_number(results[n]['stable']):>{width}}" for n in names)
-    )
-    sys.stdout.write("\n".join(lines) + "\n")
+    lines.append(row("stable", "", [format_number(results[n]["stable"]) for n in names]))
+    # The comfort bands of ISO 2631-1 overlap ("uncomfortable / very
+    # uncomfortable"): too long for a column, so one line per device.
+    lines.append("comfort (ISO 2631-1), from weighted_body_acceleration_rms:")
+    lines += [f"  {n:<{width}}  {results[n]['comfort'] or '-'}" for n in names]
+    return "\n".join(lines) + "\n"
 
 
 def _comparison_plot(specs: list[str], args: argparse.Namespace) -> None:
