@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +17,7 @@ from emdamper.presets import PRESETS
 
 __all__ = [
     "DEVICE_HELP",
+    "Default",
     "Parser",
     "Progress",
     "add_device",
@@ -26,6 +28,7 @@ __all__ = [
     "examples",
     "frequencies",
     "number",
+    "refuse_given",
 ]
 
 #: What a DEVICE argument may be, with every preset by name.
@@ -34,8 +37,58 @@ DEVICE_HELP = (
 )
 
 
+class Default:
+    """An option's default, told apart from the same value given by the user.
+
+    :meth:`Parser.parse_args` replaces it with its value and records in
+    ``args.given`` the options the user did give, so that a command can
+    refuse an option that does not apply instead of ignoring it.
+
+    Parameters
+    ----------
+    value : object
+        The default value.
+
+    """
+
+    def __init__(self, value: object) -> None:
+        self.value = value
+
+    def __repr__(self) -> str:
+        return repr(self.value)
+
+
 class Parser(argparse.ArgumentParser):
     """An argparse parser whose usage errors are one line and exit code 2."""
+
+    def parse_args(  # type: ignore[override]
+        self, args: Sequence[str] | None = None, namespace: None = None
+    ) -> argparse.Namespace:
+        """Parse, then resolve :class:`Default` values.
+
+        Parameters
+        ----------
+        args : sequence of str, optional
+            The arguments.
+        namespace : None
+            Not supported (argparse's own).
+
+        Returns
+        -------
+        argparse.Namespace
+            The arguments, with ``given``: the set of destinations of the
+            options with a :class:`Default` that the user gave.
+
+        """
+        parsed = super().parse_args(args)
+        given = set()
+        for name, value in list(vars(parsed).items()):
+            if isinstance(value, Default):
+                setattr(parsed, name, value.value)
+            elif any(isinstance(a.default, Default) and a.dest == name for a in _all_actions(self)):
+                given.add(name)
+        parsed.given = given
+        return parsed
 
     def error(self, message: str) -> None:  # type: ignore[override]
         """Raise the usage error for :func:`emdamper.cli.main` to report.
@@ -77,6 +130,40 @@ def number(text: str) -> float:
         return float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
+def _all_actions(parser: argparse.ArgumentParser) -> list[argparse.Action]:
+    # The parser's actions and those of its subcommands, at any depth.
+    actions = list(parser._actions)
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                actions += _all_actions(sub)
+    return actions
+
+
+def refuse_given(args: argparse.Namespace, options: dict[str, str], reason: str) -> None:
+    """Refuse options the user gave that do not apply to this call.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed by :class:`Parser` (with ``given``).
+    options : dict of str to str
+        Destination -> option as written (``{"c_a": "--c-a"}``).
+    reason : str
+        Why they do not apply, to end the message.
+
+    Raises
+    ------
+    InputError
+        If any of ``options`` was given.
+
+    """
+    given = [flag for dest, flag in options.items() if dest in getattr(args, "given", ())]
+    if given:
+        verb = "does" if len(given) == 1 else "do"
+        raise InputError(f"{' and '.join(given)} {verb} not apply: {reason}")
 
 
 def examples(*lines: str) -> str:
@@ -125,14 +212,14 @@ def add_law(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--c-a",
         type=number,
-        default=0.0,
+        default=Default(0.0),
         metavar="X",
         help="damping-law gain c_a [N s/m] (default 0)",
     )
     parser.add_argument(
         "--closure",
         choices=CLOSURES,
-        default="free-end",
+        default=Default("free-end"),
         help="speed the damping law feeds back (default free-end)",
     )
 

@@ -8,6 +8,7 @@ import sys
 
 from emdamper.cli.common import (
     DEVICE_HELP,
+    Default,
     Parser,
     Progress,
     add_device,
@@ -18,6 +19,7 @@ from emdamper.cli.common import (
     examples,
     frequencies,
     number,
+    refuse_given,
 )
 from emdamper.comparison import FORMATS, compare, json_number
 from emdamper.device import Device
@@ -71,6 +73,7 @@ def _show(device: Device, fmt: str) -> str:
 
 
 def _response_text(device: Device, args: argparse.Namespace) -> str:
+    _refuse_law_unless_c_t(args)
     r = response(device.parameters, args.quantity, frequencies(args), args.c_a, args.closure)
     if args.format == "json":
         header = {
@@ -84,7 +87,17 @@ def _response_text(device: Device, args: argparse.Namespace) -> str:
     return response_to_csv(r.frequency_hz, r.response, r.phase_deg)
 
 
+def _refuse_law_unless_c_t(args: argparse.Namespace) -> None:
+    if args.quantity != "c_t":
+        refuse_given(
+            args,
+            {"c_a": "--c-a", "closure": "--closure"},
+            f"--quantity {args.quantity} does not depend on the damping law (only c_t does)",
+        )
+
+
 def _bode(args: argparse.Namespace) -> None:
+    _refuse_law_unless_c_t(args)
     devices = [load_device(d) for d in args.devices]
     output = check_new_file(args.output, args.force, (".png", ".svg", ".pdf"))
     f = frequencies(args)
@@ -200,14 +213,14 @@ def _bode_arguments(p: Parser) -> None:
         "--c-a",
         type=number,
         nargs="+",
-        default=[0.0],
+        default=Default([0.0]),
         metavar="X",
         help="c_a values [N s/m] (c_t only)",
     )
     p.add_argument(
         "--closure",
         choices=CLOSURES,
-        default="free-end",
+        default=Default("free-end"),
         help="speed the damping law feeds back (default free-end)",
     )
     add_frequencies(p)

@@ -7,7 +7,16 @@ import json
 import sys
 from typing import Any
 
-from emdamper.cli.common import DEVICE_HELP, Parser, add_device, check_new_file, examples, number
+from emdamper.cli.common import (
+    DEVICE_HELP,
+    Default,
+    Parser,
+    add_device,
+    check_new_file,
+    examples,
+    number,
+    refuse_given,
+)
 from emdamper.comparison import json_number
 from emdamper.device import Device
 from emdamper.errors import InputError
@@ -100,6 +109,12 @@ def _table(result: FitResult) -> str:
 
 
 def _fit(args: argparse.Namespace) -> None:
+    if args.quantity != "c_t":
+        refuse_given(
+            args,
+            {"c_a": "--c-a", "closure": "--closure"},
+            f"--quantity {args.quantity} data do not depend on the damping law (c_t data do)",
+        )
     output = check_new_file(args.output, args.force, (".toml",)) if args.output else None
     plot = (
         check_new_file(args.plot, args.force, (".png", ".svg", ".pdf"), "--plot")
@@ -190,7 +205,36 @@ _SYNTH_GRID: dict[str, tuple[float, float, int]] = {
 }
 
 
+def _refuse_what_the_kind_does_not_use(args: argparse.Namespace) -> None:
+    kind = f"--kind {args.kind}"
+    if args.kind != "frequency":
+        refuse_given(
+            args,
+            {"quantity": "--quantity", "c_a": "--c-a", "closure": "--closure"},
+            f"{kind} writes records of motion and force, not a response (--kind frequency)",
+        )
+    elif args.quantity != "c_t":
+        refuse_given(
+            args,
+            {"c_a": "--c-a", "closure": "--closure"},
+            f"--quantity {args.quantity} does not depend on the damping law (only c_t does)",
+        )
+    if args.kind != "dyno":
+        refuse_given(
+            args, {"amplitude": "--amplitude"}, f"the stroke is for --kind dyno (this is {kind})"
+        )
+    if args.kind != "random":
+        refuse_given(
+            args,
+            {"rms": "--rms", "duration": "--duration"},
+            f"the speed RMS and the record length are for --kind random (this is {kind})",
+        )
+    elif args.points is not None:
+        raise InputError("--points does not apply: --kind random writes one record, no grid")
+
+
 def _synth(args: argparse.Namespace) -> None:
+    _refuse_what_the_kind_does_not_use(args)
     lo, hi, n = _SYNTH_GRID[args.kind]
     f_min = lo if args.f_min is None else args.f_min
     f_max = hi if args.f_max is None else args.f_max
@@ -237,11 +281,13 @@ def _fit_arguments(p: Parser) -> None:
         required=True,
         help="what the files hold: a response (H_v, c_t, H_a) or time records (time)",
     )
-    p.add_argument("--c-a", type=number, default=0.0, metavar="X", help="c_a of c_t data [N s/m]")
+    p.add_argument(
+        "--c-a", type=number, default=Default(0.0), metavar="X", help="c_a of c_t data [N s/m]"
+    )
     p.add_argument(
         "--closure",
         choices=CLOSURES,
-        default="free-end",
+        default=Default("free-end"),
         help="closure of c_t data (default free-end)",
     )
     p.add_argument(
@@ -313,14 +359,16 @@ def _synth_arguments(p: Parser) -> None:
     p.add_argument(
         "--quantity",
         choices=("H_v", "c_t", "H_a"),
-        default="H_v",
+        default=Default("H_v"),
         help="the response of --kind frequency (default H_v)",
     )
-    p.add_argument("--c-a", type=number, default=0.0, metavar="X", help="c_a of c_t [N s/m]")
+    p.add_argument(
+        "--c-a", type=number, default=Default(0.0), metavar="X", help="c_a of c_t [N s/m]"
+    )
     p.add_argument(
         "--closure",
         choices=CLOSURES,
-        default="free-end",
+        default=Default("free-end"),
         help="closure of c_t (default free-end)",
     )
     p.add_argument(
@@ -330,12 +378,24 @@ def _synth_arguments(p: Parser) -> None:
     p.add_argument("--f-min", type=number, metavar="F", help="[Hz] (0.1; dyno, random 0.5)")
     p.add_argument("--f-max", type=number, metavar="F", help="[Hz] (1000; dyno 40; random 200)")
     p.add_argument("--points", type=int, metavar="N", help="frequencies (200; dyno 12)")
-    p.add_argument("--amplitude", type=number, default=0.005, metavar="X", help="dyno stroke/2 [m]")
-    p.add_argument("--rms", type=number, default=0.1, metavar="V", help="random: speed RMS [m/s]")
+    p.add_argument(
+        "--amplitude",
+        type=number,
+        default=Default(0.005),
+        metavar="X",
+        help="dyno: stroke/2 [m] (default 0.005)",
+    )
+    p.add_argument(
+        "--rms",
+        type=number,
+        default=Default(0.1),
+        metavar="V",
+        help="random: speed RMS [m/s] (default 0.1)",
+    )
     p.add_argument(
         "--duration",
         type=number,
-        default=20.0,
+        default=Default(20.0),
         metavar="T",
         help="random: length [s] (step 1/(10 f_max))",
     )

@@ -11,6 +11,7 @@ import numpy as np
 
 from emdamper.cli.common import (
     DEVICE_HELP,
+    Default,
     Parser,
     add_device,
     add_frequencies,
@@ -19,6 +20,7 @@ from emdamper.cli.common import (
     examples,
     frequencies,
     number,
+    refuse_given,
 )
 from emdamper.comparison import format_number, json_number
 from emdamper.errors import InputError
@@ -58,6 +60,12 @@ _METRIC_UNITS = {
 
 def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideModel:
     """The ride model of one device spec; ``compared``: one of several in a comparison."""
+    if args.law != "viscous":
+        reason = f"--law {args.law} has no closure (the viscous law has)"
+        refuse_given(args, {"closure": "--closure"}, reason)
+    if args.law != "hybrid":
+        reason = f"the blend is for --law hybrid (this is --law {args.law})"
+        refuse_given(args, {"alpha": "--alpha"}, reason)
     vehicle = load_vehicle(args.vehicle)
     law = Law(args.law, args.c_a, args.closure, args.alpha)
     if spec.lower() == "none":
@@ -199,11 +207,16 @@ def _add_common(p: argparse.ArgumentParser) -> None:
         help="control law of the absorber's machine (default viscous)",
     )
     p.add_argument("--c-a", type=number, default=0.0, metavar="X", help="law gain c_a [N s/m]")
-    p.add_argument("--closure", choices=CLOSURES, default="free-end", help="viscous-law closure")
+    p.add_argument(
+        "--closure",
+        choices=CLOSURES,
+        default=Default("free-end"),
+        help="speed the viscous law feeds back (default free-end)",
+    )
     p.add_argument(
         "--alpha",
         type=number,
-        default=0.5,
+        default=Default(0.5),
         metavar="A",
         help="hybrid blend: 1 skyhook, 0 groundhook (default 0.5)",
     )

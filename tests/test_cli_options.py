@@ -1,0 +1,101 @@
+"""Options that do not apply to a call are refused, never ignored; those that apply are used."""
+
+import pytest
+
+from emdamper.cli import main
+
+LAW = "does not depend on the damping law (only c_t does)"
+REFUSED = [
+    (
+        "bode rot --quantity H_v --c-a 100 --output x.png",
+        f"--c-a does not apply: --quantity H_v {LAW}",
+    ),
+    (
+        "bode rot --quantity F/v --c-a 100 --closure machine --output x.png",
+        f"--c-a and --closure do not apply: --quantity F/v {LAW}",
+    ),
+    (
+        "response rot --quantity H_a --closure machine",
+        f"--closure does not apply: --quantity H_a {LAW}",
+    ),
+    ("response rot --quantity H_v --c-a 0", f"--c-a does not apply: --quantity H_v {LAW}"),
+    (
+        "fit x.csv --quantity H_v --c-a 100",
+        "--c-a does not apply: --quantity H_v data do not depend on the damping law (c_t data do)",
+    ),
+    (
+        "synth rot --kind dyno --quantity c_t --output d",
+        "--quantity does not apply: --kind dyno writes records of motion and force, "
+        "not a response (--kind frequency)",
+    ),
+    ("synth rot --c-a 5 --output s.csv", f"--c-a does not apply: --quantity H_v {LAW}"),
+    (
+        "synth rot --amplitude 0.01 --output s.csv",
+        "--amplitude does not apply: the stroke is for --kind dyno (this is --kind frequency)",
+    ),
+    (
+        "synth rot --kind dyno --rms 0.2 --duration 3 --output d",
+        "--rms and --duration do not apply: the speed RMS and the record length are for "
+        "--kind random (this is --kind dyno)",
+    ),
+    (
+        "synth rot --kind random --points 5 --output r.csv",
+        "--points does not apply: --kind random writes one record, no grid",
+    ),
+    (
+        "ride rot --vehicle matlab --road-class C --speed 20 --law skyhook --closure machine",
+        "--closure does not apply: --law skyhook has no closure (the viscous law has)",
+    ),
+    (
+        "ride rot --vehicle matlab --road-class C --speed 20 --alpha 0.3",
+        "--alpha does not apply: the blend is for --law hybrid (this is --law viscous)",
+    ),
+    (
+        "transmissibility rot --vehicle matlab --quantity body_acceleration --law groundhook "
+        "--alpha 0.3",
+        "--alpha does not apply: the blend is for --law hybrid (this is --law groundhook)",
+    ),
+]
+
+
+@pytest.mark.parametrize(("argv", "message"), REFUSED, ids=[a for a, _ in REFUSED])
+def test_an_option_that_does_not_apply_is_refused_and_nothing_written(
+    argv, message, capsys, tmp_path, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv.split()) == 2
+    out, err = capsys.readouterr()
+    assert err == f"emdamper: {message}\n"
+    assert out == ""
+    assert list(tmp_path.iterdir()) == []
+
+
+APPLIED = [
+    "bode rot --quantity c_t --c-a 100 1000 --closure machine --output x.png",
+    "response rot --quantity c_t --c-a 100 --closure machine --points 3",
+    "synth rot --quantity c_t --c-a 5 --closure machine --output s.csv",
+    "synth rot --kind dyno --amplitude 0.01 --points 3 --output d",
+    "synth rot --kind random --rms 0.2 --duration 1 --output r.csv",
+    "ride rot --vehicle matlab --road-class C --speed 20 --closure machine --c-a 500",
+    "ride rot --vehicle matlab --road-class C --speed 20 --law hybrid --alpha 0.3 --c-a 500",
+]
+
+
+@pytest.mark.parametrize("argv", APPLIED)
+def test_the_same_options_where_they_apply_are_accepted(argv, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv.split()) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_an_option_given_at_its_default_value_changes_the_result_where_it_applies(capsys):
+    # The hybrid blend's default is 0.5: given as 0.5 it is accepted, and a
+    # different value gives different metrics (the option is used, not parsed only).
+    base = "ride rot --vehicle matlab --road-class C --speed 20 --law hybrid --c-a 2000".split()
+    outputs = []
+    for alpha in ("0.5", "1.0"):
+        assert main([*base, "--alpha", alpha, "--format", "json"]) == 0
+        outputs.append(capsys.readouterr().out)
+    assert main([*base, "--format", "json"]) == 0
+    assert capsys.readouterr().out == outputs[0]
+    assert outputs[0] != outputs[1]
