@@ -165,8 +165,15 @@ def test_bode_writes_an_image(capsys, tmp_path):
         str(target),
     )
     assert code == 0
-    assert err == ""
+    # Two devices times two gains; what was written, where, on stderr.
+    assert err == f"emdamper bode: Bode plot of c_t (4 curves) written to {target}\n"
     assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    code, _, err = run(capsys, "bode", "eha", "--quantity", "H_v", "--output", str(target), "-q")
+    assert (code, err) == (2, f"emdamper: {str(target)!r} exists; use --force to overwrite it\n")
+    code, _, err = run(
+        capsys, "bode", "eha", "--quantity", "H_v", "--output", str(target), "--force", "-q"
+    )
+    assert (code, err) == (0, "")
 
 
 @pytest.mark.parametrize(

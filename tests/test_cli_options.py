@@ -84,7 +84,7 @@ APPLIED = [
 @pytest.mark.parametrize("argv", APPLIED)
 def test_the_same_options_where_they_apply_are_accepted(argv, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    assert main(argv.split()) == 0
+    assert main([*argv.split(), "--quiet"]) == 0
     assert capsys.readouterr().err == ""
 
 

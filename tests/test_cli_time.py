@@ -43,6 +43,7 @@ def test_simulate_json_summary_matches_the_library(capsys):
         "800",
         "--format",
         "json",
+        "--quiet",
     )
     assert code == 0
     assert err == ""
@@ -266,12 +267,18 @@ def test_malformed_csv_exits_2_naming_line_and_column(capsys, tmp_path):
     assert "line 3, column velocity" in err
 
 
-def test_no_progress_output_when_not_a_terminal(capsys):
-    code, _, err = run(
-        capsys, "simulate", "rot", "--sine", "0.02,5", "--duration", "2", "--dt", "1e-5"
-    )
+def test_progress_lines_when_not_a_terminal_and_none_when_quiet(capsys):
+    # Piped or in CI: a line per quarter of the work, rising to 100 %.
+    argv = ["simulate", "rot", "--sine", "0.02,5", "--duration", "2", "--dt", "1e-5"]
+    code, _, err = run(capsys, *argv)
     assert code == 0
-    assert err == ""
+    lines = err.splitlines()
+    assert lines[-1] == "simulate: 100 %"
+    percents = [int(line.removeprefix("simulate: ").removesuffix(" %")) for line in lines]
+    assert percents == sorted(set(percents))
+    assert set(percents) <= {0, 25, 50, 75, 100}
+    code, _, err = run(capsys, *argv, "--quiet")
+    assert (code, err) == (0, "")
 
 
 def test_progress_bar_on_a_terminal(capsys, monkeypatch):

@@ -162,3 +162,82 @@ def test_no_command_overwrites_a_file_without_force(option, tmp_path, capsys):
     assert target.read_text() == "keep me"
     assert main([*argv, "--force"]) == 0
     assert target.read_text() != "keep me"
+
+
+#: Every command that writes files, the paths it writes (relative to the
+#: working directory) and the note it gives on stderr.
+NOTES = [
+    (
+        "bode rot --quantity H_v --output b.svg",
+        ["b.svg"],
+        "Bode plot of H_v (1 curve) written to b.svg",
+    ),
+    (
+        "response rot --quantity H_v --points 5 --output r.csv",
+        ["r.csv"],
+        "H_v response written to r.csv",
+    ),
+    (
+        "transmissibility rot --vehicle matlab --quantity tyre_deflection --points 5 "
+        "--output t.json --format json",
+        ["t.json"],
+        "tyre_deflection transmissibility written to t.json",
+    ),
+    (
+        "ride rot --vehicle matlab --road-class C --speed 20 --plot p.png",
+        ["p.png"],
+        "Bode plot of the body acceleration per road displacement written to p.png",
+    ),
+    (
+        "synth rot --points 7 --output s.csv",
+        ["s.csv"],
+        "H_v of ROT at 7 frequencies written to s.csv",
+    ),
+    (
+        "synth eha --kind dyno --points 2 --output d",
+        ["d/dyno_1.csv", "d/dyno_2.csv"],
+        "2 dyno records of EHA written to d/",
+    ),
+    (
+        "synth rot --kind random --duration 0.5 --output n.csv",
+        ["n.csv"],
+        "a random-speed record of ROT (1001 samples) written to n.csv",
+    ),
+    (
+        "simulate rot --sine 0.01,2 --duration 1 --dt 1e-3 --output h.csv",
+        ["h.csv"],
+        "time histories (1001 samples) written to h.csv",
+    ),
+    (
+        "dyno rot --amplitude 0.01 --frequencies 2 --output y",
+        ["y/dyno.csv", "y/dyno.json", "y/dyno_loops.png", "y/dyno_loops.svg"],
+        "loops and table written to y/ (dyno.csv, dyno.json, dyno_loops.png, dyno_loops.svg)",
+    ),
+]
+
+
+@pytest.mark.parametrize(("argv", "paths", "message"), NOTES, ids=[n[0].split()[0] for n in NOTES])
+def test_every_writer_says_what_it_wrote_and_where(
+    argv, paths, message, tmp_path, monkeypatch, capsys
+):
+    monkeypatch.chdir(tmp_path)
+    command = argv.split()[0]
+    assert main(argv.split()) == 0
+    err = capsys.readouterr().err
+    assert err.splitlines()[-1] == f"emdamper {command}: {message}"
+    assert sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if p.is_file()) == paths
+    # Quiet: the same files, no word.
+    assert main([*argv.split(), "--force", "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_fit_says_what_it_wrote_and_where(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["synth", "rot", "--points", "40", "--output", "s.csv", "-q"]) == 0
+    argv = "fit s.csv --quantity H_v --output f.toml --plot f.png".split()
+    assert main(argv) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err == [
+        "emdamper fit: fitted device written to f.toml",
+        "emdamper fit: plot of the data over the fit written to f.png",
+    ]

@@ -53,9 +53,9 @@ def test_report_refuses_a_non_empty_directory(report_dir, capsys):
 @pytest.mark.slow
 def test_report_force_rewrites(report_dir, capsys):
     assert main(["report", "--output", str(report_dir), "--force"]) == 0
-    out = capsys.readouterr().out
+    out, err = capsys.readouterr()
     assert "resonance frequency" in out
-    assert "report written" in out
+    assert err.splitlines()[-1].startswith(f"emdamper report: report written to {report_dir}/")
 
 
 @pytest.mark.slow
@@ -68,8 +68,16 @@ def test_progress_callback_reports_every_figure():
 
 
 @pytest.mark.slow
-def test_no_progress_output_when_not_a_terminal(tmp_path, capsys):
+def test_a_line_per_stage_when_not_a_terminal_and_none_when_quiet(tmp_path, capsys):
     assert main(["report", "--output", str(tmp_path / "r")]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    stems = ["fig6_H_a", "fig7_F_over_v", "fig8_c_t_EHA", "fig9_c_t_ROT"]
+    assert lines[:-1] == [f"report: rendering figure {i}/4: {s}" for i, s in enumerate(stems, 1)]
+    files = len(list((tmp_path / "r").iterdir()))
+    assert lines[-1] == (
+        f"emdamper report: report written to {tmp_path / 'r'}/ ({files} files, open index.html)"
+    )
+    assert main(["report", "--output", str(tmp_path / "q"), "--quiet"]) == 0
     assert capsys.readouterr().err == ""
 
 

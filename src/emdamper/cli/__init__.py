@@ -69,6 +69,12 @@ def _parser(argv: Sequence[str]) -> Parser:
         )
         if name == wanted:
             importlib.import_module(f"emdamper.cli.{module}").arguments(name, p)
+            p.add_argument(
+                "-q",
+                "--quiet",
+                action="store_true",
+                help="no progress and no notes of what was written on stderr (errors still)",
+            )
     return parser
 
 

@@ -27,6 +27,7 @@ __all__ = [
     "emit",
     "examples",
     "frequencies",
+    "note",
     "number",
     "refuse_given",
 ]
@@ -279,7 +280,7 @@ def frequencies(args: argparse.Namespace) -> np.ndarray:
     return frequency_grid(args.f_min, args.f_max, args.points)
 
 
-def emit(text: str, args: argparse.Namespace) -> None:
+def emit(text: str, args: argparse.Namespace, what: str) -> None:
     """Write ``text`` to ``--output`` (atomically, ``--force`` to replace) or stdout.
 
     Parameters
@@ -288,10 +289,13 @@ def emit(text: str, args: argparse.Namespace) -> None:
         The command's output.
     args : argparse.Namespace
         The parsed arguments (``output`` and ``force``, when the command has them).
+    what : str
+        What ``text`` is, for the note of a written file.
 
     """
     if getattr(args, "output", None):
         write_text(args.output, text, args.force)
+        note(args, f"{what} written to {args.output}")
     else:
         sys.stdout.write(text)
 
@@ -331,22 +335,49 @@ def check_new_file(
     return output
 
 
+def note(args: argparse.Namespace, text: str) -> None:
+    """Tell the user, on stderr, what a command wrote and where (not with ``--quiet``).
+
+    Standard output stays the command's data (a table, JSON, CSV), so that
+    it can be piped.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments (``quiet``).
+    text : str
+        One line, without the newline.
+
+    """
+    if not getattr(args, "quiet", False):
+        sys.stderr.write(f"emdamper {args.command}: {text}\n")
+
+
 class Progress:
-    """Progress of a long command on stderr: a bar in a terminal, silent otherwise.
+    """Progress of a long command on stderr.
+
+    In a terminal, one status line rewritten in place (with a bar for a
+    fraction); otherwise (piped, in CI) a line per stage and per quarter of
+    the work, so that a log shows the command is alive. Nothing with
+    ``quiet``.
 
     Parameters
     ----------
     label : str
-        The command's name, shown before the bar.
+        The command's name, shown before each line.
+    quiet : bool
+        Show nothing.
 
     """
 
-    def __init__(self, label: str) -> None:
+    def __init__(self, label: str, quiet: bool = False) -> None:
         self.label = label
-        self.enabled = sys.stderr.isatty()
+        self.quiet = quiet
+        self.terminal = sys.stderr.isatty()
+        self._quarter = -1
 
     def message(self, text: str) -> None:
-        """Show a status line.
+        """Show a stage.
 
         Parameters
         ----------
@@ -354,12 +385,16 @@ class Progress:
             What is being done.
 
         """
-        if self.enabled:
+        if self.quiet:
+            return
+        if self.terminal:
             sys.stderr.write(f"\r\033[K{self.label}: {text}")
-            sys.stderr.flush()
+        else:
+            sys.stderr.write(f"{self.label}: {text}\n")
+        sys.stderr.flush()
 
     def fraction(self, done: float) -> None:
-        """Show a bar for the completed fraction.
+        """Show the completed fraction of the work.
 
         Parameters
         ----------
@@ -367,16 +402,22 @@ class Progress:
             The fraction of the work done [-], 0 to 1.
 
         """
-        if self.enabled:
+        if self.quiet:
+            return
+        done = min(1.0, max(0.0, done))
+        if self.terminal:
             width = 30
-            filled = round(width * min(1.0, max(0.0, done)))
+            filled = round(width * done)
             sys.stderr.write(
                 f"\r\033[K{self.label}: [{'#' * filled}{'.' * (width - filled)}] {100 * done:3.0f}%"
             )
-            sys.stderr.flush()
+        elif int(4 * done) > self._quarter:
+            self._quarter = int(4 * done)
+            sys.stderr.write(f"{self.label}: {25 * self._quarter} %\n")
+        sys.stderr.flush()
 
     def close(self) -> None:
-        """Clear the line."""
-        if self.enabled:
+        """End the status line of a terminal."""
+        if self.terminal and not self.quiet:
             sys.stderr.write("\r\033[K")
             sys.stderr.flush()

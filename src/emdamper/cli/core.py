@@ -18,6 +18,7 @@ from emdamper.cli.common import (
     emit,
     examples,
     frequencies,
+    note,
     number,
     refuse_given,
 )
@@ -109,19 +110,19 @@ def _bode(args: argparse.Namespace) -> None:
             labels.append(device.name if len(gains) == 1 else f"{device.name}, c_a = {c_a:g} N s/m")
     fmt = output.suffix.lower().lstrip(".")
     write_bytes(output, figure_bytes(bode(curves, labels).figure, fmt), args.force)
+    count = f"{len(curves)} curve{'s' if len(curves) > 1 else ''}"
+    note(args, f"Bode plot of {args.quantity} ({count}) written to {output}")
 
 
 def _report(args: argparse.Namespace) -> None:
     devices = [load_device(d) for d in args.device]
     output = check_output_directory(args.output, args.force)
-    progress = Progress("report")
+    progress = Progress("report", args.quiet)
     rendered = build_report(devices, closure=args.closure, progress=progress.message)
     progress.close()
     write_files(output, rendered.files, args.force)
     sys.stdout.write(rendered.comparison.to_table())
-    sys.stdout.write(
-        f"report written to {output}/ ({len(rendered.files)} files, open index.html)\n"
-    )
+    note(args, f"report written to {output}/ ({len(rendered.files)} files, open index.html)")
 
 
 def _features(args: argparse.Namespace) -> None:
@@ -194,7 +195,11 @@ def _response_arguments(p: Parser) -> None:
     p.add_argument("--format", choices=("csv", "json"), default="csv", help="CSV (default) or JSON")
     p.add_argument("--output", metavar="FILE", help="write to FILE instead of standard output")
     p.add_argument("--force", action="store_true", help="overwrite FILE")
-    p.set_defaults(handler=lambda args: emit(_response_text(load_device(args.device), args), args))
+    p.set_defaults(
+        handler=lambda args: emit(
+            _response_text(load_device(args.device), args), args, f"{args.quantity} response"
+        )
+    )
     p.epilog = examples(
         "emdamper response rot --quantity H_v --points 50",
         "emdamper response eha --quantity c_t --c-a 2000 --format json --output eha-ct.json",

@@ -14,6 +14,7 @@ from emdamper.cli.common import (
     add_device,
     check_new_file,
     examples,
+    note,
     number,
     refuse_given,
 )
@@ -135,16 +136,18 @@ def _fit(args: argparse.Namespace) -> None:
         result = fit_frequency(data, args.model, dict(args.fix or []))
     if output is not None:
         flagged = [n for n, ok in result.identifiable.items() if not ok]
-        note = f" Not identifiable from the data: {', '.join(flagged)}." if flagged else ""
+        caveat = f" Not identifiable from the data: {', '.join(flagged)}." if flagged else ""
         device = Device(
             name=output.stem,
             parameters=result.parameters,
-            description=f"Fitted ({result.model}) to {', '.join(args.data)}.{note}",
+            description=f"Fitted ({result.model}) to {', '.join(args.data)}.{caveat}",
         )
         write_text(output, device_to_toml(device), args.force)
+        note(args, f"fitted device written to {output}")
     if plot is not None:
         figure = fit_plot(data, result)
         write_bytes(plot, figure_bytes(figure, plot.suffix.lower().lstrip(".")), args.force)
+        note(args, f"plot of the data over the fit written to {plot}")
     sys.stdout.write(
         json.dumps(_json(result), indent=2) + "\n" if args.format == "json" else _table(result)
     )
@@ -182,11 +185,11 @@ def _fit_machine(args: argparse.Namespace) -> None:
     lines.append(f"{'constant':<12} {'value':>13} {'std. error':>12} {'95 % interval':>29}  unit")
     for name, value in result.values.items():
         low, high = result.confidence_95[name]
-        note = result.reasons.get(name, "")
+        reason = result.reasons.get(name, "")
         mark = (
-            f"  NOT IDENTIFIABLE: {note}"
+            f"  NOT IDENTIFIABLE: {reason}"
             if not result.identifiable[name]
-            else (f"  ({note})" if note else "")
+            else (f"  ({reason})" if reason else "")
         )
         error = result.standard_errors[name]
         lines.append(
@@ -249,6 +252,7 @@ def _synth(args: argparse.Namespace) -> None:
             f"dyno_{i + 1:0{width}d}.csv": record_to_csv(r).encode() for i, r in enumerate(records)
         }
         write_files(args.output, files, args.force)
+        note(args, f"{len(files)} dyno records of {device.name} written to {args.output}/")
         return
     output = check_new_file(args.output, args.force, (".csv",))
     device = load_device(args.device)
@@ -260,12 +264,15 @@ def _synth(args: argparse.Namespace) -> None:
         )
         record = synthesize_record(device.parameters, motion, args.noise, args.seed + 1)
         write_text(output, record_to_csv(record), args.force)
+        what = f"a random-speed record of {device.name} ({record.time.size} samples)"
+        note(args, f"{what} written to {output}")
         return
     f = frequency_grid(f_min, f_max, n if args.points is None else args.points)
     data = synthesize_frequency(
         device.parameters, args.quantity, f, args.noise, args.seed, args.c_a, args.closure
     )
     write_text(output, frequency_data_to_csv(data), args.force)
+    note(args, f"{args.quantity} of {device.name} at {f.size} frequencies written to {output}")
 
 
 def _fit_arguments(p: Parser) -> None:

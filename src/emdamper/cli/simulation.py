@@ -18,6 +18,7 @@ from emdamper.cli.common import (
     add_law,
     check_new_file,
     examples,
+    note,
     number,
 )
 from emdamper.comparison import json_number
@@ -147,7 +148,7 @@ def _simulate(args: argparse.Namespace) -> None:
     output = check_new_file(args.output, args.force, (".csv",)) if args.output else None
     options = _machine_options(args)
     record = _record(args)
-    progress = Progress("simulate")
+    progress = Progress("simulate", args.quiet)
     run = simulate(
         device.parameters,
         record.time,
@@ -163,6 +164,7 @@ def _simulate(args: argparse.Namespace) -> None:
     progress.close()
     if output is not None:
         write_text(output, simulation_to_csv(run), args.force)
+        note(args, f"time histories ({run.time.size} samples) written to {output}")
     sys.stdout.write(_summary_text(run.summary(), args.format))
 
 
@@ -192,7 +194,9 @@ def _dyno(args: argparse.Namespace) -> None:
         device.parameters, args.amplitude, args.frequencies, args.c_a, args.closure, **options
     )
     if args.output:
-        write_files(args.output, _dyno_files(result, device.name), args.force)
+        files = _dyno_files(result, device.name)
+        write_files(args.output, files, args.force)
+        note(args, f"loops and table written to {args.output}/ ({', '.join(files)})")
     rows = result.table()
     if args.format == "json":
         sys.stdout.write(json.dumps(rows, indent=2) + "\n")

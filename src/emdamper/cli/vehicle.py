@@ -19,6 +19,7 @@ from emdamper.cli.common import (
     emit,
     examples,
     frequencies,
+    note,
     number,
     refuse_given,
 )
@@ -169,6 +170,7 @@ def _comparison_plot(specs: list[str], args: argparse.Namespace) -> None:
     write_bytes(
         output, figure_bytes(bode(curves, labels, title).figure, output.suffix[1:]), args.force
     )
+    note(args, f"Bode plot of the body acceleration per road displacement written to {output}")
 
 
 def _transmissibility(args: argparse.Namespace) -> None:
@@ -185,9 +187,9 @@ def _transmissibility(args: argparse.Namespace) -> None:
             "quantity": args.quantity,
             "unit": f"{QUANTITIES[args.quantity]} per m",
         }
-        emit(response_to_json(f, values, phase, header), args)
+        emit(response_to_json(f, values, phase, header), args, f"{args.quantity} transmissibility")
         return
-    emit(response_to_csv(f, values, phase), args)
+    emit(response_to_csv(f, values, phase), args, f"{args.quantity} transmissibility")
 
 
 def _add_common(p: argparse.ArgumentParser) -> None:
