@@ -132,3 +132,22 @@ def test_each_impedance_figure_is_explained_for_its_own_device(report_dir):
     assert "an inerter band from c_eq / (2 pi m_eq) = 7.11 Hz" in captions[1]
     assert "hardly an inerter: c_eq / (2 pi m_eq) = 1.59 Hz" in captions[1]
     assert "open-circuit damping" in captions[1]
+
+
+@pytest.mark.slow
+def test_every_device_gets_its_c_t_figure_and_its_place_on_the_page():
+    # Three devices: the third's figure (number 10) must not be dropped.
+    from emdamper import Device
+    from emdamper.report import build_report
+
+    third = Device(name="EHA2", parameters=EHA.parameters, description="a copy")
+    rendered = build_report([EHA, ROT, third], frequency_hz=np.geomspace(0.1, 1000, 60))
+    stems = [*FIGURES, "fig10_c_t_EHA2"]
+    assert sorted(n for n in rendered.files if n.endswith(".svg")) == sorted(
+        f"{s}.svg" for s in stems
+    )
+    page = rendered.files["index.html"].decode()
+    assert page.count("<figure>") == 5
+    for stem in stems:
+        assert f'href="{stem}.svg"' in page
+    assert "parameters_EHA2.toml" in rendered.files
