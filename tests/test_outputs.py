@@ -241,3 +241,44 @@ def test_fit_says_what_it_wrote_and_where(tmp_path, monkeypatch, capsys):
         "emdamper fit: fitted device written to f.toml",
         "emdamper fit: plot of the data over the fit written to f.png",
     ]
+
+
+def _files(directory):
+    return {p.relative_to(directory): p.read_bytes() for p in directory.rglob("*") if p.is_file()}
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        "bode rot eha --quantity H_v --output out.svg",
+        "bode rot eha --quantity c_t --c-a 100 1000 --output out.pdf",
+        "bode rot --quantity H_a --output out.png",
+        "dyno eha --amplitude 0.005 --frequencies 1 3 --output out",
+        "synth rot --kind random --duration 0.2 --noise 0.01 --output out.csv",
+    ],
+)
+def test_every_output_is_byte_identical_from_run_to_run(argv, tmp_path):
+    # Two separate processes (ids, dates or hash seeds must not leak in).
+    import subprocess
+    import sys
+
+    runs = []
+    for name in ("first", "second"):
+        work = tmp_path / name
+        work.mkdir()
+        subprocess.run(
+            [sys.executable, "-m", "emdamper", *argv.split(), "-q"], cwd=work, check=True
+        )
+        runs.append(_files(work))
+    assert runs[0].keys() == runs[1].keys()
+    assert len(runs[0]) >= 1
+    for name, content in runs[0].items():
+        assert content == runs[1][name], name
+
+
+@pytest.mark.slow
+def test_the_report_is_byte_identical_from_run_to_run(tmp_path):
+    first, second = tmp_path / "a", tmp_path / "b"
+    assert main(["report", "--output", str(first), "-q"]) == 0
+    assert main(["report", "--output", str(second), "-q"]) == 0
+    assert _files(first) == _files(second)

@@ -190,9 +190,14 @@ def figure_bytes(figure: Figure, fmt: str, dpi: int = 150) -> bytes:
         change from run to run.
 
     """
+    import matplotlib
+
     buffer = io.BytesIO()
-    metadata = {"Software": None} if fmt == "png" else {"Date": None}
-    figure.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata)
+    metadata = {"png": {"Software": None}, "pdf": {"CreationDate": None}}.get(fmt, {"Date": None})
+    # A fixed salt makes the SVG's clip-path and glyph ids the same from run
+    # to run (they are random otherwise), so that a figure can be versioned.
+    with matplotlib.rc_context({"svg.hashsalt": "emdamper"}):
+        figure.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata)
     return buffer.getvalue()
 
 
