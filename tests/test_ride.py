@@ -1,3 +1,4 @@
+import dataclasses
 import math
 
 import numpy as np
@@ -23,6 +24,28 @@ def textbook_body_transmissibility(q, c, f):
     body = q.m_s * s**2 + c * s + q.k_s
     wheel = q.m_u * s**2 + c * s + q.k_s + q.k_t
     return q.k_t * (c * s + q.k_s) / (body * wheel - (c * s + q.k_s) ** 2)
+
+
+def assert_design_matches(batch, index, single, rtol):
+    """Every metric of design ``index`` of a batch equals the single design's."""
+    assert batch.stable.dtype == np.bool_
+    assert batch.stable[index] == single.stable
+    assert batch.comfort[index] == single.comfort
+    compared = 0
+    for field in dataclasses.fields(single):
+        value = getattr(single, field.name)
+        if isinstance(value, float):
+            assert_allclose(
+                getattr(batch, field.name)[index],
+                value,
+                rtol=rtol,
+                equal_nan=True,
+                err_msg=field.name,
+            )
+            compared += 1
+    assert compared == 15
+    for name, value in single.other_rms.items():
+        assert_allclose(batch.other_rms[name][index], value, rtol=rtol, err_msg=name)
 
 
 def test_passive_quarter_car_matches_the_textbook_transmissibility():
@@ -215,19 +238,7 @@ def test_a_batch_of_designs_matches_single_designs(law):
     assert batch.body_acceleration_rms.shape == (count,)
     for i in range(count):
         single = ride_metrics(build_ride(CAR, family[i], law), "C", 20.0)
-        assert bool(batch.stable[i]) == single.stable
-        for key in (
-            "body_acceleration_rms",
-            "weighted_body_acceleration_rms",
-            "weighted_body_acceleration_rms_wd",
-            "suspension_deflection_rms",
-            "dynamic_tyre_load_rms",
-            "mean_power_dissipated",
-            "mean_power_harvestable",
-        ):
-            assert_allclose(
-                getattr(batch, key)[i], getattr(single, key), rtol=1e-9, equal_nan=True, err_msg=key
-            )
+        assert_design_matches(batch, i, single, rtol=1e-9)
 
 
 def test_limited_machine_in_the_vehicle():
@@ -312,24 +323,7 @@ def test_a_batch_with_a_machine_stiff_devices_and_tyre_damping_matches_single_de
     assert np.all(np.isinf(batch.dynamic_tyre_load_rms))  # the damped tyre passes white road speed
     for index in np.ndindex(shape):
         single = ride_metrics(build_ride(car, family[index], law, machine, mode, R_ext), "C", 20.0)
-        assert bool(batch.stable[index]) == single.stable
-        assert batch.comfort[index] == single.comfort
-        for key in (
-            "body_acceleration_rms",
-            "weighted_body_acceleration_rms",
-            "weighted_body_acceleration_rms_wd",
-            "suspension_deflection_rms",
-            "absorber_force_rms",
-            "mean_power_dissipated",
-            "mean_power_harvestable",
-        ):
-            assert_allclose(
-                getattr(batch, key)[index],
-                getattr(single, key),
-                rtol=1e-6,
-                equal_nan=True,
-                err_msg=key,
-            )
+        assert_design_matches(batch, index, single, rtol=1e-6)
 
 
 @pytest.mark.slow
@@ -384,18 +378,7 @@ def test_a_vehicle_family_broadcasts_against_a_device_family():
     assert batch.weighted_body_acceleration_rms.shape == (3, 4)
     for index in np.ndindex(3, 4):
         single = ride_metrics(build_ride(vehicles[index], devices[index[0], 0], law), "C", 20.0)
-        assert bool(batch.stable[index]) == single.stable
-        for key in (
-            "body_acceleration_rms",
-            "weighted_body_acceleration_rms",
-            "suspension_deflection_rms",
-            "dynamic_load_ratio",
-            "mean_power_dissipated",
-            "mean_power_harvestable",
-        ):
-            assert_allclose(
-                getattr(batch, key)[index], getattr(single, key), rtol=1e-9, err_msg=key
-            )
+        assert_design_matches(batch, index, single, rtol=1e-9)
     # The passive vehicles alone, a family without a device.
     passive = ride_metrics(build_ride(vehicles, None), "C", 20.0)
     one = ride_metrics(build_ride(vehicles[2, 3], None), "C", 20.0)

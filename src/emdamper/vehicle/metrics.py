@@ -358,7 +358,7 @@ def _filter_constants(
 
 
 def _lyapunov_batch(
-    model: RideModel, intensity: float
+    model: RideModel, intensity: float, delays: tuple[float, ...]
 ) -> tuple[dict[str, Any], dict[str, Any], Any]:
     """Exact stationary metrics of a batch of loops, one compiled pass per design.
 
@@ -371,14 +371,15 @@ def _lyapunov_batch(
 
     from emdamper.vehicle._kernels import stationary_moments
 
-    A = np.ascontiguousarray(model.A, dtype=float)
+    A = np.ascontiguousarray(model.A)
     shape, n = A.shape[:-2], A.shape[-1]
-    A = A.reshape(-1, n, n)
-    count = A.shape[0]
+    count = math.prod(shape)
+    A = A.reshape(count, n, n)
     C_acc, D_acc = model.outputs["body_acceleration"]
-    modes, kappa, direct = _filter_constants(("Wk", "Wd"))
+    filters = ("Wk", "Wd")
+    modes, kappa, direct = _filter_constants(filters)
     P = np.empty((count, n, n))
-    weighted = np.empty((count, 2))
+    weighted = np.empty((count, len(filters)))
     stable = np.empty(count, dtype=bool)
     stationary_moments(
         A,
@@ -388,7 +389,8 @@ def _lyapunov_batch(
         modes,
         kappa,
         direct,
-        max(1, min(count, 8 * numba.get_num_threads())),
+        # The designs' split into tasks: any split gives the same numbers.
+        max(1, min(count, 8 * numba.get_num_threads())),  # pragma: no mutate
         P,
         weighted,
         stable,
@@ -397,18 +399,20 @@ def _lyapunov_batch(
     rms: dict[str, Any] = {
         name: _rms(bilinear(C, P, C), D) for name, (C, D) in model.outputs.items()
     }
-    for w, name in enumerate(("Wk", "Wd")):
+    for w, name in enumerate(filters):
         rms[name] = _rms(weighted[:, w].reshape(shape), D_acc)
     mean = _means(model, P)
-    mean["road"] = _road_power(model, intensity, (0.0,))
+    mean["road"] = _road_power(model, intensity, delays)
     return rms, mean, stable.reshape(shape)
 
 
 def _per_design(row: Array, shape: tuple[int, ...], n: int) -> Array:
     """A row shared by the designs as ``(1, n)``, else one per design as ``(count, n)``."""
-    if np.ndim(row) == 1:
-        return np.ascontiguousarray(row, dtype=float).reshape(1, n)
-    return np.ascontiguousarray(np.broadcast_to(row, (*shape, n)), dtype=float).reshape(-1, n)
+    # A shared row is passed once, not copied per design: the same numbers
+    # either way, so only memory tells the two branches apart.
+    if np.ndim(row) == 1:  # pragma: no mutate
+        return np.ascontiguousarray(row).reshape(1, n)
+    return np.ascontiguousarray(np.broadcast_to(row, (*shape, n))).reshape(-1, n)
 
 
 def _rms(variance: Any, D: Array) -> Any:
@@ -477,7 +481,7 @@ def _lyapunov(
 ) -> tuple[dict[str, Any], dict[str, Any], Any]:
     """RMS values, mean powers and (for a batch) which designs are stable."""
     if model.A.ndim > 2:
-        return _lyapunov_batch(model, intensity)
+        return _lyapunov_batch(model, intensity, delays)
     # One Lyapunov equation for the loop with both weighting filters appended.
     A, B, weighted = _weighted(model, ("Wk", "Wd"))
     P_full = _covariance(A, B, intensity, delays)
