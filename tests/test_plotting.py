@@ -81,3 +81,21 @@ def test_unknown_quantities_get_an_unwrapped_phase():
     f = np.linspace(1.0, 10.0, 200)
     record = FrequencyResponse(f, np.exp(-1j * 2 * np.pi * f * 0.3), "delay", "-")
     assert_allclose(record.phase_deg, -360 * f * 0.3 + 360 * np.round(f[0] * 0.3), atol=1e-9)
+
+
+def test_dyno_loops_show_the_damper_force_rising_with_the_speed():
+    # The dynamometer convention: -F (F is the force on the suspension),
+    # positive in rebound; a damper's force-velocity loop then rises.
+    from emdamper.simulation import dyno
+
+    result = dyno(EHA.parameters, 0.005, [1.0, 4.0])
+    figure = plotting.dyno_loops(result)
+    left, right = figure.axes
+    assert "-F" in left.get_ylabel()
+    assert "rebound > 0" in left.get_ylabel()
+    for k, loop in enumerate(result.loops):
+        assert_allclose(left.lines[k].get_ydata(), -loop["force"])
+        assert_allclose(right.lines[k].get_ydata(), -loop["force"])
+        assert_allclose(right.lines[k].get_xdata(), loop["velocity"])
+        slope = np.polyfit(loop["velocity"], -loop["force"], 1)[0]
+        assert slope > 0.5 * float(EHA.parameters.c_eq)

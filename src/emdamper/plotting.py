@@ -214,7 +214,8 @@ def dyno_loops(result: DynoResult, title: str | None = None) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
-        Two panels: force [N] against displacement [mm], and against
+        Two panels: the damper force ``-F`` [N] (positive in rebound, the
+        dynamometer convention) against displacement [mm], and against
         velocity [m/s]; one loop per frequency.
 
     """
@@ -222,12 +223,16 @@ def dyno_loops(result: DynoResult, title: str | None = None) -> Figure:
 
     figure = Figure(figsize=(10.0, 4.5), layout="constrained")
     left, right = figure.subplots(1, 2, sharey=True)
+    # Drawn as every damper dynamometer draws it: the damper's force -F
+    # (F is the force on the suspension), positive in rebound (v > 0), so
+    # that a damper's loops rise with the speed.
     for f, loop in zip(result.frequency_hz, result.loops, strict=True):
-        (line,) = left.plot(1e3 * loop["displacement"], loop["force"], label=f"{f:g} Hz")
-        right.plot(loop["velocity"], loop["force"], color=line.get_color())
+        damper = -np.asarray(loop["force"])
+        (line,) = left.plot(1e3 * loop["displacement"], damper, label=f"{f:g} Hz")
+        right.plot(loop["velocity"], damper, color=line.get_color())
     left.set_xlabel("displacement  [mm]")
-    right.set_xlabel("velocity  [m/s]")
-    left.set_ylabel("force on the suspension F  [N]")
+    right.set_xlabel("velocity  [m/s]  (rebound > 0)")
+    left.set_ylabel("damper force -F  [N]  (rebound > 0)")
     for ax in (left, right):
         ax.grid(True, linewidth=0.4, alpha=0.6)
         ax.axhline(0.0, color="0.5", linewidth=0.6)
