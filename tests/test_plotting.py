@@ -20,7 +20,7 @@ def test_bode_returns_handles_with_units_and_data():
     magnitude, phase = plot.lines[1]
     assert_allclose(magnitude.get_ydata(), curves()[1].magnitude)
     assert_allclose(phase.get_ydata(), curves()[1].phase_deg)
-    assert "[N s/m]" in plot.magnitude_axes.get_ylabel()
+    assert plot.magnitude_axes.get_ylabel() == "$|F/v|$  [N s/m]"
     assert "[deg]" in plot.phase_axes.get_ylabel()
     assert "[Hz]" in plot.phase_axes.get_xlabel()
     assert plot.magnitude_axes.get_xscale() == "log"
@@ -71,7 +71,7 @@ def test_time_histories_of_a_ride_run():
         run.time, {n: run.signals[n] for n in names}, {"body_acceleration": "m/s^2"}, "bump"
     )
     assert len(figure.axes) == 3
-    assert "[m/s^2]" in figure.axes[0].get_ylabel()
+    assert "[m/s$^{2}$]" in figure.axes[0].get_ylabel()
     assert plotting.figure_bytes(figure, "png")[:4] == b"\x89PNG"
 
 
@@ -99,3 +99,52 @@ def test_dyno_loops_show_the_damper_force_rising_with_the_speed():
         assert_allclose(right.lines[k].get_xdata(), loop["velocity"])
         slope = np.polyfit(loop["velocity"], -loop["force"], 1)[0]
         assert slope > 0.5 * float(EHA.parameters.c_eq)
+
+
+def test_bode_takes_one_response_without_labels():
+    one = curves("c_t")[0]
+    plot = plotting.bode(one)
+    assert len(plot.lines) == 1
+    assert plot.magnitude_axes.get_legend() is None
+    assert plot.magnitude_axes.get_ylabel() == "$|c_t|$  [N s/m]"
+    assert plot.magnitude_axes.get_title() == "$c_t = -F/v$"
+    assert plotting.bode(one, "ROT").magnitude_axes.get_legend().get_texts()[0].get_text() == "ROT"
+    with pytest.raises(ValueError, match="2 labels for 1 responses"):
+        plotting.bode(one, ["a", "b"])
+    with pytest.raises(ValueError, match="at least one response"):
+        plotting.bode([])
+
+
+def test_seven_curves_stay_apart_by_colour_and_line_style():
+    f = frequency_grid(0.1, 100.0, 50)
+    gains = [0.0, 500.0, 1000.0, 2000.0, 4000.0, 8000.0, 16000.0]
+    curves_ = [response(ROT.parameters, "c_t", f, c) for c in gains]
+    plot = plotting.bode(curves_, [f"{c:g}" for c in gains])
+    pairs = [(m.get_color(), m.get_linestyle()) for m, _ in plot.lines]
+    assert len(set(pairs)) == 7
+    assert len({style for _, style in pairs}) == 4
+    # The phase curve keeps its magnitude curve's look.
+    assert all(p.get_linestyle() == m.get_linestyle() for m, p in plot.lines)
+
+
+def test_the_fit_plot_draws_one_standard_deviation_where_it_is_known():
+    from emdamper.identification import fit_frequency
+    from emdamper.identification.frequency_fit import FrequencyData
+
+    f = np.geomspace(1.0, 200.0, 15)
+    truth = response(ROT.parameters, "H_v", f).response
+    sigma = 0.05 * np.abs(truth)
+    data = FrequencyData(f, truth, "H_v", sigma=sigma)
+    figure = plotting.fit_plot([data], fit_frequency([data]))
+    magnitude_axes, phase_axes = figure.axes
+    (bars,) = magnitude_axes.containers
+    segments = bars.lines[2][0].get_segments()
+    assert_allclose([seg[1, 1] - seg[0, 1] for seg in segments], 2 * sigma / np.sqrt(2))
+    (phase_bars,) = phase_axes.containers
+    half = [0.5 * (seg[1, 1] - seg[0, 1]) for seg in phase_bars.lines[2][0].get_segments()]
+    assert_allclose(half, np.degrees(sigma / np.sqrt(2) / np.abs(truth)))
+    labels = [t.get_text() for t in magnitude_axes.get_legend().get_texts()]
+    assert labels == ["$H_v$, fitted", "measured, ±1 standard deviation"]
+    bare = plotting.fit_plot([FrequencyData(f, truth, "H_v")], fit_frequency([data]))
+    texts = [t.get_text() for t in bare.axes[0].get_legend().get_texts()]
+    assert texts[-1] == "measured (no uncertainty given)"

@@ -8,6 +8,7 @@ through pyplot, so nothing here touches global state, opens a window or calls
 from __future__ import annotations
 
 import io
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
@@ -30,12 +31,28 @@ if TYPE_CHECKING:
 
 __all__ = ["BodePlot", "bode", "dyno_loops", "figure_bytes", "fit_plot", "time_histories"]
 
+#: The quantities' symbols and definitions, in matplotlib's mathtext.
+_SYMBOLS = {"H_a": "H_a", "H_v": "H_v", "F/v": "F/v", "c_t": "c_t"}
 _TITLES = {
-    "H_a": "H_a = F / F_a",
-    "H_v": "H_v",
-    "F/v": "F / v = -H_v",
-    "c_t": "c_t = -F / v",
+    "H_a": "$H_a = F/F_a$",
+    "H_v": "$H_v$",
+    "F/v": "$F/v = -H_v$",
+    "c_t": "$c_t = -F/v$",
 }
+#: Line styles cycled with the colours, so that curves stay apart in print
+#: and for readers who do not tell the colours apart.
+_STYLES = ("-", "--", "-.", ":")
+
+
+def _unit(unit: str) -> str:
+    """A unit with its powers in mathtext: ``m/s^2`` -> ``m/s$^{2}$``."""
+    return re.sub(r"\^(-?\d+)", r"$^{\1}$", unit)
+
+
+def _magnitude_label(quantity: str, unit: str) -> str:
+    symbol = _SYMBOLS.get(quantity)
+    name = f"$|{symbol}|$" if symbol else f"|{quantity}|"
+    return f"{name}  [{_unit(unit)}]"
 
 
 @dataclass(frozen=True)
@@ -60,8 +77,8 @@ class BodePlot:
 
 
 def bode(
-    responses: Sequence[FrequencyResponse],
-    labels: Sequence[str],
+    responses: FrequencyResponse | Sequence[FrequencyResponse],
+    labels: str | Sequence[str] | None = None,
     title: str | None = None,
     axes: tuple[Axes, Axes] | None = None,
 ) -> BodePlot:
@@ -69,10 +86,10 @@ def bode(
 
     Parameters
     ----------
-    responses : sequence of FrequencyResponse
-        Curves of one quantity (one device each).
-    labels : sequence of str
-        Legend entry per curve.
+    responses : FrequencyResponse or sequence of FrequencyResponse
+        One curve, or curves of one quantity (one device or gain each).
+    labels : str or sequence of str, optional
+        Legend entry per curve; without labels there is no legend.
     title : str, optional
         Figure title; by default the quantity's definition.
     axes : (Axes, Axes), optional
@@ -82,9 +99,22 @@ def bode(
     -------
     BodePlot
 
+    Raises
+    ------
+    ValueError
+        For no response, or a number of labels other than of responses.
+
     """
-    if len(responses) == 0 or len(responses) != len(labels):
-        raise ValueError("give one label per response, and at least one response")
+    if isinstance(responses, FrequencyResponse):
+        responses = [responses]
+    if isinstance(labels, str):
+        labels = [labels]
+    if len(responses) == 0:
+        raise ValueError("give at least one response")
+    if labels is not None and len(labels) != len(responses):
+        raise ValueError(
+            f"give one label per response: {len(labels)} labels for {len(responses)} responses"
+        )
     quantity, unit = responses[0].quantity, responses[0].unit
     if axes is None:
         from matplotlib.figure import Figure
@@ -98,19 +128,22 @@ def bode(
             raise ValueError("the axes given must belong to a figure")
         figure = root
     lines = []
-    for r, label in zip(responses, labels, strict=True):
-        (m,) = magnitude_axes.loglog(r.frequency_hz, r.magnitude, label=label)
-        (p,) = phase_axes.semilogx(r.frequency_hz, r.phase_deg, label=label, color=m.get_color())
+    names = labels if labels is not None else [None] * len(responses)
+    for k, (r, label) in enumerate(zip(responses, names, strict=True)):
+        style = _STYLES[k % len(_STYLES)]
+        (m,) = magnitude_axes.loglog(r.frequency_hz, r.magnitude, style, label=label)
+        (p,) = phase_axes.semilogx(r.frequency_hz, r.phase_deg, style, color=m.get_color())
         lines.append((m, p))
     symbol = _TITLES.get(quantity, quantity)
-    magnitude_axes.set_ylabel(f"|{quantity}|  [{unit}]")
+    magnitude_axes.set_ylabel(_magnitude_label(quantity, unit))
     phase_axes.set_ylabel("phase  [deg]")
     phase_axes.set_xlabel("frequency  [Hz]")
     for ax in (magnitude_axes, phase_axes):
         ax.grid(True, which="both", linewidth=0.4, alpha=0.6)
         ax.set_xlim(responses[0].frequency_hz[0], responses[0].frequency_hz[-1])
     phase_axes.yaxis.set_major_locator(_phase_locator())
-    magnitude_axes.legend(loc="best", fontsize="small")
+    if labels is not None:
+        magnitude_axes.legend(loc="best", fontsize="small")
     magnitude_axes.set_title(title if title is not None else symbol)
     return BodePlot(figure, magnitude_axes, phase_axes, lines)
 
@@ -149,18 +182,38 @@ def fit_plot(data: Sequence[FrequencyData], result: FitResult, title: str | None
         curves.append(
             model(item, np.geomspace(item.frequency_hz.min(), item.frequency_hz.max(), 400))
         )
-        gain = f", c_a = {item.c_a:g} N s/m" if item.quantity == "c_t" else ""
-        labels.append(f"{item.quantity}{gain}, fitted")
+        gain = f", $c_a$ = {item.c_a:g} N s/m" if item.quantity == "c_t" else ""
+        labels.append(f"${_SYMBOLS.get(item.quantity, item.quantity)}${gain}, fitted")
     default = f"fit ({result.model}), residual RMS {result.residual_rms:.3g}"
     plot = bode(curves, labels, title if title is not None else default)
     for item, (magnitude_line, _) in zip(data, plot.lines, strict=True):
         phase = np.degrees(np.angle(item.response))
         phase += 360.0 * np.round((model(item, item.frequency_hz).phase_deg - phase) / 360.0)
         colour = magnitude_line.get_color()
-        plot.magnitude_axes.loglog(
-            item.frequency_hz, np.abs(item.response), "o", ms=3, color=colour, label="measured"
+        magnitude = np.abs(item.response)
+        if item.sigma is None:
+            magnitude_error = phase_error = None
+            label = "measured (no uncertainty given)"
+        else:
+            # sigma is the spread of the complex error; half its variance lies
+            # along the response (magnitude), half across it (phase).
+            along = np.asarray(item.sigma) / np.sqrt(2.0)
+            magnitude_error = along
+            phase_error = np.degrees(along / magnitude)
+            label = "measured, ±1 standard deviation"
+        plot.magnitude_axes.errorbar(
+            item.frequency_hz,
+            magnitude,
+            yerr=magnitude_error,
+            fmt="o",
+            ms=3,
+            color=colour,
+            elinewidth=0.8,
+            label=label,
         )
-        plot.phase_axes.semilogx(item.frequency_hz, phase, "o", ms=3, color=colour)
+        plot.phase_axes.errorbar(
+            item.frequency_hz, phase, yerr=phase_error, fmt="o", ms=3, color=colour, elinewidth=0.8
+        )
     plot.magnitude_axes.legend(loc="best", fontsize="small")
     return plot.figure
 
@@ -276,7 +329,9 @@ def time_histories(
     axes = figure.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0]
     for ax, (name, values) in zip(axes, signals.items(), strict=True):
         ax.plot(time, values, linewidth=0.8)
-        ax.set_ylabel(f"{name.replace('_', ' ')}\n[{units.get(name, '-')}]", fontsize="small")
+        ax.set_ylabel(
+            f"{name.replace('_', ' ')}\n[{_unit(units.get(name, '-'))}]", fontsize="small"
+        )
         ax.grid(True, linewidth=0.4, alpha=0.6)
     axes[-1].set_xlabel("time  [s]")
     if title:

@@ -65,21 +65,34 @@ def _figures(
     frequency_hz: np.ndarray,
 ) -> list[tuple[str, str, object]]:
     """``(file stem, title, figure)`` of Figures 6 and 7, then one ``c_t`` figure per device."""
+    # Each title twice: plain for the page, in mathtext for the figure.
     figures: list[tuple[str, str, object]] = []
     names = [d.name for d in devices]
-    for stem, quantity, title in (
-        ("fig6_H_a", "H_a", "Figure 6: force transfer H_a = F / F_a"),
-        ("fig7_F_over_v", "F/v", "Figure 7: force per free-end speed F / v = -H_v"),
+    for stem, quantity, title, drawn in (
+        (
+            "fig6_H_a",
+            "H_a",
+            "Figure 6: force transfer H_a = F / F_a",
+            "Figure 6: force transfer $H_a = F/F_a$",
+        ),
+        (
+            "fig7_F_over_v",
+            "F/v",
+            "Figure 7: force per free-end speed F / v = -H_v",
+            "Figure 7: force per free-end speed $F/v = -H_v$",
+        ),
     ):
         q: PlotQuantity = quantity  # type: ignore[assignment]
         curves = [response(d.parameters, q, frequency_hz) for d in devices]
-        figures.append((stem, title, bode(curves, names, title).figure))
+        figures.append((stem, title, bode(curves, names, drawn).figure))
     for number, device in enumerate(devices, start=8):
         curves = [response(device.parameters, "c_t", frequency_hz, c_a, closure) for c_a in gains]
-        labels = [f"c_a = {c_a / 1000:g} kN s/m" for c_a in gains]
-        title = f"Figure {number}: {device.name}, c_t = -F / v under the {closure} damping law"
+        labels = [f"$c_a$ = {c_a / 1000:g} kN s/m" for c_a in gains]
+        law = f"under the {closure} damping law"
+        title = f"Figure {number}: {device.name}, c_t = -F / v {law}"
+        drawn = f"Figure {number}: {device.name}, $c_t = -F/v$ {law}"
         figures.append(
-            (f"fig{number}_c_t_{device.name}", title, bode(curves, labels, title).figure)
+            (f"fig{number}_c_t_{device.name}", title, bode(curves, labels, drawn).figure)
         )
     return figures
 
