@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
 from emdamper.device import Device
+from emdamper.display import format_number
 from emdamper.errors import InputError
 from emdamper.features import FEATURE_UNITS, Features, features
 from emdamper.network import Closure
@@ -44,32 +45,6 @@ _ROWS: tuple[tuple[str, str], ...] = (
     ("active_band_end_hz", "active band to"),
     ("active_band_min_real_part", "most negative Re c_t"),
 )
-
-
-def format_number(value: Any) -> str:
-    """A value as a table shows it.
-
-    Parameters
-    ----------
-    value : object
-        A float, a bool or anything else.
-
-    Returns
-    -------
-    str
-        6 significant digits for a float, ``"none"`` for NaN, ``"inf"`` for
-        infinity, ``"yes"``/``"no"`` for a bool, ``str(value)`` otherwise.
-
-    """
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "none"
-        if math.isinf(value):
-            return "inf"
-        return f"{value:.6g}"
-    return str(value)
 
 
 def json_number(value: Any) -> Any:

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from emdamper._kernels import KERNELS, KINDS
+from emdamper.display import Displayed, Table, summary
 from emdamper.network import Closure, check_closure, check_gain, transfer_function
 from emdamper.parameters import Parameters, Value
 from emdamper.rational import (
@@ -69,8 +70,8 @@ FEATURE_UNITS: dict[str, str] = {
 }
 
 
-@dataclass(frozen=True)
-class Features:
+@dataclass(frozen=True, repr=False)
+class Features(Displayed):
     """Dynamic features of one device or of an array of devices.
 
     The first six are the paper's (at ``c_a = 0``); the rest go beyond the
@@ -171,6 +172,17 @@ class Features:
             stacklevel=2,
         )
         return self.peak_phase_frequency_hz
+
+    def _table(self) -> Table:
+        law = f"c_a = {summary(self.c_a)} N s/m, {self.closure} closure"
+        return Table(
+            f"Features ({law})",
+            [
+                (f.name, getattr(self, f.name), FEATURE_UNITS[f.name])
+                for f in fields(self)
+                if f.name not in ("c_a", "closure")
+            ],
+        )
 
     def as_dict(self) -> dict[str, Any]:
         """The features by name, as plain Python values.

@@ -21,6 +21,7 @@ from typing import Literal, get_args
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.network import Closure, Quantity, transfer_function
 from emdamper.parameters import Parameters, validate_non_negative, validate_positive
@@ -73,8 +74,8 @@ def phase_deg(response: ArrayLike, dc_phase_deg: float = 0.0) -> NDArray[np.floa
     return np.asarray(np.degrees(np.angle(np.asarray(response) * turn)) + dc_phase_deg)
 
 
-@dataclass(frozen=True)
-class FrequencyResponse:
+@dataclass(frozen=True, repr=False)
+class FrequencyResponse(Displayed):
     """A frequency response of one device (or a family).
 
     Attributes
@@ -117,6 +118,17 @@ class FrequencyResponse:
         if self.quantity not in _DC_PHASE_DEG:
             return np.asarray(np.degrees(np.unwrap(np.angle(self.response), axis=-1)))
         return phase_deg(self.response, _DC_PHASE_DEG[self.quantity])
+
+    def _table(self) -> Table:
+        law = ""
+        if self.quantity == "c_t":
+            law = f", c_a = {self.c_a:g} N s/m, {self.closure} closure"
+        rows = [
+            ("frequency_hz", self.frequency_hz, "Hz"),
+            ("magnitude", self.magnitude, self.unit),
+            ("phase_deg", self.phase_deg, "deg"),
+        ]
+        return Table(f"FrequencyResponse of {self.quantity}{law}", rows)
 
     def as_dict(self) -> dict[str, list[float] | str | float]:
         """The record as plain Python values.

@@ -23,6 +23,7 @@ from typing import Any, ClassVar, TypeAlias
 import numpy as np
 from numpy.typing import NDArray
 
+from emdamper.display import Table
 from emdamper.errors import InputError
 
 __all__ = [
@@ -293,6 +294,19 @@ class Parameters(Family):
     def is_rigid(self) -> bool | NDArray[np.bool_]:
         """Whether ``c_1`` is infinite (no leakage), per device."""
         return np.isinf(self.c_1) if isinstance(self.c_1, np.ndarray) else math.isinf(self.c_1)
+
+    def _repr_html_(self) -> str:
+        """The parameters as an HTML table with units, for Jupyter.
+
+        Returns
+        -------
+        str
+            One row per field (its value, or an array's size and range).
+
+        """
+        kind = "one device" if self.shape == () else f"{math.prod(self.shape)} devices"
+        rows = [(name, getattr(self, name), FIELDS[name][0]) for name in FIELDS]
+        return Table(f"Parameters ({kind})", rows).html()
 
     def as_dict(self) -> dict[str, Value]:
         """The five fields by name.

@@ -28,27 +28,13 @@ from emdamper.io.machines import read_machine
 from emdamper.io.records import read_record, simulation_to_csv
 from emdamper.machine import Machine
 from emdamper.plotting import dyno_loops, figure_bytes
-from emdamper.simulation.absorber import simulate
+from emdamper.simulation.absorber import SUMMARY_UNITS, simulate
 from emdamper.simulation.discretization import HOLDS
 from emdamper.simulation.dyno import DynoResult, dyno
 from emdamper.simulation.engine import Limits
 from emdamper.simulation.signals import Record, band_limited_noise, sine, step, sweep
 
 __all__ = ["arguments"]
-
-#: Units of the summary's fields, for the table.
-SUMMARY_UNITS = {
-    "peak_force": "N",
-    "rms_force": "N",
-    "energy_in": "J",
-    "energy_machine": "J",
-    "energy_harvested": "J",
-    "energy_dissipated": "J",
-    "energy_copper": "J",
-    "energy_supply": "J",
-    "efficiency": "-",
-    "balance_residual": "- (of throughput)",
-}
 
 
 def numbers(count: int, names: str) -> Callable[[str], tuple[float, ...]]:

@@ -35,28 +35,14 @@ from emdamper.parameters import Parameters
 from emdamper.plotting import bode, figure_bytes
 from emdamper.vehicle.half_car import HALF_CARS, HalfCar, build_half_ride
 from emdamper.vehicle.loop import LAWS, QUANTITIES, Law, RideModel, transmissibility
-from emdamper.vehicle.metrics import ride_metrics
+from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
 from emdamper.vehicle.quarter_car import QUARTER_CARS, build_ride
 from emdamper.vehicle.road import CLASSES
 
 __all__ = ["arguments"]
 
-_METRIC_UNITS = {
-    "body_acceleration_rms": "m/s^2",
-    "weighted_body_acceleration_rms": "m/s^2",
-    "weighted_body_acceleration_rms_wd": "m/s^2",
-    "suspension_deflection_rms": "m",
-    "tyre_deflection_rms": "m",
-    "dynamic_tyre_load_rms": "N",
-    "dynamic_load_ratio": "-",
-    "absorber_force_rms": "N",
-    "actuator_force_rms": "N",
-    "mean_power_dissipated": "W",
-    "mean_power_road": "W",
-    "mean_power_machine": "W",
-    "mean_power_copper": "W",
-    "mean_power_load": "W",
-}
+#: The metrics of the table, in order (units from the library's METRIC_UNITS).
+_TABLE_METRICS = tuple(k for k in METRIC_UNITS if k != "mean_power_harvestable")
 
 
 def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideModel:
@@ -138,8 +124,8 @@ def _ride_table(results: dict[str, dict[str, Any]]) -> str:
         return f"{label:<34} {unit:<6} " + " ".join(f"{c:>{width}}" for c in cells)
 
     lines = [row("metric", "unit", names)]
-    for key, unit in _METRIC_UNITS.items():
-        lines.append(row(key, unit, [format_number(results[n][key]) for n in names]))
+    for key in _TABLE_METRICS:
+        lines.append(row(key, METRIC_UNITS[key], [format_number(results[n][key]) for n in names]))
     # A negative load is power drawn from the supply, not harvested.
     lines.append(
         row(

@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.parameters import FIELDS, Parameters, validate_value
 
@@ -75,8 +76,8 @@ INDEPENDENT_ERRORS = (
 )
 
 
-@dataclass(frozen=True)
-class FitResult:
+@dataclass(frozen=True, repr=False)
+class FitResult(Displayed):
     """The identified device and what the data could tell about it.
 
     Attributes
@@ -123,6 +124,17 @@ class FitResult:
     aic: dict[str, float] = field(default_factory=dict)
     points: int = 0
     uncertainty_basis: str = ""
+
+    def _table(self) -> Table:
+        rows: list[tuple[str, object, str]] = []
+        for name in FIELDS:
+            value = float(getattr(self.parameters, name))
+            low, high = self.confidence_95[name]
+            mark = "" if self.identifiable[name] else ", NOT IDENTIFIABLE"
+            text = f"{value:.6g} ± {self.standard_errors[name]:.3g} [{low:.4g}, {high:.4g}]{mark}"
+            rows.append((name, text, FIELDS[name][0]))
+        rows += [("residual_rms", self.residual_rms, "-"), ("points", self.points, "")]
+        return Table(f"FitResult ({self.model}; value ± std. error [95 % interval])", rows)
 
 
 class LogProblem:

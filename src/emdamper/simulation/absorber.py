@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.network import Closure, check_closure, check_gain
@@ -38,14 +39,29 @@ from emdamper.simulation.engine import Limits, run_linear, run_nonlinear, run_ou
 from emdamper.simulation.plant import Plant, build_plant
 from emdamper.simulation.signals import check_time
 
-__all__ = ["Simulation", "simulate"]
+__all__ = ["SUMMARY_UNITS", "Simulation", "simulate"]
 
 Array = NDArray[np.float64]
 Index = NDArray[np.int64]
 
 
-@dataclass(frozen=True)
-class Simulation:
+#: Unit of each entry of :meth:`Simulation.summary`.
+SUMMARY_UNITS = {
+    "peak_force": "N",
+    "rms_force": "N",
+    "energy_in": "J",
+    "energy_machine": "J",
+    "energy_harvested": "J",
+    "energy_dissipated": "J",
+    "energy_copper": "J",
+    "energy_supply": "J",
+    "efficiency": "-",
+    "balance_residual": "- (of throughput)",
+}
+
+
+@dataclass(frozen=True, repr=False)
+class Simulation(Displayed):
     """Time histories of a simulation; the last axis of every array is time.
 
     Attributes
@@ -85,6 +101,11 @@ class Simulation:
     balance_residual: Array | None = None
     balance: dict[str, float] = field(default_factory=dict)
     hold: str = "foh"
+
+    def _table(self) -> Table:
+        rows = [("samples", self.time.shape[-1], ""), ("time", self.time, "s")]
+        rows += [(k, v, SUMMARY_UNITS[k]) for k, v in self.summary().items()]
+        return Table(f"Simulation ({self.hold} hold)", rows)
 
     def summary(self) -> dict[str, Any]:
         """Peak and RMS force, energies and the balance residual.

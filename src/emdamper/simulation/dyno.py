@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.network import Closure, evaluate
@@ -38,8 +39,8 @@ __all__ = ["DynoResult", "SinusoidalPower", "dyno", "sinusoidal_power"]
 Array = NDArray[np.float64]
 
 
-@dataclass(frozen=True)
-class DynoResult:
+@dataclass(frozen=True, repr=False)
+class DynoResult(Displayed):
     """The dynamometer's table and loops, one entry per frequency.
 
     Attributes
@@ -64,6 +65,13 @@ class DynoResult:
     cycles: Array
     loops: list[dict[str, Array]]
     amplitude: float
+
+    def _table(self) -> Table:
+        rows: list[tuple[str, object, str]] = [("amplitude", self.amplitude, "m")]
+        columns = (self.frequency_hz, self.peak_velocity, self.peak_force, self.energy_per_cycle)
+        for f, v, F, E in zip(*columns, strict=True):
+            rows.append((f"at {f:g} Hz", f"{v:.4g} m/s, {F:.4g} N, {E:.4g} J per cycle", ""))
+        return Table(f"DynoResult ({self.frequency_hz.size} frequencies)", rows)
 
     def table(self) -> list[dict[str, float]]:
         """The table as a list of rows (the layout of ``emdamper dyno --format json``).

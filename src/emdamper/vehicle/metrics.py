@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.parameters import Value, validate_positive
 from emdamper.simulation.forms import QuadraticForm, bilinear
@@ -54,8 +55,28 @@ _FIXED = (
 Array = NDArray[np.float64]
 
 
-@dataclass(frozen=True)
-class RideMetrics:
+#: Unit of every numeric field of :class:`RideMetrics`.
+METRIC_UNITS = {
+    "body_acceleration_rms": "m/s^2",
+    "weighted_body_acceleration_rms": "m/s^2",
+    "weighted_body_acceleration_rms_wd": "m/s^2",
+    "suspension_deflection_rms": "m",
+    "tyre_deflection_rms": "m",
+    "dynamic_tyre_load_rms": "N",
+    "dynamic_load_ratio": "-",
+    "absorber_force_rms": "N",
+    "actuator_force_rms": "N",
+    "mean_power_dissipated": "W",
+    "mean_power_harvestable": "W",
+    "mean_power_road": "W",
+    "mean_power_machine": "W",
+    "mean_power_copper": "W",
+    "mean_power_load": "W",
+}
+
+
+@dataclass(frozen=True, repr=False)
+class RideMetrics(Displayed):
     """Stationary ride metrics on a random road (NaN when the loop is unstable).
 
     Each value is a float for one design and an array of the batch's shape
@@ -132,6 +153,13 @@ class RideMetrics:
     mean_power_machine: Value = math.nan
     mean_power_copper: Value = math.nan
     mean_power_load: Value = math.nan
+
+    def _table(self) -> Table:
+        rows: list[tuple[str, object, str]] = [
+            (name, getattr(self, name), unit) for name, unit in METRIC_UNITS.items()
+        ]
+        rows += [("comfort (ISO 2631-1)", self.comfort, ""), ("stable", self.stable, "")]
+        return Table(f"RideMetrics ({self.method} route)", rows)
 
     def as_dict(self) -> dict[str, Any]:
         """The metrics by name.
