@@ -93,7 +93,7 @@ def test_every_transmission_form(transmission, tau):
         (LUMPED.replace('"5.6 kg"', "true"), r"parameters\.m_eq = True"),
         (
             LUMPED.replace('"5.6 kg"', '"five kg"'),
-            r"parameters\.m_eq = 'five kg' is not a quantity",
+            r"parameters\.m_eq = 'five kg' is not one number and a unit",
         ),
         (LUMPED.replace("c_m = 50", "c_m = inf"), r"c_m = inf N s/m is not allowed"),
         (LUMPED + "\n[rotary]\nJ_out = 1\n", r"exactly one of the tables"),
@@ -229,3 +229,67 @@ def test_a_latin1_vehicle_file_is_one_line_and_exit_2(tmp_path, capsys):
     assert code == 2
     assert err.count("\n") == 1
     assert "is not UTF-8 text" in err
+
+
+TEMPLATE = "[parameters]\nm_eq = {m}\nc_eq = 300.0\nc_1 = {c_1}\nc_m = 50.0\nk_m = 2e5\n"
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        ('"5,6 kg"', "m_eq = '5,6 kg' is not one number and a unit"),
+        ('"3 4 kg"', "m_eq = '3 4 kg' is not one number and a unit"),
+        ('"2**10 kg"', "m_eq = '2**10 kg' is not one number and a unit"),
+        ('"9^9^9^9 kg"', "m_eq = '9^9^9^9 kg' is not one number and a unit"),
+        ('"(5.6) kg"', "m_eq = '(5.6) kg' is not one number and a unit"),
+        ('"nan kg"', "m_eq = 'nan kg' is not one number and a unit"),
+        ('"1e400 kg"', "m_eq = '1e400 kg' is not allowed: the number 1e400 is too large"),
+    ],
+)
+def test_a_value_string_is_one_number_and_a_unit_never_arithmetic(value, message):
+    # pint would read "5,6 kg" as 56 kg and "2**10 kg" as 1024 kg, and never
+    # finish a tower of powers.
+    with pytest.raises(InputError) as refused:
+        device_from_toml(TEMPLATE.format(m=value, c_1="inf"), "d")
+    assert str(refused.value).startswith(f"d: {message}") or message in str(refused.value)
+
+
+def test_value_strings_that_are_one_number_and_a_unit_read_as_before():
+    cases = (('"5.6 kg"', 5.6), ('".5 kg"', 0.5), ('"5600 g"', 5.6), ('" 5.6e-3 t "', 5.6))
+    for value, kg in cases:
+        device = device_from_toml(TEMPLATE.format(m=value, c_1="inf"), "d")
+        assert_allclose(device.parameters.m_eq, kg, rtol=1e-15)
+    device = device_from_toml(TEMPLATE.format(m=5.6, c_1='"inf N s/m"'), "d")
+    assert math.isinf(device.parameters.c_1)
+    text = TEMPLATE.format(m=5.6, c_1='"2e4 N*s/m"').replace("2e5", '"200 kN/m"')
+    stiff = device_from_toml(text, "d")
+    assert (stiff.parameters.c_1, stiff.parameters.k_m) == (2e4, 2e5)
+
+
+def test_an_overflowing_number_is_refused_where_inf_would_be_allowed():
+    # c_1 may be infinite (rigid), so 1e400 would silently make a leaky device rigid.
+    with pytest.raises(InputError) as refused:
+        device_from_toml(TEMPLATE.format(m=5.6, c_1="1e400"), "d", "d.toml")
+    assert str(refused.value) == (
+        "d.toml: the number 1e400 is too large for a float (at most 1.8e308); "
+        "write inf where an infinite value is meant"
+    )
+    assert math.isinf(device_from_toml(TEMPLATE.format(m=5.6, c_1="inf"), "d").parameters.c_1)
+
+
+@pytest.mark.parametrize("body", ["x = " + "[" * 100_000 + "]" * 100_000, "x = 1e999"])
+def test_every_toml_reader_refuses_deep_nesting_and_overflow_in_one_line(body):
+    from emdamper.io.machines import machine_from_toml
+    from emdamper.io.vehicles import vehicle_from_toml
+
+    readers = [
+        lambda text: device_from_toml(text, "f", "f.toml"),
+        lambda text: machine_from_toml(text, "f.toml"),
+        lambda text: vehicle_from_toml(text, "f", "f.toml"),
+    ]
+    expected = "f.toml: not valid TOML" if "[" in body else "f.toml: the number 1e999 is too"
+    for reader in readers:
+        with pytest.raises(InputError) as refused:
+            reader(body + "\n")
+        assert str(refused.value).startswith(expected)
+        assert "\n" not in str(refused.value)

@@ -36,7 +36,6 @@ the resolved ``tau``. Floats are written with ``repr``, which round-trips.
 from __future__ import annotations
 
 import os
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -45,7 +44,7 @@ import tomli_w
 
 from emdamper.device import Device
 from emdamper.errors import InputError
-from emdamper.io.files import read_text
+from emdamper.io.files import parse_toml, read_text
 from emdamper.io.units import Unit, to_si
 from emdamper.parameters import FIELDS, Parameters
 from emdamper.presets import PRESETS, preset
@@ -166,10 +165,7 @@ def device_from_toml(text: str, default_name: str, source: str = "<string>") -> 
         the message names the key.
 
     """
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"{source}: not valid TOML: {error}") from None
+    data = parse_toml(text, source)
     allowed = {"name", "description", "parameters", "rotary"}
     unknown = sorted(set(data) - allowed)
     if unknown:

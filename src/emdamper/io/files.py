@@ -11,15 +11,92 @@
 
 from __future__ import annotations
 
+import math
 import os
 import shutil
 import tempfile
+import tomllib
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from emdamper.errors import InputError
 
-__all__ = ["check_output_directory", "read_text", "write_bytes", "write_files", "write_text"]
+__all__ = [
+    "check_output_directory",
+    "parse_float",
+    "parse_toml",
+    "read_text",
+    "write_bytes",
+    "write_files",
+    "write_text",
+]
+
+
+def parse_float(text: str) -> float:
+    """A number written in a file, refusing one too large for a float.
+
+    ``float("1e400")`` is ``inf``: a leak written as 1e400 N s/m would turn
+    a device silently rigid. Infinity is accepted only written as such
+    (``inf``), where the reader's range check allows it.
+
+    Parameters
+    ----------
+    text : str
+        The number as written.
+
+    Returns
+    -------
+    float
+        Its value.
+
+    Raises
+    ------
+    InputError
+        When a finite number overflows.
+    ValueError
+        When ``text`` is not a number (as :func:`float`).
+
+    """
+    value = float(text)
+    if math.isinf(value) and "inf" not in text.lower():
+        raise InputError(
+            f"the number {text.strip()} is too large for a float (at most 1.8e308); "
+            "write inf where an infinite value is meant"
+        )
+    return value
+
+
+def parse_toml(text: str, source: str) -> dict[str, Any]:
+    """Parse a TOML input file strictly.
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    source : str
+        Where it came from, to start messages.
+
+    Returns
+    -------
+    dict
+        The document.
+
+    Raises
+    ------
+    InputError
+        For invalid TOML, a number too large for a float (:func:`parse_float`)
+        or nesting too deep to parse.
+
+    """
+    try:
+        return tomllib.loads(text, parse_float=parse_float)
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(f"{source}: not valid TOML: {error}") from None
+    except InputError as error:
+        raise InputError(f"{source}: {error}") from None
+    except RecursionError:
+        raise InputError(f"{source}: not valid TOML: nested too deeply") from None
 
 
 def read_text(path: str | os.PathLike[str], kind: str) -> str:

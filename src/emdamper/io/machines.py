@@ -18,12 +18,11 @@ Values are SI numbers or strings with a unit, as in device files.
 from __future__ import annotations
 
 import os
-import tomllib
 
 import tomli_w
 
 from emdamper.errors import InputError
-from emdamper.io.files import read_text
+from emdamper.io.files import parse_toml, read_text
 from emdamper.io.units import Unit, to_si
 from emdamper.machine import Machine
 
@@ -63,10 +62,7 @@ def machine_from_toml(text: str, source: str = "<string>") -> Machine:
         the message names the key.
 
     """
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"{source}: not valid TOML: {error}") from None
+    data = parse_toml(text, source)
     unknown = sorted(set(data) - {"name", "description", "machine"})
     if unknown:
         raise InputError(f"{source}: unknown key {unknown[0]}; a machine file has [machine]")

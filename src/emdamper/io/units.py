@@ -17,14 +17,27 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from dataclasses import dataclass
 from typing import Any
 
 from emdamper.errors import InputError
+from emdamper.io.files import parse_float
 
 __all__ = ["Unit", "to_si"]
 
 _ANGLE_UNITS = frozenset({"rev", "revolution", "turn", "radian", "degree", "cycle", "arcminute"})
+
+# A value string is one number and a unit, nothing else: pint alone would
+# evaluate arithmetic ("5,6 kg" as 56 kg, "2**10 kg", towers of powers that
+# never finish). The unit is names, products, quotients, parentheses and
+# small integer powers.
+_VALUE = re.compile(
+    r"\s*(?P<number>[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?))"
+    r"(?P<unit>(?:\s*(?:[A-Za-z_\u00b5\u03bc\u03a9\u00b0][A-Za-z_0-9\u00b5\u03bc\u03a9\u00b0]*"
+    r"|[*/()]|(?:\^|\*\*)-?\d{1,2}))*)\s*",
+    re.IGNORECASE,
+)
 
 
 @dataclass(frozen=True)
@@ -93,12 +106,27 @@ def to_si(key: str, value: Any, unit: Unit) -> float:
             f'or a string with a unit, such as "1 {unit.text}"'
         )
     if not isinstance(value, str):
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:
+            raise InputError(
+                f"{key} = {value!r} is not allowed: it is too large for a float (at most 1.8e308)"
+            ) from None
+    match = _VALUE.fullmatch(value)
+    if match is None or match["unit"].strip().startswith(("*", "/", "^")):
+        raise InputError(
+            f"{key} = {value!r} is not one number and a unit: write it as "
+            f'"1.5 {unit.text}" (a decimal point, no arithmetic)'
+        )
+    try:
+        number = parse_float(match["number"])
+    except InputError as error:
+        raise InputError(f"{key} = {value!r} is not allowed: {error}") from None
     import pint
 
     registry = _registry()
     try:
-        quantity = registry.Quantity(value.strip())
+        quantity = registry.Quantity(number, registry.parse_units(match["unit"].strip() or ""))
     except Exception as error:  # pint raises many types for unparsable text
         detail = f" ({error})" if str(error) else ""
         raise InputError(

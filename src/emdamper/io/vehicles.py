@@ -21,11 +21,10 @@ Values are SI numbers or strings with a unit, as in device files.
 from __future__ import annotations
 
 import os
-import tomllib
 from pathlib import Path
 
 from emdamper.errors import InputError
-from emdamper.io.files import read_text
+from emdamper.io.files import parse_toml, read_text
 from emdamper.io.units import Unit, to_si
 from emdamper.vehicle.half_car import HALF_CARS, HalfCar, half_car
 from emdamper.vehicle.quarter_car import QUARTER_CARS, QuarterCar, quarter_car
@@ -81,10 +80,7 @@ def vehicle_from_toml(
         the message names the key.
 
     """
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"{source}: not valid TOML: {error}") from None
+    data = parse_toml(text, source)
     half = "I_y" in data
     units = _HALF_UNITS if half else _UNITS
     unknown = sorted(set(data) - set(units) - {"name", "description"})
