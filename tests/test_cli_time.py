@@ -290,3 +290,33 @@ def test_progress_bar_on_a_terminal(capsys, monkeypatch):
     assert code == 0
     assert "simulate: [" in err
     assert "100%" in err
+
+
+@pytest.mark.parametrize("r_ext", ["-1", "nan", "inf"])
+@pytest.mark.parametrize(
+    "command",
+    [
+        "simulate rot --sine 0.01,2 --duration 0.5 --dt 1e-3",
+        "dyno rot --amplitude 0.01 --frequencies 2",
+        "ride rot --vehicle matlab --road-class C --speed 20",
+    ],
+)
+def test_a_negative_or_non_finite_shunt_resistance_is_refused(command, r_ext, capsys, tmp_path):
+    # Accepted, -1 ohm gave forces of 1e163 N and a balance residual of 0.
+    machine = tmp_path / "m.toml"
+    machine.write_text(MACHINE)
+    argv = [*command.split(), "--machine", str(machine), f"--r-ext={r_ext}"]
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    assert out == ""
+    shown = {"-1": "-1.0", "nan": "nan", "inf": "inf"}[r_ext]
+    assert err == (f"emdamper: R_ext = {shown} ohm is not allowed: R_ext must be finite and >= 0\n")
+
+
+def test_a_short_circuited_machine_is_a_valid_shunt(capsys, tmp_path):
+    machine = tmp_path / "m.toml"
+    machine.write_text(MACHINE)
+    argv = "dyno rot --amplitude 0.01 --frequencies 2 --format json".split()
+    code, out, _ = run(capsys, *argv, "--machine", str(machine), "--r-ext", "0", "-q")
+    assert code == 0
+    assert json.loads(out)[0]["peak_force"] > 0

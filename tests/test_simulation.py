@@ -412,3 +412,18 @@ def test_a_device_keeps_its_accuracy_beside_a_stiff_one():
     residual = batch.summary()["balance_residual"]
     assert residual[0] == alone.summary()["balance_residual"]
     assert np.all(residual < 1e-12)
+
+
+def test_an_external_resistance_without_a_shunt_is_refused():
+    # Nothing a user gives is ignored: R_ext means something only for a shunt.
+    from emdamper.machine import Machine
+    from emdamper.simulation.plant import build_plant
+
+    machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60)
+    with pytest.raises(InputError) as refused:
+        build_plant(ROT.parameters, machine=machine, mode="current", R_ext=2.0)
+    assert str(refused.value) == (
+        "R_ext = 2.0 ohm is not allowed with mode = 'current': "
+        "only a shunted machine has an external resistance"
+    )
+    assert build_plant(ROT.parameters, machine=machine, mode="shunt", R_ext=2.0) is not None

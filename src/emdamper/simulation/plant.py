@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.network import Closure, check_closure, check_gain
-from emdamper.parameters import Parameters
+from emdamper.parameters import Parameters, validate_non_negative
 from emdamper.simulation.forms import QuadraticForm
 
 __all__ = ["INPUTS", "MODES", "Plant", "build_plant"]
@@ -241,6 +241,14 @@ def _check_mode(mode: str, machine: Machine | None, gain: float, R_ext: float | 
         )
     if mode == "shunt" and R_ext is None:
         raise InputError("mode = 'shunt' needs R_ext [ohm]")
+    if R_ext is not None:
+        # A short circuit (0 ohm) is a shunt too; negative or NaN is no resistor.
+        validate_non_negative("R_ext", R_ext, "ohm")
+        if mode != "shunt":
+            raise InputError(
+                f"R_ext = {R_ext!r} ohm is not allowed with mode = {mode!r}: "
+                "only a shunted machine has an external resistance"
+            )
 
 
 @dataclass
