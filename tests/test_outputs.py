@@ -7,6 +7,9 @@ of rendering would waste them, and the rule is the one of
 :func:`emdamper.io.write_files`.
 """
 
+import json
+import math
+
 import pytest
 
 import emdamper.cli.identification
@@ -282,3 +285,61 @@ def test_the_report_is_byte_identical_from_run_to_run(tmp_path):
     assert main(["report", "--output", str(first), "-q"]) == 0
     assert main(["report", "--output", str(second), "-q"]) == 0
     assert _files(first) == _files(second)
+
+
+def _strict(text):
+    def refuse(constant):
+        raise AssertionError(f"{constant} is not JSON")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_json_text_writes_no_nan_or_infinity():
+    import numpy as np
+
+    from emdamper.comparison import json_text
+
+    data = {
+        "a": math.nan,
+        "b": [math.inf, -math.inf, np.float64(1.5), np.int64(3), np.bool_(True)],
+        "c": np.array([1.0, np.nan]),
+        "d": ("x", None),
+    }
+    assert _strict(json_text(data)) == {
+        "a": None,
+        "b": ["inf", "-inf", 1.5, 3, True],
+        "c": [1.0, None],
+        "d": ["x", None],
+    }
+    assert json_text({"a": 1}, indent=None) == '{"a": 1}\n'
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        "features eha rot --format json",
+        "show rot --format json",
+        "response rot --quantity c_t --c-a 2000 --points 20 --format json",
+        "transmissibility rot --vehicle matlab --quantity dynamic_tyre_load --format json",
+        "ride none --vehicle matlab --road-class C --speed 20 --compare none,rot --format json",
+        "simulate rot --sine 0.01,2 --duration 0.5 --dt 1e-3 --format json",
+        "dyno eha --amplitude 0.005 --frequencies 1 2 --format json",
+    ],
+)
+def test_every_json_output_is_strict_json(argv, capsys):
+    assert main([*argv.split(), "-q"]) == 0
+    data = _strict(capsys.readouterr().out)
+    assert data
+
+
+def test_a_response_through_an_undamped_pole_is_strict_json(tmp_path, capsys):
+    # No damping at all and a frequency exactly at the resonance: the value
+    # there is not a number, which JSON can only hold as null.
+    k = (2 * math.pi) ** 2
+    device = tmp_path / "undamped.toml"
+    device.write_text(f"[parameters]\nm_eq = 1.0\nc_eq = 0.0\nc_1 = inf\nc_m = 0.0\nk_m = {k!r}\n")
+    argv = ["response", str(device), "--quantity", "H_a", "--frequencies", "0.5", "1", "--format"]
+    assert main([*argv, "json"]) == 0
+    data = _strict(capsys.readouterr().out)
+    assert data["magnitude"][1] is None
+    assert data["magnitude"][0] == pytest.approx(4 / 3, rel=1e-12)  # k / (k - m w^2) at f0/2

@@ -16,13 +16,23 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
+import numpy as np
+
 from emdamper.device import Device
 from emdamper.display import format_number
 from emdamper.errors import InputError
 from emdamper.features import FEATURE_UNITS, Features, features
 from emdamper.network import Closure
 
-__all__ = ["FORMATS", "Comparison", "Format", "compare", "format_number", "json_number"]
+__all__ = [
+    "FORMATS",
+    "Comparison",
+    "Format",
+    "compare",
+    "format_number",
+    "json_number",
+    "json_text",
+]
 
 Format = Literal["table", "markdown", "csv", "json"]
 FORMATS: tuple[str, ...] = get_args(Format)
@@ -67,6 +77,45 @@ def json_number(value: Any) -> Any:
     if isinstance(value, float) and math.isinf(value):
         return "inf" if value > 0 else "-inf"
     return value
+
+
+def json_text(data: Any, indent: int | None = 2) -> str:
+    """Strict JSON text of plain data: every float through :func:`json_number`.
+
+    Python's ``json`` writes NaN and infinity as ``NaN`` and ``Infinity``,
+    which are not JSON; every JSON file and output of emdamper goes through
+    here, so none ever holds them.
+
+    Parameters
+    ----------
+    data : object
+        Dicts, lists, tuples, strings, numbers (NumPy scalars too), bools, None.
+    indent : int or None
+        Indentation; None for one line.
+
+    Returns
+    -------
+    str
+        The JSON text, ending in a newline.
+
+    """
+
+    def clean(value: Any) -> Any:
+        if isinstance(value, dict):
+            return {k: clean(v) for k, v in value.items()}
+        if isinstance(value, list | tuple):
+            return [clean(v) for v in value]
+        if isinstance(value, np.ndarray):
+            return clean(value.tolist())
+        if isinstance(value, bool | np.bool_):
+            return bool(value)
+        if isinstance(value, float | np.floating):
+            return json_number(float(value))
+        if isinstance(value, np.integer):
+            return int(value)
+        return value
+
+    return json.dumps(clean(data), indent=indent, allow_nan=False) + "\n"
 
 
 @dataclass(frozen=True)
@@ -175,11 +224,7 @@ class Comparison:
             One object, indented; NaN is ``null``, an unbounded band end ``"inf"``.
 
         """
-        data = {
-            name: {k: json_number(v) for k, v in f.as_dict().items()}
-            for name, f in self.features.items()
-        }
-        return json.dumps(data, indent=2) + "\n"
+        return json_text({name: f.as_dict() for name, f in self.features.items()})
 
     def render(self, fmt: Format) -> str:
         """Render in one of :data:`FORMATS`.

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from emdamper.cli.common import (
@@ -22,7 +21,7 @@ from emdamper.cli.common import (
     number,
     refuse_given,
 )
-from emdamper.comparison import FORMATS, compare, json_number
+from emdamper.comparison import FORMATS, compare, json_number, json_text
 from emdamper.device import Device
 from emdamper.frequency import response
 from emdamper.io import (
@@ -54,7 +53,7 @@ def _show(device: Device, fmt: str) -> str:
         }
         if rotary is not None:
             data["rotary"] = {k: json_number(float(v)) for k, v in vars(rotary).items()}
-        return json.dumps(data, indent=2) + "\n"
+        return json_text(data)
     lines = [device.name, *([device.description] if device.description else [])]
     if rotary is not None:
         units = {

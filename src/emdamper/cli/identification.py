@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from typing import Any
 
@@ -18,7 +17,7 @@ from emdamper.cli.common import (
     number,
     refuse_given,
 )
-from emdamper.comparison import json_number
+from emdamper.comparison import json_number, json_text
 from emdamper.device import Device
 from emdamper.errors import InputError
 from emdamper.frequency import frequency_grid
@@ -148,9 +147,7 @@ def _fit(args: argparse.Namespace) -> None:
         figure = fit_plot(data, result)
         write_bytes(plot, figure_bytes(figure, plot.suffix.lower().lstrip(".")), args.force)
         note(args, f"plot of the data over the fit written to {plot}")
-    sys.stdout.write(
-        json.dumps(_json(result), indent=2) + "\n" if args.format == "json" else _table(result)
-    )
+    sys.stdout.write(json_text(_json(result)) if args.format == "json" else _table(result))
 
 
 def _machine_json(result: ElectricalFit) -> dict[str, Any]:
@@ -178,7 +175,7 @@ def _fit_machine(args: argparse.Namespace) -> None:
         records, device.parameters, args.mode, args.r_ext, tau_m, args.assume_equal
     )
     if args.format == "json":
-        sys.stdout.write(json.dumps(_machine_json(result), indent=2) + "\n")
+        sys.stdout.write(json_text(_machine_json(result)))
         return
     units = result.units()
     lines = [f"machine: {result.mode}"]

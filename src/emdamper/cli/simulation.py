@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import csv
 import io
-import json
 import math
 import sys
 from collections.abc import Callable
@@ -21,7 +20,7 @@ from emdamper.cli.common import (
     note,
     number,
 )
-from emdamper.comparison import json_number
+from emdamper.comparison import json_text
 from emdamper.errors import InputError
 from emdamper.io import check_output_directory, load_device, write_files, write_text
 from emdamper.io.machines import read_machine
@@ -123,7 +122,7 @@ def _record(args: argparse.Namespace) -> Record:
 
 def _summary_text(summary: dict[str, Any], fmt: str) -> str:
     if fmt == "json":
-        return json.dumps({k: json_number(float(v)) for k, v in summary.items()}, indent=2) + "\n"
+        return json_text({k: float(v) for k, v in summary.items()})
     return "".join(
         f"{k:<20} {float(v):>14.6g}  {SUMMARY_UNITS.get(k, '')}\n" for k, v in summary.items()
     )
@@ -165,7 +164,7 @@ def _dyno_files(result: DynoResult, name: str) -> dict[str, bytes]:
     )
     return {
         "dyno.csv": buffer.getvalue().encode(),
-        "dyno.json": (json.dumps(rows, indent=2) + "\n").encode(),
+        "dyno.json": json_text(rows).encode(),
         "dyno_loops.png": figure_bytes(figure, "png"),
         "dyno_loops.svg": figure_bytes(figure, "svg"),
     }
@@ -185,7 +184,7 @@ def _dyno(args: argparse.Namespace) -> None:
         note(args, f"loops and table written to {args.output}/ ({', '.join(files)})")
     rows = result.table()
     if args.format == "json":
-        sys.stdout.write(json.dumps(rows, indent=2) + "\n")
+        sys.stdout.write(json_text(rows))
         return
     header = (
         f"{'frequency_hz':>14} {'peak_velocity':>14} {'peak_force':>14} {'energy_per_cycle':>17}\n"

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from typing import Any
 
@@ -23,7 +22,7 @@ from emdamper.cli.common import (
     number,
     refuse_given,
 )
-from emdamper.comparison import format_number, json_number
+from emdamper.comparison import format_number, json_number, json_text
 from emdamper.errors import InputError
 from emdamper.frequency import FrequencyResponse, frequency_grid
 from emdamper.io import load_device, write_bytes
@@ -108,9 +107,7 @@ def _ride(args: argparse.Namespace) -> None:
             n: {k: (json_number(v) if isinstance(v, float) else v) for k, v in m.items()}
             for n, m in results.items()
         }
-        sys.stdout.write(
-            json.dumps(clean if args.compare else clean[next(iter(clean))], indent=2) + "\n"
-        )
+        sys.stdout.write(json_text(clean if args.compare else clean[next(iter(clean))]))
         return
     sys.stdout.write(_ride_table(results))
 

@@ -20,12 +20,13 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+from emdamper.comparison import json_text
 
 __all__ = ["COLUMNS", "response_to_csv", "response_to_json"]
 
@@ -110,4 +111,4 @@ def response_to_json(
         One JSON object on one line, ending in a newline.
 
     """
-    return json.dumps({**header, **_columns(frequency_hz, response, phase_deg, None)}) + "\n"
+    return json_text({**header, **_columns(frequency_hz, response, phase_deg, None)}, indent=None)
