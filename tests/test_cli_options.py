@@ -99,3 +99,39 @@ def test_an_option_given_at_its_default_value_changes_the_result_where_it_applie
     assert main([*base, "--format", "json"]) == 0
     assert capsys.readouterr().out == outputs[0]
     assert outputs[0] != outputs[1]
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (
+            ["response", "rot", "--quantity", "H_v", "--output", ""],
+            "--output is empty: give a value",
+        ),
+        (["features", "rot", ""], "DEVICE is empty: give a value"),
+        (["show", " "], "DEVICE is empty: give a value"),
+        (
+            ["ride", "rot", "--vehicle", "", "--road-class", "C", "--speed", "20"],
+            "--vehicle is empty",
+        ),
+        (
+            ["response", "rot", "--quantity", "H_v", "--output", "out.png"],
+            "--output 'out.png': the file must end in .csv",
+        ),
+        (
+            "transmissibility rot --vehicle matlab --quantity body_acceleration --format json "
+            "--output t.csv".split(),
+            "--output 't.csv': the file must end in .json",
+        ),
+    ],
+)
+def test_an_empty_value_or_a_file_of_the_wrong_kind_is_refused(
+    argv, message, capsys, tmp_path, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert err.startswith(f"emdamper: {message}")
+    assert err.count("\n") == 1
+    assert out == ""
+    assert list(tmp_path.iterdir()) == []

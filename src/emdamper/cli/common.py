@@ -23,6 +23,7 @@ __all__ = [
     "add_device",
     "add_frequencies",
     "add_law",
+    "check_format_output",
     "check_new_file",
     "emit",
     "examples",
@@ -82,6 +83,13 @@ class Parser(argparse.ArgumentParser):
 
         """
         parsed = super().parse_args(args)
+        for action in _all_actions(self):
+            value = getattr(parsed, action.dest, None)
+            values = value if isinstance(value, list) else [value]
+            if any(isinstance(v, str) and not v.strip() for v in values):
+                # An empty --output would otherwise mean "standard output".
+                name = action.option_strings[-1] if action.option_strings else action.metavar
+                raise InputError(f"{name} is empty: give a value")
         given = set()
         for name, value in list(vars(parsed).items()):
             if isinstance(value, Default):
@@ -278,6 +286,24 @@ def frequencies(args: argparse.Namespace) -> np.ndarray:
     if args.frequencies is not None:
         return np.asarray(args.frequencies, dtype=float)
     return frequency_grid(args.f_min, args.f_max, args.points)
+
+
+def check_format_output(args: argparse.Namespace) -> None:
+    """Refuse, before the work, an ``--output`` whose suffix is not ``--format``'s.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments (``output``, ``format`` and ``force``).
+
+    Raises
+    ------
+    InputError
+        For ``out.png`` with CSV, say, or an existing file without ``--force``.
+
+    """
+    if getattr(args, "output", None):
+        check_new_file(args.output, args.force, (f".{args.format}",))
 
 
 def emit(text: str, args: argparse.Namespace, what: str) -> None:

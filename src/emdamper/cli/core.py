@@ -13,6 +13,7 @@ from emdamper.cli.common import (
     add_device,
     add_frequencies,
     add_law,
+    check_format_output,
     check_new_file,
     emit,
     examples,
@@ -74,6 +75,7 @@ def _show(device: Device, fmt: str) -> str:
 
 def _response_text(device: Device, args: argparse.Namespace) -> str:
     _refuse_law_unless_c_t(args)
+    check_format_output(args)
     r = response(device.parameters, args.quantity, frequencies(args), args.c_a, args.closure)
     if args.format == "json":
         header = {

@@ -14,6 +14,7 @@ from emdamper.cli.common import (
     Parser,
     add_device,
     add_frequencies,
+    check_format_output,
     check_new_file,
     emit,
     examples,
@@ -157,6 +158,7 @@ def _comparison_plot(specs: list[str], args: argparse.Namespace) -> None:
 
 
 def _transmissibility(args: argparse.Namespace) -> None:
+    check_format_output(args)
     model = _model(args.device, args)
     if any(model.lags) and args.speed is None:
         raise InputError("a half car's transmissibility depends on the speed: give --speed V [m/s]")
