@@ -7,6 +7,14 @@ from emdamper.cli import main
 LAW = "does not depend on the damping law (only c_t does)"
 REFUSED = [
     (
+        "response rot --quantity H_v --frequencies 1 2 --f-min 0.5 --points 9",
+        "--f-min and --points do not apply: --frequencies gives the frequencies themselves",
+    ),
+    (
+        "bode rot --quantity H_v --frequencies 1 2 --f-max 50 --output x.png",
+        "--f-max does not apply: --frequencies gives the frequencies themselves",
+    ),
+    (
         "bode rot --quantity H_v --c-a 100 --output x.png",
         f"--c-a does not apply: --quantity H_v {LAW}",
     ),
@@ -71,6 +79,8 @@ def test_an_option_that_does_not_apply_is_refused_and_nothing_written(
 
 
 APPLIED = [
+    "response rot --quantity H_v --frequencies 1 2 3",
+    "response rot --quantity H_v --f-min 1 --f-max 10 --points 4",
     "bode rot --quantity c_t --c-a 100 1000 --closure machine --output x.png",
     "response rot --quantity c_t --c-a 100 --closure machine --points 3",
     "synth rot --quantity c_t --c-a 5 --closure machine --output s.csv",

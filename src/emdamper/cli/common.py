@@ -243,19 +243,23 @@ def add_frequencies(parser: argparse.ArgumentParser) -> None:
 
     """
     parser.add_argument(
-        "--f-min", type=number, default=0.1, metavar="F", help="lowest frequency [Hz] (default 0.1)"
+        "--f-min",
+        type=number,
+        default=Default(0.1),
+        metavar="F",
+        help="lowest frequency [Hz] (default 0.1)",
     )
     parser.add_argument(
         "--f-max",
         type=number,
-        default=1000.0,
+        default=Default(1000.0),
         metavar="F",
         help="highest frequency [Hz] (default 1000)",
     )
     parser.add_argument(
         "--points",
         type=int,
-        default=500,
+        default=Default(500),
         metavar="N",
         help="number of log-spaced frequencies (default 500)",
     )
@@ -284,6 +288,11 @@ def frequencies(args: argparse.Namespace) -> np.ndarray:
 
     """
     if args.frequencies is not None:
+        refuse_given(
+            args,
+            {"f_min": "--f-min", "f_max": "--f-max", "points": "--points"},
+            "--frequencies gives the frequencies themselves",
+        )
         return np.asarray(args.frequencies, dtype=float)
     return frequency_grid(args.f_min, args.f_max, args.points)
 
