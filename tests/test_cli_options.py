@@ -145,3 +145,13 @@ def test_an_empty_value_or_a_file_of_the_wrong_kind_is_refused(
     assert err.count("\n") == 1
     assert out == ""
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("value", ["-1", "2.5", "x"])
+def test_a_seed_must_be_an_integer_of_zero_or_more(value, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["synth", "rot", "--noise", "0.01", "--seed", value, "--output", "s.csv"]) == 2
+    assert capsys.readouterr().err == (
+        f"emdamper synth: argument --seed: {value!r} is not an integer >= 0\n"
+    )
+    assert list(tmp_path.iterdir()) == []

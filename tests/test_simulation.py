@@ -427,3 +427,32 @@ def test_an_external_resistance_without_a_shunt_is_refused():
         "only a shunted machine has an external resistance"
     )
     assert build_plant(ROT.parameters, machine=machine, mode="shunt", R_ext=2.0) is not None
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, True, "3"])
+def test_every_seeded_function_refuses_a_bad_seed_in_one_line(seed):
+    from emdamper.identification import synthesize_frequency
+    from emdamper.simulation import band_limited_noise
+    from emdamper.vehicle import random_road
+
+    calls = [
+        lambda: band_limited_noise(0.1, 1.0, 10.0, 1.0, 1e-3, seed),
+        lambda: random_road("C", 20.0, 1.0, 1e-3, seed=seed),
+        lambda: synthesize_frequency(ROT.parameters, "H_v", [1.0, 2.0], 0.01, seed),
+    ]
+    for call in calls:
+        with pytest.raises(InputError) as refused:
+            call()
+        assert str(refused.value) == (
+            f"seed = {seed!r} is not allowed: seed must be an integer >= 0, None or a "
+            "numpy Generator"
+        )
+
+
+def test_a_seed_gives_the_same_numbers_and_a_generator_is_used_as_it_is():
+    from emdamper.simulation.signals import random_generator
+
+    assert random_generator(np.int64(7)).random() == random_generator(7).random()
+    generator = np.random.default_rng(3)
+    assert random_generator(generator) is generator
+    assert random_generator(None).random() != random_generator(None).random()

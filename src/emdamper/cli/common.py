@@ -31,6 +31,7 @@ __all__ = [
     "note",
     "number",
     "refuse_given",
+    "seed",
 ]
 
 #: What a DEVICE argument may be, with every preset by name.
@@ -173,6 +174,34 @@ def refuse_given(args: argparse.Namespace, options: dict[str, str], reason: str)
     if given:
         verb = "does" if len(given) == 1 else "do"
         raise InputError(f"{' and '.join(given)} {verb} not apply: {reason}")
+
+
+def seed(text: str) -> int:
+    """Parse a ``--seed``: an integer >= 0.
+
+    Parameters
+    ----------
+    text : str
+        The argument.
+
+    Returns
+    -------
+    int
+        The seed.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        For anything else.
+
+    """
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer >= 0")
+    return value
 
 
 def examples(*lines: str) -> str:

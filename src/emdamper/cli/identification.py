@@ -16,6 +16,7 @@ from emdamper.cli.common import (
     note,
     number,
     refuse_given,
+    seed,
 )
 from emdamper.comparison import json_number, json_text
 from emdamper.device import Device
@@ -378,7 +379,7 @@ def _synth_arguments(p: Parser) -> None:
     p.add_argument(
         "--noise", type=number, default=0.0, metavar="R", help="relative RMS noise (default 0)"
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the noise (default 0)")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the noise, >= 0 (default 0)")
     p.add_argument("--f-min", type=number, metavar="F", help="[Hz] (0.1; dyno, random 0.5)")
     p.add_argument("--f-max", type=number, metavar="F", help="[Hz] (1000; dyno 40; random 200)")
     p.add_argument("--points", type=int, metavar="N", help="frequencies (200; dyno 12)")

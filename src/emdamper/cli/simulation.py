@@ -19,6 +19,7 @@ from emdamper.cli.common import (
     examples,
     note,
     number,
+    seed,
 )
 from emdamper.comparison import json_text
 from emdamper.errors import InputError
@@ -227,7 +228,7 @@ def _simulate_arguments(p: Parser) -> None:
     source.add_argument("--step", type=number, metavar="SPEED", help="a speed step [m/s] at t = 0")
     p.add_argument("--duration", type=number, metavar="T", help="length of a synthetic record [s]")
     p.add_argument("--dt", type=number, metavar="DT", help="step of a synthetic record [s]")
-    p.add_argument("--seed", type=int, default=0, help="seed of --noise (default 0)")
+    p.add_argument("--seed", type=seed, default=0, help="seed of --noise, >= 0 (default 0)")
     p.add_argument(
         "--hold", choices=HOLDS, default="foh", help="input hold between samples (default foh)"
     )

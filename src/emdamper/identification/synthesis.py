@@ -27,7 +27,7 @@ from emdamper.network import Closure, evaluate
 from emdamper.parameters import Parameters, validate_non_negative
 from emdamper.simulation.absorber import simulate
 from emdamper.simulation.dyno import dyno
-from emdamper.simulation.signals import Record
+from emdamper.simulation.signals import Record, random_generator
 
 __all__ = [
     "noisy",
@@ -80,7 +80,7 @@ def synthesize_frequency(
     noise = float(validate_non_negative("noise", noise, "-"))
     f = np.asarray(frequency_hz, dtype=float)
     clean = evaluate(params, quantity, 2j * np.pi * f, c_a, closure)  # type: ignore[arg-type]
-    rng = np.random.default_rng(seed)  # a Generator is returned as it is
+    rng = random_generator(seed)
     error = (rng.standard_normal(f.size) + 1j * rng.standard_normal(f.size)) / math.sqrt(2.0)
     sigma = noise * np.abs(clean) if noise > 0 else None
     return FrequencyData(f, clean * (1 + noise * error), quantity, c_a, closure, sigma)
@@ -124,7 +124,7 @@ def synthesize_dyno(
 
     """
     noise = float(validate_non_negative("noise", noise, "-"))
-    rng = np.random.default_rng(seed)  # a Generator is returned as it is
+    rng = random_generator(seed)
     test = dyno(params, amplitude, frequencies_hz, samples_per_cycle=samples_per_cycle)
     records = []
     for frequency, loop in zip(test.frequency_hz, test.loops, strict=True):
@@ -192,7 +192,7 @@ def synthesize_record(
     noise = float(validate_non_negative("noise", noise, "-"))
     if params.shape != ():
         raise InputError("synthesize_record takes one device, not a family")
-    rng = np.random.default_rng(seed)  # a Generator is returned as it is
+    rng = random_generator(seed)
     run = simulate(
         params,
         motion.time,

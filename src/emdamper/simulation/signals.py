@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,6 +28,7 @@ __all__ = [
     "check_time",
     "multisine",
     "ramp",
+    "random_generator",
     "sine",
     "step",
     "sweep",
@@ -37,6 +39,37 @@ Array = NDArray[np.float64]
 
 #: Relative tolerance on the uniformity of the time samples.
 UNIFORM_TOLERANCE = 1e-6
+
+
+def random_generator(seed: Any) -> np.random.Generator:
+    """The random generator of a seeded function, with the seed checked.
+
+    Parameters
+    ----------
+    seed : int, None or numpy.random.Generator
+        An integer >= 0 (the same numbers every time), None (fresh entropy)
+        or a generator, used as it is.
+
+    Returns
+    -------
+    numpy.random.Generator
+        The generator.
+
+    Raises
+    ------
+    InputError
+        For a negative or non-integer seed (numpy would raise a bare
+        ``ValueError``).
+
+    """
+    if seed is None or isinstance(seed, np.random.Generator):
+        return np.random.default_rng(seed)
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise InputError(
+            f"seed = {seed!r} is not allowed: seed must be an integer >= 0, None or a "
+            "numpy Generator"
+        )
+    return np.random.default_rng(int(seed))
 
 
 #: The channels a record may carry, with their units.
@@ -467,7 +500,7 @@ def band_limited_noise(
         raise InputError(
             f"f_high_hz = {f_high!r} Hz is above the Nyquist frequency {0.5 / dt!r} Hz"
         )
-    rng = np.random.default_rng(seed)  # a Generator is returned as it is
+    rng = random_generator(seed)
     spectrum = np.fft.rfft(rng.standard_normal(t.size))
     f = np.fft.rfftfreq(t.size, dt)
     outside = (f < f_low) | (f > f_high)

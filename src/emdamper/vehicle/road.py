@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from emdamper.errors import InputError
 from emdamper.parameters import validate_positive, validate_value
-from emdamper.simulation.signals import Record, times
+from emdamper.simulation.signals import Record, random_generator, times
 
 __all__ = [
     "CLASSES",
@@ -239,7 +239,7 @@ def random_road(
     V = float(validate_positive("speed", speed, "m/s"))
     t = times(duration, dt)
     size = t.size
-    rng = np.random.default_rng(seed)  # a Generator is returned as it is
+    rng = random_generator(seed)
     f = np.fft.rfftfreq(size, dt)
     df = 1.0 / (size * dt)
     inside = (f >= n_band[0] * V) & (f <= n_band[1] * V) & (f > 0)
