@@ -1,3 +1,4 @@
+import dataclasses
 import math
 from dataclasses import replace
 
@@ -88,13 +89,14 @@ def test_the_delay_is_exact_lyapunov_against_spectral(law):
     model = build_half_ride(half_car("passenger-half"), ROT.parameters, EHA.parameters, law)
     exact = ride_metrics(model, "C", V)
     spectral = ride_metrics(model, "C", V, method="spectral", n_band=(1e-6, 1e3))
-    for key in (
-        "body_acceleration_rms",
-        "weighted_body_acceleration_rms",
-        "suspension_deflection_rms",
-        "mean_power_dissipated",
-    ):
-        assert_allclose(getattr(spectral, key), getattr(exact, key), rtol=2e-3, err_msg=key)
+    # Every metric, the road's power too (its rear term carries the delay).
+    compared = 0
+    for field in dataclasses.fields(exact):
+        value = getattr(exact, field.name)
+        if isinstance(value, float):
+            assert_allclose(getattr(spectral, field.name), value, rtol=2e-3, err_msg=field.name)
+            compared += 1
+    assert compared == 15
     assert_allclose(
         spectral.other_rms["pitch_acceleration"], exact.other_rms["pitch_acceleration"], rtol=2e-3
     )
