@@ -208,3 +208,68 @@ def test_a_record_of_a_single_displacement_column_works_and_part_cycles_are_fine
 def test_unusable_records_are_refused(record, match):
     with pytest.raises(InputError, match=match):
         records_to_frequency([record])
+
+
+def _sandwich_inputs(n=96, seed=1):
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(n, 3))
+    # A coloured residual: a moving average, so that smoothing matters.
+    e = np.convolve(rng.normal(size=n + 4), [1.0, 0.6, 0.3, 0.1, 0.05], "valid")
+    return X, e
+
+
+def test_the_spectral_sandwich_unsmoothed_is_the_sample_autocovariance_sum():
+    # Independent route: X' Gamma X with Gamma[t, s] the biased sample
+    # autocovariance at lag |t - s|; exact when the periodogram is not smoothed.
+    from emdamper.identification.fitting import spectral_sandwich
+
+    X, e = _sandwich_inputs()
+    n = e.size
+    gamma = np.array([np.dot(e[: n - h], e[h:]) / n for h in range(n)])
+    Gamma = gamma[np.abs(np.subtract.outer(np.arange(n), np.arange(n)))]
+    assert_allclose(spectral_sandwich(X, e, 0), X.T @ Gamma @ X, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("half_width", [1, 3, 8])
+def test_the_spectral_sandwich_smooths_with_a_mirrored_daniell_window(half_width):
+    # The smoothing against scipy's running mean with mirrored ends (an
+    # independent implementation of the same window).
+    from scipy.ndimage import uniform_filter1d
+
+    from emdamper.identification.fitting import spectral_sandwich
+
+    X, e = _sandwich_inputs()
+    n = e.size
+    E, Xf = np.fft.rfft(e, 2 * n), np.fft.rfft(X, 2 * n, axis=0)
+    smooth = uniform_filter1d(np.abs(E) ** 2 / n, 2 * half_width + 1, mode="mirror")
+    weight = np.full(E.size, 2.0)
+    weight[[0, -1]] = 1.0
+    expected = np.real(np.conj(Xf).T @ (Xf * (weight * smooth / (2 * n))[:, None]))
+    assert_allclose(spectral_sandwich(X, e, half_width), expected, rtol=1e-12)
+
+
+def test_the_spectral_sandwich_smooths_over_17_bins_by_default():
+    from emdamper.identification.fitting import spectral_sandwich
+
+    X, e = _sandwich_inputs()
+    assert_allclose(spectral_sandwich(X, e), spectral_sandwich(X, e, 8), rtol=0)
+    for other in (7, 9):
+        assert not np.allclose(spectral_sandwich(X, e), spectral_sandwich(X, e, other), rtol=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("settle", "message"),
+    [
+        (-0.1, "settle = -0.1 [-] is not allowed: settle must be in [0, 1)"),
+        (1.0, "settle = 1.0 [-] is not allowed: it must be in [0, 1)"),
+        (math.nan, "settle = nan [-] is not allowed: settle must be in [0, 1)"),
+    ],
+)
+def test_a_settle_fraction_outside_zero_to_one_is_refused(settle, message):
+    from emdamper.identification.fitting import check_settle
+
+    with pytest.raises(InputError) as refused:
+        check_settle(settle)
+    assert str(refused.value) == message
+    assert check_settle(0.0) == 0.0
+    assert check_settle(0.5) == 0.5

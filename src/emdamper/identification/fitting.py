@@ -390,8 +390,9 @@ def spectral_sandwich(X: Array, residual: Array, half_width: int = 8) -> Array:
         Regressors (or a Jacobian), shape ``(n, p)`` [any unit].
     residual : numpy.ndarray
         The residual, shape ``(n,)`` [any unit].
-    half_width : int
-        Half-width of the smoothing window [bins].
+    half_width : int, optional
+        Half-width of the smoothing window [bins]: 8 by default, so that each
+        smoothed bin averages 17.
 
     Returns
     -------
@@ -457,7 +458,7 @@ def check_settle(settle: float) -> float:
         Outside [0, 1).
 
     """
-    value = float(validate_value("settle", settle, "-", "in [0, 1)"))
+    value = float(validate_value("settle", settle, "[-]", "in [0, 1)"))
     if value >= 1.0:
         raise InputError(f"settle = {value!r} [-] is not allowed: it must be in [0, 1)")
     return value

@@ -221,10 +221,11 @@ def run_outputs(
     from emdamper.simulation._kernels import linear_outputs
 
     index = [plant.outputs.index(name) for name in names]
-    C = np.ascontiguousarray(plant.C[..., index, :].reshape(-1, len(index), plant.n_states))
-    d = np.ascontiguousarray(plant.D[..., index, 0].reshape(C.shape[0], len(index)))
-    V = np.ascontiguousarray(speed)
-    Y = np.empty((len(device), len(index), V.shape[-1]))
+    devices = math.prod(plant.C.shape[:-2])
+    C = np.ascontiguousarray(plant.C[..., index, :].reshape(devices, len(index), plant.n_states))
+    d = np.ascontiguousarray(plant.D[..., index, 0].reshape(devices, len(index)))
+    V = np.ascontiguousarray(speed)  # (records, samples)
+    Y = np.empty((len(device), len(index), V.shape[1]))
     Phi, G_u, G_d = discrete.flat()
     g_u, g_d = np.ascontiguousarray(G_u[..., 0]), np.ascontiguousarray(G_d[..., 0])
     linear_outputs(Phi, g_u, g_d, C, d, V, hold == "foh", x0, device, record, Y)
