@@ -12,15 +12,17 @@ import math
 
 import pytest
 
+# The command modules are imported here, before any test patches a name
+# they import (the command line imports them lazily, on first use).
+import emdamper.cli.core
 import emdamper.cli.identification
 import emdamper.cli.simulation
-import emdamper.report
 from emdamper.cli import main
 from emdamper.errors import InputError
 from emdamper.io import check_output_directory, write_files
 
 COMMANDS = {
-    "report": (["report", "--output"], emdamper.report, "build_report"),
+    "report": (["report", "--output"], emdamper.cli.core, "build_report"),
     "dyno": (
         ["dyno", "rot", "--amplitude", "0.01", "--frequencies", "2", "--output"],
         emdamper.cli.simulation,
@@ -132,7 +134,9 @@ def _data_file(tmp_path):
 
 # Every option that writes a file, with a command that uses it.
 WRITERS = {
-    "response --output": lambda p, d: ["response", "rot", "--quantity", "H_v", "--output", p],
+    "response --output": lambda p, d: [
+        "response", "rot", "--quantity", "H_v", "--output", p + ".csv",
+    ],
     "bode --output": lambda p, d: ["bode", "rot", "--quantity", "H_a", "--output", p + ".svg"],
     "simulate --output": lambda p, d: [
         "simulate", "rot", "--sine", "0.01,2", "--duration", "0.1", "--dt", "1e-3",
@@ -144,7 +148,7 @@ WRITERS = {
     ],
     "transmissibility --output": lambda p, d: [
         "transmissibility", "rot", "--vehicle", "matlab", "--quantity", "body_acceleration",
-        "--output", p,
+        "--output", p + ".csv",
     ],
     "fit --output": lambda p, d: ["fit", d, "--quantity", "H_v", "--output", p + ".toml"],
     "fit --plot": lambda p, d: ["fit", d, "--quantity", "H_v", "--plot", p + ".svg"],
@@ -343,3 +347,104 @@ def test_a_response_through_an_undamped_pole_is_strict_json(tmp_path, capsys):
     data = _strict(capsys.readouterr().out)
     assert data["magnitude"][1] is None
     assert data["magnitude"][0] == pytest.approx(4 / 3, rel=1e-12)  # k / (k - m w^2) at f0/2
+
+
+def test_fit_refuses_a_plot_it_cannot_write_before_it_writes_the_device(tmp_path, capsys):
+    data = _data_file(tmp_path)
+    capsys.readouterr()
+    device = tmp_path / "a.toml"
+    argv = ["fit", data, "--quantity", "H_v", "--output", str(device), "--plot"]
+    assert main([*argv, str(tmp_path / "missing" / "p.png")]) == 2
+    assert capsys.readouterr().err == (
+        f"emdamper: directory {str(tmp_path / 'missing')!r} of "
+        f"{str(tmp_path / 'missing' / 'p.png')!r} does not exist\n"
+    )
+    assert not device.exists()
+
+
+def test_a_directory_where_a_file_goes_is_refused_even_with_force(tmp_path, capsys):
+    target = tmp_path / "plot.png"
+    target.mkdir()
+    argv = ["bode", "rot", "--quantity", "H_v", "--output", str(target), "--force"]
+    assert main(argv) == 2
+    expected = f"emdamper: {str(target)!r} is a directory; give a file name\n"
+    assert capsys.readouterr().err == expected
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["bode", "rot", "--quantity", "H_v", "--output", "/proc/emdamper-test.png"],
+        ["synth", "rot", "--kind", "dyno", "--points", "2", "--output", "/proc/emdamper-test"],
+    ],
+)
+def test_an_unwritable_target_is_one_line_and_exit_2(argv, capsys):
+    # /proc accepts no new files, not even from root.
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("emdamper: cannot write '/proc/emdamper-test")
+    assert err.count("\n") == 1
+
+
+def test_the_leftovers_of_a_killed_run_are_removed_by_the_next_write(tmp_path):
+    # A run killed outright leaves its temporary file (or staging directory)
+    # under our prefix; the next write of the same target removes it.
+    from emdamper.io import write_files, write_text
+
+    stale_file = tmp_path / ".out.csv.k1ll3d.tmp"
+    stale_file.write_text("half")
+    stale_dir = tmp_path / ".report.k1ll3d.tmp"
+    stale_dir.mkdir()
+    (stale_dir / "fig.png").write_bytes(b"half")
+    other = tmp_path / ".someone-else.tmp"
+    other.write_text("not ours")
+    write_text(tmp_path / "out.csv", "a,b\n")
+    write_files(tmp_path / "report", {"index.html": b"<html>"})
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".someone-else.tmp", "out.csv", "report"]
+
+
+def test_an_existing_empty_directory_is_filled_all_or_nothing(tmp_path, monkeypatch):
+    from pathlib import Path
+
+    from emdamper.io import write_files
+
+    target = tmp_path / "report"
+    target.mkdir()
+    real = Path.write_bytes
+    calls = []
+
+    def fail_on_second(self, data):
+        calls.append(self.name)
+        if len(calls) == 2:
+            raise OSError(28, "No space left on device")
+        return real(self, data)
+
+    monkeypatch.setattr(Path, "write_bytes", fail_on_second)
+    with pytest.raises(InputError, match="No space left on device"):
+        write_files(target, {"a.txt": b"a", "b.txt": b"b"})
+    # Still empty, no staging left: a rerun is not refused as "not empty".
+    assert list(target.iterdir()) == []
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
+    monkeypatch.setattr(Path, "write_bytes", real)
+    write_files(target, {"a.txt": b"a", "b.txt": b"b"})
+    assert sorted(p.name for p in target.iterdir()) == ["a.txt", "b.txt"]
+
+
+def test_a_killed_report_leaves_nothing_behind(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    process = subprocess.Popen(
+        [sys.executable, "-m", "emdamper", "report", "--output", "r", "-q"],
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+    time.sleep(2.0)  # well into the rendering
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 128 + signal.SIGTERM
+    assert b"Traceback" not in err
+    assert list(tmp_path.iterdir()) == []

@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 
 from emdamper._version import __version__
@@ -78,6 +80,10 @@ def _parser(argv: Sequence[str]) -> Parser:
     return parser
 
 
+def _terminate(signum: int, frame: object) -> None:
+    raise SystemExit(128 + signum)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line.
 
@@ -93,6 +99,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     """
     argv = sys.argv[1:] if argv is None else list(argv)
+    if threading.current_thread() is threading.main_thread():
+        # A kill (SIGTERM) unwinds like Ctrl-C, so that a half-written file or
+        # directory is removed on the way out instead of left behind.
+        signal.signal(signal.SIGTERM, _terminate)
     try:
         args = _parser(argv).parse_args(argv)
         args.handler(args)

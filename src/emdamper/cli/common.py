@@ -11,7 +11,7 @@ import numpy as np
 
 from emdamper.errors import InputError
 from emdamper.frequency import frequency_grid
-from emdamper.io import write_text
+from emdamper.io import files, write_text
 from emdamper.network import CLOSURES
 from emdamper.presets import PRESETS
 
@@ -388,15 +388,14 @@ def check_new_file(
     Raises
     ------
     InputError
-        For another suffix, or an existing file without ``force``.
+        For another suffix, an existing file without ``force``, a directory,
+        or a directory that does not exist (checked before any work).
 
     """
     output = Path(path)
     if output.suffix.lower() not in suffixes:
         raise InputError(f"{option} {path!r}: the file must end in {', '.join(suffixes)}")
-    if output.exists() and not force:
-        raise InputError(f"{path!r} exists; use --force to overwrite it")
-    return output
+    return files.check_new_file(output, force)
 
 
 def note(args: argparse.Namespace, text: str) -> None:

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import glob
 import math
 import os
 import shutil
@@ -23,6 +24,7 @@ from typing import Any
 from emdamper.errors import InputError
 
 __all__ = [
+    "check_new_file",
     "check_output_directory",
     "parse_float",
     "parse_toml",
@@ -140,17 +142,73 @@ def _umask() -> int:
     return mask
 
 
+def _cannot_write(path: Path, error: OSError) -> InputError:
+    reason = error.strerror or type(error).__name__
+    return InputError(f"cannot write {str(path)!r}: {reason}")
+
+
+def _remove_leftovers(path: Path) -> None:
+    # A run killed outright (SIGKILL) leaves its temporary file or staging
+    # directory beside the target, under our prefix: the next write of the
+    # same target removes them.
+    for stale in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
+        if stale.is_dir():
+            shutil.rmtree(stale, ignore_errors=True)
+        else:
+            stale.unlink(missing_ok=True)
+
+
 def _replace_atomically(path: Path, data: bytes) -> None:
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        _remove_leftovers(path)
+        handle, temporary = tempfile.mkstemp(
+            dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"
+        )
+    except OSError as error:
+        raise _cannot_write(path, error) from None
     try:
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)
         # mkstemp creates 0600; give the file the permissions open() would.
         os.chmod(temporary, 0o666 & ~_umask())
         os.replace(temporary, path)
-    except BaseException:
+    except BaseException as error:
         Path(temporary).unlink(missing_ok=True)
+        if isinstance(error, OSError):
+            raise _cannot_write(path, error) from None
         raise
+
+
+def check_new_file(path: str | os.PathLike[str], force: bool = False) -> Path:
+    """Check that :func:`write_bytes` may write ``path``, before any work is done.
+
+    Parameters
+    ----------
+    path : str or path
+        The file.
+    force : bool
+        Allow replacing an existing file.
+
+    Returns
+    -------
+    pathlib.Path
+        The path.
+
+    Raises
+    ------
+    InputError
+        If it exists (without ``force``), is a directory, or its directory
+        does not exist.
+
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(f"{str(path)!r} is a directory; give a file name")
+    if path.exists() and not force:
+        raise InputError(f"{str(path)!r} exists; use --force to overwrite it")
+    if not path.parent.is_dir():
+        raise InputError(f"directory {str(path.parent)!r} of {str(path)!r} does not exist")
+    return path
 
 
 def write_text(path: str | os.PathLike[str], text: str, force: bool = False) -> Path:
@@ -194,15 +252,12 @@ def write_bytes(path: str | os.PathLike[str], data: bytes, force: bool = False) 
     Raises
     ------
     InputError
-        If the file exists and ``force`` is false, or its directory does not
-        exist. Nothing is written then.
+        If the file exists and ``force`` is false, is a directory, its
+        directory does not exist (:func:`check_new_file`), or the system
+        refuses the write (read-only, full). Nothing is written then.
 
     """
-    path = Path(path)
-    if path.exists() and not force:
-        raise InputError(f"{str(path)!r} exists; use --force to overwrite it")
-    if not path.parent.is_dir():
-        raise InputError(f"directory {str(path.parent)!r} of {str(path)!r} does not exist")
+    path = check_new_file(path, force)
     _replace_atomically(path, data)
     return path
 
@@ -249,9 +304,9 @@ def write_files(
 ) -> Path:
     """Write a set of files into ``directory``, all or nothing.
 
-    A new directory is filled under a temporary name and renamed into place,
-    so it appears complete or not at all. An existing directory must be empty
-    unless ``force`` is given; each file is then replaced atomically.
+    A new or empty directory is filled under a temporary name and renamed
+    into place, so it appears complete or not at all. A directory with files
+    in it needs ``force``; each file is then replaced atomically.
 
     Parameters
     ----------
@@ -277,19 +332,28 @@ def write_files(
 
     """
     directory = check_output_directory(directory, force)
-    if directory.is_dir():
+    if directory.is_dir() and any(directory.iterdir()):
+        # --force into a full directory: each file replaced atomically.
         for name, data in files.items():
             _replace_atomically(directory / name, data)
         return directory
-    staging = Path(
-        tempfile.mkdtemp(dir=directory.parent, prefix=f".{directory.name}.", suffix=".tmp")
-    )
+    try:
+        _remove_leftovers(directory)
+        staging = Path(
+            tempfile.mkdtemp(dir=directory.parent, prefix=f".{directory.name}.", suffix=".tmp")
+        )
+    except OSError as error:
+        raise _cannot_write(directory, error) from None
     try:
         for name, data in files.items():
             (staging / name).write_bytes(data)
         os.chmod(staging, 0o777 & ~_umask())
-        staging.rename(directory)
-    except BaseException:
+        # rename(2) replaces an empty directory in one step: a new or an
+        # empty target gets every file or none.
+        os.replace(staging, directory)
+    except BaseException as error:
         shutil.rmtree(staging, ignore_errors=True)
+        if isinstance(error, OSError):
+            raise _cannot_write(directory, error) from None
         raise
     return directory
