@@ -172,3 +172,18 @@ def test_a_quantity_without_a_known_dc_phase_is_unwrapped_along_frequency():
     tau = np.array([[0.01], [0.02]])
     record = FrequencyResponse(f, np.exp(-2j * np.pi * f * tau), "body_acceleration", "-")
     assert_allclose(record.phase_deg, -360.0 * f * tau, rtol=0, atol=1e-9)
+
+
+def test_a_grid_too_large_for_memory_is_refused_up_front(monkeypatch):
+    import emdamper.frequency as frequency
+
+    with pytest.raises(InputError) as refused:
+        frequency.frequency_grid(0.1, 1000.0, 10**9)
+    assert str(refused.value) == (
+        "points = 1000000000 is not allowed: at most 1e+07 frequencies "
+        "(16 bytes each per device and quantity)"
+    )
+    monkeypatch.setattr(frequency, "MAX_POINTS", 5)
+    assert frequency.frequency_grid(1.0, 10.0, 5).size == 5
+    with pytest.raises(InputError, match="points = 6 is not allowed"):
+        frequency.frequency_grid(1.0, 10.0, 6)

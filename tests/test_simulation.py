@@ -456,3 +456,19 @@ def test_a_seed_gives_the_same_numbers_and_a_generator_is_used_as_it_is():
     generator = np.random.default_rng(3)
     assert random_generator(generator) is generator
     assert random_generator(None).random() != random_generator(None).random()
+
+
+def test_a_record_too_long_for_memory_is_refused_up_front(monkeypatch):
+    from emdamper.simulation import signals
+
+    with pytest.raises(InputError) as refused:
+        signals.times(1e6, 1e-6)
+    assert str(refused.value) == (
+        "duration / dt = 1000000.0 s / 1e-06 s makes 1e+12 samples, more than the 5e+07 "
+        "a record may have: lengthen dt or shorten the record"
+    )
+    # The limit itself is allowed, one sample more is not.
+    monkeypatch.setattr(signals, "MAX_SAMPLES", 11)
+    assert signals.times(1.0, 0.1).size == 11
+    with pytest.raises(InputError, match="makes 12 samples"):
+        signals.times(1.1, 0.1)

@@ -27,6 +27,7 @@ from emdamper.network import Closure, Quantity, transfer_function
 from emdamper.parameters import Parameters, validate_non_negative, validate_positive
 
 __all__ = [
+    "MAX_POINTS",
     "PLOT_QUANTITIES",
     "UNITS",
     "FrequencyResponse",
@@ -42,6 +43,10 @@ PLOT_QUANTITIES: tuple[str, ...] = get_args(PlotQuantity)
 
 #: Unit of each quantity.
 UNITS: dict[str, str] = {"H_a": "N/N", "H_v": "N s/m", "c_t": "N s/m", "F/v": "N s/m"}
+
+#: The most frequencies a grid may have (a response of one device is then
+#: 160 MB; a family multiplies it).
+MAX_POINTS = 10_000_000
 
 #: Phase [deg] at zero frequency, which fixes the branch of each quantity.
 _DC_PHASE_DEG: dict[str, float] = {"H_a": 0.0, "H_v": 0.0, "c_t": 0.0, "F/v": -180.0}
@@ -166,7 +171,7 @@ def frequency_grid(
     f_max : float
         Highest frequency [Hz], above ``f_min``.
     points : int
-        Number of frequencies, >= 2.
+        Number of frequencies, from 2 to :data:`MAX_POINTS`.
 
     Returns
     -------
@@ -187,6 +192,11 @@ def frequency_grid(
         )
     if isinstance(points, bool) or not isinstance(points, int | np.integer) or points < 2:
         raise InputError(f"points = {points!r} is not allowed: points must be an integer >= 2")
+    if points > MAX_POINTS:
+        raise InputError(
+            f"points = {points!r} is not allowed: at most {MAX_POINTS:.0e} frequencies "
+            "(16 bytes each per device and quantity)"
+        )
     return np.logspace(np.log10(f_min), np.log10(f_max), int(points))
 
 

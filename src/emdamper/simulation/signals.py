@@ -21,6 +21,7 @@ from emdamper.parameters import validate_positive
 
 __all__ = [
     "CHANNELS",
+    "MAX_SAMPLES",
     "UNIFORM_TOLERANCE",
     "Record",
     "RecordError",
@@ -39,6 +40,10 @@ Array = NDArray[np.float64]
 
 #: Relative tolerance on the uniformity of the time samples.
 UNIFORM_TOLERANCE = 1e-6
+
+#: The most samples a synthetic record may have: a simulation keeps some
+#: twenty signals of 8 bytes per sample, so this bounds it near 10 GB.
+MAX_SAMPLES = 50_000_000
 
 
 def random_generator(seed: Any) -> np.random.Generator:
@@ -274,7 +279,8 @@ def times(duration: float, dt: float) -> Array:
     Raises
     ------
     InputError
-        Unless both are finite and positive with ``duration >= dt``.
+        Unless both are finite and positive with ``duration >= dt``, and
+        the samples are at most :data:`MAX_SAMPLES`.
 
     """
     duration, dt = (
@@ -286,6 +292,12 @@ def times(duration: float, dt: float) -> Array:
             f"duration = {duration!r} s is not allowed: it must be at least dt = {dt!r} s"
         )
     steps = round(duration / dt)
+    if steps + 1 > MAX_SAMPLES:
+        raise InputError(
+            f"duration / dt = {duration!r} s / {dt!r} s makes {steps + 1:.3g} samples, "
+            f"more than the {MAX_SAMPLES:.0e} a record may have: lengthen dt or shorten "
+            "the record"
+        )
     return np.arange(steps + 1, dtype=np.float64) * dt
 
 
