@@ -119,7 +119,15 @@ def test_bad_files_name_the_key(text, match):
         device_from_toml(text, "x", "dev.toml")
 
 
-@given(parameters(), st.text(min_size=1, max_size=20), st.text(max_size=40))
+#: Every name a device may have (printable, no path separator, not blank).
+NAMES = st.text(
+    st.characters(blacklist_categories=("Cc", "Cs", "Zl", "Zp"), blacklist_characters="/\\"),
+    min_size=1,
+    max_size=20,
+).filter(lambda n: n.strip() and n.isprintable())
+
+
+@given(parameters(), NAMES, st.text(max_size=40))
 def test_lumped_round_trip_is_exact(p, name, description):
     device = Device(name=name, parameters=p, description=description)
     assert device_from_toml(device_to_toml(device), "other") == device
@@ -293,3 +301,61 @@ def test_every_toml_reader_refuses_deep_nesting_and_overflow_in_one_line(body):
             reader(body + "\n")
         assert str(refused.value).startswith(expected)
         assert "\n" not in str(refused.value)
+
+
+def test_special_files_are_refused_not_read_forever(tmp_path):
+    # /dev/zero would be read until memory runs out; a FIFO blocks forever.
+    fifo = tmp_path / "pipe.toml"
+    os.mkfifo(fifo)
+    for path in ("/dev/zero", str(fifo)):
+        with pytest.raises(InputError) as refused:
+            read_device(path)
+        assert str(refused.value) == f"cannot read device file {path!r}: not a regular file"
+
+
+def test_an_input_file_too_large_is_refused_before_it_is_read(tmp_path, monkeypatch):
+    import emdamper.io.files as files
+
+    path = tmp_path / "big.toml"
+    path.write_text("x" * 100)
+    monkeypatch.setattr(files, "MAX_INPUT_BYTES", 99)
+    with pytest.raises(InputError) as refused:
+        read_device(path)
+    assert str(refused.value) == (
+        f"cannot read device file {str(path)!r}: 100 bytes, more than the 1e+02 an input "
+        "file may have"
+    )
+
+
+@pytest.mark.parametrize("reader", ["record", "frequency"])
+def test_a_csv_cell_over_the_field_limit_is_one_line(reader, tmp_path):
+    path = tmp_path / "big.csv"
+    path.write_text("time,velocity\n0," + "1" * 200_000 + "\n1,2\n")
+    with pytest.raises(InputError) as refused:
+        if reader == "record":
+            read_record(path)
+        else:
+            read_frequency_data(path, "H_v")
+    assert str(refused.value) == (f"{path}: not valid CSV: field larger than field limit (131072)")
+
+
+@pytest.mark.parametrize("name", ["a/b", "a\\b", "tab\there", "", "   ", "x" * 65])
+def test_a_device_name_that_cannot_name_a_file_is_refused(name):
+    import json
+
+    # A JSON string is a valid TOML basic string (the same escapes).
+    text = f"name = {json.dumps(name)}\n[parameters]\nm_eq=1\nc_eq=1\nc_1=inf\nc_m=1\nk_m=1e5\n"
+    with pytest.raises(InputError) as refused:
+        device_from_toml(text, "d", "d.toml")
+    assert str(refused.value) == (
+        f"d.toml: name = {name!r} is not allowed: a device name is 1 to 64 printable "
+        "characters without / or \\ (it names files)"
+    )
+
+
+def test_an_integer_too_large_for_a_float_is_one_line():
+    text = "[parameters]\nm_eq = " + "9" * 400 + "\nc_eq=1\nc_1=inf\nc_m=1\nk_m=1e5\n"
+    with pytest.raises(InputError) as refused:
+        device_from_toml(text, "d", "d.toml")
+    assert "too large for a float" in str(refused.value)
+    assert str(refused.value).startswith("d.toml: parameters.m_eq = ")

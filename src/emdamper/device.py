@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from emdamper.errors import InputError
 from emdamper.parameters import Parameters
 from emdamper.transmission import RotaryDesign
 
@@ -17,7 +18,9 @@ class Device:
     Parameters
     ----------
     name : str
-        Short name used in tables, legends and JSON keys.
+        Short name used in tables, legends, JSON keys and file names (the
+        report's ``parameters_<name>.toml``): one line of at most 64
+        characters, without a path separator or a control character.
     parameters : Parameters
         The five lumped parameters (one device).
     description : str
@@ -31,6 +34,15 @@ class Device:
     parameters: Parameters
     description: str = ""
     rotary: RotaryDesign | None = None
+
+    def __post_init__(self) -> None:
+        name = self.name
+        bad = isinstance(name, str) and any(c in "/\\" or not c.isprintable() for c in name)
+        if not isinstance(name, str) or not name.strip() or len(name) > 64 or bad:
+            raise InputError(
+                f"name = {name!r} is not allowed: a device name is 1 to 64 printable "
+                "characters without / or \\ (it names files)"
+            )
 
     @classmethod
     def from_rotary(cls, name: str, rotary: RotaryDesign, description: str = "") -> Device:

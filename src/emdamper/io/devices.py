@@ -36,7 +36,7 @@ the resolved ``tau``. Floats are written with ``repr``, which round-trips.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -186,11 +186,20 @@ def device_from_toml(text: str, default_name: str, source: str = "<string>") -> 
     if not isinstance(table, dict):
         raise InputError(f"{source}: {layouts[0]} must be a table")
     if layouts[0] == "rotary":
-        return Device.from_rotary(name, _rotary(table, source), description)
+        rotary = _rotary(table, source)
+        return _named(lambda: Device.from_rotary(name, rotary, description), source)
     values = _convert(table, _LUMPED_UNITS, "parameters", source)
     _require(values, tuple(FIELDS), "parameters", source)
     parameters = _checked(lambda: Parameters(**values), "parameters", source)
-    return Device(name=name, parameters=parameters, description=description)
+    return _named(lambda: Device(name=name, parameters=parameters, description=description), source)
+
+
+def _named(build: Callable[[], Device], source: str) -> Device:
+    # The device's own checks (its name), with the file's name in front.
+    try:
+        return build()
+    except InputError as error:
+        raise InputError(f"{source}: {error}") from None
 
 
 def device_to_toml(device: Device) -> str:

@@ -11,10 +11,13 @@
 
 from __future__ import annotations
 
+import csv
 import glob
+import io
 import math
 import os
 import shutil
+import stat
 import tempfile
 import tomllib
 from collections.abc import Mapping
@@ -23,9 +26,14 @@ from typing import Any
 
 from emdamper.errors import InputError
 
+#: The largest input file read [bytes]: a record of some ten million rows.
+MAX_INPUT_BYTES = 1_000_000_000
+
 __all__ = [
+    "MAX_INPUT_BYTES",
     "check_new_file",
     "check_output_directory",
+    "csv_rows",
     "parse_float",
     "parse_toml",
     "read_text",
@@ -33,6 +41,34 @@ __all__ = [
     "write_files",
     "write_text",
 ]
+
+
+def csv_rows(text: str, source: str) -> list[tuple[int, list[str]]]:
+    """The rows of a CSV input file, numbered from 1.
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    source : str
+        Where it came from, to start messages.
+
+    Returns
+    -------
+    list of (int, list of str)
+        Line number and cells of each row.
+
+    Raises
+    ------
+    InputError
+        For text the csv module cannot split (a cell over its field limit,
+        an unclosed quote at the end, a NUL byte).
+
+    """
+    try:
+        return list(enumerate(csv.reader(io.StringIO(text)), 1))
+    except csv.Error as error:
+        raise InputError(f"{source}: not valid CSV: {error}") from None
 
 
 def parse_float(text: str) -> float:
@@ -120,12 +156,23 @@ def read_text(path: str | os.PathLike[str], kind: str) -> str:
     ------
     InputError
         ``cannot read <kind> file '<path>': <reason>`` when it is missing, a
-        directory or unreadable; ``<kind> file '<path>' is not UTF-8 text``
+        directory, not a regular file (a device, a FIFO), larger than
+        :data:`MAX_INPUT_BYTES` or unreadable; ``<kind> file '<path>' is not UTF-8 text``
         when it cannot be decoded.
 
     """
     path = Path(path)
     try:
+        # A device (/dev/zero) would be read forever and a FIFO block until
+        # someone writes: only a regular file of sensible size is read.
+        status = path.stat()
+        if path.exists() and not stat.S_ISREG(status.st_mode) and not path.is_dir():
+            raise InputError(f"cannot read {kind} file {str(path)!r}: not a regular file")
+        if status.st_size > MAX_INPUT_BYTES:
+            raise InputError(
+                f"cannot read {kind} file {str(path)!r}: {status.st_size:.3g} bytes, more than "
+                f"the {MAX_INPUT_BYTES:.0e} an input file may have"
+            )
         return path.read_text(encoding="utf-8")
     except OSError as error:
         reason = error.strerror or type(error).__name__

@@ -12,8 +12,6 @@ is an error naming the file, the line and the column.
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import os
 
@@ -21,7 +19,7 @@ import numpy as np
 
 from emdamper.errors import InputError
 from emdamper.identification.frequency_fit import FrequencyData
-from emdamper.io.files import read_text
+from emdamper.io.files import csv_rows, read_text
 from emdamper.io.responses import response_to_csv
 
 __all__ = ["frequency_data_from_csv", "frequency_data_to_csv", "read_frequency_data"]
@@ -59,7 +57,7 @@ def frequency_data_from_csv(
         line and the column.
 
     """
-    rows = [(n, cells) for n, cells in enumerate(csv.reader(io.StringIO(text)), 1)]
+    rows = csv_rows(text, source)
     rows = [(n, c) for n, c in rows if c and not c[0].lstrip().startswith("#")]
     if not rows:
         raise InputError(f"{source}: the file is empty")

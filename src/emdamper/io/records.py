@@ -24,7 +24,7 @@ import os
 import numpy as np
 
 from emdamper.errors import InputError
-from emdamper.io.files import read_text
+from emdamper.io.files import csv_rows, read_text
 from emdamper.simulation.absorber import Simulation
 from emdamper.simulation.signals import CHANNELS, Record, RecordError
 
@@ -95,7 +95,7 @@ def record_from_csv(text: str, source: str = "<string>") -> Record:
         Naming the line and the column of the first problem.
 
     """
-    rows = [(number, cells) for number, cells in enumerate(csv.reader(io.StringIO(text)), 1)]
+    rows = csv_rows(text, source)
     rows = [(n, c) for n, c in rows if c and not c[0].lstrip().startswith("#")]
     if not rows:
         raise InputError(f"{source}: the file is empty")
