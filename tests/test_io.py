@@ -359,3 +359,39 @@ def test_an_integer_too_large_for_a_float_is_one_line():
         device_from_toml(text, "d", "d.toml")
     assert "too large for a float" in str(refused.value)
     assert str(refused.value).startswith("d.toml: parameters.m_eq = ")
+
+
+MEASUREMENT_HEADERS = [
+    ("frequency_hz [kHz],real,imag", ", column frequency_hz: unit [kHz] given", "[Hz]"),
+    ("frequency_hz,magnitude [dB],phase_deg", ", column magnitude: unit [dB] given", "[N s/m]"),
+    ("frequency_hz,magnitude,phase_deg [rad]", ", column phase_deg: unit [rad] given", "[deg]"),
+]
+
+
+@pytest.mark.parametrize(("header", "given", "unit"), MEASUREMENT_HEADERS)
+def test_a_measurement_header_in_another_unit_is_refused(header, given, unit, tmp_path):
+    # Units are not converted: a header in kHz or dB would be read as Hz or N s/m.
+    path = tmp_path / "m.csv"
+    path.write_text(header + "\n1,2,3\n2,3,4\n")
+    with pytest.raises(InputError) as refused:
+        read_frequency_data(path, "H_v")
+    name = given.split("column ")[1].split(":")[0]
+    assert str(refused.value) == f"{path}, line 1{given}, {name} must be in {unit}"
+
+
+def test_a_measurement_column_given_twice_is_refused(tmp_path):
+    path = tmp_path / "m.csv"
+    path.write_text("frequency_hz,real,imag,real\n1,2,3,4\n2,3,4,5\n")
+    with pytest.raises(InputError) as refused:
+        read_frequency_data(path, "H_v")
+    assert str(refused.value) == f"{path}, line 1: column real appears twice"
+
+
+def test_a_measurement_header_in_the_right_units_reads():
+    from emdamper.io.measurements import frequency_data_from_csv
+
+    text = "frequency_hz [Hz],real [N/N],imag [N/N]\n1,0.5,0.1\n2,0.4,0.2\n"
+    data = frequency_data_from_csv(text, "H_a")
+    assert data.frequency_hz.tolist() == [1.0, 2.0]
+    with pytest.raises(InputError, match=r"real must be in \[N s/m\]"):
+        frequency_data_from_csv(text, "H_v")

@@ -33,6 +33,7 @@ __all__ = [
     "MAX_INPUT_BYTES",
     "check_new_file",
     "check_output_directory",
+    "csv_header",
     "csv_rows",
     "parse_float",
     "parse_toml",
@@ -69,6 +70,48 @@ def csv_rows(text: str, source: str) -> list[tuple[int, list[str]]]:
         return list(enumerate(csv.reader(io.StringIO(text)), 1))
     except csv.Error as error:
         raise InputError(f"{source}: not valid CSV: {error}") from None
+
+
+def csv_header(cells: list[str], units: Mapping[str, str], source: str) -> dict[str, int]:
+    """The columns of a CSV header ``name [unit]``, each unit checked.
+
+    Parameters
+    ----------
+    cells : list of str
+        The header's cells.
+    units : mapping of str to str
+        The unit each known column must be in (its bracket may be left out).
+    source : str
+        Where the file came from, to start messages.
+
+    Returns
+    -------
+    dict of str to int
+        Name -> column index, for every column (known or not).
+
+    Raises
+    ------
+    InputError
+        For a known column in another unit (``frequency_hz [kHz]``: units are
+        not converted, so a wrong one would be read as if right), or a name
+        that appears twice.
+
+    """
+    columns: dict[str, int] = {}
+    for index, cell in enumerate(cells):
+        name, bracket, rest = cell.strip().partition("[")
+        name = name.strip()
+        if name in units and bracket:
+            unit = rest.rstrip().removesuffix("]").strip()
+            if unit != units[name]:
+                raise InputError(
+                    f"{source}, line 1, column {name}: unit [{unit}] given, "
+                    f"{name} must be in [{units[name]}]"
+                )
+        if name in columns:
+            raise InputError(f"{source}, line 1: column {name} appears twice")
+        columns[name] = index
+    return columns
 
 
 def parse_float(text: str) -> float:

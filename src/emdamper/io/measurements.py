@@ -3,9 +3,12 @@
 A header row, then one row per frequency: ``frequency_hz`` [Hz] and either
 ``real``, ``imag`` or ``magnitude``, ``phase_deg``; optionally ``sigma``
 (the standard deviation of the complex error, in the response's unit) or
-``weight`` (its inverse). Other columns are ignored; lines starting with
-``#`` are comments. The response is ``H_v`` itself (not ``-H_v``), ``c_t``
-or ``H_a``, as the caller says. Every problem (a missing column, a blank or
+``weight`` (its inverse). A column may carry its unit in brackets
+(``frequency_hz [Hz]``, ``real [N s/m]``): it must then be the one named
+here, since units are not converted, and a name may appear only once.
+Other columns are ignored; lines starting with ``#`` are comments. The
+response is ``H_v`` itself (not ``-H_v``), ``c_t`` or ``H_a``, as the caller
+says. Every problem (a missing column, a blank or
 non-numeric cell, a frequency that is not positive, a duplicate frequency)
 is an error naming the file, the line and the column.
 """
@@ -18,8 +21,9 @@ import os
 import numpy as np
 
 from emdamper.errors import InputError
+from emdamper.frequency import UNITS
 from emdamper.identification.frequency_fit import FrequencyData
-from emdamper.io.files import csv_rows, read_text
+from emdamper.io.files import csv_header, csv_rows, read_text
 from emdamper.io.responses import response_to_csv
 
 __all__ = ["frequency_data_from_csv", "frequency_data_to_csv", "read_frequency_data"]
@@ -61,7 +65,19 @@ def frequency_data_from_csv(
     rows = [(n, c) for n, c in rows if c and not c[0].lstrip().startswith("#")]
     if not rows:
         raise InputError(f"{source}: the file is empty")
-    header = {cell.strip().split("[")[0].strip(): i for i, cell in enumerate(rows[0][1])}
+    unit = UNITS[quantity] if quantity in UNITS else "-"
+    header = csv_header(
+        rows[0][1],
+        {
+            "frequency_hz": "Hz",
+            "real": unit,
+            "imag": unit,
+            "magnitude": unit,
+            "sigma": unit,
+            "phase_deg": "deg",
+        },
+        source,
+    )
     if "frequency_hz" not in header:
         raise InputError(f"{source}, line 1: missing column frequency_hz")
     if {"real", "imag"} <= set(header):

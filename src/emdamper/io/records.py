@@ -24,7 +24,7 @@ import os
 import numpy as np
 
 from emdamper.errors import InputError
-from emdamper.io.files import csv_rows, read_text
+from emdamper.io.files import csv_header, csv_rows, read_text
 from emdamper.simulation.absorber import Simulation
 from emdamper.simulation.signals import CHANNELS, Record, RecordError
 
@@ -50,20 +50,7 @@ SIGNAL_UNITS = {
 
 
 def _header(cells: list[str], source: str) -> dict[str, int]:
-    columns: dict[str, int] = {}
-    for index, cell in enumerate(cells):
-        name, _, rest = cell.strip().partition("[")
-        name = name.strip()
-        if name in _INPUT_UNITS and rest:
-            unit = rest.rstrip().rstrip("]").strip()
-            if unit != _INPUT_UNITS[name]:
-                raise InputError(
-                    f"{source}, line 1, column {name}: unit [{unit}] given, "
-                    f"{name} must be in [{_INPUT_UNITS[name]}]"
-                )
-        if name in columns:
-            raise InputError(f"{source}, line 1: column {name} appears twice")
-        columns[name] = index
+    columns = csv_header(cells, _INPUT_UNITS, source)
     if "time" not in columns:
         raise InputError(f"{source}, line 1: missing column time [s]")
     motion = [c for c in ("velocity", "displacement") if c in columns]
