@@ -155,3 +155,38 @@ def test_a_seed_must_be_an_integer_of_zero_or_more(value, capsys, tmp_path, monk
         f"emdamper synth: argument --seed: {value!r} is not an integer >= 0\n"
     )
     assert list(tmp_path.iterdir()) == []
+
+
+def _failing_command(monkeypatch, error):
+    import emdamper.cli.core as core
+
+    def handler(args):
+        raise error
+
+    monkeypatch.setattr(core, "_features", handler)
+
+
+def test_a_bug_prints_its_traceback_and_asks_for_a_report(monkeypatch, capsys):
+    _failing_command(monkeypatch, RuntimeError("boom"))
+    assert main(["features", "rot"]) == 3
+    err = capsys.readouterr().err
+    assert "Traceback" in err and "RuntimeError: boom" in err
+    assert err.splitlines()[-1] == (
+        "emdamper: internal error: this is a bug in emdamper, not a problem with your input; "
+        "please report it with the command line and the files it read"
+    )
+
+
+@pytest.mark.parametrize(
+    ("error", "line"),
+    [
+        (OSError(28, "No space left on device", "/tmp/x"), "No space left on device (/tmp/x)"),
+        (MemoryError(), "out of memory: ask for fewer devices, frequencies or samples"),
+        (KeyboardInterrupt(), "interrupted"),
+    ],
+)
+def test_the_environment_failing_is_one_line(error, line, monkeypatch, capsys):
+    _failing_command(monkeypatch, error)
+    code = main(["features", "rot"])
+    assert code == (130 if isinstance(error, KeyboardInterrupt) else 2)
+    assert capsys.readouterr().err == f"emdamper: {line}\n"

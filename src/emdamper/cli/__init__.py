@@ -16,6 +16,7 @@ import importlib
 import signal
 import sys
 import threading
+import traceback
 from collections.abc import Sequence
 
 from emdamper._version import __version__
@@ -95,7 +96,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        The exit code: 0 on success, 2 on bad input (one line on stderr).
+        The exit code: 0 on success; 2 for bad input or an environment that
+        refuses the work (a file system, memory), with one line on stderr;
+        130 when interrupted; 3 for an internal error, a bug, which alone
+        prints a traceback and asks for a report.
 
     """
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -114,3 +118,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except BrokenPipeError:
         return 0
+    except OSError as error:
+        # The environment, not emdamper: one line, as for bad input.
+        where = f" ({error.filename})" if error.filename else ""
+        sys.stderr.write(f"emdamper: {error.strerror or error}{where}\n")
+        return 2
+    except MemoryError:
+        sys.stderr.write(
+            "emdamper: out of memory: ask for fewer devices, frequencies or samples\n"
+        )
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write("emdamper: interrupted\n")
+        return 130
+    except Exception:
+        traceback.print_exc()
+        sys.stderr.write(
+            "emdamper: internal error: this is a bug in emdamper, not a problem with your "
+            "input; please report it with the command line and the files it read\n"
+        )
+        return 3
