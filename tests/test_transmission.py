@@ -87,3 +87,17 @@ def test_rotary_reduction_adds_linear_mass_and_damping():
         0.5 * (design.parameters().m_eq - 0.7) * (tau * omega) ** 2,
         **ALGEBRAIC,
     )
+
+
+@pytest.mark.parametrize("tau", [1e-200, 1e-160])
+def test_a_transmission_whose_square_underflows_or_overflows_the_reduction_is_refused(tau):
+    # tau^2 = 0 divided by zero; 1e-3 / 1e-320 is inf: both gave tracebacks.
+    with pytest.raises(InputError) as refused:
+        RotaryDesign(J_out=1e-3, Gamma_out=1e-4, tau=tau, c_1=math.inf, c_m=50.0, k_m=2e5)
+    assert str(refused.value) == (
+        f"tau = {tau!r} m/rad is not allowed: J_out / tau^2 and Gamma_out / tau^2 overflow a "
+        "float (tau^2 underflows); tau must be far larger"
+    )
+    # A small but honest ratio still reduces exactly.
+    design = RotaryDesign(J_out=1e-3, Gamma_out=1e-4, tau=1e-6, c_1=math.inf, c_m=50.0, k_m=2e5)
+    assert design.parameters().m_eq == 1e-3 / 1e-12

@@ -289,6 +289,14 @@ class RotaryDesign:
                 self, name, float(validate_non_negative(name, getattr(self, name), unit))
             )
         object.__setattr__(self, "tau", float(validate_positive("tau", self.tau, "m/rad")))
+        # The reduction divides by tau^2: it must neither underflow to 0 nor
+        # carry an inertia or friction beyond a float.
+        reflected = max(self.J_out, self.Gamma_out)
+        if self.tau**2 == 0.0 or not math.isfinite(reflected / self.tau**2):
+            raise InputError(
+                f"tau = {self.tau!r} m/rad is not allowed: J_out / tau^2 and Gamma_out / tau^2 "
+                "overflow a float (tau^2 underflows); tau must be far larger"
+            )
         # c_1, c_m, k_m are checked by Parameters, with the same messages.
         self.parameters()
 
