@@ -395,3 +395,13 @@ def test_a_measurement_header_in_the_right_units_reads():
     assert data.frequency_hz.tolist() == [1.0, 2.0]
     with pytest.raises(InputError, match=r"real must be in \[N s/m\]"):
         frequency_data_from_csv(text, "H_v")
+
+
+def test_a_long_run_of_letters_is_refused_at_once():
+    # Found by fuzzing: nested repeats in the value pattern backtracked
+    # exponentially on a failing match (30 letters took minutes).
+    from emdamper.io.units import Unit, to_si
+
+    for text in ("1 " + "k" * 30 + "!", "1 " + "ab " * 30 + "#", "1 kg^9^9"):
+        with pytest.raises(InputError, match="is not one number and a unit"):
+            to_si("k_m", text, Unit("N/m", "N/m"))

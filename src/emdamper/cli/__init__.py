@@ -124,9 +124,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.write(f"emdamper: {error.strerror or error}{where}\n")
         return 2
     except MemoryError:
-        sys.stderr.write(
-            "emdamper: out of memory: ask for fewer devices, frequencies or samples\n"
-        )
+        sys.stderr.write("emdamper: out of memory: ask for fewer devices, frequencies or samples\n")
         return 2
     except KeyboardInterrupt:
         sys.stderr.write("emdamper: interrupted\n")

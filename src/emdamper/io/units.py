@@ -33,11 +33,14 @@ _ANGLE_UNITS = frozenset({"rev", "revolution", "turn", "radian", "degree", "cycl
 # never finish). The unit is names, products, quotients, parentheses and
 # small integer powers.
 _VALUE = re.compile(
-    r"\s*(?P<number>[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?))"
-    r"(?P<unit>(?:\s*(?:[A-Za-z_\u00b5\u03bc\u03a9\u00b0][A-Za-z_0-9\u00b5\u03bc\u03a9\u00b0]*"
-    r"|[*/()]|(?:\^|\*\*)-?\d{1,2}))*)\s*",
+    r"\s*+(?P<number>[+-]?(?:(?:\d++\.?\d*+|\.\d++)(?:[eE][+-]?\d++)?|inf(?:inity)?))"
+    # Possessive: each token is taken whole, never split again on a failed
+    # match (nested repeats would otherwise backtrack exponentially).
+    r"(?P<unit>(?:\s*+(?:[A-Za-z_\u00b5\u03bc\u03a9\u00b0][A-Za-z_0-9\u00b5\u03bc\u03a9\u00b0]*+"
+    r"|[*/()]|(?:\^|\*\*)-?\d{1,2}+))*+)\s*+",
     re.IGNORECASE,
 )
+_POWER_OF_POWER = re.compile(r"(?:\^|\*\*)-?\d++\s*+(?:\^|\*\*)")
 
 
 @dataclass(frozen=True)
@@ -113,7 +116,10 @@ def to_si(key: str, value: Any, unit: Unit) -> float:
                 f"{key} = {value!r} is not allowed: it is too large for a float (at most 1.8e308)"
             ) from None
     match = _VALUE.fullmatch(value)
-    if match is None or match["unit"].strip().startswith(("*", "/", "^")):
+    unit_text = "" if match is None else match["unit"].strip()
+    # A unit neither starts with an operator nor raises a power to a power
+    # ("kg^9^9" would make pint compute 9^9 first).
+    if match is None or unit_text.startswith(("*", "/", "^")) or _POWER_OF_POWER.search(unit_text):
         raise InputError(
             f"{key} = {value!r} is not one number and a unit: write it as "
             f'"1.5 {unit.text}" (a decimal point, no arithmetic)'
