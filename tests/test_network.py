@@ -204,3 +204,17 @@ def test_bad_arguments(call, message):
     with pytest.raises(InputError) as raised:
         call()
     assert str(raised.value) == message
+
+
+def test_a_gain_beyond_what_the_numerics_honour_is_refused():
+    # c_a = 1e200 squared overflowed and the features reported no active band.
+    from emdamper.network import MAX_GAIN, check_gain
+
+    assert check_gain(MAX_GAIN) == MAX_GAIN
+    for gain in (1e200, [10.0, 2e12]):
+        with pytest.raises(InputError) as refused:
+            check_gain(gain)
+        largest = float(max(np.atleast_1d(gain)))
+        assert str(refused.value) == (
+            f"c_a = {largest!r} N s/m is not allowed: c_a must be at most 1e+12 N s/m"
+        )

@@ -42,6 +42,7 @@ from emdamper.rational import Rational
 
 __all__ = [
     "CLOSURES",
+    "MAX_GAIN",
     "QUANTITIES",
     "Closure",
     "Quantity",
@@ -88,8 +89,14 @@ def check_closure(closure: str) -> Closure:
     return closure  # type: ignore[return-value]
 
 
+#: The largest damping-law gain [N s/m]: far beyond any damper (they stay
+#: below 1e7), and far within what the features' polynomials can square
+#: without overflow (they fail near 1e150).
+MAX_GAIN = 1e12
+
+
 def check_gain(c_a: ArrayLike) -> float | Array:
-    """Validate the damping-law gain ``c_a`` (finite, >= 0).
+    """Validate the damping-law gain ``c_a`` (finite, from 0 to :data:`MAX_GAIN`).
 
     Parameters
     ----------
@@ -104,10 +111,16 @@ def check_gain(c_a: ArrayLike) -> float | Array:
     Raises
     ------
     InputError
-        For a negative, infinite or non-numeric gain.
+        For a negative, infinite, too large or non-numeric gain.
 
     """
-    return validate_non_negative("c_a", c_a, "N s/m")
+    gain = validate_non_negative("c_a", c_a, "N s/m")
+    if np.any(np.asarray(gain) > MAX_GAIN):
+        largest = float(np.max(gain))
+        raise InputError(
+            f"c_a = {largest!r} N s/m is not allowed: c_a must be at most {MAX_GAIN:.0e} N s/m"
+        )
+    return gain
 
 
 def _stack(*columns: ArrayLike) -> Array:
