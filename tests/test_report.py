@@ -151,3 +151,14 @@ def test_every_device_gets_its_c_t_figure_and_its_place_on_the_page():
     for stem in stems:
         assert f'href="{stem}.svg"' in page
     assert "parameters_EHA2.toml" in rendered.files
+
+
+def test_the_page_keeps_its_content_within_a_narrow_window(report_dir):
+    # Checked by eye in Chromium at 1400 px (nothing runs off the page); these
+    # rules are what keeps it so: a bounded text column, figures that shrink,
+    # parameter files that wrap.
+    page = (report_dir / "index.html").read_text()
+    style = page.split("<style>")[1].split("</style>")[0]
+    assert "max-width:60em" in style
+    assert "img{max-width:100%}" in style
+    assert "pre{white-space:pre-wrap}" in style
