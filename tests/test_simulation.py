@@ -472,3 +472,54 @@ def test_a_record_too_long_for_memory_is_refused_up_front(monkeypatch):
     assert signals.times(1.0, 0.1).size == 11
     with pytest.raises(InputError, match="makes 12 samples"):
         signals.times(1.1, 0.1)
+
+
+@pytest.mark.parametrize("closure", ["free-end", "machine"])
+def test_the_nonlinear_engine_with_limits_that_never_bind_converges_to_the_linear_one(
+    closure, monkeypatch
+):
+    # Independent route: the linear engine, where the law is folded into the
+    # plant exactly. The nonlinear engine applies the law sample by sample:
+    # fed the free end's speed (an input, held exactly) it is exact; fed the
+    # machine's own speed (a state) its force is interpolated over each step,
+    # an error of second order in dt. With a force limit no force reaches,
+    # the two engines must agree so. A family of three devices (not two: the
+    # state count) and short time blocks, so that the state must carry
+    # across blocks.
+    from emdamper.simulation import Limits, engine, simulate
+
+    original = engine.segments
+    monkeypatch.setattr(engine, "segments", lambda b, s: original(b, s, size=700))
+    family = Parameters(
+        m_eq=np.array([5.6, 20.0, 60.0]),
+        c_eq=250.0,
+        c_1=np.array([np.inf, 2e4, 8e3]),
+        c_m=50.0,
+        k_m=2e5,
+    )
+
+    def gap(dt):
+        t = np.arange(0.0, 2.0, dt)
+        x = 0.01 * np.sin(2 * np.pi * 3.0 * t) + 0.004 * np.sin(2 * np.pi * 17.0 * t)
+        linear = simulate(family, t, displacement=x, c_a=800.0, closure=closure)
+        limited = simulate(
+            family, t, displacement=x, c_a=800.0, closure=closure, limits=Limits(force=1e9)
+        )
+        scale = np.max(np.abs(linear.signals["F"]))
+        worst = max(
+            np.max(np.abs(limited.signals[n] - linear.signals[n]))
+            / np.max(np.abs(linear.signals[n]))
+            for n in ("F", "delta", "v_eq")
+        )
+        return worst, scale, t, x, linear
+
+    coarse, scale, t, x, linear = gap(1e-3)
+    if closure == "free-end":
+        assert coarse < 1e-12
+    else:
+        fine = gap(5e-4)[0]
+        assert coarse < 5e-3
+        assert 0.2 < fine / coarse < 0.3  # second order in dt
+    # The law matters: without it (c_a = 0) the force is another.
+    bare = simulate(family, t, displacement=x, closure=closure, limits=Limits(force=1e9))
+    assert np.max(np.abs(bare.signals["F"] - linear.signals["F"])) > 0.1 * scale
