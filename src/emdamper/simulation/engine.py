@@ -300,7 +300,8 @@ def run_nonlinear(
     batch, samples, q = len(device), U.shape[1], U.shape[2]
     n = plant.n_states
     rows = Phi.shape[0]
-    machines = np.atleast_1d(np.asarray(v_eq, dtype=np.int64))
+    # The kernel's index type (numpy's default integer on 64-bit Linux too).
+    machines = np.atleast_1d(np.asarray(v_eq, dtype=np.int64))  # pragma: no mutate
     m = machines.size
     state = np.zeros((rows, m, n))
     inputs_row = np.zeros((rows, m, q))
