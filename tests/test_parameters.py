@@ -1,9 +1,11 @@
 import math
+import re
 
 import numpy as np
 import pytest
 
 from emdamper import InputError, Parameters
+from emdamper.parameters import FIELDS
 
 GOOD = {"m_eq": 5.6, "c_eq": 250.0, "c_1": math.inf, "c_m": 50.0, "k_m": 2e5}
 UNITS = {"m_eq": "kg", "c_eq": "N s/m", "c_1": "N s/m", "c_m": "N s/m", "k_m": "N/m"}
@@ -127,3 +129,32 @@ def test_families_index_and_compare_alike():
     assert cars[0] == QuarterCar(m_s=300.0, m_u=40.0, k_s=2e4, k_t=2e5, name="two")
     assert cars[0] != QuarterCar(m_s=300.0, m_u=40.0, k_s=2e4, k_t=2e5, name="other")
     assert p.shape == cars.shape == (2,)
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "allowed"),
+    [
+        ("m_eq", 1e100, "between 1e-30 and 1e+30 kg"),
+        ("k_m", 1e-31, "between 1e-30 and 1e+30 N/m"),
+        ("c_eq", 1e31, "0 or between 1e-30 and 1e+30 N s/m"),
+        ("c_1", 1e-40, "inf or between 1e-30 and 1e+30 N s/m"),
+        ("c_m", 2e30, "0 or between 1e-30 and 1e+30 N s/m"),
+    ],
+)
+def test_a_size_the_numerics_cannot_honour_is_refused(field, value, allowed):
+    # At 1e100 the responses' products overflow into wrong features.
+    import math
+
+    base = {"m_eq": 5.6, "c_eq": 250.0, "c_1": math.inf, "c_m": 50.0, "k_m": 2e5}
+    unit = FIELDS[field][0]
+    with pytest.raises(InputError) as refused:
+        Parameters(**{**base, field: value})
+    assert str(refused.value) == (
+        f"{field} = {value!r} {unit} is not allowed: {field} must be {allowed} "
+        "(beyond, the responses' products overflow)"
+    )
+    # A family is checked element by element; the edges themselves are allowed.
+    with pytest.raises(InputError, match=re.escape(f"{field} = {value!r}")):
+        Parameters(**{**base, field: [1.0, value]})
+    for edge in (1e-30, 1e30):
+        assert Parameters(**{**base, field: edge})

@@ -28,6 +28,8 @@ from emdamper.errors import InputError
 
 __all__ = [
     "FIELDS",
+    "LARGEST",
+    "SMALLEST",
     "Family",
     "Parameters",
     "Value",
@@ -54,6 +56,15 @@ FIELDS: dict[str, tuple[str, str, float, bool, bool]] = {
     "c_m": ("N s/m", "finite and >= 0", 0.0, True, False),
     "k_m": ("N/m", "finite and > 0", 0.0, False, False),
 }
+
+#: The range of a lumped parameter's size (besides 0 and inf where they are
+#: allowed) that the numerics honour: the responses and features multiply
+#: up to four of them, and near 1e100 those products overflow (a gain of
+#: 1e200 then reported no active band). Every combination of values within
+#: 1e-15 to 1e15 gives finite, warning-free features; the wider range kept
+#: here leaves room for limit studies (a stiffness of 1e23 N/m as a rigid
+#: transmission), where a few combinations at its corners may warn.
+SMALLEST, LARGEST = 1e-30, 1e30
 
 
 def validate_value(
@@ -278,6 +289,17 @@ class Parameters(Family):
             checked = validate_value(
                 name, getattr(self, name), unit, allowed, lower, inclusive, allow_inf
             )
+            size = np.abs(np.asarray(checked))
+            outside = (size != 0) & np.isfinite(size) & ((size < SMALLEST) | (size > LARGEST))
+            if np.any(outside):
+                value = float(np.asarray(checked)[outside].flat[0])
+                extremes = "0 or " if inclusive else ""
+                extremes += "inf or " if allow_inf else ""
+                raise InputError(
+                    f"{name} = {value!r} {unit} is not allowed: {name} must be {extremes}"
+                    f"between {SMALLEST:g} and {LARGEST:g} {unit} (beyond, the responses' "
+                    "products overflow)"
+                )
             object.__setattr__(self, name, checked)
         self._check_family()
 

@@ -45,7 +45,7 @@ from numpy.typing import NDArray
 
 from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
-from emdamper.parameters import FIELDS, Parameters, validate_value
+from emdamper.parameters import FIELDS, LARGEST, SMALLEST, Parameters, validate_value
 
 __all__ = [
     "INDEPENDENT_ERRORS",
@@ -261,7 +261,9 @@ def log_bounds(
     if "c_1" in free and "c_1" not in bounds:
         scale = max(guess["c_eq"], math.sqrt(guess["k_m"] * guess["m_eq"]))
         high[free.index("c_1")] = math.log(1e9 * scale)
-    return low, high
+    # Never beyond the sizes a device may have (Parameters refuses them).
+    floor, ceiling = math.log(SMALLEST), math.log(LARGEST)
+    return np.clip(low, floor, ceiling), np.clip(high, floor, ceiling)
 
 
 def report(
