@@ -405,3 +405,13 @@ def test_a_long_run_of_letters_is_refused_at_once():
     for text in ("1 " + "k" * 30 + "!", "1 " + "ab " * 30 + "#", "1 kg^9^9"):
         with pytest.raises(InputError, match="is not one number and a unit"):
             to_si("k_m", text, Unit("N/m", "N/m"))
+
+
+def test_a_unit_pint_cannot_convert_is_one_line():
+    # Found by fuzzing: pint asserts (an AssertionError) converting "Np/m".
+    from emdamper.io.units import Unit, to_si
+
+    with pytest.raises(InputError) as refused:
+        to_si("k_m", "infNp/m", Unit("N/m", "N/m"))
+    assert str(refused.value).startswith("k_m = 'infNp/m' cannot be converted to N/m")
+    assert "\n" not in str(refused.value)

@@ -146,6 +146,12 @@ def to_si(key: str, value: Any, unit: Unit) -> float:
         magnitude = float(quantity.to(target).magnitude)
     except pint.errors.DimensionalityError:
         raise InputError(f"{key} = {value!r} has the wrong unit: {key} is in {unit.text}") from None
+    except Exception as error:  # pint fails in other ways on odd units (found by fuzzing)
+        detail = f" ({type(error).__name__}: {error})" if str(error) else ""
+        raise InputError(
+            f"{key} = {value!r} cannot be converted to {unit.text}{detail}; "
+            f'write a number and a unit, such as "1 {unit.text}"'
+        ) from None
     if math.isnan(magnitude):
         raise InputError(f"{key} = {value!r} is not allowed: {key} must not be NaN")
     return magnitude
