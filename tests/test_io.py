@@ -415,3 +415,22 @@ def test_a_unit_pint_cannot_convert_is_one_line():
         to_si("k_m", "infNp/m", Unit("N/m", "N/m"))
     assert str(refused.value).startswith("k_m = 'infNp/m' cannot be converted to N/m")
     assert "\n" not in str(refused.value)
+
+
+def test_a_header_cell_with_a_line_break_gives_a_one_line_message():
+    # Found by fuzzing: a quoted header cell may hold a newline.
+    from emdamper.io.records import record_from_csv
+
+    with pytest.raises(InputError) as refused:
+        record_from_csv('time,"velocity [m/s]\n5]"\n0,1\n1,2\n', "f.csv")
+    assert str(refused.value) == (
+        "f.csv, line 1, column velocity: unit 'm/s]\\n5' given, velocity must be in [m/s]"
+    )
+
+
+def test_every_input_error_is_one_line_even_with_a_line_break_in_the_user_s_text():
+    # A quoted TOML key may hold a newline; the message must stay one line.
+    with pytest.raises(InputError) as refused:
+        device_from_toml('"a\\nb" = 1\n', "x", "x.toml")
+    assert "\n" not in str(refused.value)
+    assert "a\\nb" in str(refused.value)

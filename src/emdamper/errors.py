@@ -12,4 +12,20 @@ __all__ = ["InputError"]
 
 
 class InputError(ValueError):
-    """Bad input: the message names the parameter, its value, unit and range."""
+    r"""Bad input: the message names the parameter, its value, unit and range.
+
+    The message is always one line: a line break that comes with the user's
+    own text (a quoted CSV cell, a TOML key) is written as ``\n``.
+
+    Parameters
+    ----------
+    *args : object
+        The message (and anything else ``ValueError`` takes).
+
+    """
+
+    def __init__(self, *args: object) -> None:
+        if args and isinstance(args[0], str):
+            one_line = args[0].replace("\r", "\\r").replace("\n", "\\n")
+            args = (one_line, *args[1:])
+        super().__init__(*args)

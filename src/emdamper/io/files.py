@@ -104,8 +104,10 @@ def csv_header(cells: list[str], units: Mapping[str, str], source: str) -> dict[
         if name in units and bracket:
             unit = rest.rstrip().removesuffix("]").strip()
             if unit != units[name]:
+                # A quoted cell may hold a line break: the message stays one line.
+                shown = f"[{unit}]" if unit.isprintable() else repr(unit)
                 raise InputError(
-                    f"{source}, line 1, column {name}: unit [{unit}] given, "
+                    f"{source}, line 1, column {name}: unit {shown} given, "
                     f"{name} must be in [{units[name]}]"
                 )
         if name in columns:
