@@ -434,15 +434,17 @@ def test_a_killed_report_leaves_nothing_behind(tmp_path):
     import signal
     import subprocess
     import sys
-    import time
 
     process = subprocess.Popen(
-        [sys.executable, "-m", "emdamper", "report", "--output", "r", "-q"],
+        [sys.executable, "-m", "emdamper", "report", "--output", "r"],
         cwd=tmp_path,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
     )
-    time.sleep(2.0)  # well into the rendering
+    # Killed as soon as it reports its first figure: three are still to render.
+    assert process.stderr is not None
+    first = process.stderr.readline()
+    assert first.startswith(b"report: rendering figure 1/")
     process.send_signal(signal.SIGTERM)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 128 + signal.SIGTERM
