@@ -26,6 +26,21 @@ def textbook_body_transmissibility(q, c, f):
     return q.k_t * (c * s + q.k_s) / (body * wheel - (c * s + q.k_s) ** 2)
 
 
+def dense(model, road="C", speed=20.0):
+    """ride_metrics of one design by SciPy's dense Lyapunov solver, not the compiled route.
+
+    The compiled route is made to decline (as it does for a marginal loop),
+    which hands the design to the balanced Bartels-Stewart solver with the
+    weighting filters' states appended: an independent route.
+    """
+    from unittest import mock
+
+    from emdamper.vehicle import metrics
+
+    with mock.patch.object(metrics, "_lyapunov_batch", lambda *_: ({}, {}, np.False_)):
+        return ride_metrics(model, road, speed)
+
+
 def assert_design_matches(batch, index, single, rtol):
     """Every metric of design ``index`` of a batch equals the single design's."""
     assert batch.stable.dtype == np.bool_
@@ -237,8 +252,52 @@ def test_a_batch_of_designs_matches_single_designs(law):
     batch = ride_metrics(build_ride(CAR, family, law), "C", 20.0)
     assert batch.body_acceleration_rms.shape == (count,)
     for i in range(count):
-        single = ride_metrics(build_ride(CAR, family[i], law), "C", 20.0)
+        single = dense(build_ride(CAR, family[i], law))
         assert_design_matches(batch, i, single, rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("element", "mode"),
+    [
+        (None, "ideal"),
+        ("ideal", "ideal"),
+        (EHA.parameters, "ideal"),
+        (ROT.parameters, "ideal"),
+        (ROT.parameters, "current"),
+        (ROT.parameters, "shunt"),
+    ],
+)
+def test_one_quarter_car_by_the_compiled_route_matches_the_dense_solver(element, mode):
+    # One design takes the compiled route of a batch and forms every output
+    # and power from one stacked product; the dense solver appends the
+    # weighting filters' states and forms each term by itself. Every metric,
+    # the machine's copper and load included, with a damped tyre.
+    from emdamper.machine import Machine
+
+    car = QuarterCar(m_s=300.0, m_u=45.0, k_s=18e3, k_t=200e3, c_s=400.0, c_tyre=100.0)
+    machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=3.0)
+    law = None if element is None or mode == "shunt" else Law("hybrid", 1800.0, alpha=0.4)
+    model = build_ride(
+        car,
+        element,
+        law,
+        machine if mode != "ideal" else None,
+        mode,
+        0.4 if mode == "shunt" else None,
+    )
+    compiled, reference = ride_metrics(model, "C", 20.0), dense(model)
+    assert compiled.stable is True
+    assert compiled.comfort == reference.comfort
+    for field in dataclasses.fields(compiled):
+        value = getattr(compiled, field.name)
+        if isinstance(value, float):
+            assert_allclose(value, getattr(reference, field.name), rtol=1e-9, err_msg=field.name)
+    assert compiled.other_rms.keys() == reference.other_rms.keys()
+    for name, value in compiled.other_rms.items():
+        assert_allclose(value, reference.other_rms[name], rtol=1e-9, err_msg=name)
+    if mode != "ideal":
+        assert compiled.mean_power_copper > 0.0
+        assert compiled.mean_power_load > 0.0
 
 
 def test_limited_machine_in_the_vehicle():
@@ -322,7 +381,7 @@ def test_a_batch_with_a_machine_stiff_devices_and_tyre_damping_matches_single_de
     assert batch.body_acceleration_rms.shape == shape
     assert np.all(np.isinf(batch.dynamic_tyre_load_rms))  # the damped tyre passes white road speed
     for index in np.ndindex(shape):
-        single = ride_metrics(build_ride(car, family[index], law, machine, mode, R_ext), "C", 20.0)
+        single = dense(build_ride(car, family[index], law, machine, mode, R_ext))
         assert_design_matches(batch, index, single, rtol=1e-6)
 
 
@@ -377,7 +436,7 @@ def test_a_vehicle_family_broadcasts_against_a_device_family():
     batch = ride_metrics(build_ride(vehicles, devices, law), "C", 20.0)
     assert batch.weighted_body_acceleration_rms.shape == (3, 4)
     for index in np.ndindex(3, 4):
-        single = ride_metrics(build_ride(vehicles[index], devices[index[0], 0], law), "C", 20.0)
+        single = dense(build_ride(vehicles[index], devices[index[0], 0], law))
         assert_design_matches(batch, index, single, rtol=1e-9)
     # The passive vehicles alone, a family without a device.
     passive = ride_metrics(build_ride(vehicles, None), "C", 20.0)

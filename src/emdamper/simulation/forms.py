@@ -206,6 +206,8 @@ def bilinear(a: Array, P: Array, b: Array) -> Value:
         One value per design, in the unit of ``a P b``.
 
     """
+    if P.ndim == 2 and a.ndim == 1 and b.ndim == 1:
+        return float(a @ (P @ b))  # one design: a tenth of einsum's overhead
     if P.ndim < 3:
         value: Value = np.einsum("...i,...ij,...j->...", a, P, b)
         return value

@@ -62,6 +62,8 @@ def comfort_band(weighted_rms: ArrayLike) -> str | NDArray[np.object_]:
         has no stationary value); for an array, an object array of them.
 
     """
+    if isinstance(weighted_rms, float | int):  # one design: no arrays
+        return " / ".join(label for low, high, label in COMFORT_BANDS if low <= weighted_rms < high)
     values = np.asarray(weighted_rms, dtype=float)  # pragma: no mutate (ints compare alike)
     # One bit per band the value falls in; each distinct set is labelled once.
     code = np.zeros(values.shape, dtype=np.int64)

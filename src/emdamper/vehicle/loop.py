@@ -287,6 +287,51 @@ class RideModel:
         return {name: form.matrix() for name, form in self.forms.items()}
 
     @functools.cached_property
+    def power_forms(self) -> dict[str, QuadraticForm]:
+        """Every power with a stationary mean: :attr:`forms`, the machines' take, where it goes.
+
+        Returns
+        -------
+        dict of str to QuadraticForm
+            :attr:`forms`, then ``harvest`` (:attr:`harvest_form`, when there
+            is one) and :attr:`electrical_forms` (``copper``, ``load``).
+
+        """
+        forms = dict(self.forms)
+        if self.harvest_form is not None:
+            forms["harvest"] = self.harvest_form
+        return {**forms, **self.electrical_forms}
+
+    @functools.cached_property
+    def quadratic_metrics(self) -> tuple[tuple[str, ...], Array, tuple[bool, ...]]:
+        """Every output's square and every power form, stacked, for one design's metrics.
+
+        With ``P`` the state covariance, metric ``i`` is ``sum(Q[i] * P)``: an
+        output's variance (the outputs first, in the order of
+        :attr:`outputs`) or a power's mean (:attr:`forms`, then the
+        machines' ``harvest`` and :attr:`electrical_forms`). One product then
+        gives them all.
+
+        Returns
+        -------
+        names : tuple of str
+            The metrics, in the order of the stack.
+        Q : numpy.ndarray
+            Shape ``(..., len(names), n, n)``, symmetric.
+        feedthrough : tuple of bool
+            Per output, whether the road speed reaches it directly (``D != 0``
+            for some design): white noise then gives it an infinite RMS.
+
+        """
+        squares = [C[..., :, None] * C[..., None, :] for C, _ in self.outputs.values()]
+        forms = self.power_forms
+        matrices = [*squares, *(form.matrix() for form in forms.values())]
+        shape = np.broadcast_shapes(*(m.shape for m in matrices))
+        Q = np.stack([np.broadcast_to(m, shape) for m in matrices], axis=-3)
+        feedthrough = tuple(bool(np.any(D != 0)) for _, D in self.outputs.values())
+        return (*self.outputs, *forms), Q, feedthrough
+
+    @functools.cached_property
     def harvest(self) -> Array | None:
         """Matrix of the power the machine(s) take from the mechanics, if any."""
         return None if self.harvest_form is None else self.harvest_form.matrix()

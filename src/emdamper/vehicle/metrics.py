@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.parameters import Value, validate_positive
-from emdamper.simulation.forms import QuadraticForm, bilinear
+from emdamper.simulation.forms import bilinear
 from emdamper.vehicle.comfort import comfort_band, weighting
 from emdamper.vehicle.loop import RideModel, output_response, state_response
 from emdamper.vehicle.road import N0, _roughness, _waviness, velocity_psd
@@ -256,27 +256,35 @@ def ride_metrics(
     batch = model.A.ndim > 2
     if batch and model.B.shape[-1] != 1:
         raise InputError("a batch of designs takes a quarter car (one road input)")
-    unstable = [] if batch else model.unstable_modes()
-    if unstable:
-        nan = math.nan
-        return RideMetrics(
-            nan, nan, nan, "", nan, nan, nan, nan, nan, nan, nan, nan, False, unstable, method
-        )
     white = 4 * math.pi**2 * G0 * N0**2 * float(speed)  # one-sided road-speed PSD [m^2/s^2/Hz]
+    intensity, delays = white / 2.0, model.delays(speed)
     stable: Any = True
-    if method == "lyapunov":
-        rms, mean, stable = _lyapunov(model, white / 2.0, model.delays(speed))
-    else:
+    # Quarter cars, one or many, take the compiled route, which certifies
+    # stability itself; one design's eigenvalues are needed only when it fails.
+    compiled = method == "lyapunov" and model.B.shape[-1] == 1
+    if compiled:
+        rms, mean, stable = _lyapunov_batch(model, intensity, delays)
+        stable = stable if batch else bool(stable)
+    if not batch and not (compiled and stable):
+        unstable = model.unstable_modes()
+        if unstable:
+            nan = math.nan
+            return RideMetrics(
+                nan, nan, nan, "", nan, nan, nan, nan, nan, nan, nan, nan, False, unstable, method
+            )
+        stable = True
+        if method == "lyapunov":  # a half car, or a marginal quarter car
+            rms, mean = _lyapunov(model, intensity, delays)
+    if method == "spectral":
         band = (n_band[0] * speed, n_band[1] * speed)
         rms, mean = _spectral(model, lambda f: velocity_psd(f, speed, G0, w), band, speed)
         if batch:
             stable = model.stable()
-    weighted = {name: rms[name] for name in ("Wk", "Wd")}
     if batch:
         # Designs with an unstable loop have no stationary metrics.
         rms = {k: np.where(stable, v, np.nan) for k, v in rms.items()}
         mean = {k: np.where(stable, v, np.nan) for k, v in mean.items()}
-        weighted = {name: rms[name] for name in ("Wk", "Wd")}
+    weighted = {name: rms[name] for name in ("Wk", "Wd")}
     comfort = comfort_band(weighted["Wk"])
     # Each tyre's dynamic load over its own static load.
     ratios = {
@@ -418,20 +426,39 @@ def _lyapunov_batch(
         kappa,
         direct,
         # The designs' split into tasks: any split gives the same numbers.
-        max(1, min(count, 8 * numba.get_num_threads())),  # pragma: no mutate
+        1 if count == 1 else max(1, min(count, 8 * numba.get_num_threads())),  # pragma: no mutate
         P,
         weighted,
         stable,
     )
     P = P.reshape(*shape, n, n)
-    rms: dict[str, Any] = {
-        name: _rms(bilinear(C, P, C), D) for name, (C, D) in model.outputs.items()
-    }
+    if shape:
+        rms: dict[str, Any] = {
+            name: _rms(bilinear(C, P, C), D) for name, (C, D) in model.outputs.items()
+        }
+        mean = _means(model, P)
+    else:
+        rms, mean = _one_design(model, P)
     for w, name in enumerate(filters):
         rms[name] = _rms(weighted[:, w].reshape(shape), D_acc)
-    mean = _means(model, P)
     mean["road"] = _road_power(model, intensity, delays)
     return rms, mean, stable.reshape(shape)
+
+
+def _one_design(model: RideModel, P: Array) -> tuple[dict[str, Any], dict[str, Any]]:
+    """One design's RMS outputs and mean powers (without the road's) in one product.
+
+    The same numbers as a batch's term-by-term route (a test compares them),
+    at a few microseconds instead of a hundred of Python calls.
+    """
+    names, Q, feedthrough = model.quadratic_metrics
+    values = (Q.reshape(len(names), -1) @ P.reshape(-1)).tolist()
+    q = len(feedthrough)
+    rms = {
+        name: math.inf if direct else math.sqrt(max(0.0, v))
+        for name, v, direct in zip(names, values, feedthrough, strict=False)
+    }
+    return rms, _completed(dict(zip(names[q:], values[q:], strict=True)))
 
 
 def _per_design(row: Array, shape: tuple[int, ...], n: int) -> Array:
@@ -445,17 +472,9 @@ def _per_design(row: Array, shape: tuple[int, ...], n: int) -> Array:
 
 def _rms(variance: Any, D: Array) -> Any:
     """RMS from a variance; infinite when white noise reaches the output directly."""
-    if np.any(D != 0):
+    if D.any():  # NaN counts as non-zero, as in D != 0
         return math.inf
     return _plain(np.sqrt(np.maximum(0.0, variance)))
-
-
-def _machine_forms(model: RideModel) -> dict[str, QuadraticForm]:
-    """The machines' take (``harvest``) and, with a machine model, its ``copper`` and ``load``."""
-    forms = dict(model.electrical_forms)
-    if model.harvest_form is not None:
-        forms["harvest"] = model.harvest_form
-    return forms
 
 
 def _completed(mean: dict[str, Any]) -> dict[str, Any]:
@@ -468,7 +487,7 @@ def _completed(mean: dict[str, Any]) -> dict[str, Any]:
 
 def _means(model: RideModel, P: Array) -> dict[str, Any]:
     """Mean of each power for the state covariance ``P`` (without the road's)."""
-    forms = {**model.forms, **_machine_forms(model)}
+    forms = model.power_forms
     return _completed({name: _plain(form.mean(P)) for name, form in forms.items()})
 
 
@@ -506,24 +525,21 @@ def _road_power(model: RideModel, intensity: float, delays: tuple[float, ...]) -
 
 def _lyapunov(
     model: RideModel, intensity: float, delays: tuple[float, ...]
-) -> tuple[dict[str, Any], dict[str, Any], Any]:
-    """RMS values, mean powers and (for a batch) which designs are stable."""
-    if model.A.ndim > 2:
-        return _lyapunov_batch(model, intensity, delays)
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """RMS values and mean powers of one design by a dense solver (SciPy's Bartels-Stewart).
+
+    The route of a half car (a road input per wheel, met with a delay), and
+    an independent check of the compiled one.
+    """
     # One Lyapunov equation for the loop with both weighting filters appended.
     A, B, weighted = _weighted(model, ("Wk", "Wd"))
     P_full = _covariance(A, B, intensity, delays)
-    n = model.A.shape[-1]
-    P = P_full[..., :n, :n]
-
-    def rms_of(C: Array, D: Array, covariance: Array) -> Any:
-        return _rms(np.einsum("...i,...ij,...j->...", C, covariance, C), D)
-
-    rms = {name: rms_of(C, D, P) for name, (C, D) in model.outputs.items()}
-    rms.update({name: rms_of(C, D, P_full) for name, (C, D) in weighted.items()})
+    P = P_full[: model.A.shape[-1], : model.A.shape[-1]]
+    rms = {name: _rms(bilinear(C, P, C), D) for name, (C, D) in model.outputs.items()}
+    rms.update({name: _rms(bilinear(C, P_full, C), D) for name, (C, D) in weighted.items()})
     mean = _means(model, P)
     mean["road"] = _road_power(model, intensity, delays)
-    return rms, mean, True
+    return rms, mean
 
 
 def _plain(value: Any) -> Any:
@@ -572,7 +588,7 @@ def _spectral(
         rms[name] = np.sqrt(integral(np.abs(acc * weighting(name)(f)) ** 2))
     rms = {name: _plain(value) for name, value in rms.items()}
     # Mean of a power: int Re(x^H Q x) G df.
-    forms = {**model.forms, **_machine_forms(model)}
+    forms = model.power_forms
     mean = _completed({name: integral(form.hermitian(x)) for name, form in forms.items()})
     # The road's power: each tyre's force against the road speed under it.
     road = [
