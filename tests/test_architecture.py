@@ -17,9 +17,10 @@ MODULES = sorted(SOURCE.rglob("*.py"))
 
 #: What a function may import on first use: heavy or optional libraries
 #: (scipy's signal, stats and optimize take most of a second together), and
-#: the compiled kernels (numba's start-up). Anything else belongs at the top
-#: of its module, where an import that delays nothing says so plainly.
-LAZY = ("matplotlib", "pint", "sympy", "control", "numba", "scipy")
+#: the compiled kernels (numba's start-up), threadpoolctl (tens of
+#: milliseconds, for runs that last far longer). Anything else belongs at the
+#: top of its module, where an import that delays nothing says so plainly.
+LAZY = ("matplotlib", "pint", "sympy", "control", "numba", "scipy", "threadpoolctl")
 
 
 def _name(path):

@@ -19,7 +19,9 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Kernels"]
+from emdamper._threads import prepare_numba
+
+__all__ = ["Kernels", "Parallel", "parallel"]
 
 
 class _Quiet:
@@ -76,6 +78,7 @@ class Kernels:
 
         """
         if self._compiled is None:
+            prepare_numba()
             import numba
 
             # A copy of the module's globals in which each kernel, in order,
@@ -132,3 +135,135 @@ class Kernels:
 
         """
         return self.plain(name) if work <= self.small[name] else self.compiled(name)
+
+
+def _renamed(function: Callable[..., Any], suffix: str) -> Callable[..., Any]:
+    """A copy of ``function`` under another qualified name (so numba caches it apart)."""
+    copy = types.FunctionType(
+        function.__code__,
+        function.__globals__,
+        function.__name__ + suffix,
+        function.__defaults__,
+        function.__closure__,
+    )
+    copy.__qualname__ = function.__qualname__ + suffix
+    copy.__module__ = function.__module__
+    copy.__doc__ = function.__doc__
+    return copy
+
+
+class Parallel:
+    """A ``prange`` kernel compiled twice: across numba's threads for big calls, serial for small.
+
+    Launching numba's thread pool costs tens of microseconds on an idle
+    machine and a scheduler timeslice (milliseconds) on a busy one, and a
+    split of little work gains nothing. So a call below ``minimum`` work, or
+    with fewer rows than two, or with numba set to one thread, runs the
+    serial compilation of the same source (``prange`` is then ``range``).
+    A parallel call hands the rows out ``chunk`` at a time as threads come
+    free, so a thread that shares its core with another process does not
+    hold the others up.
+
+    Parameters
+    ----------
+    function : callable
+        The kernel, plain Python with ``numba.prange`` over its rows.
+    rows : callable
+        From the call's arguments, the number of ``prange`` iterations.
+    work : callable
+        From the call's arguments, the number of inner iterations in all.
+    minimum : int
+        The least work that runs in parallel.
+    chunk : int
+        The ``prange`` iterations a thread takes at a time.
+
+    """
+
+    def __init__(
+        self,
+        function: Callable[..., Any],
+        *,
+        rows: Callable[[tuple[Any, ...]], int],
+        work: Callable[[tuple[Any, ...]], int],
+        minimum: int,
+        chunk: int = 1,
+    ) -> None:
+        self.__wrapped__ = function
+        self.__doc__ = function.__doc__
+        self._rows, self._work = rows, work
+        self.minimum, self.chunk = minimum, chunk
+        self._serial: Any = None
+        self._parallel: Any = None
+
+    def is_parallel(self, *args: Any) -> bool:
+        """Whether a call with these arguments runs across threads.
+
+        Parameters
+        ----------
+        *args
+            The kernel's arguments.
+
+        Returns
+        -------
+        bool
+            True when numba has more than one thread, the call more than one
+            row and at least :attr:`minimum` work.
+
+        """
+        prepare_numba()
+        import numba
+
+        # Cheapest first: numba's thread count costs microseconds to ask.
+        return (
+            self._rows(args) > 1
+            and self._work(args) >= self.minimum
+            and numba.get_num_threads() > 1
+        )
+
+    def __call__(self, *args: Any) -> Any:
+        import numba
+
+        if not self.is_parallel(*args):
+            if self._serial is None:
+                self._serial = numba.njit(cache=True, nogil=True, error_model="numpy")(
+                    _renamed(self.__wrapped__, "_serial")
+                )
+            return self._serial(*args)
+        if self._parallel is None:
+            self._parallel = numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)(
+                self.__wrapped__
+            )
+        with numba.parallel_chunksize(self.chunk):
+            return self._parallel(*args)
+
+
+def parallel(
+    *,
+    rows: Callable[[tuple[Any, ...]], int],
+    work: Callable[[tuple[Any, ...]], int],
+    minimum: int,
+    chunk: int = 1,
+) -> Callable[[Callable[..., Any]], Parallel]:
+    """Decorate a ``prange`` kernel as a :class:`Parallel` (the arguments are its).
+
+    Parameters
+    ----------
+    rows, work : callable
+        From the call's arguments, its ``prange`` iterations and its inner
+        iterations in all.
+    minimum : int
+        The least work that runs in parallel.
+    chunk : int
+        The ``prange`` iterations a thread takes at a time.
+
+    Returns
+    -------
+    callable
+        The decorator.
+
+    """
+
+    def decorate(function: Callable[..., Any]) -> Parallel:
+        return Parallel(function, rows=rows, work=work, minimum=minimum, chunk=chunk)
+
+    return decorate

@@ -59,6 +59,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from emdamper._threads import one_blas_thread
 from emdamper.errors import InputError
 from emdamper.identification.fitting import (
     NAMES,
@@ -184,6 +185,7 @@ def _meat(result: Any, records: list[Steady]) -> Array:
     )
 
 
+@one_blas_thread()  # thin products and the solver's (records, 5) factorisations
 def fit_time(
     records: Record | Sequence[Record],
     model: str = "auto",

@@ -10,6 +10,8 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from emdamper._jit import parallel
+
 __all__ = [
     "bilinear",
     "first_irregular_sample",
@@ -195,7 +197,8 @@ def nonlinear_states(
                 x[i] = guess[i]
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+# Parallel from about 0.1 ms of work: a row is one device's whole record.
+@parallel(rows=lambda a: a[-1].shape[0], work=lambda a: a[-1].size * a[0].shape[1], minimum=50_000)
 def linear_outputs(
     Phi: NDArray[np.float64],
     g_u: NDArray[np.float64],
@@ -275,7 +278,7 @@ def first_irregular_sample(time: NDArray[np.float64], tolerance: float) -> int: 
     return -1
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+@parallel(rows=lambda a: a[1].shape[0], work=lambda a: a[1].size, minimum=200_000, chunk=256)
 def bilinear(
     a: NDArray[np.float64], P: NDArray[np.float64], b: NDArray[np.float64], out: NDArray[np.float64]
 ) -> None:  # pragma: no cover - compiled

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from emdamper._threads import one_blas_thread
 from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.machine import Machine
@@ -362,6 +363,7 @@ def simulate(
     )
 
 
+@one_blas_thread()  # thin products: (K, n) by (n, outputs)
 def _assemble(
     plant: Plant,
     discrete: Discrete,

@@ -10,6 +10,8 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from emdamper._jit import parallel
+
 __all__ = ["stationary_moments"]
 
 
@@ -216,7 +218,9 @@ def _resolvent(
     return total
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+# Parallel from a few dozen designs (each solves Lyapunov equations of its
+# own); a row of prange is one of the ``chunks`` pieces of the batch.
+@parallel(rows=lambda a: a[7], work=lambda a: a[0].shape[0], minimum=32)
 def stationary_moments(
     A: NDArray[np.float64],
     b: NDArray[np.float64],

@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from emdamper._threads import one_blas_thread
 from emdamper.errors import InputError
 from emdamper.simulation.discretization import HOLDS, discretize
 from emdamper.simulation.engine import Limits, run_linear, run_nonlinear
@@ -114,6 +115,7 @@ def _plant(model: RideModel) -> tuple[Plant, list[str]]:
     return plant, names
 
 
+@one_blas_thread()  # thin products: (K, n) by (n, outputs)
 def simulate_ride(
     model: RideModel,
     road: Record,
