@@ -35,9 +35,10 @@ from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.network import Closure, check_closure, check_gain
 from emdamper.parameters import Parameters
-from emdamper.simulation.discretization import HOLDS, Discrete, discretize
+from emdamper.simulation.discretization import HOLDS, Discrete
 from emdamper.simulation.engine import Limits, run_linear, run_nonlinear, run_outputs
-from emdamper.simulation.plant import Plant, build_plant
+from emdamper.simulation.plant import Plant
+from emdamper.simulation.prepared import prepared_discrete, prepared_plant
 from emdamper.simulation.signals import check_time
 
 __all__ = ["SUMMARY_UNITS", "Simulation", "simulate"]
@@ -318,7 +319,7 @@ def simulate(
     if mode == "shunt" and (limits.force < math.inf or limits.power < math.inf):
         raise InputError("force and power limits do not apply to a shunted machine")
     nonlinear = limits.active
-    plant = build_plant(params, gain, closure, machine, mode, fold_law=not nonlinear, R_ext=R_ext)
+    plant = prepared_plant(params, gain, closure, machine, mode, not nonlinear, R_ext)
     shape, device, record = _batch(params.shape, speed.shape[:-1])
     n = plant.n_states
     x0 = np.zeros((len(device), n))
@@ -337,7 +338,7 @@ def simulate(
             )
         lean = set(outputs) <= set(plant.outputs)
         if lean and not nonlinear and not energy and force is None:
-            fast = discretize(plant, dt, energy=False, integrals=False, columns=slice(0, 1))
+            fast = prepared_discrete(plant, dt, energy=False, integrals=False, columns=slice(0, 1))
             Y = run_outputs(
                 plant, fast, speed.reshape(-1, t.size), hold, x0, device, record, outputs
             )
@@ -346,7 +347,7 @@ def simulate(
             signals = {name: Y[:, i].reshape(*shape, t.size) for i, name in enumerate(outputs)}
             signals["velocity"] = np.broadcast_to(speed, (*shape, t.size))
             return Simulation(time=t, signals=signals, balance=dict(plant.balance), hold=hold)
-    discrete = discretize(plant, dt, energy=energy)
+    discrete = prepared_discrete(plant, dt, energy=energy)
     U = np.zeros((*speed.shape, 3))
     U[..., 0] = speed
     if force is not None:
