@@ -38,6 +38,10 @@ def test_equal_values_share_one_plant_and_one_discretisation():
     assert prepared_discrete(a, 1e-3) is prepared_discrete(a, 1e-3)
     assert prepared_discrete(a, 1e-3) is not prepared_discrete(a, 2e-3)
     assert prepared_discrete(a, 1e-3) is not prepared_discrete(a, 1e-3, energy=False)
+    assert prepared_discrete(a, 1e-3) is not prepared_discrete(a, 1e-3, integrals=False)
+    assert prepared_discrete(a, 1e-3).integral is not None
+    assert prepared_discrete(a, 1e-3, integrals=False).integral is None
+    assert prepared_discrete(a, 1e-3, False, False, slice(0, 1)).G_u.shape[-1] == 1
 
 
 @pytest.mark.parametrize(
@@ -65,6 +69,14 @@ def test_a_run_after_another_is_the_run_alone(change):
         assert_array_equal(after.signals["F"], alone.signals["F"])
         first = _fresh(**base, **extra)
         assert np.max(np.abs(after.signals["F"] - first.signals["F"])) > 0  # the change shows
+
+
+def test_the_same_machine_in_another_mode_is_another_plant():
+    base = {"params": ROT.parameters, "time": T, "velocity": V, "c_a": 100.0, "machine": MACHINE}
+    simulate(**base, mode="current")
+    after = simulate(**base, mode="ideal")
+    assert_array_equal(after.signals["F"], _fresh(**base, mode="ideal").signals["F"])
+    assert np.max(np.abs(after.signals["F"] - _fresh(**base, mode="current").signals["F"])) > 0
 
 
 def test_a_step_after_another_is_the_step_alone():
