@@ -75,6 +75,17 @@ def bench_long(samples: int, peer_samples: int) -> tuple[float, float, float]:
     scalar_recursion(*args, v[:10], out[:10])
     floor = best_time(lambda: scalar_recursion(*args, v, out))
     ss = state_space(p, 500.0)
+
+    def fair_peer():
+        # The best use of SciPy for the same exact result: the first-order-hold
+        # discretisation, its transfer function, and lfilter's compiled loop.
+        discrete_ss = signal.cont2discrete((ss.A, ss.B, ss.C, ss.D), dt, method="foh")
+        num, den = signal.ss2tf(*discrete_ss[:4])
+        return signal.lfilter(num[0], den, v)
+
+    lfilter = best_time(fair_peer)
+    reference = simulate(p, t, velocity=v, c_a=500.0, energy=False, outputs=["F"]).signals["F"]
+    agreement = float(np.max(np.abs(fair_peer() - reference)) / np.max(np.abs(reference)))
     short_t, short_v = t[:peer_samples], v[:peer_samples]
     lsim = best_time(lambda: signal.lsim((ss.A, ss.B, ss.C, ss.D), short_v, short_t), repeat=1)
     sys = control.ss(ss.A, ss.B, ss.C, ss.D)
@@ -84,8 +95,13 @@ def bench_long(samples: int, peer_samples: int) -> tuple[float, float, float]:
     rows = [
         ("emdamper.simulate, force only (fast path)", ours, ""),
         ("emdamper.simulate, every signal, power and energy", full, ""),
-        ("scipy.signal.lsim", lsim * scale, note),
-        ("python-control forced_response", forced * scale, note),
+        (
+            "fair peer: cont2discrete('foh') + ss2tf + lfilter",
+            lfilter,
+            f"(agrees to {agreement:.1e})",
+        ),
+        ("straw man: scipy.signal.lsim", lsim * scale, note),
+        ("straw man: python-control forced_response", forced * scale, note),
         ("floor: compiled scalar recursion (numba)", floor, ""),
     ]
     report(f"(1) {samples:.0e} samples of the linear model (ROT, c_a = 500 N s/m)", rows, ours)
@@ -102,7 +118,7 @@ def bench_long(samples: int, peer_samples: int) -> tuple[float, float, float]:
         f"({peak / tenth * samples / 1e9:.2g} GB for {samples:.0e} samples), of which "
         f"the result holds {held / tenth:.0f}"
     )
-    return lsim * scale / ours, forced * scale / ours, ours / floor
+    return lfilter / ours, lsim * scale / ours, forced * scale / ours, ours / floor
 
 
 def bench_batch(devices: int, samples: int) -> float:
@@ -168,11 +184,11 @@ def main() -> None:
         f"numpy {np.__version__}, numba {numba.__version__}, python-control {control.__version__}"
     )
     if args.quick:
-        lsim, forced, floor = bench_long(10**6, 10**5)
+        fair, lsim, forced, floor = bench_long(10**6, 10**5)
         batch = bench_batch(100, 10**4)
         nonlinear = bench_nonlinear(10**5)
     else:
-        lsim, forced, floor = bench_long(10**7, 10**6)
+        fair, lsim, forced, floor = bench_long(10**7, 10**6)
         batch = bench_batch(1000, 10**4)
         nonlinear = bench_nonlinear(10**6)
     verdict = {True: "met", False: "MISSED"}
@@ -180,7 +196,9 @@ def main() -> None:
         "\ntargets (issue 3, section 6)"
         + (" -- they are set for the full sizes:" if args.quick else ":")
     )
-    print(f"  (1) >= 100x faster than lsim: {lsim:.0f}x -> {verdict[lsim >= 100]}")
+    print(f"  (1) ahead of the fair peer (lfilter): {fair:.2f}x -> {verdict[fair >= 1]}")
+    print(f"      at or below the compiled floor: {1 / floor:.2f}x -> {verdict[floor <= 1.05]}")
+    print(f"      >= 100x faster than lsim: {lsim:.0f}x -> {verdict[lsim >= 100]}")
     print(f"      >= 100x faster than forced_response: {forced:.0f}x -> {verdict[forced >= 100]}")
     print(f"      within 3x of the compiled scalar floor: {floor:.2f}x -> {verdict[floor <= 3]}")
     print(f"  (2) batch within 3x of writing the output: {batch:.2f}x -> {verdict[batch <= 3]}")

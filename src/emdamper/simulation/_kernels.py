@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 from emdamper._jit import parallel
 
 __all__ = [
+    "all_finite",
     "bilinear",
     "first_irregular_sample",
     "linear_outputs",
@@ -259,6 +260,19 @@ def linear_outputs(
                             acc += Phi[dv, i, j] * x[j]
                         new[i] = acc
                     x[:] = new
+
+
+@numba.njit(cache=True, nogil=True)
+def all_finite(x: NDArray[np.float64]) -> bool:  # pragma: no cover - compiled
+    """Whether every value of ``x`` (any shape, contiguous or not) is finite.
+
+    One pass that stops at the first bad value, without the boolean
+    temporary of ``np.isfinite(x).all()`` (8 MB for a 1e6-sample record).
+    """
+    for value in x.flat:
+        if not np.isfinite(value):
+            return False
+    return True
 
 
 @numba.njit(cache=True, nogil=True)

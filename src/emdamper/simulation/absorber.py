@@ -199,6 +199,8 @@ def _records(
     hold: str,
 ) -> tuple[Array, Array | None, Array | None]:
     """The speed and force records (records..., K) and the displacement, if given."""
+    from emdamper.simulation._kernels import all_finite
+
     if (velocity is None) == (displacement is None):
         raise InputError("give exactly one of velocity [m/s] and displacement [m]")
     name = "velocity" if velocity is not None else "displacement"
@@ -208,13 +210,13 @@ def _records(
         raise InputError(
             f"{name} has {data.shape[-1] if data.ndim else 0} samples, time has {samples}"
         )
-    if not np.all(np.isfinite(data)):
+    if not all_finite(data):
         raise InputError(f"{name} has a value that is not finite [{unit}]")
     speed = data if velocity is not None else _speed(data, dt, hold)
     force = None
     if actuator_force is not None:
         force = np.asarray(actuator_force, dtype=float)
-        if force.shape[-1:] != (samples,) or not np.all(np.isfinite(force)):
+        if force.shape[-1:] != (samples,) or not all_finite(force):
             raise InputError(f"actuator_force must be {samples} finite samples [N]")
         speed, force = np.broadcast_arrays(speed, force)
     return speed, force, (data if displacement is not None else None)
