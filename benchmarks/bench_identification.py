@@ -33,8 +33,9 @@ from emdamper.identification import (
     synthesize_dyno,
     synthesize_frequency,
 )
+from emdamper.identification.fitting import log_bounds
 from emdamper.identification.frequency_fit import _initial_guess
-from emdamper.network import transfer_function
+from emdamper.network import evaluate, transfer_function
 from emdamper.parameters import Parameters
 from timing import best_time
 
@@ -62,6 +63,37 @@ def peer_fit(data) -> Parameters:
     return Parameters(**dict(zip(NAMES, np.exp(logs), strict=True)))
 
 
+def fair_peer_fit(data) -> tuple[Parameters, np.ndarray]:
+    """least_squares (trf, our tolerances) on the same residual, with its covariance.
+
+    The residual is what a user would write with emdamper's own evaluation:
+    the relative complex error of ``evaluate`` at the data's frequencies, in
+    log-parameters, from our start and within our bounds; the Jacobian is
+    scipy's 3-point differences, and the covariance ``s^2 (J'J)^-1`` from the
+    returned Jacobian (no intervals, no identifiability report).
+    """
+    s = 2j * math.pi * data.frequency_hz
+    weight = data.weights()
+    guess = _initial_guess([data])
+    start = np.log([guess[n] for n in NAMES])
+
+    def residual(logs):
+        p = Parameters(**dict(zip(NAMES, np.exp(logs), strict=True)))
+        error = weight * (evaluate(p, "H_v", s) - data.response)
+        return np.concatenate([error.real, error.imag])
+
+    low, high = log_bounds(NAMES, {}, guess)
+    start = np.clip(start, low + 1e-9, high - 1e-9)
+    tol = {"ftol": 1e-15, "xtol": 1e-15, "gtol": 1e-15}
+    result = optimize.least_squares(
+        residual, start, bounds=(low, high), method="trf", x_scale="jac", **tol
+    )
+    J = result.jac
+    dof = J.shape[0] - J.shape[1]
+    covariance = np.linalg.inv(J.T @ J) * (2 * result.cost / dof)
+    return Parameters(**dict(zip(NAMES, np.exp(result.x), strict=True))), covariance
+
+
 def worst_error(p: Parameters) -> float:
     return max(abs(getattr(p, n) / getattr(EHA.parameters, n) - 1) for n in NAMES)
 
@@ -72,13 +104,27 @@ def main() -> None:
     ours = best_time(lambda: fit_frequency(sweep, "leaky"))
     ours_auto = best_time(lambda: fit_frequency(sweep))
     peer = best_time(lambda: peer_fit(sweep))
-    print("(1) 200-point H_v fit, EHA, 1 % noise (target < 50 ms)")
-    error = worst_error(fit_frequency(sweep, "leaky").parameters)
-    print(f"    emdamper, leaky           {ours * 1e3:8.1f} ms   error {error:.2%}")
-    print(f"    emdamper, model selection {ours_auto * 1e3:8.1f} ms")
-    peer_error = worst_error(peer_fit(sweep))
-    print(f"    curve_fit + python-control {peer * 1e3:7.1f} ms   error {peer_error:.2%}")
-    print(f"    ratio peer / emdamper (leaky): {peer / ours:.1f}x")
+    fair = best_time(lambda: fair_peer_fit(sweep))
+    print("(1) 200-point H_v fit, EHA, 1 % noise")
+    fitted = fit_frequency(sweep, "leaky")
+    error = worst_error(fitted.parameters)
+    print(
+        f"    emdamper, leaky, with covariance, intervals and identifiability report"
+        f" {ours * 1e3:8.1f} ms   error {error:.2%}"
+    )
+    print(f"    emdamper, model selection (leaky and rigid, AIC) {ours_auto * 1e3:8.1f} ms")
+    fair_fit, fair_cov = fair_peer_fit(sweep)
+    relative = max(abs(getattr(fair_fit, n) / getattr(fitted.parameters, n) - 1) for n in NAMES)
+    print(
+        f"    fair peer: least_squares (trf, same residual, tolerances and bounds, 3-point"
+        f" Jacobian) + covariance {fair * 1e3:8.1f} ms   same estimate to {relative:.1e}"
+    )
+    print(
+        f"    straw man: curve_fit + python-control {peer * 1e3:7.1f} ms"
+        f"   error {worst_error(peer_fit(sweep)):.2%}"
+    )
+    print(f"    ratio fair peer / emdamper (leaky): {fair / ours:.2f}x (target >= 1)")
+    print(f"    ratio straw man / emdamper (leaky): {peer / ours:.1f}x")
 
     records = synthesize_dyno(
         truth,

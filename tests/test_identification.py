@@ -273,3 +273,111 @@ def test_a_settle_fraction_outside_zero_to_one_is_refused(settle, message):
     assert str(refused.value) == message
     assert check_settle(0.0) == 0.0
     assert check_settle(0.5) == 0.5
+
+
+@pytest.mark.parametrize(
+    ("quantity", "c_a", "closure"),
+    [
+        ("H_v", 0.0, "free-end"),
+        ("H_a", 0.0, "free-end"),
+        ("c_t", 800.0, "free-end"),
+        ("c_t", 800.0, "machine"),
+    ],
+)
+@pytest.mark.parametrize("rigid", [False, True])
+def test_the_fit_jacobian_is_that_of_its_residual(quantity, c_a, closure, rigid):
+    # The exact Jacobian (coefficients affine in each parameter) against
+    # scipy's 3-point differences of the residual itself, at a point away
+    # from the truth, for two data sets fitted jointly (one shuffled).
+    from scipy.optimize._numdiff import approx_derivative
+
+    from emdamper.identification.frequency_fit import FrequencyData, _Problem
+
+    f = np.logspace(-1, 3, 60)
+    rng = np.random.default_rng(5)
+    order = rng.permutation(f.size)
+    items = [
+        FrequencyData(
+            f,
+            evaluate(EHA.parameters, quantity, 2j * np.pi * f, c_a, closure),
+            quantity,
+            c_a,
+            closure,
+        ),
+        FrequencyData(f[order], evaluate(ROT.parameters, "H_v", 2j * np.pi * f[order]), "H_v"),
+    ]
+    fixed = {"c_1": math.inf} if rigid else {}
+    free = tuple(n for n in ("m_eq", "c_eq", "c_1", "c_m", "k_m") if n not in fixed)
+    problem = _Problem(items, free, fixed)
+    theta = np.log([getattr(EHA.parameters, n) if n != "c_1" else 2e4 for n in free]) + 0.3
+    exact = problem.jacobian(theta)
+    numeric = approx_derivative(problem.residual, theta, method="3-point")
+    assert exact.shape == (4 * f.size, len(free))
+    for j, name in enumerate(free):
+        scale = np.max(np.abs(exact[:, j]))
+        assert scale > 0, name
+        assert_allclose(exact[:, j], numeric[:, j], rtol=0, atol=1e-6 * scale, err_msg=name)
+
+
+def _counted_solves(monkeypatch):
+    from emdamper.identification import frequency_fit
+
+    calls = []
+    original = frequency_fit.solve
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(frequency_fit, "solve", counted)
+    return calls
+
+
+def _without_sigma(params, quantity, noise, seed):
+    from emdamper.identification.frequency_fit import FrequencyData
+
+    f = np.logspace(-1, 3, 200)
+    h = evaluate(params, quantity, 2j * np.pi * f)
+    rng = np.random.default_rng(seed)
+    h = h * (1 + noise * (rng.normal(size=f.size) + 1j * rng.normal(size=f.size)))
+    return FrequencyData(f, h, quantity)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_noise_alone_does_not_restart_a_fit(monkeypatch, seed):
+    # 1 % noise without sigma leaves a relative RMS of about 1e-2, above the
+    # 1e-3 of a poor fit, but white: the first solve stands.
+    calls = _counted_solves(monkeypatch)
+    result = fit_frequency(_without_sigma(EHA.parameters, "H_v", 0.01, seed), "leaky")
+    assert len(calls) == 1
+    assert 5e-3 < result.residual_rms < 2e-2
+    assert abs(result.parameters.m_eq / EHA.parameters.m_eq - 1) < 0.02
+
+
+def test_a_systematic_misfit_restarts_a_fit(monkeypatch):
+    # A rigid model of a leaky device cannot fit: its residual is smooth
+    # structure, and the fit tries the six other starts.
+    leaky = Parameters(m_eq=100.0, c_eq=1000.0, c_1=3000.0, c_m=50.0, k_m=3.2e4)
+    calls = _counted_solves(monkeypatch)
+    result = fit_frequency(_without_sigma(leaky, "H_v", 0.001, 0), "rigid")
+    assert result.residual_rms > 1e-2
+    assert len(calls) == 7
+
+
+def test_white_and_smooth_residuals_are_told_apart():
+    from emdamper.identification.frequency_fit import FrequencyData, _systematic
+
+    f = np.logspace(0, 2, 300)
+    item = FrequencyData(f, np.ones(f.size, dtype=complex), "H_v")
+    rng = np.random.default_rng(9)
+    white = rng.normal(size=2 * f.size)
+    smooth = np.concatenate([np.sin(np.log(f)), np.cos(np.log(f))])
+    assert not _systematic([item], white)
+    assert _systematic([item], smooth)
+    assert not _systematic([item], np.zeros(2 * f.size))
+    # The order is the frequencies', not the data's: shuffled data, same verdict.
+    order = rng.permutation(f.size)
+    shuffled = FrequencyData(f[order], np.ones(f.size, dtype=complex), "H_v")
+    assert _systematic(
+        [shuffled], np.concatenate([smooth[: f.size][order], smooth[f.size :][order]])
+    )

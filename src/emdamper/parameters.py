@@ -303,6 +303,32 @@ class Parameters(Family):
             object.__setattr__(self, name, checked)
         self._check_family()
 
+    @classmethod
+    def assume_valid(cls, **values: Value) -> Parameters:
+        """Parameters built without any check, for values known to be in range.
+
+        For an inner loop that makes many candidates from values it has
+        already bounded (a fit's log-parameters within their bounds): the
+        checks cost a hundred times more than building the object. Nothing
+        is validated or converted: out-of-range values, or arrays that do not
+        broadcast, give wrong numbers later, not an error now.
+
+        Parameters
+        ----------
+        **values : float or numpy.ndarray
+            ``m_eq`` [kg], ``c_eq`` [N s/m], ``c_1`` [N s/m], ``c_m`` [N s/m]
+            and ``k_m`` [N/m], as floats or float arrays.
+
+        Returns
+        -------
+        Parameters
+
+        """
+        params = object.__new__(cls)
+        for name in FIELDS:
+            object.__setattr__(params, name, values[name])
+        return params
+
     @property
     def inverse_c_1(self) -> Value:
         """``1/c_1`` [m/(N s)]: exactly 0 for a rigid transmission.

@@ -47,7 +47,7 @@ from emdamper.identification.fitting import (
     report,
     solve,
 )
-from emdamper.network import QUANTITIES, check_closure, check_gain, evaluate
+from emdamper.network import QUANTITIES, check_closure, check_gain, transfer_function
 from emdamper.parameters import Parameters
 
 __all__ = ["FrequencyData", "fit_frequency"]
@@ -165,7 +165,19 @@ def _initial_guess(items: list[FrequencyData]) -> dict[str, float]:
 
 
 class _Problem(LogProblem):
-    """The residual of a frequency-response fit."""
+    """The residual of a frequency-response fit, and its exact Jacobian.
+
+    Every coefficient of the numerator ``N`` and the denominator ``D`` is
+    affine in each of ``m_eq``, ``c_eq``, ``1/c_1``, ``c_m`` and ``k_m``
+    taken alone (:mod:`emdamper.network`). So doubling one of them, ``q``,
+    changes a coefficient by exactly ``q`` times its derivative: the
+    coefficients of the design with ``q`` doubled, less the design's, are
+    ``q dN/dq`` and ``q dD/dq`` with no truncation error, and
+    ``dH/d log q = (q N' D - N q D') / D^2``. The log of ``c_1`` is minus the
+    log of ``1/c_1``. One family of ``1 + free`` designs gives the residual
+    and every column at once; the solver asks for both at the same point,
+    which is evaluated once.
+    """
 
     def __init__(
         self, items: list[FrequencyData], free: tuple[str, ...], fixed: Mapping[str, float]
@@ -173,15 +185,53 @@ class _Problem(LogProblem):
         super().__init__(free, fixed)
         self.items = items
         self.weights = [d.weights() for d in items]
+        self.s: list[NDArray[np.complex128]] = [
+            np.asarray(2j * np.pi * d.frequency_hz, dtype=np.complex128) for d in items
+        ]
+        self._last: tuple[bytes, Array, Array] | None = None
+
+    def _family(self, theta: Array) -> Parameters:
+        # Design 0 at theta; design i + 1 with free parameter i doubled (c_1 halved).
+        values = self.values(theta)
+        columns = {n: np.full(len(self.free) + 1, values[n]) for n in NAMES}
+        for i, name in enumerate(self.free):
+            columns[name][i + 1] *= 0.5 if name == "c_1" else 2.0
+        # Within the fit's bounds, and the fixed values checked: no checks per call.
+        return Parameters.assume_valid(**{n: c[:, None] for n, c in columns.items()})
+
+    def _evaluate(self, theta: Array) -> tuple[Array, Array]:
+        key = np.asarray(theta, dtype=float).tobytes()
+        if self._last is not None and self._last[0] == key:
+            return self._last[1], self._last[2]
+        family = self._family(theta)
+        sign = np.array([-1.0 if n == "c_1" else 1.0 for n in self.free])[:, None]
+        residuals, columns = [], []
+        for d, w, s in zip(self.items, self.weights, self.s, strict=True):
+            rational = transfer_function(family, d.quantity, d.c_a, d.closure)  # type: ignore[arg-type]
+            num, den = rational.numerator[:, 0], rational.denominator[:, 0]  # (1 + free, 3)
+            N, D = _horner(num[0], s), _horner(den[0], s)
+            dN, dD = _horner(num[1:] - num[0], s), _horner(den[1:] - den[0], s)
+            error = w * (N / D - d.response)
+            slope = sign * w * (dN * D - N * dD) / D**2  # (free, points)
+            residuals += [error.real, error.imag]
+            columns += [slope.real, slope.imag]
+        residual = np.concatenate(residuals)
+        jacobian = np.ascontiguousarray(np.concatenate(columns, axis=1).T)
+        self._last = (key, residual, jacobian)
+        return residual, jacobian
 
     def residual(self, theta: Array) -> Array:
-        p = Parameters(**self.values(theta))
-        parts = []
-        for d, w in zip(self.items, self.weights, strict=True):
-            model = evaluate(p, d.quantity, 2j * np.pi * d.frequency_hz, d.c_a, d.closure)  # type: ignore[arg-type]
-            error = w * (model - d.response)
-            parts += [error.real, error.imag]
-        return np.concatenate(parts)
+        return self._evaluate(theta)[0]
+
+    def jacobian(self, theta: Array) -> Array:
+        return self._evaluate(theta)[1]
+
+
+def _horner(coefficients: Array, s: NDArray[np.complex128]) -> NDArray[np.complex128]:
+    """Degree-2 polynomials (rows of ``[c2, c1, c0]``, or one) at every ``s``."""
+    c = coefficients[..., None]
+    value: NDArray[np.complex128] = (c[..., 0, :] * s + c[..., 1, :]) * s + c[..., 2, :]
+    return value
 
 
 def _fit_structure(
@@ -200,9 +250,10 @@ def _fit_structure(
     start = np.log(np.array([guess[n] for n in free]))
     best = solve(problem, start, (low, high))
     points = sum(d.frequency_hz.size for d in items)
-    # Poor: a relative RMS residual above 1e-3, or above 3 standard deviations.
+    # Poor: a relative RMS residual above 1e-3, or above 3 standard deviations,
+    # that is structure rather than noise.
     poor = 3.0 if any(d.sigma is not None for d in items) else 1e-3
-    if math.sqrt(2 * best.cost / (2 * points)) > poor:
+    if math.sqrt(2 * best.cost / (2 * points)) > poor and _systematic(items, best.fun):
         # A poor start: restart from guesses spread a decade either way.
         for factors in ((10.0, 10.0), (0.1, 0.1), (10.0, 1.0), (0.1, 1.0), (1.0, 10.0), (1.0, 0.1)):
             trial = start.copy()
@@ -213,6 +264,28 @@ def _fit_structure(
             if result.cost < best.cost:
                 best = result
     return best, problem, (low, high)
+
+
+def _systematic(items: list[FrequencyData], residual: Array) -> bool:
+    """Whether a fit's residual is structure (a wrong minimum) rather than noise.
+
+    Noise leaves residuals that are uncorrelated from one frequency to the
+    next (a lag-one correlation within about ``1/sqrt(points)`` of zero); a
+    fit stuck in the wrong minimum leaves a smooth, systematic error
+    (correlation near 1). Half-way between is the line.
+    """
+    series, start = [], 0
+    for d in items:
+        order = np.argsort(d.frequency_hz)
+        size = d.frequency_hz.size
+        series += [
+            residual[start : start + size][order],
+            residual[start + size : start + 2 * size][order],
+        ]
+        start += 2 * size
+    lagged = sum(float(np.dot(e[1:], e[:-1])) for e in series)
+    total = sum(float(np.dot(e, e)) for e in series)
+    return total > 0 and lagged > 0.5 * total
 
 
 def fit_frequency(
