@@ -158,3 +158,25 @@ def test_a_size_the_numerics_cannot_honour_is_refused(field, value, allowed):
         Parameters(**{**base, field: [1.0, value]})
     for edge in (1e-30, 1e30):
         assert Parameters(**{**base, field: edge})
+
+
+def test_parameters_assumed_valid_are_the_checked_parameters():
+    # The fit's inner loop builds candidates without the checks: for valid
+    # values the object is equal field by field, arrays included, and its
+    # responses are the same.
+    from emdamper import EHA
+    from emdamper.network import evaluate
+
+    family = {
+        "m_eq": np.array([[5.6], [100.0]]),
+        "c_eq": np.array([[250.0], [1000.0]]),
+        "c_1": np.array([[math.inf], [1.8e4]]),
+        "c_m": np.array([[50.0], [50.0]]),
+        "k_m": np.array([[2e5], [3.2e4]]),
+    }
+    for values in (EHA.parameters.as_dict(), family):
+        fast, checked = Parameters.assume_valid(**values), Parameters(**values)
+        assert fast == checked
+        assert fast.shape == checked.shape
+        s = 2j * np.pi * np.logspace(-1, 3, 7)
+        np.testing.assert_array_equal(evaluate(fast, "H_v", s), evaluate(checked, "H_v", s))
