@@ -155,6 +155,9 @@ def test_compiled_imaginary_axis_matches_general_evaluation(p, f_hz):
     fused = tf.on_imaginary_axis(omega)
     general = tf(1j * omega)
     assert_allclose(fused, general, rtol=1e-13, atol=0, equal_nan=True)
+    # In Hz: the coefficients scaled by (2 pi)^k instead of the grid by 2 pi.
+    in_hz = tf.on_imaginary_axis(np.array([f_hz]), scale=2 * np.pi)
+    assert_allclose(in_hz, general, rtol=1e-13, atol=0, equal_nan=True)
 
 
 def test_outer_layout_of_devices_and_frequencies():

@@ -244,7 +244,7 @@ def response(
     f = np.atleast_1d(validate_non_negative("frequency_hz", frequency_hz, "Hz"))
     model_quantity: Quantity = "H_v" if quantity == "F/v" else quantity
     values = transfer_function(params, model_quantity, c_a, closure).on_imaginary_axis(
-        2.0 * np.pi * f
+        f, scale=2.0 * np.pi
     )
     if quantity == "F/v":
         values = -values

@@ -127,11 +127,15 @@ def validate_value(
     if array.dtype.kind not in "iuf" or array.dtype == np.bool_:
         raise fail(value)
     array = np.array(array, dtype=np.float64)  # a private copy, made read-only below
-    # One comparison pass (NaN fails every comparison), a second for +inf.
-    ok = array >= lower if inclusive else array > lower
-    if not allow_inf:
-        ok &= array < np.inf
-    if not ok.all():
+    # Two reductions, no temporary (a grid may hold 1e7 values): the least
+    # value is NaN when any is, and fails the bound; the largest shows +inf.
+    if array.size and not (
+        (array.min() >= lower if inclusive else array.min() > lower)
+        and (allow_inf or array.max() < np.inf)
+    ):
+        ok = array >= lower if inclusive else array > lower
+        if not allow_inf:
+            ok &= array < np.inf
         raise fail(array[~ok].flat[0].item())
     if array.ndim == 0:
         return float(array)
@@ -315,13 +319,14 @@ class Parameters(Family):
 
         Parameters
         ----------
-        **values : float or numpy.ndarray
+        **values
             ``m_eq`` [kg], ``c_eq`` [N s/m], ``c_1`` [N s/m], ``c_m`` [N s/m]
             and ``k_m`` [N/m], as floats or float arrays.
 
         Returns
         -------
-        Parameters
+        params : Parameters
+            The object, as if built by the checked constructor.
 
         """
         params = object.__new__(cls)

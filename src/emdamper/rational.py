@@ -64,13 +64,18 @@ class Rational:
         den = (d[..., 0] * s + d[..., 1]) * s + d[..., 2]
         return np.asarray(num / den, dtype=np.complex128)
 
-    def on_imaginary_axis(self, omega: ArrayLike) -> NDArray[np.complex128]:
-        """Evaluate at ``s = j omega`` for every device and every ``omega``.
+    def on_imaginary_axis(self, omega: ArrayLike, scale: float = 1.0) -> NDArray[np.complex128]:
+        """Evaluate at ``s = j scale omega`` for every device and every ``omega``.
 
         Parameters
         ----------
         omega : array_like
-            Real angular frequencies [rad/s], a 1-D array (or a scalar).
+            Real angular frequencies [rad/s], a 1-D array (or a scalar); with
+            ``scale``, any real variable proportional to them.
+        scale : float
+            ``s = j scale omega``: ``2 pi`` takes frequencies in Hz. The
+            coefficients are scaled instead of the grid (``c_k scale^k``),
+            which spares a pass over a long grid.
 
         Returns
         -------
@@ -86,7 +91,8 @@ class Rational:
         shape = self.shape
         num = np.broadcast_to(self.numerator, (*shape, 3)).reshape(-1, 3)
         den = np.broadcast_to(self.denominator, (*shape, 3)).reshape(-1, 3)
-        coefficients = np.ascontiguousarray(np.concatenate([num, den], axis=1))
+        powers = np.array([scale * scale, scale, 1.0])  # highest power first
+        coefficients = np.ascontiguousarray(np.concatenate([num * powers, den * powers], axis=1))
         flat = np.atleast_1d(w)
         out = np.empty((coefficients.shape[0], flat.size), dtype=np.complex128)
         kernel = KERNELS.pick("rational_on_imaginary_axis", out.size)
