@@ -148,3 +148,44 @@ def test_the_fit_plot_draws_one_standard_deviation_where_it_is_known():
     bare = plotting.fit_plot([FrequencyData(f, truth, "H_v")], fit_frequency([data]))
     texts = [t.get_text() for t in bare.axes[0].get_legend().get_texts()]
     assert texts[-1] == "measured (no uncertainty given)"
+
+
+def test_log_axes_are_labelled_in_plain_numbers_however_narrow():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    wide = plotting.bode(response(EHA.parameters, "H_a", frequency_grid(0.1, 1000.0, 200)))
+    narrow = plotting.bode(response(EHA.parameters, "H_v", frequency_grid(2.0, 8.0, 50)))
+    for plot in (wide, narrow):
+        FigureCanvasAgg(plot.figure).draw()
+    labels = [t.get_text() for t in wide.phase_axes.xaxis.get_majorticklabels()]
+    assert {"0.1", "1", "10", "100", "1000"} <= set(labels)
+    assert not any("$" in text or "^" in text for text in labels)  # no mathtext powers
+    # Under one decade no power of ten falls inside: the minor ticks carry numbers.
+    shown = [
+        t.get_text()
+        for t in narrow.phase_axes.xaxis.get_majorticklabels()
+        + narrow.phase_axes.xaxis.get_minorticklabels()
+        if t.get_text() and 2.0 <= float(t.get_position()[0]) <= 8.0
+    ]
+    assert len(shown) >= 2
+    assert all(float(text) == pytest.approx(float(text)) for text in shown)
+
+
+def test_several_formats_from_one_layout_are_those_rendered_alone():
+    figure = plotting.bode(response(ROT.parameters, "H_v", frequency_grid(0.1, 1000.0, 100))).figure
+    engine = figure.get_layout_engine()
+    both = plotting.figure_files(figure, ("png", "svg"))
+    assert figure.get_layout_engine() is engine  # restored
+    assert both["png"] == plotting.figure_bytes(figure, "png")
+    assert both["png"].startswith(b"\x89PNG")
+    assert both["svg"].lstrip().startswith(b"<?xml") and b"</svg>" in both["svg"]
+    # The SVG laid out by the PNG's pass places the axes where its own would.
+    alone = plotting.figure_bytes(figure, "svg")
+    import re
+
+    def frames(svg):
+        return re.findall(rb'<g id="patch_\d+">\s*<path d="M ([\d.]+) ([\d.]+)', svg)[:3]
+
+    assert len(frames(alone)) == 3
+    for (x1, y1), (x2, y2) in zip(frames(both["svg"]), frames(alone), strict=True):
+        assert abs(float(x1) - float(x2)) < 1.0 and abs(float(y1) - float(y2)) < 1.0

@@ -29,7 +29,15 @@ if TYPE_CHECKING:
     from emdamper.network import Closure
     from emdamper.simulation.dyno import DynoResult
 
-__all__ = ["BodePlot", "bode", "dyno_loops", "figure_bytes", "fit_plot", "time_histories"]
+__all__ = [
+    "BodePlot",
+    "bode",
+    "dyno_loops",
+    "figure_bytes",
+    "figure_files",
+    "fit_plot",
+    "time_histories",
+]
 
 #: The quantities' symbols and definitions, in matplotlib's mathtext.
 _SYMBOLS = {"H_a": "H_a", "H_v": "H_v", "F/v": "F/v", "c_t": "c_t"}
@@ -142,6 +150,8 @@ def bode(
         ax.grid(True, which="both", linewidth=0.4, alpha=0.6)
         ax.set_xlim(responses[0].frequency_hz[0], responses[0].frequency_hz[-1])
     phase_axes.yaxis.set_major_locator(_phase_locator())
+    for axis in (magnitude_axes.xaxis, magnitude_axes.yaxis, phase_axes.xaxis):
+        _plain_log_labels(axis)
     if labels is not None:
         magnitude_axes.legend(loc="best", fontsize="small")
     magnitude_axes.set_title(title if title is not None else symbol)
@@ -224,6 +234,23 @@ def _phase_locator() -> Any:
     return MultipleLocator(45.0)
 
 
+def _plain_log_labels(axis: Any) -> None:
+    """Label a log axis in plain numbers (0.1, 1, 10, 2e+04), not mathtext powers.
+
+    matplotlib's default typesets every tick label as mathtext, whose parser
+    took about a third of the report's rendering time; the labels keep its
+    choice of which ticks to label.
+    """
+    from matplotlib.ticker import LogFormatter
+
+    class Plain(LogFormatter):
+        def __call__(self, x: float, pos: int | None = None) -> str:
+            return f"{x:g}" if super().__call__(x, pos) else ""
+
+    axis.set_major_formatter(Plain())
+    axis.set_minor_formatter(Plain(labelOnlyBase=False, minor_thresholds=(1.0, 0.4)))
+
+
 def figure_bytes(figure: Figure, fmt: str, dpi: int = 150) -> bytes:
     """Render a figure to image bytes, the same bytes for the same figure.
 
@@ -243,15 +270,53 @@ def figure_bytes(figure: Figure, fmt: str, dpi: int = 150) -> bytes:
         change from run to run.
 
     """
+    return figure_files(figure, (fmt,), dpi)[fmt]
+
+
+def figure_files(figure: Figure, formats: Sequence[str], dpi: int = 150) -> dict[str, bytes]:
+    """Render a figure to several formats, laid out once.
+
+    The constrained layout (most of a figure's rendering time) runs for the
+    first format; the others reuse its positions. Each file is the same
+    bytes for the same figure, as with :func:`figure_bytes`.
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure (its layout engine is restored afterwards).
+    formats : sequence of {"png", "svg", "pdf"}
+        The image formats, in the order rendered.
+    dpi : int
+        Resolution of a PNG [dots per inch].
+
+    Returns
+    -------
+    dict of str to bytes
+        Each format's file content, without the date and software metadata
+        that would change from run to run.
+
+    """
     import matplotlib
 
-    buffer = io.BytesIO()
-    metadata = {"png": {"Software": None}, "pdf": {"CreationDate": None}}.get(fmt, {"Date": None})
-    # A fixed salt makes the SVG's clip-path and glyph ids the same from run
-    # to run (they are random otherwise), so that a figure can be versioned.
-    with matplotlib.rc_context({"svg.hashsalt": "emdamper"}):
-        figure.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata)
-    return buffer.getvalue()
+    files: dict[str, bytes] = {}
+    engine = figure.get_layout_engine()
+    try:
+        for number, fmt in enumerate(formats):
+            buffer = io.BytesIO()
+            metadata = {"png": {"Software": None}, "pdf": {"CreationDate": None}}.get(
+                fmt, {"Date": None}
+            )
+            # A fixed salt makes the SVG's clip-path and glyph ids the same from
+            # run to run (they are random otherwise), so that a figure can be
+            # versioned.
+            with matplotlib.rc_context({"svg.hashsalt": "emdamper"}):
+                figure.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata)
+            files[fmt] = buffer.getvalue()
+            if number == 0 and engine is not None:
+                figure.set_layout_engine("none")  # the positions stay as laid out
+    finally:
+        figure.set_layout_engine(engine)
+    return files
 
 
 def dyno_loops(result: DynoResult, title: str | None = None) -> Figure:

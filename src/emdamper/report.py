@@ -32,7 +32,7 @@ from emdamper.features import FEATURE_UNITS, Features, features
 from emdamper.frequency import PlotQuantity, frequency_grid, response
 from emdamper.io import device_to_toml
 from emdamper.network import Closure, check_gain, evaluate
-from emdamper.plotting import bode, figure_bytes
+from emdamper.plotting import bode, figure_files
 from emdamper.presets import EHA, PAPER, ROT, TABLE_2
 
 __all__ = ["DEFAULT_GAINS", "Report", "build_report"]
@@ -214,9 +214,9 @@ def build_report(
     ):
         if progress is not None:
             progress(f"rendering figure {number}/{len(figures)}: {stem}")
-        png = figure_bytes(figure, "png")  # type: ignore[arg-type]
-        files[f"{stem}.png"] = png
-        files[f"{stem}.svg"] = figure_bytes(figure, "svg")  # type: ignore[arg-type]
+        rendered = figure_files(figure, ("png", "svg"))  # type: ignore[arg-type]
+        png = files[f"{stem}.png"] = rendered["png"]
+        files[f"{stem}.svg"] = rendered["svg"]
         encoded = base64.b64encode(png).decode("ascii")
         sections.append(
             f'<figure><img alt="{html.escape(title)}" src="data:image/png;base64,{encoded}">'

@@ -27,7 +27,7 @@ from emdamper.io import check_output_directory, load_device, write_files, write_
 from emdamper.io.machines import read_machine
 from emdamper.io.records import read_record, simulation_to_csv
 from emdamper.machine import Machine
-from emdamper.plotting import dyno_loops, figure_bytes
+from emdamper.plotting import dyno_loops, figure_files
 from emdamper.simulation.absorber import SUMMARY_UNITS, simulate
 from emdamper.simulation.discretization import HOLDS
 from emdamper.simulation.dyno import DynoResult, dyno
@@ -166,8 +166,7 @@ def _dyno_files(result: DynoResult, name: str) -> dict[str, bytes]:
     return {
         "dyno.csv": buffer.getvalue().encode(),
         "dyno.json": json_text(rows).encode(),
-        "dyno_loops.png": figure_bytes(figure, "png"),
-        "dyno_loops.svg": figure_bytes(figure, "svg"),
+        **{f"dyno_loops.{fmt}": data for fmt, data in figure_files(figure, ("png", "svg")).items()},
     }
 
 
