@@ -115,9 +115,15 @@ def main() -> None:
     print(f"    emdamper, model selection (leaky and rigid, AIC) {ours_auto * 1e3:8.1f} ms")
     fair_fit, fair_cov = fair_peer_fit(sweep)
     relative = max(abs(getattr(fair_fit, n) / getattr(fitted.parameters, n) - 1) for n in NAMES)
+    # Standard errors of the log-parameters, ours against the peer's covariance.
+    spread = max(
+        abs(fitted.standard_errors[n] / getattr(fitted.parameters, n) / np.sqrt(fair_cov[i, i]) - 1)
+        for i, n in enumerate(NAMES)
+    )
     print(
         f"    fair peer: least_squares (trf, same residual, tolerances and bounds, 3-point"
-        f" Jacobian) + covariance {fair * 1e3:8.1f} ms   same estimate to {relative:.1e}"
+        f" Jacobian) + covariance {fair * 1e3:8.1f} ms   same estimate to {relative:.1e},"
+        f" same standard errors to {spread:.1e}"
     )
     print(
         f"    straw man: curve_fit + python-control {peer * 1e3:7.1f} ms"
