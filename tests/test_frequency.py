@@ -190,3 +190,44 @@ def test_a_grid_too_large_for_memory_is_refused_up_front(monkeypatch):
     assert frequency.frequency_grid(1.0, 10.0, 5).size == 5
     with pytest.raises(InputError, match="points = 6 is not allowed"):
         frequency.frequency_grid(1.0, 10.0, 6)
+
+
+@pytest.mark.parametrize("quantity", ["H_v", "F/v", "c_t"])
+def test_a_response_written_into_a_given_output_is_the_fresh_one(quantity):
+    rng = np.random.default_rng(2)
+    p = Parameters(m_eq=10 ** rng.uniform(0.5, 2, (30, 1)), c_eq=300.0, c_1=1e4, c_m=50.0, k_m=3e5)
+    f = np.logspace(-1, 3, 3000)  # 9e4 values: the compiled route
+    out = np.full((30, 1, f.size), np.nan + 0j)
+    fresh = response(p, quantity, f, c_a=700.0)
+    written = response(p, quantity, f, c_a=700.0, out=out)
+    assert written.response is out
+    np.testing.assert_array_equal(out, fresh.response)
+    single = response(EHA.parameters, quantity, f[:5], c_a=700.0, out=np.empty(5, complex))
+    np.testing.assert_array_equal(
+        single.response, response(EHA.parameters, quantity, f[:5], c_a=700.0).response
+    )
+
+
+@pytest.mark.parametrize(
+    "out",
+    [
+        np.empty((3, 7), complex),  # shape
+        np.empty((3, 8), np.complex64),  # dtype
+        np.empty((8, 3), complex).T,  # not C-contiguous
+        [[0j] * 8] * 3,  # not an array
+    ],
+)
+def test_an_output_that_does_not_fit_is_refused(out):
+    p = Parameters(m_eq=np.array([1.0, 2.0, 3.0])[:, None], c_eq=1.0, c_1=np.inf, c_m=1.0, k_m=1e4)
+    with pytest.raises(
+        InputError,
+        match=r"out must be a writeable C-contiguous complex128 array of shape \(3, 8\)",
+    ):
+        response(p[:, 0], "H_a", np.linspace(1, 8, 8), out=out)
+
+
+def test_a_read_only_output_is_refused():
+    out = np.empty(8, complex)
+    out.setflags(write=False)
+    with pytest.raises(InputError, match="writeable"):
+        response(EHA.parameters, "H_a", np.linspace(1, 8, 8), out=out)

@@ -206,6 +206,7 @@ def response(
     frequency_hz: ArrayLike,
     c_a: float = 0.0,
     closure: Closure = "free-end",
+    out: NDArray[np.complex128] | None = None,
 ) -> FrequencyResponse:
     """The frequency response of a device at the given frequencies.
 
@@ -221,6 +222,11 @@ def response(
         Damping-law gain [N s/m] for ``c_t``.
     closure : {"free-end", "machine"}
         Damping-law closure for ``c_t``.
+    out : numpy.ndarray of complex, optional
+        Where to write the values: a writeable C-contiguous complex128 array
+        of shape ``params.shape + (M,)``, reused by a sweep in chunks (a
+        fresh output's first touch is a large part of a big sweep's time).
+        The result's ``response`` is then ``out`` itself.
 
     Returns
     -------
@@ -244,10 +250,10 @@ def response(
     f = np.atleast_1d(validate_non_negative("frequency_hz", frequency_hz, "Hz"))
     model_quantity: Quantity = "H_v" if quantity == "F/v" else quantity
     values = transfer_function(params, model_quantity, c_a, closure).on_imaginary_axis(
-        f, scale=2.0 * np.pi
+        f, scale=2.0 * np.pi, out=out
     )
     if quantity == "F/v":
-        values = -values
+        np.negative(values, out=values)
     return FrequencyResponse(
         frequency_hz=f,
         response=values,

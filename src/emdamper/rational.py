@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from emdamper._kernels import KERNELS
+from emdamper.errors import InputError
 
 __all__ = [
     "Rational",
@@ -64,7 +65,9 @@ class Rational:
         den = (d[..., 0] * s + d[..., 1]) * s + d[..., 2]
         return np.asarray(num / den, dtype=np.complex128)
 
-    def on_imaginary_axis(self, omega: ArrayLike, scale: float = 1.0) -> NDArray[np.complex128]:
+    def on_imaginary_axis(
+        self, omega: ArrayLike, scale: float = 1.0, out: NDArray[np.complex128] | None = None
+    ) -> NDArray[np.complex128]:
         """Evaluate at ``s = j scale omega`` for every device and every ``omega``.
 
         Parameters
@@ -76,6 +79,10 @@ class Rational:
             ``s = j scale omega``: ``2 pi`` takes frequencies in Hz. The
             coefficients are scaled instead of the grid (``c_k scale^k``),
             which spares a pass over a long grid.
+        out : numpy.ndarray of complex, optional
+            Where to write the result (C-contiguous complex128 of the result's
+            shape): a sweep that reuses its output skips touching fresh
+            memory, a large part of its time.
 
         Returns
         -------
@@ -94,10 +101,28 @@ class Rational:
         powers = np.array([scale * scale, scale, 1.0])  # highest power first
         coefficients = np.ascontiguousarray(np.concatenate([num * powers, den * powers], axis=1))
         flat = np.atleast_1d(w)
-        out = np.empty((coefficients.shape[0], flat.size), dtype=np.complex128)
-        kernel = KERNELS.pick("rational_on_imaginary_axis", out.size)
-        kernel(coefficients, np.ascontiguousarray(flat), out)
-        return out.reshape(*shape, *w.shape)
+        if out is None:
+            out = np.empty((*shape, *w.shape), dtype=np.complex128)
+        elif (
+            not isinstance(out, np.ndarray)
+            or out.dtype != np.complex128
+            or out.shape != (*shape, *w.shape)
+            or not out.flags.c_contiguous
+            or not out.flags.writeable
+        ):
+            raise InputError(
+                f"out must be a writeable C-contiguous complex128 array of shape "
+                f"{(*shape, *w.shape)}, got "
+                + (
+                    f"{out.dtype} of shape {out.shape}"
+                    if isinstance(out, np.ndarray)
+                    else type(out).__name__
+                )
+            )
+        rows = out.reshape(coefficients.shape[0], flat.size)  # a view: out is contiguous
+        kernel = KERNELS.pick("rational_on_imaginary_axis", rows.size)
+        kernel(coefficients, np.ascontiguousarray(flat), rows)
+        return out
 
     def squared_magnitude(self) -> tuple[Array, Array]:
         """``|N(j w)|**2`` and ``|D(j w)|**2`` as quadratics in ``u = w**2``.
