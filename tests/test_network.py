@@ -218,3 +218,27 @@ def test_a_gain_beyond_what_the_numerics_honour_is_refused():
         assert str(refused.value) == (
             f"c_a = {largest!r} N s/m is not allowed: c_a must be at most 1e+12 N s/m"
         )
+
+
+def test_coefficient_helpers_give_floats_even_from_integers():
+    # The polynomial helpers promise float64 coefficients whatever the input
+    # (integer products would wrap around silently).
+    from emdamper.network import _stack, _times_mass_branch
+
+    stacked = _stack(1, np.array([2, 3]), 4)
+    assert stacked.dtype == np.float64
+    np.testing.assert_array_equal(stacked, [[1.0, 2.0, 4.0], [1.0, 3.0, 4.0]])
+    # (2 s + 3)(5 s + 7) = 10 s^2 + 29 s + 21, from integer inputs.
+    product = _times_mass_branch(np.array([0, 2, 3]), 5, 7)
+    assert product.dtype == np.float64
+    np.testing.assert_array_equal(product, [10.0, 29.0, 21.0])
+    big = _times_mass_branch(np.array([0, 2**62, 2**62]), 4, 4)  # int64 would overflow
+    np.testing.assert_allclose(big, [2.0**64, 2.0**65, 2.0**64])
+
+
+def test_evaluate_takes_no_damping_law_unless_given():
+    # c_t with the default gain is the uncontrolled impedance H_v.
+    s = 2j * np.pi * np.logspace(-1, 3, 9)
+    np.testing.assert_array_equal(
+        evaluate(EHA.parameters, "c_t", s), evaluate(EHA.parameters, "H_v", s)
+    )
