@@ -198,8 +198,11 @@ def nonlinear_states(
                 x[i] = guess[i]
 
 
-# Parallel from about 0.1 ms of work: a row is one device's whole record.
-@parallel(rows=lambda a: a[-1].shape[0], work=lambda a: a[-1].size * a[0].shape[1], minimum=50_000)
+# Parallel from about 10 ms of work (a row is one device's whole record):
+# below that, waking a thread that shares its core costs more than it gains.
+@parallel(
+    rows=lambda a: a[-1].shape[0], work=lambda a: a[-1].size * a[0].shape[1], minimum=5_000_000
+)
 def linear_outputs(
     Phi: NDArray[np.float64],
     g_u: NDArray[np.float64],
@@ -292,7 +295,8 @@ def first_irregular_sample(time: NDArray[np.float64], tolerance: float) -> int: 
     return -1
 
 
-@parallel(rows=lambda a: a[1].shape[0], work=lambda a: a[1].size, minimum=200_000, chunk=256)
+# Parallel from about 10 ms of work, a few thousand designs at a time.
+@parallel(rows=lambda a: a[1].shape[0], work=lambda a: a[1].size, minimum=10_000_000, chunk=4096)
 def bilinear(
     a: NDArray[np.float64], P: NDArray[np.float64], b: NDArray[np.float64], out: NDArray[np.float64]
 ) -> None:  # pragma: no cover - compiled

@@ -218,9 +218,14 @@ def _resolvent(
     return total
 
 
-# Parallel from a few dozen designs (each solves Lyapunov equations of its
-# own); a row of prange is one of the ``chunks`` pieces of the batch.
-@parallel(rows=lambda a: a[7], work=lambda a: a[0].shape[0], minimum=32)
+# Parallel from about 10 ms of work: each design solves a packed system of
+# m = n (n + 1) / 2 unknowns (about m^3 operations); a row of prange is one
+# of the ``chunks`` pieces of the batch.
+@parallel(
+    rows=lambda a: a[7],
+    work=lambda a: a[0].shape[0] * (a[0].shape[1] * (a[0].shape[1] + 1) // 2) ** 3,
+    minimum=15_000_000,
+)
 def stationary_moments(
     A: NDArray[np.float64],
     b: NDArray[np.float64],
