@@ -223,7 +223,7 @@ def response(
     closure : {"free-end", "machine"}
         Damping-law closure for ``c_t``.
     out : numpy.ndarray of complex, optional
-        Where to write the values: a writeable C-contiguous complex128 array
+        Where to write the values [the quantity's unit]: a writeable C-contiguous complex128 array
         of shape ``params.shape + (M,)``, reused by a sweep in chunks (a
         fresh output's first touch is a large part of a big sweep's time).
         The result's ``response`` is then ``out`` itself.

@@ -76,12 +76,12 @@ class Rational:
             Real angular frequencies [rad/s], a 1-D array (or a scalar); with
             ``scale``, any real variable proportional to them.
         scale : float
-            ``s = j scale omega``: ``2 pi`` takes frequencies in Hz. The
+            ``s = j scale omega`` [-]: ``2 pi`` takes frequencies in Hz. The
             coefficients are scaled instead of the grid (``c_k scale^k``),
             which spares a pass over a long grid.
         out : numpy.ndarray of complex, optional
-            Where to write the result (C-contiguous complex128 of the result's
-            shape): a sweep that reuses its output skips touching fresh
+            Where to write the result [the function's unit] (C-contiguous
+            complex128 of the result's shape): a sweep that reuses its output skips touching fresh
             memory, a large part of its time.
 
         Returns

@@ -68,8 +68,22 @@ def prepared_plant(
 
     Parameters
     ----------
-    params, c_a, closure, machine, mode, fold_law, R_ext
-        As for :func:`~emdamper.simulation.plant.build_plant`.
+    params : Parameters
+        The device(s).
+    c_a : float
+        Damping-law gain [N s/m].
+    closure : {"free-end", "machine"}
+        The speed the damping law feeds back.
+    machine : Machine or None
+        The electric machine, for ``mode`` ``current`` or ``shunt``.
+    mode : {"ideal", "current", "shunt"}
+        How the machine's force is made.
+    fold_law : bool
+        Whether the damping law is folded into the plant.
+    R_ext : float or None
+        The shunt's external resistance [ohm].
+
+    All as for :func:`~emdamper.simulation.plant.build_plant`.
 
     Returns
     -------
@@ -103,8 +117,14 @@ def prepared_discrete(
     plant : Plant
         A plant; only one from :func:`prepared_plant` has its
         discretisations kept.
-    dt, energy, integrals, columns
-        As for :func:`~emdamper.simulation.discretization.discretize`.
+    dt : float
+        Step [s].
+    energy, integrals : bool
+        Also the per-step energy forms, and the integrals over a step.
+    columns : slice or None
+        Only these input columns.
+
+    All as for :func:`~emdamper.simulation.discretization.discretize`.
 
     Returns
     -------
