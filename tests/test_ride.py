@@ -394,7 +394,6 @@ def test_the_batch_route_holds_its_digits_on_a_stiff_design():
     # design was off by 1e-9 here and by 3e-8 on the family of the test
     # above, which is why that test allows 1e-6.
     from emdamper.machine import Machine
-    from emdamper.vehicle.metrics import _weighted
     from reference import variance_40_digits
 
     car = QuarterCar(m_s=300.0, m_u=60.0, k_s=16e3, k_t=190e3, c_s=300.0)
@@ -413,7 +412,7 @@ def test_the_batch_route_holds_its_digits_on_a_stiff_design():
             variance_40_digits(single.A, single.B[:, 0], intensity, single.outputs[name][0])
         )
         assert_allclose(getattr(batch, key)[0], exact, rtol=1e-10, err_msg=key)
-    A, B, rows = _weighted(single, ("Wk",))
+    A, B, rows = single.weighted(("Wk",))
     exact = math.sqrt(variance_40_digits(A, B[:, 0], intensity, rows["Wk"][0]))
     assert_allclose(batch.weighted_body_acceleration_rms[0], exact, rtol=1e-10)
 
@@ -597,3 +596,37 @@ def test_a_limited_corner_is_the_stand_alone_absorber_driven_by_its_stroke():
     )
     peak = np.max(np.abs(s["absorber_force"]))
     assert np.max(np.abs(alone.signals["F"] - s["absorber_force"])) < 2e-4 * peak
+
+
+@pytest.mark.parametrize("designs_per_chunk", [1, 2, 4])
+def test_a_large_batch_on_a_wavy_road_goes_in_chunks_of_designs(monkeypatch, designs_per_chunk):
+    # w != 2 takes the spectral route; a batch larger than its memory budget
+    # goes as many designs at a time as fit (not one by one), with the same
+    # numbers as in one piece, for a 1-D and a 2-D batch.
+    import emdamper.vehicle.metrics as module
+
+    devices = Parameters(
+        m_eq=np.array([5.0, 12.0, 30.0, 45.0, 60.0]), c_eq=300.0, c_1=math.inf, c_m=50.0, k_m=2e5
+    )
+    vehicles = QuarterCar(m_s=300.0, m_u=[40.0, 60.0], k_s=16e3, k_t=190e3, c_s=300.0)
+    law = Law("skyhook", 1500.0)
+    for model in (build_ride(CAR, devices, law), build_ride(vehicles, devices[:, None], law)):
+        whole = ride_metrics(model, "C", 20.0, w=2.5)
+        n = model.A.shape[-1]
+        count = int(200 * math.log10(2.83 / 0.011)) + 2
+        rest = math.prod(model.A.shape[1:-2])
+        monkeypatch.setattr(module, "_SPECTRAL_BUDGET", designs_per_chunk * rest * count * n * n)
+        calls = []
+
+        def counted(m, *args, calls=calls, original=module.state_response):
+            calls.append(m.A.shape[:-2])
+            return original(m, *args)
+
+        monkeypatch.setattr(module, "state_response", counted)
+        chunked = ride_metrics(model, "C", 20.0, w=2.5)
+        monkeypatch.undo()
+        assert chunked.body_acceleration_rms.shape == model.A.shape[:-2]
+        assert len(calls) == math.ceil(5 / designs_per_chunk)
+        assert all(shape[0] <= designs_per_chunk for shape in calls)
+        for key in ("body_acceleration_rms", "weighted_body_acceleration_rms", "mean_power_road"):
+            np.testing.assert_allclose(getattr(chunked, key), getattr(whole, key), rtol=1e-12)

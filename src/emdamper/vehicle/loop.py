@@ -41,6 +41,7 @@ from emdamper.errors import InputError
 from emdamper.network import check_closure, check_gain
 from emdamper.parameters import Value, validate_positive
 from emdamper.simulation.forms import QuadraticForm
+from emdamper.vehicle.comfort import weighting
 
 __all__ = [
     "LAWS",
@@ -335,6 +336,48 @@ class RideModel:
     def harvest(self) -> Array | None:
         """Matrix of the power the machine(s) take from the mechanics, if any."""
         return None if self.harvest_form is None else self.harvest_form.matrix()
+
+    def weighted(
+        self, names: tuple[str, ...]
+    ) -> tuple[Array, Array, dict[str, tuple[Array, Array]]]:
+        """The loop with ISO 2631-1 weighting filters driven by the body acceleration appended.
+
+        Parameters
+        ----------
+        names : tuple of str
+            The weightings (``"Wk"``, ``"Wd"``), each one filter's states.
+
+        Returns
+        -------
+        A, B : numpy.ndarray
+            The augmented system, the filters' states after the loop's.
+        rows : dict of str to (numpy.ndarray, numpy.ndarray)
+            Per weighting, the ``(C row, D)`` of its weighted acceleration
+            [m/s^2].
+
+        """
+        C_acc, D_acc = self.outputs["body_acceleration"]
+        n = self.A.shape[-1]
+        batch = self.A.shape[:-2]
+        filters = [weighting(name).state_space() for name in names]
+        size = n + sum(f[0].shape[0] for f in filters)
+        A = np.zeros((*batch, size, size))
+        A[..., :n, :n] = self.A
+        B = np.zeros((size, self.B.shape[1]))
+        B[:n] = self.B
+        rows: dict[str, tuple[Array, Array]] = {}
+        start = n
+        for name, (Af, Bf, Cf, Df) in zip(names, filters, strict=True):
+            stop = start + Af.shape[0]
+            A[..., start:stop, :n] = Bf @ C_acc[..., None, :]
+            A[..., start:stop, start:stop] = Af
+            B[start:stop] = Bf * D_acc[None, :]
+            C = np.zeros((*batch, size))
+            C[..., :n] = Df[0, 0] * C_acc
+            C[..., start:stop] = Cf[0]
+            rows[name] = (C, Df[0, 0] * D_acc)
+            start = stop
+        return A, B, rows
 
     def poles(self) -> NDArray[np.complex128]:
         """The closed loop's eigenvalues.

@@ -173,38 +173,6 @@ class RideMetrics(Displayed):
         return dict(self.__dict__)
 
 
-def _weighted(
-    model: RideModel, names: tuple[str, ...]
-) -> tuple[Array, Array, dict[str, tuple[Array, Array]]]:
-    """The loop with weighting filters driven by the body acceleration appended.
-
-    Returns ``A``, ``B`` of the augmented system and, per weighting, the
-    ``(C row, D)`` of its weighted acceleration.
-    """
-    C_acc, D_acc = model.outputs["body_acceleration"]
-    n = model.A.shape[-1]
-    batch = model.A.shape[:-2]
-    filters = [weighting(name).state_space() for name in names]
-    size = n + sum(f[0].shape[0] for f in filters)
-    A = np.zeros((*batch, size, size))
-    A[..., :n, :n] = model.A
-    B = np.zeros((size, model.B.shape[1]))
-    B[:n] = model.B
-    rows: dict[str, tuple[Array, Array]] = {}
-    start = n
-    for name, (Af, Bf, Cf, Df) in zip(names, filters, strict=True):
-        stop = start + Af.shape[0]
-        A[..., start:stop, :n] = Bf @ C_acc[..., None, :]
-        A[..., start:stop, start:stop] = Af
-        B[start:stop] = Bf * D_acc[None, :]
-        C = np.zeros((*batch, size))
-        C[..., :n] = Df[0, 0] * C_acc
-        C[..., start:stop] = Cf[0]
-        rows[name] = (C, Df[0, 0] * D_acc)
-        start = stop
-    return A, B, rows
-
-
 def ride_metrics(
     model: RideModel,
     road: str | float,
@@ -532,7 +500,7 @@ def _lyapunov(
     an independent check of the compiled one.
     """
     # One Lyapunov equation for the loop with both weighting filters appended.
-    A, B, weighted = _weighted(model, ("Wk", "Wd"))
+    A, B, weighted = model.weighted(("Wk", "Wd"))
     P_full = _covariance(A, B, intensity, delays)
     P = P_full[: model.A.shape[-1], : model.A.shape[-1]]
     rms = {name: _rms(bilinear(C, P, C), D) for name, (C, D) in model.outputs.items()}
@@ -561,15 +529,31 @@ def _spectral(
     decades = math.log10(band[1] / band[0])
     count = int(200 * decades) + 2  # pragma: no mutate
     f = np.logspace(math.log10(band[0]), math.log10(band[1]), count)
-    # A batch too large for memory goes design by design: the same numbers
-    # either way (a batch is a quarter car, one road input, no delay).
+    # A batch too large for memory goes in chunks along its first axis, as
+    # many designs at a time as fit (one at a time, and its own axes split in
+    # turn, when one alone does not): the same numbers either way (a batch
+    # is a quarter car, one road input, no delay).
     shape, n = model.A.shape[:-2], model.A.shape[-1]  # pragma: no mutate
     if shape and math.prod(shape) * f.size * n * n > _SPECTRAL_BUDGET:  # pragma: no mutate
-        designs = [model[i] for i in range(shape[0])]
-        parts = [_spectral(d, psd, band, speed) for d in designs]  # pragma: no mutate
-        keys = [list(part) for part in parts[0]]  # pragma: no mutate
+        row = math.prod(shape[1:]) * f.size * n * n  # one index of the first axis
+        step = int(_SPECTRAL_BUDGET // row)
+        if step >= 1:
+            chunks = [model[i : i + step] for i in range(0, shape[0], step)]
+            join: Any = np.concatenate
+        else:
+            chunks, join = [model[i] for i in range(shape[0])], np.stack
+        parts = [_spectral(c, psd, band, speed) for c in chunks]  # pragma: no mutate
+        # A value shared by a chunk's designs (a zero copper loss) is a float.
         return tuple(  # type: ignore[return-value]
-            {name: np.stack([part[k][name] for part in parts]) for name in keys[k]}
+            {
+                name: join(
+                    [
+                        np.broadcast_to(p[k][name], c.A.shape[:-2])
+                        for p, c in zip(parts, chunks, strict=True)
+                    ]
+                )
+                for name in parts[0][k]
+            }
             for k in range(2)
         )
     G = psd(f)

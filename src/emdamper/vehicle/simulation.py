@@ -24,7 +24,6 @@ from emdamper.simulation.engine import Limits, run_linear, run_nonlinear
 from emdamper.simulation.plant import Plant
 from emdamper.simulation.signals import Record
 from emdamper.vehicle.loop import RideModel
-from emdamper.vehicle.metrics import _weighted
 
 __all__ = ["RideRun", "simulate_ride"]
 
@@ -86,7 +85,7 @@ class RideRun:
 def _plant(model: RideModel) -> tuple[Plant, list[str]]:
     # The loop with the Wk filter appended, as a plant with the road speed as
     # its first input (the other two input columns are unused).
-    A, B, weighted = _weighted(model, ("Wk",))
+    A, B, weighted = model.weighted(("Wk",))
     C_w, D_w = weighted["Wk"]
     n, n_model, k = A.shape[0], model.A.shape[0], B.shape[1]
     names = [*model.outputs, "weighted_body_acceleration"]
