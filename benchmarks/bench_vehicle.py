@@ -132,9 +132,21 @@ def main() -> None:
     single_with_build = best_time(
         lambda: ride_metrics(build_ride(car, ROT.parameters, law), "C", 20.0), repeat=50
     )
+    # The fair peer: SciPy's Lyapunov solver on the same loop with the Wk and
+    # Wd filters' states appended (20 states), given ready-made: the solve
+    # alone, before any output or power is formed from it.
+    from scipy.linalg import solve_continuous_lyapunov
+
+    A, B, _ = model.weighted(("Wk", "Wd"))
+    noise = np.outer(B[:, 0], B[:, 0])
+    lyapunov = best_time(lambda: solve_continuous_lyapunov(A, -noise), repeat=50)
     print("\n(1) stationary metrics of one configuration (every metric, both weightings)")
     print(
-        f"  ride_metrics: {1e3 * single:.3f} ms; with build_ride: {1e3 * single_with_build:.3f} ms"
+        f"  ride_metrics: {1e6 * single:.0f} us; with build_ride: {1e6 * single_with_build:.0f} us"
+    )
+    print(
+        f"  fair peer: scipy solve_continuous_lyapunov on the {A.shape[0]}-state loop with Wk and"
+        f" Wd appended, the solve alone: {1e6 * lyapunov:.0f} us ({lyapunov / single:.1f}x)"
     )
 
     count, peer_count = (1000, 50) if args.quick else (10_000, 200)
@@ -227,7 +239,10 @@ def main() -> None:
         + (" -- they are set for the full sizes:" if args.quick else ":")
     )
     factor = 500.0 / simulation
-    print(f"  (1) well under 1 ms: {1e3 * single:.2f} ms -> {verdict[single < 1e-3]}")
+    print(
+        f"  (1) well under SciPy's Lyapunov solve: {lyapunov / single:.1f}x"
+        f" -> {verdict[lyapunov / single >= 2]} (under 100 us: {verdict[single < 1e-4]})"
+    )
     for name, peer in (
         ("looping python-control", control_time),
         ("naive spectral", spectral_time),
