@@ -60,8 +60,26 @@ def bench_single(n_frequencies: int) -> None:
     num, den = coefficients(p)
     system = control.tf(num, den)
     ours = best_time(lambda: response(p, "H_v", f))
+
+    def horner():
+        # The fair peer: NumPy's best for the same exact values, Horner on j omega.
+        s = 1j * omega
+        return ((num[0] * s + num[1]) * s + num[2]) / ((den[0] * s + den[1]) * s + den[2])
+
+    from emdamper._kernels import KERNELS
+
+    kernel = KERNELS.compiled("rational_on_imaginary_axis")
+    stacked = np.concatenate([num, den])[None, :]
+    out = np.empty((1, n_frequencies), dtype=complex)
+    kernel(stacked, omega, out)
     rows = [
         ("emdamper.response", ours, ""),
+        ("fair peer: NumPy Horner on j omega", best_time(horner), ""),
+        (
+            "floor: the compiled kernel alone (output reused)",
+            best_time(lambda: kernel(stacked, omega, out)),
+            "",
+        ),
         (
             "python-control TransferFunction.frequency_response",
             best_time(lambda: system.frequency_response(omega)),
