@@ -242,3 +242,23 @@ def test_evaluate_takes_no_damping_law_unless_given():
     np.testing.assert_array_equal(
         evaluate(EHA.parameters, "c_t", s), evaluate(EHA.parameters, "H_v", s)
     )
+
+
+@pytest.mark.parametrize("closure", ["free-end", "machine"])
+def test_h_v_ignores_a_damping_law_and_c_t_without_one_is_h_v(closure):
+    # H_v is the uncontrolled impedance whatever c_a and closure are given;
+    # c_t with the default gain (none) is H_v.
+    for p in (EHA.parameters, ROT.parameters):
+        plain = transfer_function(p, "H_v")
+        given = transfer_function(p, "H_v", 700.0, closure)
+        np.testing.assert_array_equal(given.numerator, plain.numerator)
+        np.testing.assert_array_equal(given.denominator, plain.denominator)
+        default = transfer_function(p, "c_t")
+        np.testing.assert_array_equal(default.numerator, plain.numerator)
+        np.testing.assert_array_equal(default.denominator, plain.denominator)
+        assert (
+            not np.array_equal(
+                transfer_function(p, "c_t", 700.0, closure).numerator, plain.numerator
+            )
+            or closure == "machine"
+        )
