@@ -256,9 +256,5 @@ def test_h_v_ignores_a_damping_law_and_c_t_without_one_is_h_v(closure):
         default = transfer_function(p, "c_t")
         np.testing.assert_array_equal(default.numerator, plain.numerator)
         np.testing.assert_array_equal(default.denominator, plain.denominator)
-        assert (
-            not np.array_equal(
-                transfer_function(p, "c_t", 700.0, closure).numerator, plain.numerator
-            )
-            or closure == "machine"
-        )
+        with_law = transfer_function(p, "c_t", 700.0, closure)
+        assert not np.array_equal(with_law.numerator, plain.numerator)  # the law shows in c_t
