@@ -304,6 +304,30 @@ class RideModel:
         return {**forms, **self.electrical_forms}
 
     @functools.cached_property
+    def stationary_inputs(self) -> tuple[Array, Array, Array]:
+        """The arrays the compiled stationary route takes, made once per model.
+
+        Returns
+        -------
+        A : numpy.ndarray
+            The designs' matrices, C-contiguous, shape ``(count, n, n)``.
+        b, c : numpy.ndarray
+            The road input's column and the body acceleration's row, shape
+            ``(1, n)`` when the designs share it (passed once, not copied per
+            design: only memory tells the two apart), else ``(count, n)``.
+
+        """
+        shape, n = self.A.shape[:-2], self.A.shape[-1]
+        A = np.ascontiguousarray(self.A).reshape(math.prod(shape), n, n)
+
+        def per_design(row: Array) -> Array:
+            if np.ndim(row) == 1:  # pragma: no mutate
+                return np.ascontiguousarray(row).reshape(1, n)
+            return np.ascontiguousarray(np.broadcast_to(row, (*shape, n))).reshape(-1, n)
+
+        return A, per_design(self.B[..., 0]), per_design(self.outputs["body_acceleration"][0])
+
+    @functools.cached_property
     def quadratic_metrics(self) -> tuple[tuple[str, ...], Array, tuple[bool, ...]]:
         """Every output's square and every power form, stacked, for one design's metrics.
 

@@ -375,11 +375,10 @@ def _lyapunov_batch(
 
     from emdamper.vehicle._kernels import stationary_moments
 
-    A = np.ascontiguousarray(model.A)
-    shape, n = A.shape[:-2], A.shape[-1]
-    count = math.prod(shape)
-    A = A.reshape(count, n, n)
-    C_acc, D_acc = model.outputs["body_acceleration"]
+    A, b, c = model.stationary_inputs
+    shape, n = model.A.shape[:-2], model.A.shape[-1]
+    count = A.shape[0]
+    D_acc = model.outputs["body_acceleration"][1]
     filters = ("Wk", "Wd")
     modes, kappa, direct = _filter_constants(filters)
     P = np.empty((count, n, n))
@@ -387,9 +386,9 @@ def _lyapunov_batch(
     stable = np.empty(count, dtype=bool)
     stationary_moments(
         A,
-        _per_design(model.B[..., 0], shape, n),
+        b,
         intensity,
-        _per_design(C_acc, shape, n),
+        c,
         modes,
         kappa,
         direct,
@@ -429,15 +428,6 @@ def _one_design(model: RideModel, P: Array) -> tuple[dict[str, Any], dict[str, A
     return rms, _completed(dict(zip(names[q:], values[q:], strict=True)))
 
 
-def _per_design(row: Array, shape: tuple[int, ...], n: int) -> Array:
-    """A row shared by the designs as ``(1, n)``, else one per design as ``(count, n)``."""
-    # A shared row is passed once, not copied per design: the same numbers
-    # either way, so only memory tells the two branches apart.
-    if np.ndim(row) == 1:  # pragma: no mutate
-        return np.ascontiguousarray(row).reshape(1, n)
-    return np.ascontiguousarray(np.broadcast_to(row, (*shape, n))).reshape(-1, n)
-
-
 def _rms(variance: Any, D: Array) -> Any:
     """RMS from a variance; infinite when white noise reaches the output directly."""
     if D.any():  # NaN counts as non-zero, as in D != 0
@@ -471,8 +461,6 @@ def _road_power(model: RideModel, intensity: float, delays: tuple[float, ...]) -
     earlier wheels' road has reached the state). A tyre damper (``D != 0``)
     makes it infinite.
     """
-    from scipy.linalg import expm  # slow to import: kept out of start-up
-
     A, B = model.A, model.B
     total: Any = 0.0
     for i, name in enumerate(model.static_loads):
@@ -485,6 +473,8 @@ def _road_power(model: RideModel, intensity: float, delays: tuple[float, ...]) -
             if delays[j] == delays[i]:
                 reach = 0.5 * B[..., j]
             else:
+                from scipy.linalg import expm  # slow to import: only a delayed wheel needs it
+
                 reach = expm(A * (delays[i] - delays[j])) @ B[..., j]
             total = total + intensity * np.sum(np.asarray(C) * reach, axis=-1)
     power: Value = _plain(total)
