@@ -161,7 +161,7 @@ def main() -> None:
         f"   error {worst_error(peer_fit(data)):.2%}"
     )
     print(f"    ratio peer / emdamper (leaky): {(phasors + peer) / joint:.1f}x")
-    direct = best_time(lambda: fit_time(records, "leaky", route="direct"), repeat=1)
+    direct = best_time(lambda: fit_time(records, "leaky", route="direct"), repeat=2)  # one warm
     error = worst_error(fit_time(records, "leaky", route="direct").parameters)
     print(f"    emdamper, direct route (simulated force, leaky) {direct:.2f} s   error {error:.2%}")
 
