@@ -160,7 +160,7 @@ def denominator(params: Parameters, c_eq_extra: ArrayLike = 0.0) -> Array:
 
 def _compliance(params: Parameters) -> Array:
     # k_m + s c_m, padded to degree 2.
-    return _stack(np.zeros(np.shape(params.k_m)), params.c_m, params.k_m)
+    return _stack(0.0, params.c_m, params.k_m)  # the zero broadcasts to the family
 
 
 def _times_mass_branch(poly: Array, m_eq: ArrayLike, damping: ArrayLike) -> Array:
