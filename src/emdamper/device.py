@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from emdamper.errors import InputError
 from emdamper.parameters import Parameters
 from emdamper.transmission import RotaryDesign
 
-__all__ = ["Device"]
+__all__ = ["Device", "as_parameters"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -53,3 +54,37 @@ class Device:
             description=description,
             rotary=rotary,
         )
+
+
+def as_parameters(value: Any, name: str = "params") -> Parameters:
+    """The lumped parameters of ``value``: Parameters as given, a Device's own.
+
+    Every function that takes a device takes either, so that a preset
+    (``emdamper.ROT``, a :class:`Device`) works where its parameters do.
+
+    Parameters
+    ----------
+    value : Parameters or Device
+        The device(s).
+    name : str
+        The argument's name, for the message.
+
+    Returns
+    -------
+    params : Parameters
+        ``value`` itself, or the Device's parameters.
+
+    Raises
+    ------
+    InputError
+        For anything else, naming the argument and its type.
+
+    """
+    if isinstance(value, Parameters):
+        return value
+    if isinstance(value, Device):
+        return value.parameters
+    raise InputError(
+        f"{name} must be Parameters or a Device (a preset such as emdamper.ROT), "
+        f"got {type(value).__name__}"
+    )

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from emdamper._kernels import KERNELS, KINDS
+from emdamper.device import Device, as_parameters
 from emdamper.display import Displayed, Table, summary
 from emdamper.network import Closure, check_closure, check_gain, transfer_function
 from emdamper.parameters import Parameters, Value
@@ -255,12 +256,14 @@ def _squeeze(value: Any) -> Any:
     return array.item() if array.ndim == 0 else array
 
 
-def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-end") -> Features:
+def features(
+    params: Parameters | Device, c_a: ArrayLike = 0.0, closure: Closure = "free-end"
+) -> Features:
     """Compute every dynamic feature of one device or an array of devices.
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device(s); array fields give array features of the same shape.
     c_a : float or array_like
         Damping-law gain [N s/m] for the natural frequency, damping ratio and
@@ -281,6 +284,7 @@ def features(params: Parameters, c_a: ArrayLike = 0.0, closure: Closure = "free-
     (29.468, 1.0)
 
     """
+    params = as_parameters(params)
     closure = check_closure(closure)
     gain = check_gain(c_a)
     h_a = transfer_function(params, "H_a")

@@ -21,6 +21,7 @@ from typing import Literal, get_args
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from emdamper.device import Device, as_parameters
 from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.network import Closure, Quantity, transfer_function
@@ -201,7 +202,7 @@ def frequency_grid(
 
 
 def response(
-    params: Parameters,
+    params: Parameters | Device,
     quantity: PlotQuantity,
     frequency_hz: ArrayLike,
     c_a: float = 0.0,
@@ -212,7 +213,7 @@ def response(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device(s).
     quantity : {"H_a", "H_v", "c_t", "F/v"}
         What to evaluate; ``"F/v"`` is ``-H_v`` (force per free-end speed).
@@ -242,6 +243,7 @@ def response(
     (944.444444444, -180.0)
 
     """
+    params = as_parameters(params)
     if quantity not in PLOT_QUANTITIES:
         raise InputError(
             f"quantity = {quantity!r} is not allowed: quantity must be one of "

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from emdamper.device import Device, as_parameters
 from emdamper.errors import InputError
 from emdamper.network import Closure, Quantity, StateSpace, state_space, transfer_function
 from emdamper.parameters import Parameters
@@ -76,13 +77,13 @@ def proper_coefficients(rational: Rational) -> tuple[list[float], list[float]]:
 
 
 def to_scipy_state_space(
-    params: Parameters, c_a: float | None = None, closure: Closure = "free-end"
+    params: Parameters | Device, c_a: float | None = None, closure: Closure = "free-end"
 ) -> Any:
     """:class:`scipy.signal.StateSpace` of one device.
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         One device.
     c_a : float, optional
         Damping-law gain [N s/m] that closes the loop (input ``v`` only);
@@ -101,6 +102,7 @@ def to_scipy_state_space(
         For a family of devices.
 
     """
+    params = as_parameters(params)
     _single(params)
     ss = state_space(params, c_a, closure)
     from scipy import signal  # slow to import: kept out of start-up
@@ -109,13 +111,13 @@ def to_scipy_state_space(
 
 
 def to_scipy_transfer_function(
-    params: Parameters, quantity: Quantity, c_a: float = 0.0, closure: Closure = "free-end"
+    params: Parameters | Device, quantity: Quantity, c_a: float = 0.0, closure: Closure = "free-end"
 ) -> Any:
     """:class:`scipy.signal.TransferFunction` of ``H_a``, ``H_v`` or ``c_t``.
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         One device.
     quantity : {"H_a", "H_v", "c_t"}
         The transfer function.
@@ -135,6 +137,7 @@ def to_scipy_transfer_function(
         For a family of devices.
 
     """
+    params = as_parameters(params)
     _single(params)
     num, den = proper_coefficients(transfer_function(params, quantity, c_a, closure))
     from scipy import signal  # slow to import: kept out of start-up
@@ -153,7 +156,7 @@ def _control() -> Any:
 
 
 def to_control_state_space(
-    params: Parameters,
+    params: Parameters | Device,
     c_a: float | None = None,
     closure: Closure = "free-end",
     name: str = "absorber",
@@ -162,7 +165,7 @@ def to_control_state_space(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         One device.
     c_a : float, optional
         Damping-law gain [N s/m] that closes the loop (input ``v`` only);
@@ -183,6 +186,7 @@ def to_control_state_space(
         For a family of devices, or when python-control is not installed.
 
     """
+    params = as_parameters(params)
     control = _control()
     _single(params)
     ss: StateSpace = state_space(params, c_a, closure)
@@ -228,12 +232,12 @@ def to_control_transfer_function(
     return control.tf(num, den, inputs=[input_name], outputs=[output_name], name=name)
 
 
-def to_control_miso(params: Parameters, name: str = "absorber") -> Any:
+def to_control_miso(params: Parameters | Device, name: str = "absorber") -> Any:
     """python-control MISO ``TransferFunction`` ``F = [-H_v, H_a] [v, F_a]^T``.
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         One device.
     name : str
         The system's name.
@@ -249,6 +253,7 @@ def to_control_miso(params: Parameters, name: str = "absorber") -> Any:
         For a family of devices, or when python-control is not installed.
 
     """
+    params = as_parameters(params)
     control = _control()
     _single(params)
     h_v = proper_coefficients(transfer_function(params, "H_v"))

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from emdamper.device import Device, as_parameters
 from emdamper.parameters import Parameters, validate_value
 
 __all__ = ["Machine", "shunt_damping", "shunted_impedance"]
@@ -143,7 +144,7 @@ def shunt_damping(machine: Machine, R_ext: float, s: ArrayLike) -> NDArray[np.co
 
 
 def shunted_impedance(
-    params: Parameters, machine: Machine, R_ext: float, s: ArrayLike
+    params: Parameters | Device, machine: Machine, R_ext: float, s: ArrayLike
 ) -> NDArray[np.complex128]:
     """``c_t(s) = -F/v`` of the device with its machine shunted by ``R_ext``.
 
@@ -154,7 +155,7 @@ def shunted_impedance(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device(s).
     machine : Machine
         Its machine.
@@ -169,6 +170,7 @@ def shunted_impedance(
         ``c_t(s)`` [N s/m].
 
     """
+    params = as_parameters(params)
     s = np.asarray(s, dtype=np.complex128)
     mass_branch = s * params.m_eq + params.c_eq + shunt_damping(machine, R_ext, s)
     admittance = 1.0 / mass_branch + params.inverse_c_1 + s / (params.k_m + s * params.c_m)

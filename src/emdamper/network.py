@@ -36,6 +36,7 @@ from typing import Literal, get_args
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from emdamper.device import Device, as_parameters
 from emdamper.errors import InputError
 from emdamper.parameters import Parameters, validate_non_negative
 from emdamper.rational import Rational
@@ -135,7 +136,7 @@ def denominator(params: Parameters, c_eq_extra: ArrayLike = 0.0) -> Array:
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device(s).
     c_eq_extra : float or array_like
         Damping added in parallel with ``c_eq`` [N s/m] (the machine-speed
@@ -171,7 +172,7 @@ def _times_mass_branch(poly: Array, m_eq: ArrayLike, damping: ArrayLike) -> Arra
 
 
 def transfer_function(
-    params: Parameters,
+    params: Parameters | Device,
     quantity: Quantity,
     c_a: ArrayLike = 0.0,
     closure: Closure = "free-end",
@@ -180,7 +181,7 @@ def transfer_function(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device(s).
     quantity : {"H_a", "H_v", "c_t"}
         ``H_a`` = F/F_a [N/N] (a mechanical filter), ``H_v`` [N s/m] (the
@@ -205,6 +206,7 @@ def transfer_function(
     ([0.0, 50.0, 200000.0], [5.6, 300.0, 200000.0])
 
     """
+    params = as_parameters(params)
     if quantity not in QUANTITIES:
         raise InputError(
             f"quantity = {quantity!r} is not allowed: quantity must be one of "
@@ -243,7 +245,7 @@ def evaluate(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device(s).
     quantity : {"H_a", "H_v", "c_t"}
         The transfer function (:func:`transfer_function`).
@@ -331,7 +333,7 @@ class StateSpace:
 
 
 def state_space(
-    params: Parameters,
+    params: Parameters | Device,
     c_a: ArrayLike | None = None,
     closure: Closure = "free-end",
 ) -> StateSpace:
@@ -345,7 +347,7 @@ def state_space(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device(s).
     c_a : float or None
         ``None`` for the open loop (inputs ``v``, ``F_a``); a gain [N s/m] to
@@ -366,6 +368,7 @@ def state_space(
     [[0.0, -1.0], [35714.285714, -53.571429]]
 
     """
+    params = as_parameters(params)
     check_closure(closure)
     g = params.inverse_c_1
     a = 1.0 / (1.0 + np.multiply(g, params.c_m))

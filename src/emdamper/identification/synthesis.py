@@ -20,6 +20,7 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from emdamper.device import Device, as_parameters
 from emdamper.errors import InputError
 from emdamper.identification.frequency_fit import FrequencyData
 from emdamper.machine import Machine
@@ -41,7 +42,7 @@ Array = NDArray[np.float64]
 
 
 def synthesize_frequency(
-    params: Parameters,
+    params: Parameters | Device,
     quantity: str,
     frequency_hz: ArrayLike,
     noise: float = 0.0,
@@ -56,7 +57,7 @@ def synthesize_frequency(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device.
     quantity : {"H_v", "c_t", "H_a"}
         The transfer function measured.
@@ -77,6 +78,7 @@ def synthesize_frequency(
         The samples [N s/m or N/N], with ``sigma`` when ``noise > 0``.
 
     """
+    params = as_parameters(params)
     noise = float(validate_non_negative("noise", noise, "-"))
     f = np.asarray(frequency_hz, dtype=float)
     clean = evaluate(params, quantity, 2j * np.pi * f, c_a, closure)  # type: ignore[arg-type]
@@ -87,7 +89,7 @@ def synthesize_frequency(
 
 
 def synthesize_dyno(
-    params: Parameters,
+    params: Parameters | Device,
     amplitude: float,
     frequencies_hz: ArrayLike,
     noise: float = 0.0,
@@ -104,7 +106,7 @@ def synthesize_dyno(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device.
     amplitude : float
         Displacement amplitude ``X`` [m].
@@ -123,6 +125,7 @@ def synthesize_dyno(
         With ``velocity``, ``displacement`` and ``force``.
 
     """
+    params = as_parameters(params)
     noise = float(validate_non_negative("noise", noise, "-"))
     rng = random_generator(seed)
     test = dyno(params, amplitude, frequencies_hz, samples_per_cycle=samples_per_cycle)
@@ -146,7 +149,7 @@ def synthesize_dyno(
 
 
 def synthesize_record(
-    params: Parameters,
+    params: Parameters | Device,
     motion: Record,
     noise: float = 0.0,
     seed: int | np.random.Generator | None = None,
@@ -164,7 +167,7 @@ def synthesize_record(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device (one, not a family).
     motion : Record
         The free end's ``velocity`` [m/s] or ``displacement`` [m], e.g.
@@ -189,6 +192,7 @@ def synthesize_record(
         ``current`` [A] and ``voltage`` [V].
 
     """
+    params = as_parameters(params)
     noise = float(validate_non_negative("noise", noise, "-"))
     if params.shape != ():
         raise InputError("synthesize_record takes one device, not a family")
@@ -216,7 +220,7 @@ def synthesize_record(
 
 
 def synthesize_electrical(
-    params: Parameters,
+    params: Parameters | Device,
     machine: Machine,
     motion: Record,
     command: Array | None = None,
@@ -229,7 +233,7 @@ def synthesize_electrical(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device.
     machine : Machine
         Its machine.
@@ -253,6 +257,7 @@ def synthesize_electrical(
 
     """
     # The command drives the current loop; the record holds what is measured.
+    params = as_parameters(params)
     driven = Record(motion.time, motion.velocity, motion.displacement, command)
     record = synthesize_record(params, driven, noise, seed, machine, mode, R_ext)
     return replace(record, actuator_force=None)

@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from emdamper._threads import one_blas_thread
+from emdamper.device import Device, as_parameters
 from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.machine import Machine
@@ -237,7 +238,7 @@ def _batch(
 
 
 def simulate(
-    params: Parameters,
+    params: Parameters | Device,
     time: ArrayLike,
     velocity: ArrayLike | None = None,
     displacement: ArrayLike | None = None,
@@ -258,7 +259,7 @@ def simulate(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device(s); a family broadcasts against the records' leading axes
         (``(N, 1)`` devices and ``(R,)`` records give ``N x R`` runs).
     time : array_like
@@ -301,6 +302,7 @@ def simulate(
     Simulation
 
     """
+    params = as_parameters(params)
     check_closure(closure)
     gain = float(check_gain(c_a))
     if hold not in HOLDS:

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from emdamper.device import Device, as_parameters
 from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.machine import Machine
@@ -172,7 +173,7 @@ def _settled_cycle(
 
 
 def dyno(
-    params: Parameters,
+    params: Parameters | Device,
     amplitude: float,
     frequencies_hz: ArrayLike,
     c_a: float = 0.0,
@@ -189,7 +190,7 @@ def dyno(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         One device.
     amplitude : float
         Displacement amplitude ``X`` [m] (half the stroke).
@@ -228,6 +229,7 @@ def dyno(
         ``max_cycles``.
 
     """
+    params = as_parameters(params)
     if params.shape != ():
         raise InputError("the dyno test takes one device; index a family first (params[i])")
     amplitude = float(validate_positive("amplitude", amplitude, "m"))
@@ -315,7 +317,7 @@ class SinusoidalPower:
 
 
 def sinusoidal_power(
-    params: Parameters,
+    params: Parameters | Device,
     amplitude: float,
     frequencies_hz: ArrayLike,
     c_a: float = 0.0,
@@ -325,7 +327,7 @@ def sinusoidal_power(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device.
     amplitude : float
         Displacement amplitude ``X`` [m].
@@ -343,6 +345,7 @@ def sinusoidal_power(
         energy per cycle [J] at each frequency.
 
     """
+    params = as_parameters(params)
     amplitude = float(validate_positive("amplitude", amplitude, "m"))
     f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
     omega = 2.0 * np.pi * f

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from emdamper.device import Device, as_parameters
 from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.network import Closure, check_closure, check_gain
@@ -111,7 +112,7 @@ class Plant:
 
 
 def build_plant(
-    params: Parameters,
+    params: Parameters | Device,
     c_a: float = 0.0,
     closure: Closure = "free-end",
     machine: Machine | None = None,
@@ -123,7 +124,7 @@ def build_plant(
 
     Parameters
     ----------
-    params : Parameters
+    params : Parameters or Device
         The device(s).
     c_a : float
         Damping-law gain [N s/m], folded in when ``fold_law`` is true.
@@ -156,6 +157,7 @@ def build_plant(
         damping law or without ``R_ext``.
 
     """
+    params = as_parameters(params)
     check_closure(closure)
     gain = float(check_gain(c_a))
     _check_mode(mode, machine, gain, R_ext)

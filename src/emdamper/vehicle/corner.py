@@ -260,6 +260,10 @@ def element_plant(
     """
     if isinstance(element, str) and element != "ideal":
         raise InputError(f"element {element!r} is not allowed: use None, 'ideal' or Parameters")
+    if element is not None and not isinstance(element, str | Parameters):
+        raise InputError(
+            f"element must be None, 'ideal', Parameters or a Device, got {type(element).__name__}"
+        )
     if isinstance(element, Parameters):
         # No law in the plant (c_a = 0): F_in stays the force the car's law asks for.
         return build_plant(element, machine=machine, mode=mode, R_ext=R_ext)

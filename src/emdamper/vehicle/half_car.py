@@ -31,6 +31,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from emdamper.device import Device
 from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.parameters import Family, Parameters
@@ -193,8 +194,8 @@ def half_car(name: str) -> HalfCar:
 
 def build_half_ride(
     car: HalfCar,
-    front: Parameters | str | None,
-    rear: Parameters | str | None,
+    front: Parameters | Device | str | None,
+    rear: Parameters | Device | str | None,
     law: Law | None = None,
     rear_law: Law | None = None,
     machine: Machine | None = None,
@@ -208,7 +209,7 @@ def build_half_ride(
     ----------
     car : HalfCar
         The vehicle.
-    front, rear : Parameters, "ideal" or None
+    front, rear : Parameters, Device, "ideal" or None
         The elements at the front and rear axles (one device each).
     law, rear_law : Law, optional
         The front law, and the rear one (the front's by default). Skyhook
@@ -233,6 +234,7 @@ def build_half_ride(
     """
     law = law if law is not None else Law()
     rear_law = rear_law if rear_law is not None else law
+    front, rear = (e.parameters if isinstance(e, Device) else e for e in (front, rear))
     plants = [element_plant(e, machine, mode, R_ext) for e in (front, rear)]
     for element in (front, rear):
         if isinstance(element, Parameters) and element.shape != ():

@@ -24,6 +24,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from emdamper.device import Device
 from emdamper.errors import InputError
 from emdamper.machine import Machine
 from emdamper.parameters import Family, Parameters, Value
@@ -195,7 +196,7 @@ def quarter_car(name: str) -> QuarterCar:
 
 def build_ride(
     vehicle: QuarterCar,
-    element: Parameters | str | None,
+    element: Parameters | Device | str | None,
     law: Law | None = None,
     machine: Machine | None = None,
     mode: str = "ideal",
@@ -212,7 +213,7 @@ def build_ride(
     ----------
     vehicle : QuarterCar
         The car, or a family of cars.
-    element : Parameters, "ideal" or None
+    element : Parameters, Device, "ideal" or None
         The force element between body and wheel: an absorber (or a family),
         an ideal actuator, or nothing (the passive damper only).
     law : Law, optional
@@ -240,6 +241,9 @@ def build_ride(
 
     """
     law = law if law is not None else Law()
+    if isinstance(element, Device):  # a preset: its parameters, and its name as the label
+        label = label or element.name
+        element = element.parameters
     plant = element_plant(element, machine, mode, R_ext)
     devices = element.shape if isinstance(element, Parameters) else ()
     try:
