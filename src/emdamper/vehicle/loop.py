@@ -328,6 +328,35 @@ class RideModel:
         return A, per_design(self.B[..., 0]), per_design(self.outputs["body_acceleration"][0])
 
     @functools.cached_property
+    def road_power_gain(self) -> Value:
+        """The mean power a white road puts in per unit of its two-sided intensity.
+
+        For a model with one road input (a quarter car): ``E[F w] = W C B / 2``
+        with ``F = C x`` the tyre's force, ``w`` the road speed of intensity
+        ``W``; infinite when the road speed reaches the force directly (a
+        tyre damper). A model with several inputs takes its delays into
+        account per analysis instead.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            [W per m^2/s], per design.
+
+        Raises
+        ------
+        InputError
+            For a model with more than one road input.
+
+        """
+        if self.B.shape[-1] != 1:
+            raise InputError("the road power of several delayed inputs depends on the speed")
+        C, D = self.outputs[next(iter(self.static_loads))]
+        if np.any(np.asarray(D)[..., 0] != 0):
+            return math.inf
+        gain = 0.5 * np.sum(np.asarray(C) * self.B[..., 0], axis=-1)
+        return float(gain) if np.ndim(gain) == 0 else gain
+
+    @functools.cached_property
     def quadratic_metrics(self) -> tuple[tuple[str, ...], Array, tuple[bool, ...]]:
         """Every output's square and every power form, stacked, for one design's metrics.
 

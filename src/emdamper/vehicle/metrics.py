@@ -461,6 +461,8 @@ def _road_power(model: RideModel, intensity: float, delays: tuple[float, ...]) -
     earlier wheels' road has reached the state). A tyre damper (``D != 0``)
     makes it infinite.
     """
+    if model.B.shape[-1] == 1:  # one road input: a constant of the model
+        return intensity * model.road_power_gain
     A, B = model.A, model.B
     total: Any = 0.0
     for i, name in enumerate(model.static_loads):
