@@ -630,3 +630,34 @@ def test_a_large_batch_on_a_wavy_road_goes_in_chunks_of_designs(monkeypatch, des
         assert all(shape[0] <= designs_per_chunk for shape in calls)
         for key in ("body_acceleration_rms", "weighted_body_acceleration_rms", "mean_power_road"):
             np.testing.assert_allclose(getattr(chunked, key), getattr(whole, key), rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("element", "mode"),
+    [
+        (None, "ideal"),
+        ("ideal", "ideal"),
+        (EHA.parameters, "ideal"),
+        (ROT.parameters, "ideal"),
+        (ROT.parameters, "current"),
+        (ROT.parameters, "shunt"),
+    ],
+)
+def test_the_road_puts_in_what_the_car_dissipates_and_the_machine_takes(element, mode):
+    # Stationary: the stored energy's mean rate is zero, so the road's mean
+    # power (from the tyre force against the road speed) equals the mean
+    # dissipation plus the machine's take (from the state's quadratic forms):
+    # two independent routes through the covariance, one design and a batch.
+    from emdamper.machine import Machine
+
+    machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=3.0)
+    law = None if element is None or mode == "shunt" else Law("skyhook", 1800.0)
+    kwargs = {"machine": machine, "mode": mode, "R_ext": 0.4 if mode == "shunt" else None}
+    if mode == "ideal":
+        kwargs = {}
+    for car in (CAR, QuarterCar(m_s=300.0, m_u=[40.0, 60.0], k_s=16e3, k_t=190e3, c_s=300.0)):
+        r = ride_metrics(build_ride(car, element, law, **kwargs), "C", 20.0)
+        assert np.all(np.asarray(r.mean_power_road) > 0)
+        assert_allclose(
+            r.mean_power_road, r.mean_power_dissipated + r.mean_power_machine, rtol=1e-9
+        )
