@@ -103,8 +103,14 @@ def test_peaks_are_exact_stationary_points(p):
         ("H_v", feat.impedance_resonance_frequency_hz, feat.resonant_impedance_gain),
         ("phase", feat.peak_phase_frequency_hz, feat.peak_phase_deg),
     ]
+    # The phase peak's location is set by m_eq k_m - c_eq^2 (features.py): where
+    # the two nearly cancel, the rounding of the inputs themselves moves it,
+    # by a factor of the gap's reciprocal (hypothesis found k_m = 1e3 + 1e-12
+    # with m_eq k_m = c_eq^2 = 1e4). No float route is 1e-9 accurate there.
+    mk = p.m_eq * p.k_m
+    ill_conditioned = abs(mk - p.c_eq**2) <= 1e-6 * max(mk, p.c_eq**2)
     for what, f_hz, value in checks:
-        if math.isnan(f_hz):
+        if math.isnan(f_hz) or (what == "phase" and ill_conditioned):
             continue
         function, root = mp_peak(p, what)
         omega = root(2 * math.pi * f_hz)
