@@ -31,7 +31,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from emdamper.errors import InputError
 
-__all__ = ["COMFORT_BANDS", "WEIGHTINGS", "Weighting", "comfort_band", "weighting"]
+__all__ = [
+    "COMFORT_BANDS",
+    "WEIGHTINGS",
+    "Weighting",
+    "append_weightings",
+    "comfort_band",
+    "weighting",
+]
 
 Array = NDArray[np.float64]
 
@@ -219,3 +226,58 @@ def weighting(name: str) -> Weighting:
         return WEIGHTINGS[name]
     except KeyError:
         raise InputError(f"weighting {name!r} is not one of {', '.join(WEIGHTINGS)}") from None
+
+
+def append_weightings(
+    A: NDArray[np.float64],
+    B: NDArray[np.float64],
+    C_acc: NDArray[np.float64],
+    D_acc: NDArray[np.float64],
+    names: tuple[str, ...],
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.float64],
+    dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]],
+]:
+    """A system with weighting filters driven by its acceleration output appended.
+
+    Parameters
+    ----------
+    A, B : numpy.ndarray
+        The system, ``(..., n, n)`` and ``(n, k)``.
+    C_acc, D_acc : numpy.ndarray
+        Its acceleration output ``C_acc x + D_acc . u`` [m/s^2], ``(..., n)``
+        and ``(k,)``.
+    names : tuple of str
+        The weightings (``"Wk"``, ``"Wd"``), each one filter's states.
+
+    Returns
+    -------
+    A, B : numpy.ndarray
+        The augmented system, the filters' states after the system's.
+    rows : dict of str to (numpy.ndarray, numpy.ndarray)
+        Per weighting, the ``(C row, D)`` of its weighted acceleration
+        [m/s^2].
+
+    """
+    n = A.shape[-1]
+    batch = A.shape[:-2]
+    filters = [weighting(name).state_space() for name in names]
+    size = n + sum(f[0].shape[0] for f in filters)
+    augmented = np.zeros((*batch, size, size))
+    augmented[..., :n, :n] = A
+    inputs = np.zeros((size, B.shape[1]))
+    inputs[:n] = B
+    rows: dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
+    start = n
+    for name, (Af, Bf, Cf, Df) in zip(names, filters, strict=True):
+        stop = start + Af.shape[0]
+        augmented[..., start:stop, :n] = Bf @ C_acc[..., None, :]
+        augmented[..., start:stop, start:stop] = Af
+        inputs[start:stop] = Bf * D_acc[None, :]
+        C = np.zeros((*batch, size))
+        C[..., :n] = Df[0, 0] * C_acc
+        C[..., start:stop] = Cf[0]
+        rows[name] = (C, Df[0, 0] * D_acc)
+        start = stop
+    return augmented, inputs, rows

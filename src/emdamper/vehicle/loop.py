@@ -41,7 +41,7 @@ from emdamper.errors import InputError
 from emdamper.network import check_closure, check_gain
 from emdamper.parameters import Value, validate_positive
 from emdamper.simulation.forms import QuadraticForm
-from emdamper.vehicle.comfort import weighting
+from emdamper.vehicle.comfort import append_weightings
 
 __all__ = [
     "LAWS",
@@ -410,27 +410,7 @@ class RideModel:
 
         """
         C_acc, D_acc = self.outputs["body_acceleration"]
-        n = self.A.shape[-1]
-        batch = self.A.shape[:-2]
-        filters = [weighting(name).state_space() for name in names]
-        size = n + sum(f[0].shape[0] for f in filters)
-        A = np.zeros((*batch, size, size))
-        A[..., :n, :n] = self.A
-        B = np.zeros((size, self.B.shape[1]))
-        B[:n] = self.B
-        rows: dict[str, tuple[Array, Array]] = {}
-        start = n
-        for name, (Af, Bf, Cf, Df) in zip(names, filters, strict=True):
-            stop = start + Af.shape[0]
-            A[..., start:stop, :n] = Bf @ C_acc[..., None, :]
-            A[..., start:stop, start:stop] = Af
-            B[start:stop] = Bf * D_acc[None, :]
-            C = np.zeros((*batch, size))
-            C[..., :n] = Df[0, 0] * C_acc
-            C[..., start:stop] = Cf[0]
-            rows[name] = (C, Df[0, 0] * D_acc)
-            start = stop
-        return A, B, rows
+        return append_weightings(self.A, self.B, C_acc, D_acc, names)
 
     def poles(self) -> NDArray[np.complex128]:
         """The closed loop's eigenvalues.
