@@ -244,7 +244,8 @@ def append_weightings(
     Parameters
     ----------
     A, B : numpy.ndarray
-        The system, ``(..., n, n)`` and ``(n, k)``.
+        The system [1/s, and the states' units per input's], ``(..., n, n)``
+        and ``(n, k)``.
     C_acc, D_acc : numpy.ndarray
         Its acceleration output ``C_acc x + D_acc . u`` [m/s^2], ``(..., n)``
         and ``(k,)``.
