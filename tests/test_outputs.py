@@ -447,6 +447,35 @@ def test_a_killed_report_leaves_nothing_behind(tmp_path):
     assert first.startswith(b"report: rendering figure 1/")
     process.send_signal(signal.SIGTERM)
     _, err = process.communicate(timeout=60)
-    assert process.returncode == 128 + signal.SIGTERM
+    assert process.returncode == 128 + signal.SIGTERM, err.decode(errors="replace")[-3000:]
     assert b"Traceback" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_kill_reshaped_by_a_library_still_exits_as_a_kill(monkeypatch, capsys):
+    # The SIGTERM handler's exit can surface as another error when it is
+    # raised inside a C extension's callback (matplotlib's PNG writer, say):
+    # still the kill's exit code, and no traceback asking for a bug report.
+    import argparse
+
+    import emdamper.cli as cli
+
+    def handler(args):
+        cli._killed = 15  # what the handler records before it raises
+        raise SystemError("<built-in method write> returned a result with an exception set")
+
+    parser = argparse.ArgumentParser()
+    parser.set_defaults(handler=handler)
+    monkeypatch.setattr(cli, "_killed", None)
+    monkeypatch.setattr(cli, "_parser", lambda argv: parser)
+    assert cli.main([]) == 143
+    assert "Traceback" not in capsys.readouterr().err
+    # The same error without a kill is a bug, reported as one.
+    monkeypatch.setattr(cli, "_killed", None)
+
+    def failing(args):
+        raise SystemError("a real bug")
+
+    parser.set_defaults(handler=failing)
+    assert cli.main([]) == 3
+    assert "internal error" in capsys.readouterr().err

@@ -81,7 +81,13 @@ def _parser(argv: Sequence[str]) -> Parser:
     return parser
 
 
+#: The signal that asked the command to stop, once one has.
+_killed: int | None = None
+
+
 def _terminate(signum: int, frame: object) -> None:
+    global _killed
+    _killed = signum
     raise SystemExit(128 + signum)
 
 
@@ -130,6 +136,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.write("emdamper: interrupted\n")
         return 130
     except Exception:
+        if _killed is not None:
+            # The kill's exit, turned into another error by a library it
+            # passed through (raised inside a C extension's callback, say).
+            return 128 + _killed
         traceback.print_exc()
         sys.stderr.write(
             "emdamper: internal error: this is a bug in emdamper, not a problem with your "
