@@ -70,3 +70,43 @@ def test_a_family_on_the_lean_path_is_each_device_on_the_full_path():
     assert np.ptp(lean[0] - lean[2]) > 0
     one = simulate(ROT.parameters, t, v, outputs=["F"], energy=False).signals["F"]
     assert one.shape == (t.size,)
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("force", 0.0, "force = 0.0 N is not allowed: force must be > 0, or inf for no limit"),
+        ("force", -1.0, "force = -1.0 N is not allowed: force must be > 0, or inf for no limit"),
+        ("power", 0.0, "power = 0.0 W is not allowed: power must be > 0, or inf for no limit"),
+        ("coulomb", -0.5, "coulomb = -0.5 N is not allowed: coulomb must be finite and >= 0"),
+        ("coulomb", math.inf, "coulomb = inf N is not allowed: coulomb must be finite and >= 0"),
+        (
+            "coulomb_speed",
+            0.0,
+            "coulomb_speed = 0.0 m/s is not allowed: coulomb_speed must be finite and > 0",
+        ),
+        (
+            "coulomb_speed",
+            math.inf,
+            "coulomb_speed = inf m/s is not allowed: coulomb_speed must be finite and > 0",
+        ),
+    ],
+)
+def test_a_bad_limit_is_refused_with_its_unit_and_range(field, value, message):
+    from emdamper import InputError
+    from emdamper.simulation import Limits
+
+    with pytest.raises(InputError) as raised:
+        Limits(**{field: value})
+    assert str(raised.value) == message
+
+
+def test_limits_take_any_positive_size_and_infinity_for_none():
+    from emdamper.simulation import Limits
+
+    small = Limits(force=0.5, power=0.5, coulomb=0.0, coulomb_speed=0.5)
+    assert (small.force, small.power, small.coulomb, small.coulomb_speed) == (0.5, 0.5, 0.0, 0.5)
+    assert small.active
+    none = Limits(force=math.inf, power=math.inf, coulomb=0.0)
+    assert not none.active
+    assert Limits(coulomb=0.1).active
