@@ -159,7 +159,8 @@ def run_linear(
     from emdamper.simulation._kernels import linear_states
 
     Phi, G_u, G_d = discrete.flat()
-    X = np.empty((len(device), U.shape[1], Phi.shape[-1]))  # pragma: no mutate (Phi is square)
+    n = Phi.shape[-1]  # pragma: no mutate (Phi is square: any axis gives n)
+    X = np.empty((len(device), U.shape[1], n))
     for rows, times, done in segments(len(device), U.shape[1]):
         start = X[rows, times.start] if times.start else x0[rows]
         linear_states(
