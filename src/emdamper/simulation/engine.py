@@ -108,7 +108,7 @@ def segments(
         The fraction of the work done after the block, 0 to 1.
 
     """
-    per_row = max(1, size // max(1, samples))  # pragma: no mutate (a record has >= 2 samples)
+    per_row = max(1, size // max(1, samples))
     length = max(2, size) if samples > size else samples
     total = batch * (samples - 1) or 1
     done = 0
