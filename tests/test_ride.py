@@ -256,35 +256,36 @@ def test_a_batch_of_designs_matches_single_designs(law):
         assert_design_matches(batch, i, single, rtol=1e-9)
 
 
-@pytest.mark.parametrize(
-    ("element", "mode"),
-    [
-        (None, "ideal"),
-        ("ideal", "ideal"),
-        (EHA.parameters, "ideal"),
-        (ROT.parameters, "ideal"),
-        (ROT.parameters, "current"),
-        (ROT.parameters, "shunt"),
-    ],
-)
+#: Every kind of force element and machine mode, for the checks below.
+ELEMENTS_AND_MODES = [
+    (None, "ideal"),
+    ("ideal", "ideal"),
+    (EHA.parameters, "ideal"),
+    (ROT.parameters, "ideal"),
+    (ROT.parameters, "current"),
+    (ROT.parameters, "shunt"),
+]
+
+
+def element_model(car, element, mode, law):
+    """The loop of ``element`` in ``car`` in machine ``mode`` (a shunt of 0.4 ohm)."""
+    from emdamper.machine import Machine
+
+    if mode == "ideal":
+        return build_ride(car, element, None if element is None else law)
+    machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=3.0)
+    law = None if mode == "shunt" else law
+    return build_ride(car, element, law, machine, mode, 0.4 if mode == "shunt" else None)
+
+
+@pytest.mark.parametrize(("element", "mode"), ELEMENTS_AND_MODES)
 def test_one_quarter_car_by_the_compiled_route_matches_the_dense_solver(element, mode):
     # One design takes the compiled route of a batch and forms every output
     # and power from one stacked product; the dense solver appends the
     # weighting filters' states and forms each term by itself. Every metric,
     # the machine's copper and load included, with a damped tyre.
-    from emdamper.machine import Machine
-
     car = QuarterCar(m_s=300.0, m_u=45.0, k_s=18e3, k_t=200e3, c_s=400.0, c_tyre=100.0)
-    machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=3.0)
-    law = None if element is None or mode == "shunt" else Law("hybrid", 1800.0, alpha=0.4)
-    model = build_ride(
-        car,
-        element,
-        law,
-        machine if mode != "ideal" else None,
-        mode,
-        0.4 if mode == "shunt" else None,
-    )
+    model = element_model(car, element, mode, Law("hybrid", 1800.0, alpha=0.4))
     compiled, reference = ride_metrics(model, "C", 20.0), dense(model)
     assert compiled.stable is True
     assert compiled.comfort == reference.comfort
@@ -632,31 +633,14 @@ def test_a_large_batch_on_a_wavy_road_goes_in_chunks_of_designs(monkeypatch, des
             np.testing.assert_allclose(getattr(chunked, key), getattr(whole, key), rtol=1e-12)
 
 
-@pytest.mark.parametrize(
-    ("element", "mode"),
-    [
-        (None, "ideal"),
-        ("ideal", "ideal"),
-        (EHA.parameters, "ideal"),
-        (ROT.parameters, "ideal"),
-        (ROT.parameters, "current"),
-        (ROT.parameters, "shunt"),
-    ],
-)
+@pytest.mark.parametrize(("element", "mode"), ELEMENTS_AND_MODES)
 def test_the_road_puts_in_what_the_car_dissipates_and_the_machine_takes(element, mode):
     # Stationary: the stored energy's mean rate is zero, so the road's mean
     # power (from the tyre force against the road speed) equals the mean
     # dissipation plus the machine's take (from the state's quadratic forms):
     # two independent routes through the covariance, one design and a batch.
-    from emdamper.machine import Machine
-
-    machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=3.0)
-    law = None if element is None or mode == "shunt" else Law("skyhook", 1800.0)
-    kwargs = {"machine": machine, "mode": mode, "R_ext": 0.4 if mode == "shunt" else None}
-    if mode == "ideal":
-        kwargs = {}
     for car in (CAR, QuarterCar(m_s=300.0, m_u=[40.0, 60.0], k_s=16e3, k_t=190e3, c_s=300.0)):
-        r = ride_metrics(build_ride(car, element, law, **kwargs), "C", 20.0)
+        r = ride_metrics(element_model(car, element, mode, Law("skyhook", 1800.0)), "C", 20.0)
         assert np.all(np.asarray(r.mean_power_road) > 0)
         assert_allclose(
             r.mean_power_road, r.mean_power_dissipated + r.mean_power_machine, rtol=1e-9

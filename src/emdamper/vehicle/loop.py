@@ -398,15 +398,13 @@ class RideModel:
         Parameters
         ----------
         names : tuple of str
-            The weightings (``"Wk"``, ``"Wd"``), each one filter's states.
+            The weightings (``"Wk"``, ``"Wd"``).
 
         Returns
         -------
-        A, B : numpy.ndarray
-            The augmented system, the filters' states after the loop's.
-        rows : dict of str to (numpy.ndarray, numpy.ndarray)
-            Per weighting, the ``(C row, D)`` of its weighted acceleration
-            [m/s^2].
+        tuple
+            ``(A, B, rows)`` of
+            :func:`~emdamper.vehicle.comfort.append_weightings` for this loop.
 
         """
         C_acc, D_acc = self.outputs["body_acceleration"]
