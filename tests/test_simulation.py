@@ -382,6 +382,51 @@ def test_fast_path_matches_the_full_simulation(hold):
         simulate(ROT.parameters, t, velocity=records[0], outputs=["G"])
 
 
+def _bad_records():
+    # Each case spoils one sample that the fast path's fused pass must find.
+    t = np.arange(50) * 1e-3
+    v = np.stack([np.sin(2 * np.pi * 5 * t), np.cos(2 * np.pi * 5 * t)])
+    late, gap, nan_time = t.copy(), np.delete(np.arange(51) * 1e-3, 30), t.copy()
+    late[20] += 1e-5  # 1 % of a step, beyond the 1e-6 tolerance
+    nan_time[7] = np.nan
+    second = v.copy()
+    second[1, 33] = np.nan  # the second record: every record must be probed
+    moved = v[0] * 1e-2
+    moved[12] = np.inf
+    return [
+        ("late", late, {"velocity": v}, r"time\[20\]"),
+        ("gap", gap, {"velocity": v}, r"time\[30\]"),
+        ("nan time", nan_time, {"velocity": v}, r"time\[7\] = nan"),
+        ("second record", t, {"velocity": second}, "velocity has a value that is not finite"),
+        ("displacement", t, {"displacement": moved}, "displacement has a value that is not"),
+    ]
+
+
+@pytest.mark.parametrize("machine_states", [False, True], ids=["two states", "three states"])
+@pytest.mark.parametrize(("case", "t", "motion", "match"), _bad_records(), ids=lambda c: c)
+def test_the_fast_path_refuses_what_the_full_route_refuses(case, t, motion, match, machine_states):
+    # The fast path checks time and motion inside its recursion; it must
+    # raise the full route's error, naming the same sample.
+    extra = {}
+    if machine_states:
+        machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60)
+        extra = {"machine": machine, "mode": "shunt", "R_ext": 1.0}
+    with pytest.raises(InputError, match=match) as full:
+        simulate(ROT.parameters, t, **motion, **extra)
+    with pytest.raises(InputError, match=match) as fast:
+        simulate(ROT.parameters, t, **motion, **extra, energy=False, outputs=["F"])
+    assert str(fast.value) == str(full.value)
+
+
+def test_the_fast_path_passes_rounded_times():
+    # Times written with 9 decimals stay within the tolerance, in the fused
+    # check as in check_time.
+    t = np.round(np.arange(10**4) * 1e-3 + 0.1, 9)
+    v = np.sin(2 * np.pi * 3 * t)
+    lean = simulate(ROT.parameters, t, velocity=v, energy=False, outputs=["F"])
+    assert_allclose(lean.signals["F"], simulate(ROT.parameters, t, velocity=v).signals["F"])
+
+
 def test_band_limited_noise_refuses_a_band_without_frequencies():
     with pytest.raises(InputError, match="holds no frequency"):
         band_limited_noise(0.1, 0.5, 0.6, 4.0, 1e-3)

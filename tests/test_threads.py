@@ -64,7 +64,7 @@ def test_a_simulation_batch_is_the_same_on_either_route(two_threads, monkeypatch
     v = np.sin(2 * np.pi * 3.0 * t)[None, :] * np.array([[0.5], [1.0], [1.5], [2.0]])
     serial = simulate(ROT.parameters, t, v, outputs=["F", "v_eq"], energy=False)
     phi, y = np.empty((4, 2, 2)), np.empty((4, 2, 2000))  # the shapes of this call
-    args = (phi, *[None] * 9, y)
+    args = (phi, *[None] * 12, y)
     assert not simulation_kernels.linear_outputs.is_parallel(*args)
     monkeypatch.setattr(simulation_kernels.linear_outputs, "minimum", 0)
     assert simulation_kernels.linear_outputs.is_parallel(*args)

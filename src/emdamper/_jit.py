@@ -176,6 +176,8 @@ class Parallel:
         The least work that runs in parallel.
     chunk : int
         The ``prange`` iterations a thread takes at a time.
+    fastmath : set of str, optional
+        numba's ``fastmath`` flags for both compilations (none by default).
 
     """
 
@@ -187,11 +189,15 @@ class Parallel:
         work: Callable[[tuple[Any, ...]], int],
         minimum: int,
         chunk: int = 1,
+        fastmath: set[str] | None = None,
     ) -> None:
         self.__wrapped__ = function
         self.__doc__ = function.__doc__
         self._rows, self._work = rows, work
         self.minimum, self.chunk = minimum, chunk
+        self._options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
+        if fastmath:
+            self._options["fastmath"] = set(fastmath)
         self._serial: Any = None
         self._parallel: Any = None
 
@@ -225,14 +231,10 @@ class Parallel:
 
         if not self.is_parallel(*args):
             if self._serial is None:
-                self._serial = numba.njit(cache=True, nogil=True, error_model="numpy")(
-                    _renamed(self.__wrapped__, "_serial")
-                )
+                self._serial = numba.njit(**self._options)(_renamed(self.__wrapped__, "_serial"))
             return self._serial(*args)
         if self._parallel is None:
-            self._parallel = numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)(
-                self.__wrapped__
-            )
+            self._parallel = numba.njit(**self._options, parallel=True)(self.__wrapped__)
         with numba.parallel_chunksize(self.chunk):
             return self._parallel(*args)
 
@@ -243,6 +245,7 @@ def parallel(
     work: Callable[[tuple[Any, ...]], int],
     minimum: int,
     chunk: int = 1,
+    fastmath: set[str] | None = None,
 ) -> Callable[[Callable[..., Any]], Parallel]:
     """Decorate a ``prange`` kernel as a :class:`Parallel` (the arguments are its).
 
@@ -255,6 +258,8 @@ def parallel(
         The least work that runs in parallel.
     chunk : int
         The ``prange`` iterations a thread takes at a time.
+    fastmath : set of str, optional
+        numba's ``fastmath`` flags for both compilations.
 
     Returns
     -------
@@ -264,6 +269,8 @@ def parallel(
     """
 
     def decorate(function: Callable[..., Any]) -> Parallel:
-        return Parallel(function, rows=rows, work=work, minimum=minimum, chunk=chunk)
+        return Parallel(
+            function, rows=rows, work=work, minimum=minimum, chunk=chunk, fastmath=fastmath
+        )
 
     return decorate

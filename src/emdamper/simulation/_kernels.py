@@ -200,8 +200,13 @@ def nonlinear_states(
 
 # Parallel from about 10 ms of work (a row is one device's whole record):
 # below that, waking a thread that shares its core costs more than it gains.
+# FMA contraction only (no reassociation): the recursion is latency-bound,
+# and a fused multiply-add shortens its chain and rounds once instead of twice.
 @parallel(
-    rows=lambda a: a[-1].shape[0], work=lambda a: a[-1].size * a[0].shape[1], minimum=5_000_000
+    rows=lambda a: a[-1].shape[0],
+    work=lambda a: a[-1].size * a[0].shape[1],
+    minimum=5_000_000,
+    fastmath={"contract"},
 )
 def linear_outputs(
     Phi: NDArray[np.float64],
@@ -214,6 +219,9 @@ def linear_outputs(
     x0: NDArray[np.float64],
     device: NDArray[np.int64],
     record: NDArray[np.int64],
+    time: NDArray[np.float64],
+    tolerance: float,
+    status: NDArray[np.int64],
     Y: NDArray[np.float64],
 ) -> None:  # pragma: no cover - compiled
     """``Y[b, o, k] = C[o] x_k + d[o] v_k`` for a plant driven by the speed alone.
@@ -222,6 +230,13 @@ def linear_outputs(
     ``g_d`` of the speed record ``V[r]`` (shape ``(K,)``), and only the
     requested output rows are written, batch rows in parallel; two-state
     plants (an ideal force source) take an unrolled loop.
+
+    The record checks ride along in the same pass, where the latency-bound
+    recursion leaves the core idle: ``status[b]`` gets 1 when row ``b``'s
+    speed has a value that is not finite, plus 2 when (row 0 only, the
+    samples times being shared) ``time`` breaks its first step ``h`` by more
+    than ``tolerance * h`` at some sample, as :func:`first_irregular_sample`
+    judges it. An empty ``time`` is not checked.
     """
     n = Phi.shape[1]
     steps = V.shape[1]
@@ -229,6 +244,11 @@ def linear_outputs(
     for b in numba.prange(Y.shape[0]):
         dv = device[b]
         r = record[b]
+        # probe stays 0 unless a speed is inf or nan (then inf * 0 = nan).
+        probe = 0.0
+        check = b == 0 and time.size > 0
+        h = time[1] - time[0] if check else 0.0
+        uniform = True
         if n == 2:
             p00, p01, p10, p11 = Phi[dv, 0, 0], Phi[dv, 0, 1], Phi[dv, 1, 0], Phi[dv, 1, 1]
             u0, u1, e0, e1 = g_u[dv, 0], g_u[dv, 1], g_d[dv, 0], g_d[dv, 1]
@@ -236,26 +256,32 @@ def linear_outputs(
             c0, c1, dd = C[dv, 0, 0], C[dv, 0, 1], d[dv, 0]
             for k in range(steps):
                 v = V[r, k]
-                Y[b, 0, k] = c0 * a + c1 * c + dd * v
+                probe += v * 0.0
+                Y[b, 0, k] = dd * v + c0 * a + c1 * c
                 for o in range(1, outputs):
-                    Y[b, o, k] = C[dv, o, 0] * a + C[dv, o, 1] * c + d[dv, o] * v
+                    Y[b, o, k] = d[dv, o] * v + C[dv, o, 0] * a + C[dv, o, 1] * c
                 if k < steps - 1:
+                    if check:
+                        uniform = uniform and abs(time[k + 1] - time[k] - h) <= tolerance * h
                     slope = V[r, k + 1] - v if foh else 0.0
-                    a, c = (
-                        p00 * a + p01 * c + u0 * v + e0 * slope,
-                        p10 * a + p11 * c + u1 * v + e1 * slope,
-                    )
+                    # The inputs' terms first: off the chain from x_k to x_k+1.
+                    ta = u0 * v + e0 * slope
+                    tc = u1 * v + e1 * slope
+                    a, c = ta + p00 * a + p01 * c, tc + p10 * a + p11 * c
         else:
             x = x0[b].copy()
             new = np.empty(n)
             for k in range(steps):
                 v = V[r, k]
+                probe += v * 0.0
                 for o in range(outputs):
                     acc = d[dv, o] * v
                     for j in range(n):
                         acc += C[dv, o, j] * x[j]
                     Y[b, o, k] = acc
                 if k < steps - 1:
+                    if check:
+                        uniform = uniform and abs(time[k + 1] - time[k] - h) <= tolerance * h
                     slope = V[r, k + 1] - v if foh else 0.0
                     for i in range(n):
                         acc = g_u[dv, i] * v + g_d[dv, i] * slope
@@ -263,6 +289,7 @@ def linear_outputs(
                             acc += Phi[dv, i, j] * x[j]
                         new[i] = acc
                     x[:] = new
+        status[b] = (0 if probe == 0.0 else 1) + (0 if uniform else 2)
 
 
 @numba.njit(cache=True, nogil=True)

@@ -198,8 +198,12 @@ def _records(
     samples: int,
     dt: float,
     hold: str,
+    finite: bool = True,
 ) -> tuple[Array, Array | None, Array | None]:
-    """The speed and force records (records..., K) and the displacement, if given."""
+    """The speed and force records (records..., K) and the displacement, if given.
+
+    ``finite=False`` leaves the motion's finiteness to the caller's own pass.
+    """
     from emdamper.simulation._kernels import all_finite
 
     if (velocity is None) == (displacement is None):
@@ -211,7 +215,7 @@ def _records(
         raise InputError(
             f"{name} has {data.shape[-1] if data.ndim else 0} samples, time has {samples}"
         )
-    if not all_finite(data):
+    if finite and not all_finite(data):
         raise InputError(f"{name} has a value that is not finite [{unit}]")
     speed = data if velocity is not None else _speed(data, dt, hold)
     force = None
@@ -308,10 +312,11 @@ def simulate(
     if hold not in HOLDS:
         raise InputError(f"hold = {hold!r} is not allowed: hold must be one of {', '.join(HOLDS)}")
     t = np.asarray(time, dtype=float)
-    dt = check_time(t)
-    speed, force, measured_displacement = _records(
-        velocity, displacement, actuator_force, t.size, dt, hold
-    )
+    # The passes over every sample (uniform time, finite motion) come later:
+    # the fast path does them inside its own.
+    dt = check_time(t, every_step=False)
+    records = (velocity, displacement, actuator_force, t.size, dt, hold)
+    speed, force, measured_displacement = _records(*records, finite=False)
     limits = limits if limits is not None else Limits()
     if mode == "current" and machine is not None and math.isfinite(machine.force_limit):
         limits = Limits(
@@ -343,14 +348,19 @@ def simulate(
         lean = set(outputs) <= set(plant.outputs)
         if lean and not nonlinear and not energy and force is None:
             fast = prepared_discrete(plant, dt, energy=False, integrals=False, columns=slice(0, 1))
-            Y = run_outputs(
-                plant, fast, speed.reshape(-1, t.size), hold, x0, device, record, outputs
-            )
+            flat = speed.reshape(-1, t.size)
+            Y, problems = run_outputs(plant, fast, flat, hold, x0, device, record, outputs, t)
+            if problems:  # name the first bad sample, as the other routes do
+                check_time(t)
+                _records(*records)
+                raise AssertionError(f"the fused checks found problems {problems}, the full none")
             if progress is not None:
                 progress(1.0)
             signals = {name: Y[:, i].reshape(*shape, t.size) for i, name in enumerate(outputs)}
             signals["velocity"] = np.broadcast_to(speed, (*shape, t.size))
             return Simulation(time=t, signals=signals, balance=dict(plant.balance), hold=hold)
+    check_time(t)
+    _records(*records)
     discrete = prepared_discrete(plant, dt, energy=energy)
     U = np.zeros((*speed.shape, 3))
     U[..., 0] = speed

@@ -192,7 +192,8 @@ def run_outputs(
     device: Index,
     record: Index,
     names: Sequence[str],
-) -> Array:
+    time: Array | None = None,
+) -> tuple[Array, int]:
     """Only the named outputs of a plant driven by its speed input alone, in one fused pass.
 
     Parameters
@@ -212,14 +213,24 @@ def run_outputs(
         Per batch row, the device and the record it pairs.
     names : sequence of str
         The outputs wanted (names of ``plant.outputs``).
+    time : numpy.ndarray, optional
+        The sample times [s], shape ``(K,)``, to check for uniform steps in
+        the same pass (:func:`~emdamper.simulation.signals.check_time`'s
+        rule); not checked when omitted.
 
     Returns
     -------
-    numpy.ndarray
+    Y : numpy.ndarray
         Shape ``(batch, len(names), K)``, in each output's unit.
+    problems : int
+        0 when the records passed the checks of the pass; otherwise 1 when a
+        speed is not finite, plus 2 when a step of ``time`` is not uniform
+        (then ``Y`` is not to be used: the caller reports the first bad
+        sample with its own checks).
 
     """
     from emdamper.simulation._kernels import linear_outputs
+    from emdamper.simulation.signals import UNIFORM_TOLERANCE
 
     index = [plant.outputs.index(name) for name in names]
     devices = math.prod(plant.C.shape[:-2])
@@ -229,8 +240,12 @@ def run_outputs(
     Y = np.empty((len(device), len(index), V.shape[1]))
     Phi, G_u, G_d = discrete.flat()
     g_u, g_d = np.ascontiguousarray(G_u[..., 0]), np.ascontiguousarray(G_d[..., 0])
-    linear_outputs(Phi, g_u, g_d, C, d, V, hold == "foh", x0, device, record, Y)
-    return Y
+    t = np.empty(0) if time is None else np.ascontiguousarray(time, dtype=float)
+    status = np.empty(len(device), dtype=np.int64)
+    linear_outputs(
+        Phi, g_u, g_d, C, d, V, hold == "foh", x0, device, record, t, UNIFORM_TOLERANCE, status, Y
+    )
+    return Y, int(np.bitwise_or.reduce(status)) if status.size else 0
 
 
 def run_nonlinear(

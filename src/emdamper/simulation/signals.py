@@ -108,13 +108,18 @@ class RecordError(InputError):
         self.channel, self.sample, self.detail = channel, sample, detail
 
 
-def check_time(time: ArrayLike) -> float:
+def check_time(time: ArrayLike, every_step: bool = True) -> float:
     """Validate sample times [s] and return the step [s].
 
     Parameters
     ----------
     time : array_like
         Sample times [s].
+    every_step : bool
+        Check every step (one pass over the record). False checks the
+        first and the last sample only, for a caller that checks the steps
+        in its own pass (the simulation's fused fast path) and calls this
+        again to report what it found.
 
     Returns
     -------
@@ -142,6 +147,8 @@ def check_time(time: ArrayLike) -> float:
             1,
             "time must increase",
         )
+    if not every_step and np.isfinite(h) and np.isfinite(t[-1]):
+        return float((t[-1] - t[0]) / (t.size - 1))
     index = int(first_irregular_sample(t, UNIFORM_TOLERANCE))
     if index < 0:
         return float((t[-1] - t[0]) / (t.size - 1))
