@@ -2,7 +2,7 @@ import numpy as np
 from numpy.testing import assert_allclose
 
 from emdamper.simulation import QuadraticForm
-from emdamper.simulation.forms import bilinear
+from emdamper.simulation.forms import along, bilinear
 
 
 def random_form(rng, shape=(), size=5):
@@ -53,3 +53,23 @@ def test_bilinear_broadcasts_like_einsum():
     ):
         assert_allclose(bilinear(a, P, b), np.einsum("...i,...ij,...j->...", a, P, b), rtol=1e-12)
     assert_allclose(bilinear(P[0, 0, 0], P[0, 0], P[0, 0, 1]), P[0, 0, 0] @ P[0, 0] @ P[0, 0, 1])
+
+
+def test_along_a_record_matches_each_matrix():
+    # Two forms sharing one row object, a square and an empty form, on the
+    # first columns of a wider record (a strided view): each power must be
+    # x_k^T Q x_k with its own matrix.
+    rng = np.random.default_rng(4)
+    shared = rng.normal(size=5)
+    first = random_form(rng) + QuadraticForm.product(shared, shared, 2.0)
+    second = QuadraticForm.product(shared, rng.normal(size=5), -1.5)
+    wide = rng.normal(size=(200, 8))
+    x = wide[:, :5]
+    forms = {"first": first, "second": second, "none": QuadraticForm(())}
+    result = along(forms, x)
+    assert list(result) == ["first", "second", "none"]
+    for name in ("first", "second"):
+        expected = np.einsum("ki,ij,kj->k", x, forms[name].matrix(), x)
+        assert_allclose(result[name], expected, rtol=1e-12, atol=1e-12)
+        assert np.ptp(result[name]) > 1
+    assert_allclose(result["none"], 0.0, atol=0)

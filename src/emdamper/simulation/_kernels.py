@@ -22,7 +22,8 @@ __all__ = [
 ]
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+# FMA contraction only, as in linear_outputs: a shorter chain, one rounding.
+@numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
 def linear_states(
     Phi: NDArray[np.float64],
     G_u: NDArray[np.float64],
@@ -46,26 +47,37 @@ def linear_states(
     steps = U.shape[1]
     x = np.empty(n)
     new = np.empty(n)
+    # The device's matrices transposed, so that the product runs down the
+    # columns: the n sums then advance side by side (one vector lane each)
+    # instead of one after the other.
+    PT = np.empty((n, n))
+    GuT = np.empty((m, n))
+    GdT = np.empty((m, n))
     for b in range(X.shape[0]):
         d = device[b]
         r = record[b]
         for i in range(n):
             x[i] = x0[b, i]
+            for j in range(n):
+                PT[j, i] = Phi[d, i, j]
+            for j in range(m):
+                GuT[j, i] = G_u[d, i, j]
+                GdT[j, i] = G_d[d, i, j]
         for k in range(steps):
             for i in range(n):
                 X[b, k, i] = x[i]
             if k == steps - 1:
                 break
-            for i in range(n):
-                acc = 0.0
-                for j in range(n):
-                    acc += Phi[d, i, j] * x[j]
-                for j in range(m):
-                    u = U[r, k, j]
-                    acc += G_u[d, i, j] * u
-                    if foh:
-                        acc += G_d[d, i, j] * (U[r, k + 1, j] - u)
-                new[i] = acc
+            new[:] = 0.0
+            for j in range(m):
+                u = U[r, k, j]
+                slope = U[r, k + 1, j] - u if foh else 0.0
+                for i in range(n):
+                    new[i] += GuT[j, i] * u + GdT[j, i] * slope
+            for j in range(n):
+                xj = x[j]
+                for i in range(n):
+                    new[i] += PT[j, i] * xj
             for i in range(n):
                 x[i] = new[i]
 

@@ -15,7 +15,7 @@ transforming 1e4 matrices per power.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from emdamper.parameters import Value
 
-__all__ = ["QuadraticForm", "bilinear"]
+__all__ = ["QuadraticForm", "along", "bilinear"]
 
 Array = NDArray[np.float64]
 
@@ -221,3 +221,48 @@ def bilinear(a: Array, P: Array, b: Array) -> Value:
     out = np.empty(flat[1].shape[0])
     kernel(flat[0], flat[1], flat[2], out)
     return out.reshape(shape)
+
+
+def along(forms: Mapping[str, QuadraticForm], x: Array) -> dict[str, Array]:
+    """Each form's ``p(x_k)`` at every sample of a record of one design.
+
+    Every row of every term is applied to the record in one matrix product
+    (a power of a vehicle is a handful of rows), then each power is a short
+    sum of products of those lines: no ``(K, n)`` temporary per power, as
+    ``sum((x @ Q) * x)`` would make.
+
+    Parameters
+    ----------
+    forms : mapping of str to QuadraticForm
+        The powers, with rows of one design (shape ``(size,)``).
+    x : numpy.ndarray
+        The variables at each sample, shape ``(K, size)``; a strided view
+        (the first columns of a wider record) is not copied.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        The power at each sample [W], shape ``(K,)``, in the order of ``forms``.
+
+    """
+    rows: list[Array] = []
+    slots: dict[int, int] = {}  # id of a row -> its line
+
+    def line(row: Array) -> int:
+        if id(row) not in slots:
+            slots[id(row)] = len(rows)
+            rows.append(row)
+        return slots[id(row)]
+
+    plan = {
+        name: [(float(c), line(a), line(b)) for c, a, b in form.terms]
+        for name, form in forms.items()
+    }
+    lines = np.stack(rows) @ x.T if rows else np.zeros((0, x.shape[0]))
+    result = {}
+    for name, terms in plan.items():
+        total = np.zeros(x.shape[0])
+        for c, i, j in terms:
+            total += c * lines[i] * lines[j]
+        result[name] = total
+    return result

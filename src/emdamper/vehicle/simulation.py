@@ -21,6 +21,7 @@ from emdamper._threads import one_blas_thread
 from emdamper.errors import InputError
 from emdamper.simulation.discretization import HOLDS, discretize
 from emdamper.simulation.engine import Limits, run_linear, run_nonlinear
+from emdamper.simulation.forms import along
 from emdamper.simulation.plant import Plant
 from emdamper.simulation.signals import Record
 from emdamper.vehicle.loop import RideModel
@@ -177,21 +178,17 @@ def simulate_ride(
     if limits is not None and limits.active:
         return _limited_run(model, road, roads, dt, hold, limits)
     plant, names = _plant(model)
-    discrete = discretize(plant, dt, energy=False, integrals=False)
-    U = np.zeros((1, road.samples, plant.B.shape[1]))
-    U[0, :, : roads.shape[1]] = roads
+    # Only the roads' columns: the machine-force columns are unused here.
+    k = roads.shape[1]
+    discrete = discretize(plant, dt, energy=False, integrals=False, columns=slice(0, k))
     index = np.zeros(1, dtype=np.int64)
-    X, _, _ = run_linear(discrete, U, hold, np.zeros((1, plant.n_states)), index, index)
+    X, _, _ = run_linear(discrete, roads[None], hold, np.zeros((1, plant.n_states)), index, index)
     states = X[0]
-    Y = states @ plant.C.T + U[0] @ plant.D.T
+    Y = states @ plant.C.T + roads @ plant.D[:, :k].T
     signals = {"road_velocity": roads[:, 0], **{name: Y[:, i] for i, name in enumerate(names)}}
     n_model = model.A.shape[0]
-    x = np.ascontiguousarray(states[:, :n_model])  # a strided slice would slow every product
-    power = {name: np.sum((x @ Q) * x, axis=1) for name, Q in model.powers.items()}
-    if model.harvest is not None:
-        power["harvest"] = np.sum((x @ model.harvest) * x, axis=1)
-    for name, form in model.electrical_forms.items():
-        power[name] = np.sum((x @ form.matrix()) * x, axis=1)
+    x = states[:, :n_model]
+    power = along(model.power_forms, x)
     return RideRun(time=np.asarray(road.time, dtype=float), signals=signals, power=power)
 
 
@@ -244,8 +241,8 @@ def _limited_run(
     Y = states @ plant.C.T + applied @ plant.D.T
     signals = {"road_velocity": roads[:, 0], **{name: Y[:, i] for i, name in enumerate(names)}}
     n_model = model.A.shape[0]
-    x = np.ascontiguousarray(states[:, :n_model])
-    power = {name: np.sum((x @ Q) * x, axis=1) for name, Q in model.powers.items()}
+    x = states[:, :n_model]
+    power = along(model.forms, x)
     # What each machine takes from the mechanics, -F_a v_eq, with the applied
     # force; the corners' shares add up.
     power["harvest"] = np.zeros(roads.shape[0])
