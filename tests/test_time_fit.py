@@ -180,3 +180,34 @@ def test_errors_name_what_is_wrong():
         fit_time(flat)
     with pytest.raises(InputError, match="one device"):
         synthesize_record(Parameters(m_eq=[1.0, 2.0], c_eq=1, c_1=2, c_m=1, k_m=1e4), motion)
+
+
+@pytest.mark.parametrize("tilt", [1.0, 1e-6], ids=["apart", "nearly parallel"])
+def test_the_initial_state_projection_is_the_qr_projection(tilt):
+    # The residual is made orthogonal to the two free responses: the same
+    # projection as a QR factorisation's (the independent route), also when
+    # the two are nearly parallel, and scaled columns weigh alike.
+    from emdamper.identification.time_fit import _without
+
+    rng = np.random.default_rng(5)
+    first = rng.normal(size=(3, 400)) * 1e-6  # micrometres beside metres per second
+    second = first * 1e6 + tilt * rng.normal(size=(3, 400))
+    error = rng.normal(size=(3, 400))
+    ours = _without(error, first, second)
+    for n in range(3):
+        Q, _ = np.linalg.qr(np.column_stack([first[n], second[n]]))
+        expected = error[n] - Q @ (Q.T @ error[n])
+        assert_allclose(ours[n], expected, rtol=0, atol=1e-9 * np.abs(error[n]).max())
+        assert abs(ours[n] @ first[n]) <= 1e-12 * np.linalg.norm(first[n]) * np.linalg.norm(error[n])
+        assert abs(ours[n] @ second[n]) <= 1e-9 * np.linalg.norm(second[n]) * np.linalg.norm(error[n])
+
+
+def test_a_free_response_inside_the_other_s_span_is_dropped():
+    # Parallel responses span one direction: only it is projected out.
+    from emdamper.identification.time_fit import _without
+
+    rng = np.random.default_rng(6)
+    first = rng.normal(size=(1, 300))
+    error = rng.normal(size=(1, 300))
+    u = first[0] / np.linalg.norm(first[0])
+    assert_allclose(_without(error, first, 3.0 * first)[0], error[0] - u * (u @ error[0]), atol=1e-12)

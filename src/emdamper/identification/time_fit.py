@@ -125,6 +125,50 @@ def _responses(record: Steady, params: Parameters) -> Array:
     return np.asarray(run.signals["F"])
 
 
+def _unit(rows: Array) -> Array:
+    """Each row over its norm; a zero row stays zero."""
+    norms = np.sqrt(np.einsum("nk,nk->n", rows, rows))
+    return rows / np.maximum(norms, 1e-300)[:, None]
+
+
+def _without(error: Array, first: Array, second: Array) -> Array:
+    """``error`` less its projection on the span of two free responses, row by row.
+
+    The free responses to a unit initial ``delta`` and ``v_eq`` stand for
+    the record's unknown initial state, so the residual is taken orthogonal
+    to them. Gram-Schmidt with the second direction orthogonalised twice
+    (once is not enough when the two are nearly parallel), the vectors
+    normalised first so that micrometres and metres per second weigh alike;
+    a second direction inside the first's span (to 1e-12) is dropped. The
+    same projection as a QR factorisation's, for a fraction of its cost on
+    two columns.
+
+    Parameters
+    ----------
+    error : numpy.ndarray
+        The residual rows [-], shape ``(sets, K)``.
+    first, second : numpy.ndarray
+        The free responses [N per unit state], shape ``(sets, K)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The projected residual [-], shape ``(sets, K)``.
+
+    """
+
+    def along(u: Array, v: Array) -> Array:
+        return np.einsum("nk,nk->n", u, v)[:, None] * u
+
+    u = _unit(first)
+    w = _unit(second)
+    w = w - along(u, w)
+    w = w - along(u, w)
+    norms = np.sqrt(np.einsum("nk,nk->n", w, w))
+    w = w * np.where(norms > 1e-12, 1.0 / np.maximum(norms, 1e-300), 0.0)[:, None]
+    return error - along(u, error) - along(w, error)
+
+
 class _TimeProblem(LogProblem):
     """The force residual of the direct route."""
 
@@ -146,14 +190,7 @@ class _TimeProblem(LogProblem):
         for r in self.records:
             runs = _responses(r, family)[..., r.keep]
             error = (runs[:, 0] - r.force[r.keep]) / r.scale
-            # Project out the free responses (the unknown initial state),
-            # columns normalised so that micrometres and metres per second
-            # weigh alike.
-            free = np.swapaxes(runs[:, 1:], -1, -2)
-            free = free / np.maximum(np.linalg.norm(free, axis=-2, keepdims=True), 1e-300)
-            Q, _ = np.linalg.qr(free)
-            error = error - np.einsum("nki,ni->nk", Q, np.einsum("nki,nk->ni", Q, error))
-            parts.append(error)
+            parts.append(_without(error, runs[:, 1], runs[:, 2]))
         return np.concatenate(parts, axis=1)
 
     def residual(self, theta: Array) -> Array:
