@@ -22,7 +22,7 @@ from scipy import signal
 
 from emdamper import ROT, Parameters, state_space
 from emdamper.simulation import Limits, build_plant, discretize, simulate
-from timing import best_time
+from timing import best_time, best_times
 
 
 @numba.njit(cache=True)
@@ -52,7 +52,6 @@ def bench_long(samples: int, peer_samples: int) -> tuple[float, float, float]:
     dt = 1e-4
     t = np.arange(samples) * dt
     v = 0.1 * np.sin(2 * np.pi * 5 * t) + 0.05 * np.sin(2 * np.pi * 47 * t)
-    ours = best_time(lambda: simulate(p, t, velocity=v, c_a=500.0, energy=False, outputs=["F"]))
     full = best_time(lambda: simulate(p, t, velocity=v, c_a=500.0), repeat=1)
     plant = build_plant(p, 500.0)
     discrete = discretize(plant, dt, energy=False)
@@ -73,7 +72,6 @@ def bench_long(samples: int, peer_samples: int) -> tuple[float, float, float]:
         D[0],
     )
     scalar_recursion(*args, v[:10], out[:10])
-    floor = best_time(lambda: scalar_recursion(*args, v, out))
     ss = state_space(p, 500.0)
 
     def fair_peer():
@@ -83,7 +81,16 @@ def bench_long(samples: int, peer_samples: int) -> tuple[float, float, float]:
         num, den = signal.ss2tf(*discrete_ss[:4])
         return signal.lfilter(num[0], den, v)
 
-    lfilter = best_time(fair_peer)
+    # Taken in turns, so that a drifting machine moves all three alike.
+    timed = best_times(
+        {
+            "ours": lambda: simulate(p, t, velocity=v, c_a=500.0, energy=False, outputs=["F"]),
+            "lfilter": fair_peer,
+            "floor": lambda: scalar_recursion(*args, v, out),
+        },
+        repeat=5,
+    )
+    ours, lfilter, floor = timed["ours"], timed["lfilter"], timed["floor"]
     reference = simulate(p, t, velocity=v, c_a=500.0, energy=False, outputs=["F"]).signals["F"]
     agreement = float(np.max(np.abs(fair_peer() - reference)) / np.max(np.abs(reference)))
     short_t, short_v = t[:peer_samples], v[:peer_samples]
@@ -160,10 +167,16 @@ def bench_nonlinear(samples: int) -> float:
     U[0, :, 0] = v
     index, x0 = np.zeros(1, dtype=np.int64), np.zeros((1, 2))
     args = (U, "foh", x0, index, index)
-    linear_engine = best_time(lambda: run_linear(discrete, *args, None))
-    nonlinear_engine = best_time(
-        lambda: run_nonlinear(discrete, plant, *args, 3000.0, "free-end", limits, None)
+    engines = best_times(
+        {
+            "linear": lambda: run_linear(discrete, *args, None),
+            "nonlinear": lambda: run_nonlinear(
+                discrete, plant, *args, 3000.0, "free-end", limits, None
+            ),
+        },
+        repeat=5,
     )
+    linear_engine, nonlinear_engine = engines["linear"], engines["nonlinear"]
     linear = best_time(lambda: simulate(p, t, velocity=v, c_a=3000.0), repeat=2)
     nonlinear = best_time(lambda: simulate(p, t, velocity=v, c_a=3000.0, limits=limits), repeat=2)
     rows = [

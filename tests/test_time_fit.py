@@ -198,8 +198,9 @@ def test_the_initial_state_projection_is_the_qr_projection(tilt):
         Q, _ = np.linalg.qr(np.column_stack([first[n], second[n]]))
         expected = error[n] - Q @ (Q.T @ error[n])
         assert_allclose(ours[n], expected, rtol=0, atol=1e-9 * np.abs(error[n]).max())
-        assert abs(ours[n] @ first[n]) <= 1e-12 * np.linalg.norm(first[n]) * np.linalg.norm(error[n])
-        assert abs(ours[n] @ second[n]) <= 1e-9 * np.linalg.norm(second[n]) * np.linalg.norm(error[n])
+        size = np.linalg.norm(error[n])
+        assert abs(ours[n] @ first[n]) <= 1e-12 * np.linalg.norm(first[n]) * size
+        assert abs(ours[n] @ second[n]) <= 1e-9 * np.linalg.norm(second[n]) * size
 
 
 def test_a_free_response_inside_the_other_s_span_is_dropped():
@@ -210,4 +211,5 @@ def test_a_free_response_inside_the_other_s_span_is_dropped():
     first = rng.normal(size=(1, 300))
     error = rng.normal(size=(1, 300))
     u = first[0] / np.linalg.norm(first[0])
-    assert_allclose(_without(error, first, 3.0 * first)[0], error[0] - u * (u @ error[0]), atol=1e-12)
+    expected = error[0] - u * (u @ error[0])
+    assert_allclose(_without(error, first, 3.0 * first)[0], expected, atol=1e-12)

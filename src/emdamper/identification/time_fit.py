@@ -125,30 +125,23 @@ def _responses(record: Steady, params: Parameters) -> Array:
     return np.asarray(run.signals["F"])
 
 
-def _unit(rows: Array) -> Array:
-    """Each row over its norm; a zero row stays zero."""
-    norms = np.sqrt(np.einsum("nk,nk->n", rows, rows))
-    return rows / np.maximum(norms, 1e-300)[:, None]
-
-
 def _without(error: Array, first: Array, second: Array) -> Array:
     """``error`` less its projection on the span of two free responses, row by row.
 
     The free responses to a unit initial ``delta`` and ``v_eq`` stand for
     the record's unknown initial state, so the residual is taken orthogonal
-    to them. Gram-Schmidt with the second direction orthogonalised twice
-    (once is not enough when the two are nearly parallel), the vectors
-    normalised first so that micrometres and metres per second weigh alike;
-    a second direction inside the first's span (to 1e-12) is dropped. The
-    same projection as a QR factorisation's, for a fraction of its cost on
-    two columns.
+    to them: the projection of a QR factorisation of the two, by
+    Gram-Schmidt in one compiled pass per row
+    (:func:`~emdamper.identification._kernels.project_out`), the vectors
+    normalised first so that micrometres and metres per second weigh alike.
 
     Parameters
     ----------
     error : numpy.ndarray
         The residual rows [-], shape ``(sets, K)``.
     first, second : numpy.ndarray
-        The free responses [N per unit state], shape ``(sets, K)``.
+        The free responses [N per unit state], shape ``(sets, K)``; rows
+        may be strided views.
 
     Returns
     -------
@@ -156,17 +149,11 @@ def _without(error: Array, first: Array, second: Array) -> Array:
         The projected residual [-], shape ``(sets, K)``.
 
     """
+    from emdamper.identification._kernels import project_out
 
-    def along(u: Array, v: Array) -> Array:
-        return np.einsum("nk,nk->n", u, v)[:, None] * u
-
-    u = _unit(first)
-    w = _unit(second)
-    w = w - along(u, w)
-    w = w - along(u, w)
-    norms = np.sqrt(np.einsum("nk,nk->n", w, w))
-    w = w * np.where(norms > 1e-12, 1.0 / np.maximum(norms, 1e-300), 0.0)[:, None]
-    return error - along(u, error) - along(w, error)
+    out = np.empty(error.shape)
+    project_out(error, first, second, out)
+    return out
 
 
 class _TimeProblem(LogProblem):
@@ -175,6 +162,14 @@ class _TimeProblem(LogProblem):
     def __init__(self, records: list[Steady], free: tuple[str, ...], fixed: Mapping[str, float]):
         super().__init__(free, fixed)
         self.records = records
+        # The kept samples of a record are its tail (times increase): a
+        # slice is a view, where the boolean mask would copy every run.
+        self._tails = []
+        for r in records:
+            start = int(np.argmax(r.keep))
+            if not r.keep[start:].all():
+                raise AssertionError("a record's kept samples are not its tail")
+            self._tails.append((start, r.force[start:] / r.scale))
 
     def _family(self, thetas: Array) -> Parameters:
         # Shape (sets, 1): each set runs against the three rows of a record.
@@ -187,9 +182,9 @@ class _TimeProblem(LogProblem):
         """Residual rows for each parameter set, shape ``(sets, observations)``."""
         family = self._family(thetas)
         parts = []
-        for r in self.records:
-            runs = _responses(r, family)[..., r.keep]
-            error = (runs[:, 0] - r.force[r.keep]) / r.scale
+        for r, (start, target) in zip(self.records, self._tails, strict=True):
+            runs = _responses(r, family)[..., start:]
+            error = runs[:, 0] / r.scale - target
             parts.append(_without(error, runs[:, 1], runs[:, 2]))
         return np.concatenate(parts, axis=1)
 

@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 from emdamper.parameters import validate_value
 from emdamper.simulation.discretization import Discrete
 from emdamper.simulation.plant import Plant
+from emdamper.simulation.signals import UNIFORM_TOLERANCE
 
 __all__ = ["Limits", "run_linear", "run_nonlinear", "run_outputs", "segments"]
 
@@ -230,7 +231,6 @@ def run_outputs(
 
     """
     from emdamper.simulation._kernels import linear_outputs
-    from emdamper.simulation.signals import UNIFORM_TOLERANCE
 
     index = [plant.outputs.index(name) for name in names]
     devices = math.prod(plant.C.shape[:-2])
