@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from emdamper import InputError, Parameters
-from emdamper.parameters import FIELDS
+from emdamper.parameters import COMPILED_CHECK, FIELDS, validate_value
 
 GOOD = {"m_eq": 5.6, "c_eq": 250.0, "c_1": math.inf, "c_m": 50.0, "k_m": 2e5}
 UNITS = {"m_eq": "kg", "c_eq": "N s/m", "c_1": "N s/m", "c_m": "N s/m", "k_m": "N/m"}
@@ -180,3 +180,32 @@ def test_parameters_assumed_valid_are_the_checked_parameters():
         assert fast.shape == checked.shape
         s = 2j * np.pi * np.logspace(-1, 3, 7)
         np.testing.assert_array_equal(evaluate(fast, "H_v", s), evaluate(checked, "H_v", s))
+
+
+@pytest.mark.parametrize(
+    ("bad", "lower", "inclusive", "allow_inf"),
+    [
+        (np.nan, 0.0, True, False),
+        (np.inf, 0.0, True, False),
+        (-np.inf, 0.0, True, True),
+        (-1e-300, 0.0, True, False),
+        (0.0, 0.0, False, False),  # the bound itself, exclusive
+        (0.5, 1.0, True, True),
+    ],
+)
+@pytest.mark.parametrize("size", [1000, COMPILED_CHECK + 1000], ids=["numpy", "compiled"])
+def test_long_arrays_are_checked_as_short_ones(bad, lower, inclusive, allow_inf, size):
+    # Beyond COMPILED_CHECK values one compiled pass copies and checks: the
+    # same first offender named, the same private read-only copy returned.
+    values = np.linspace(2.0, 3.0, size).reshape(2, -1)
+    values.flat[size // 3] = bad
+    values.flat[size // 2] = bad * 2 if np.isfinite(bad) and bad else bad  # a second offender
+    with pytest.raises(InputError, match=rf"^x = {re.escape(repr(float(bad)))} Hz is not"):
+        validate_value("x", values, "Hz", "in range", lower, inclusive, allow_inf)
+    good = np.linspace(2.0, 3.0, size).reshape(2, -1)
+    good[0, 1] = np.inf if allow_inf else 2.5
+    checked = validate_value("x", good, "Hz", "in range", lower, inclusive, allow_inf)
+    assert checked is not good and not checked.flags.writeable
+    np.testing.assert_array_equal(checked, good)
+    good[0, 0] = -7.0  # the caller's array is not the result's
+    assert checked[0, 0] == 2.0

@@ -14,7 +14,14 @@ from numpy.typing import NDArray
 
 from emdamper._jit import Kernels
 
-__all__ = ["KERNELS", "KINDS", "best_maximum", "rational_on_imaginary_axis", "real_roots"]
+__all__ = [
+    "KERNELS",
+    "KINDS",
+    "best_maximum",
+    "checked_copy",
+    "rational_on_imaginary_axis",
+    "real_roots",
+]
 
 #: What :func:`best_maximum` evaluates at ``s = j omega``, by name: the
 #: magnitude, the phase [deg] or minus the real part of a rational function.
@@ -46,6 +53,31 @@ def rational_on_imaginary_axis(
             out[i, j] = complex(
                 (re_n * re_d + im_n * im_d) * scale, (im_n * re_d - re_n * im_d) * scale
             )
+
+
+def checked_copy(
+    values: NDArray[np.float64],
+    lower: float,
+    inclusive: bool,
+    allow_inf: bool,
+    out: NDArray[np.float64],
+) -> int:
+    """Copy ``values`` (1-D) into ``out``; the index of the first value out of range, else -1.
+
+    In range: ``>= lower`` (``> lower`` unless ``inclusive``), and below
+    ``+inf`` unless ``allow_inf``; NaN never is. The copy and the check in
+    one pass, where NumPy needs a pass for each (a frequency grid may hold
+    1e7 values).
+    """
+    bad = -1
+    for k in range(values.shape[0]):
+        v = values[k]
+        out[k] = v
+        if bad < 0 and not (
+            (v >= lower if inclusive else v > lower) and (allow_inf or v < np.inf)
+        ):
+            bad = k
+    return bad
 
 
 # --- polynomial roots, one device at a time ---------------------------------
@@ -218,6 +250,12 @@ KERNELS = Kernels(
         "real_roots",
         "_value",
         "best_maximum",
+        "checked_copy",
     ),
-    small={"rational_on_imaginary_axis": 2048, "real_roots": 64, "best_maximum": 64},
+    small={
+        "rational_on_imaginary_axis": 2048,
+        "real_roots": 64,
+        "best_maximum": 64,
+        "checked_copy": 65536,
+    },
 )

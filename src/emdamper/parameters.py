@@ -66,6 +66,10 @@ FIELDS: dict[str, tuple[str, str, float, bool, bool]] = {
 #: transmission), where a few combinations at its corners may warn.
 SMALLEST, LARGEST = 1e-30, 1e30
 
+#: From this many values an array is copied and checked by one compiled pass
+#: (below it NumPy's copy and two reductions cost less than numba's call).
+COMPILED_CHECK = 65536
+
 
 def validate_value(
     name: str,
@@ -126,6 +130,17 @@ def validate_value(
         raise fail(value) from None
     if array.dtype.kind not in "iuf" or array.dtype == np.bool_:
         raise fail(value)
+    if array.dtype == np.float64 and array.flags.c_contiguous and array.size > COMPILED_CHECK:
+        # A long grid: the private copy and the check in one compiled pass.
+        from emdamper._kernels import KERNELS
+
+        copy = np.empty_like(array)
+        args = (array.reshape(-1), float(lower), inclusive, allow_inf, copy.reshape(-1))
+        bad = KERNELS.compiled("checked_copy")(*args)
+        if bad >= 0:
+            raise fail(array.flat[bad].item())
+        copy.setflags(write=False)
+        return copy
     array = np.array(array, dtype=np.float64)  # a private copy, made read-only below
     # Two reductions, no temporary (a grid may hold 1e7 values): the least
     # value is NaN when any is, and fails the bound; the largest shows +inf.
