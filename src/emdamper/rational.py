@@ -160,9 +160,12 @@ def _difference(*terms: Array) -> Array:
     points anywhere. Below ``8 eps`` of the terms' magnitudes a sum is
     indistinguishable from zero, so it is made zero.
     """
-    parts = np.broadcast_arrays(*terms)
-    total = np.sum(parts, axis=0)
-    scale = np.sum(np.abs(parts), axis=0)
+    # Term by term, in order: the sums NumPy's reduction over a stack of the
+    # terms would give, without the stack.
+    total, scale = terms[0], np.abs(terms[0])
+    for term in terms[1:]:
+        total = total + term
+        scale = scale + np.abs(term)
     return np.where(np.abs(total) <= 8.0 * np.finfo(float).eps * scale, 0.0, total)
 
 
