@@ -35,6 +35,7 @@ __all__ = [
 ]
 
 Format = Literal["table", "markdown", "csv", "json"]
+#: The formats :meth:`Comparison.render` writes.
 FORMATS: tuple[str, ...] = get_args(Format)
 
 #: Rows shown in text tables, in order, with their labels.
@@ -227,7 +228,7 @@ class Comparison:
         return json_text({name: f.as_dict() for name, f in self.features.items()})
 
     def render(self, fmt: Format) -> str:
-        """Render in one of :data:`FORMATS`.
+        """Render in one of :data:`~emdamper.comparison.FORMATS`.
 
         Parameters
         ----------

@@ -140,7 +140,7 @@ class Table:
 
 
 class Displayed:
-    """A record that shows itself through :meth:`_table`: ``repr`` and ``_repr_html_``.
+    """A record that shows itself through ``_table``: ``repr`` and ``_repr_html_``.
 
     A dataclass using it is declared with ``repr=False``, so that its own
     generated ``repr`` (which prints every array whole) does not replace this

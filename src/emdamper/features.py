@@ -153,7 +153,7 @@ class Features(Displayed):
 
     @property
     def phase_at_resonance_deg(self) -> Value:
-        """Deprecated name of :attr:`peak_phase_deg` (the peak phase is not at the resonance)."""
+        """Deprecated name of ``peak_phase_deg`` (the peak phase is not at the resonance)."""
         warnings.warn(
             "Features.phase_at_resonance_deg is deprecated and goes in the next release: "
             "it is peak_phase_deg (the phase at the force resonance is "
@@ -165,7 +165,7 @@ class Features(Displayed):
 
     @property
     def phase_peak_frequency_hz(self) -> Value:
-        """Deprecated name of :attr:`peak_phase_frequency_hz`."""
+        """Deprecated name of ``peak_phase_frequency_hz``."""
         warnings.warn(
             "Features.phase_peak_frequency_hz is deprecated and goes in the next release: "
             "it is peak_phase_frequency_hz",

@@ -208,7 +208,7 @@ class Family:
     named in ``FAMILY_FIELDS`` broadcast together, checked when the family is
     made; a family indexes like an array (``family[i]`` is design ``i``, the
     other fields shared); two families are equal when every field is.
-    Subclasses call :meth:`_check_family` at the end of ``__post_init__``.
+    Subclasses call ``_check_family`` at the end of ``__post_init__``.
     """
 
     #: The physical fields, which may be arrays (the others are shared).

@@ -2,7 +2,7 @@
 
 The paper is *A Generalized Model to Describe Electromagnetic Shock
 Absorbers*. ``emdamper report`` renders, in memory, then writes all at once
-(:func:`emdamper.io.write_files`):
+(:func:`emdamper.io.files.write_files`):
 
 * ``fig6_H_a.{png,svg}`` — the paper's Figure 6, ``H_a`` of every device;
 * ``fig7_F_over_v.{png,svg}`` — Figure 7, ``F/v = -H_v`` of every device;
@@ -48,7 +48,7 @@ class Report:
     Attributes
     ----------
     files : dict of str to bytes
-        File name -> content, ready for :func:`emdamper.io.write_files`.
+        File name -> content, ready for :func:`emdamper.io.files.write_files`.
     comparison : Comparison
         The feature table the report shows.
 

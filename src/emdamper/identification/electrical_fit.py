@@ -41,7 +41,7 @@ below which 99.9 % of the current's power lies, at most 0.4 of the Nyquist
 frequency, and the filter's settling at each end is dropped. Uncertainties
 are conditional on the mechanical parameters and allow for coloured
 residuals (a covariance estimated in the frequency domain, see
-:func:`_least_squares`); the same flags as the mechanical fit (a flat
+``_least_squares``); the same flags as the mechanical fit (a flat
 direction, an interval wider than a factor 3 either way) and a value that
 is not positive mark a constant as not identifiable.
 """

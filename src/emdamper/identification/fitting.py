@@ -20,7 +20,7 @@ least squares; this module holds what they do alike.
   ``Var(J^T e)`` from the residual's smoothed spectrum
   (:func:`spectral_sandwich`). 95 % intervals ``exp(log p +/- t sigma)``
   (Student's ``t``); standard errors follow by the delta method. Each
-  result says in :attr:`FitResult.uncertainty_basis` what its intervals
+  result says in ``FitResult.uncertainty_basis`` what its intervals
   assume.
 * **Identifiability**: a parameter is flagged, never presented as a
   confident number, when any of these holds:

@@ -181,7 +181,7 @@ def synthesize_record(
     machine : Machine, optional
         The machine, for ``mode="current"`` or ``"shunt"``.
     mode : {"ideal", "current", "shunt"}
-        As in :func:`emdamper.simulation.simulate`.
+        As in :func:`emdamper.simulation.absorber.simulate`.
     R_ext : float, optional
         Shunt resistance [ohm].
 
@@ -242,7 +242,7 @@ def synthesize_electrical(
     command : numpy.ndarray, optional
         Force command [N] of the current loop (``mode="current"``).
     mode : {"current", "shunt"}
-        As in :func:`fit_electrical`.
+        As in :func:`~emdamper.identification.electrical_fit.fit_electrical`.
     R_ext : float, optional
         Shunt resistance [ohm].
     noise : float

@@ -45,7 +45,7 @@ The fit
 Noise on the measured motion is an error in the input: it also biases an
 output-error fit a little towards a device that passes less of the noise,
 by about a tenth of a standard error in that Monte Carlo; the intervals do
-not hold that bias, and :attr:`FitResult.uncertainty_basis` says what they
+not hold that bias, and ``FitResult.uncertainty_basis`` says what they
 assume.
 """
 

@@ -138,7 +138,7 @@ def parse_float(text: str) -> float:
     InputError
         When a finite number overflows.
     ValueError
-        When ``text`` is not a number (as :func:`float`).
+        When ``text`` is not a number (as ``float()``).
 
     """
     value = float(text)

@@ -5,16 +5,16 @@ The pipeline of the wing, one module each::
     signals (Record, builders) -> plant (with its power forms) -> discretization
         -> engine (linear and nonlinear stepping) -> absorber (simulate) -> dyno
 
-* :mod:`~emdamper.simulation.signals` — :class:`Record` and the motions that
+* :mod:`~emdamper.simulation.signals` — :class:`~emdamper.simulation.signals.Record` and the motions that
   drive the free end (sines, sweeps, noise, steps);
 * :mod:`~emdamper.simulation.plant` — the absorber as a linear plant with
   every power term as a quadratic form (:mod:`~emdamper.simulation.forms`);
 * :mod:`~emdamper.simulation.discretization` — the exact update and the
   exact energy of every step;
 * :mod:`~emdamper.simulation.engine` — the compiled stepping, with force,
-  power and friction :class:`Limits`;
-* :mod:`~emdamper.simulation.absorber` — :func:`simulate` and its
-  :class:`Simulation` record;
+  power and friction :class:`~emdamper.simulation.engine.Limits`;
+* :mod:`~emdamper.simulation.absorber` — :func:`~emdamper.simulation.absorber.simulate` and its
+  :class:`~emdamper.simulation.absorber.Simulation` record;
 * :mod:`~emdamper.simulation.dyno` — the damper-dynamometer test and the
   powers of sinusoidal motion.
 """

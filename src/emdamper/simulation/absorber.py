@@ -294,7 +294,7 @@ def simulate(
     energy : bool
         Compute the power terms, energies and balance residual.
     outputs : sequence of str, optional
-        The signals wanted (names of :attr:`Simulation.signals`). A linear
+        The signals wanted (names of ``Simulation.signals``). A linear
         run without energies and without a force command then computes only
         these, in one fused pass (the fast path for long records and large
         batches); otherwise every signal is returned.

@@ -11,7 +11,7 @@ The pipeline of the wing, one module each::
 * :mod:`~emdamper.vehicle.comfort` — the ISO 2631-1 weightings and comfort
   bands;
 * :mod:`~emdamper.vehicle.loop` — control laws, the closed loop
-  :class:`RideModel` and its transmissibilities;
+  :class:`~emdamper.vehicle.loop.RideModel` and its transmissibilities;
 * :mod:`~emdamper.vehicle.corner` — a force element between a body mount
   and a wheel, coupled into the car's state;
 * :mod:`~emdamper.vehicle.quarter_car`, :mod:`~emdamper.vehicle.half_car` —

@@ -289,13 +289,13 @@ class RideModel:
 
     @functools.cached_property
     def power_forms(self) -> dict[str, QuadraticForm]:
-        """Every power with a stationary mean: :attr:`forms`, the machines' take, where it goes.
+        """Every power with a stationary mean: ``forms``, the machines' take, where it goes.
 
         Returns
         -------
         dict of str to QuadraticForm
-            :attr:`forms`, then ``harvest`` (:attr:`harvest_form`, when there
-            is one) and :attr:`electrical_forms` (``copper``, ``load``).
+            ``forms``, then ``harvest`` (``harvest_form``, when there
+            is one) and ``electrical_forms`` (``copper``, ``load``).
 
         """
         forms = dict(self.forms)
@@ -362,8 +362,8 @@ class RideModel:
 
         With ``P`` the state covariance, metric ``i`` is ``sum(Q[i] * P)``: an
         output's variance (the outputs first, in the order of
-        :attr:`outputs`) or a power's mean (:attr:`forms`, then the
-        machines' ``harvest`` and :attr:`electrical_forms`). One product then
+        ``outputs``) or a power's mean (``forms``, then the
+        machines' ``harvest`` and ``electrical_forms``). One product then
         gives them all.
 
         Returns

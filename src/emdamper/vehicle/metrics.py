@@ -14,11 +14,11 @@ with an eigenvalue in the right half-plane is reported as unstable, with its
 modes, and no stationary metric is computed for it.
 
 A batch of designs (a sweep) takes one compiled pass over the designs
-(:func:`emdamper.vehicle._kernels.stationary_moments`): each design's Lyapunov
+(``emdamper.vehicle._kernels.stationary_moments``): each design's Lyapunov
 equation, a second one with ``B W B^T = I`` whose positive definite solution
 certifies stability (Lyapunov's theorem; unstable designs get NaN), and the
 weighted accelerations through the weighting filters' modes rather than
-their appended states (:func:`_filter_constants`). The designs run in
+their appended states (``_filter_constants``). The designs run in
 parallel on numba's threads.
 """
 
@@ -368,8 +368,8 @@ def _lyapunov_batch(
 
     Each design's covariance solves its Lyapunov equation (and a second one
     certifies stability); every output, power and weighted acceleration then
-    follows from it (:func:`_filter_constants`), without appending the
-    filters' states (:func:`emdamper.vehicle._kernels.stationary_moments`).
+    follows from it (``_filter_constants``), without appending the
+    filters' states (``emdamper.vehicle._kernels.stationary_moments``).
     """
     import numba
 
