@@ -44,3 +44,12 @@ axes[0].set_ylabel("|c_t| [N s/m]")
 axes[1].legend(fontsize="small")
 fig.tight_layout()
 plt.show()
+
+# %%
+# Table 2 of the paper: the dynamic features of both prototypes, computed at
+# exact stationary points (no frequency grid). ``emdamper report`` prints the
+# published values beside these.
+
+from emdamper import compare
+
+print(compare([EHA, ROT]).render("table"))
