@@ -30,6 +30,7 @@ class CliReference(Directive):
     has_content = False
 
     def run(self) -> list[nodes.Node]:
+        """The top-level help, then a section per command."""
         from emdamper.cli import COMMANDS
 
         result: list[nodes.Node] = [nodes.literal_block(text=_help(None), language="text")]
@@ -43,5 +44,6 @@ class CliReference(Directive):
 
 
 def setup(app: Sphinx) -> dict[str, object]:
+    """Register the directive."""
     app.add_directive("emdamper-cli", CliReference)
     return {"parallel_read_safe": True}

@@ -73,9 +73,7 @@ def checked_copy(
     for k in range(values.shape[0]):
         v = values[k]
         out[k] = v
-        if bad < 0 and not (
-            (v >= lower if inclusive else v > lower) and (allow_inf or v < np.inf)
-        ):
+        if bad < 0 and not ((v >= lower if inclusive else v > lower) and (allow_inf or v < np.inf)):
             bad = k
     return bad
 

@@ -8,8 +8,9 @@ The pipeline of the wing, one module each::
 
 * :mod:`~emdamper.identification.fitting` — log-parameters, the solver,
   AIC, the uncertainty and identifiability report;
-* :mod:`~emdamper.identification.frequency_fit` — :class:`~emdamper.identification.frequency_fit.FrequencyData`
-  and :func:`~emdamper.identification.frequency_fit.fit_frequency`;
+* :mod:`~emdamper.identification.frequency_fit` —
+  :class:`~emdamper.identification.frequency_fit.FrequencyData` and
+  :func:`~emdamper.identification.frequency_fit.fit_frequency`;
 * :mod:`~emdamper.identification.spectra` — records to frequency data
   (sine-fit phasors, Welch ``H1``);
 * :mod:`~emdamper.identification.time_fit` — the direct route,

@@ -5,8 +5,9 @@ The pipeline of the wing, one module each::
     signals (Record, builders) -> plant (with its power forms) -> discretization
         -> engine (linear and nonlinear stepping) -> absorber (simulate) -> dyno
 
-* :mod:`~emdamper.simulation.signals` — :class:`~emdamper.simulation.signals.Record` and the motions that
-  drive the free end (sines, sweeps, noise, steps);
+* :mod:`~emdamper.simulation.signals` —
+  :class:`~emdamper.simulation.signals.Record` and the motions that drive
+  the free end (sines, sweeps, noise, steps);
 * :mod:`~emdamper.simulation.plant` — the absorber as a linear plant with
   every power term as a quadratic form (:mod:`~emdamper.simulation.forms`);
 * :mod:`~emdamper.simulation.discretization` — the exact update and the

@@ -1,0 +1,59 @@
+"""The documentation site stays complete: every public module has its page."""
+
+import pkgutil
+import re
+import subprocess
+from pathlib import Path
+
+import emdamper
+
+ROOT = Path(__file__).resolve().parents[1]
+API = ROOT / "docs" / "api" / "index.rst"
+
+
+def public_modules():
+    # Every module a user can import without a leading underscore anywhere.
+    return sorted(
+        m.name
+        for m in pkgutil.walk_packages(emdamper.__path__, "emdamper.")
+        if not any(part.startswith("_") for part in m.name.split("."))
+    ) + ["emdamper"]
+
+
+def test_every_public_module_has_an_api_page():
+    listed = set(re.findall(r"^   (emdamper[\w.]*)$", API.read_text(), flags=re.M))
+    missing = sorted(set(public_modules()) - listed)
+    assert missing == []
+    # And nothing listed that is not a module (a rename would leave a dead page).
+    assert sorted(listed - set(public_modules())) == []
+
+
+def test_every_theory_page_is_in_the_table_of_contents():
+    index = (ROOT / "docs" / "theory" / "index.rst").read_text()
+    pages = sorted(p.stem for p in (ROOT / "docs" / "theory").glob("*.rst") if p.stem != "index")
+    assert pages, "no theory pages"
+    assert [p for p in pages if not re.search(rf"^   {p}$", index, flags=re.M)] == []
+
+
+def test_every_gallery_example_is_a_plot_script_with_a_title():
+    scripts = sorted((ROOT / "examples").glob("*.py"))
+    assert len(scripts) >= 10
+    for script in scripts:
+        assert script.name.startswith("plot_"), script.name  # only these are executed
+        head = script.read_text().split('"""')[1].strip().splitlines()
+        assert len(head) >= 2 and set(head[1]) == {"="}, script.name
+
+
+def test_no_file_points_to_a_model_reference_outside_the_project():
+    # The theory pages replaced it; a user has no such file.
+    files = subprocess.run(
+        ["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.split()
+    offending = [
+        f
+        for f in files
+        if f != "tests/test_documentation.py"
+        and (ROOT / f).is_file()
+        and "MODEL.md" in (ROOT / f).read_text(errors="ignore")
+    ]
+    assert offending == []
