@@ -2,7 +2,7 @@
 
 The electric machine behind the ideal force source. The machine turns at ``omega_m`` with
 the equivalent mass moving at ``v_eq = tau_m omega_m``; ``tau_m`` [m/rad]
-reflects its constants to the linear domain:
+reflects its constants to the linear domain::
 
     F_a = (k_t / tau_m) i        (force constant [N/A])
     e   = (k_e / tau_m) v_eq     (EMF constant [V s/m])
@@ -15,7 +15,7 @@ Two ways to run it (:mod:`emdamper.simulation.plant`):
   infinite bandwidth;
 * **passive shunt** — the terminals are closed on ``R_ext``:
   ``L i' = e - (R + R_ext) i`` and ``F_a = -(k_t/tau_m) i``, a damping that
-  acts on the machine's own speed,
+  acts on the machine's own speed, ::
 
       c_sh(s) = k_t k_e / (tau_m^2 (R + R_ext + s L))   [N s/m].
 """
@@ -149,7 +149,7 @@ def shunted_impedance(
     """``c_t(s) = -F/v`` of the device with its machine shunted by ``R_ext``.
 
     The shunt damping adds to ``c_eq`` in the mass branch, which is in series
-    with ``c_1`` and the compliance (``H_v`` as a series impedance):
+    with ``c_1`` and the compliance (``H_v`` as a series impedance)::
 
         1/c_t = 1/(s m_eq + c_eq + c_sh(s)) + 1/c_1 + s/(k_m + s c_m)
 

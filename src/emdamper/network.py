@@ -1,9 +1,10 @@
 """The network's physics: ``D(s)``, ``H_a``, ``H_v``, ``c_t`` and the state-space form.
 
-The generalized model's transfer functions (the MISO pair and the SISO mechanical
-impedance" and "A state-space form". Sign convention (written once, here):
+The generalized model's transfer functions: the MISO pair, the SISO
+mechanical impedance and the state-space form (theory in the documentation,
+"The generalized absorber"). Sign convention (written once, here):
 ``F`` is the force the absorber exerts on the suspension at its free end,
-``v`` the free end's speed relative to the other mount, and
+``v`` the free end's speed relative to the other mount, and ::
 
     F(s) = H_a(s) F_a(s) - H_v(s) v(s)
 
@@ -11,7 +12,7 @@ so the power into the absorber is ``-F v`` and ``F/v = -H_v``.
 
 The ``c_1 = inf`` limit is taken in one place: every polynomial below is
 the paper's divided by ``c_1``, i.e. written in ``g = 1/c_1``, which is
-exactly 0 for a rigid transmission. With ``D~ = D / c_1``:
+exactly 0 for a rigid transmission. With ``D~ = D / c_1``::
 
     D~(s)   = (k_m + s c_m) + (s m_eq + c_eq) (g k_m + s (g c_m + 1))
     H_a(s)  = (k_m + s c_m) / D~(s)
@@ -339,7 +340,7 @@ def state_space(
 ) -> StateSpace:
     """The state-space form of the model (open loop, or closed by a damping law).
 
-    With ``a = c_1/(c_1 + c_m)`` and ``b = k_m/(c_1 + c_m)``:
+    With ``a = c_1/(c_1 + c_m)`` and ``b = k_m/(c_1 + c_m)``::
 
         delta'     = a (v - v_eq) - b delta
         m_eq v_eq' = F_a + a (k_m delta + c_m (v - v_eq)) - c_eq v_eq

@@ -4,7 +4,7 @@ The equations of motion of the generalized model: kinetic energy ``T = m_eq xeq'
 potential energy ``U = k_m (x - x1)^2/2``, dissipation function
 ``R = c_eq xeq'^2/2 + c_1 (x1' - xeq')^2/2 + c_m (x' - x1')^2/2`` and virtual
 work ``dW = F_a d(x_eq) - F d(x)``. Lagrange's equation for each coordinate
-``q`` in ``(x, x1, x_eq)``:
+``q`` in ``(x, x1, x_eq)``::
 
     d/dt (dT/dq') - dT/dq + dU/dq + dR/dq' = Q_q
 

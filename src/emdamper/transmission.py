@@ -1,6 +1,6 @@
 """Rotary-to-linear reduction: from shaft inertias and friction to ``m_eq``, ``c_eq``.
 
-The rotary-to-linear reduction of the generalized model. The transmission ratio is
+The transmission ratio is ::
 
     tau = v / omega_out   [m/rad]
 

@@ -8,7 +8,7 @@ Between two samples ``t_k`` and ``t_k + h`` the input is held:
 
 Both are the same linear system in ``z = [x; u; d]`` with ``u' = d/h`` and
 ``d' = 0`` (``d = u_{k+1} - u_k`` for the first-order hold, ``d = 0`` for
-the zero-order hold), so one matrix exponential gives the exact update
+the zero-order hold), so one matrix exponential gives the exact update ::
 
     x_{k+1} = Phi x_k + G_u u_k + G_d d_k
 

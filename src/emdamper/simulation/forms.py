@@ -2,7 +2,7 @@
 
 Every power of the absorber and of the vehicle is a product of two linear
 quantities: a force times a speed, a damping times a speed squared, a
-current times a voltage. A power is therefore kept as a short sum
+current times a voltage. A power is therefore kept as a short sum ::
 
     ``p(w) = sum_t c_t (a_t . w)(b_t . w)``
 
