@@ -13,11 +13,9 @@ API = ROOT / "docs" / "api" / "index.rst"
 
 def public_modules():
     # Every module a user can import without a leading underscore anywhere.
-    return sorted(
-        m.name
-        for m in pkgutil.walk_packages(emdamper.__path__, "emdamper.")
-        if not any(part.startswith("_") for part in m.name.split("."))
-    ) + ["emdamper"]
+    names = [m.name for m in pkgutil.walk_packages(emdamper.__path__, "emdamper.")]
+    public = sorted(n for n in names if not any(p.startswith("_") for p in n.split(".")))
+    return ["emdamper", *public]
 
 
 def test_every_public_module_has_an_api_page():
