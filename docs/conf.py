@@ -23,6 +23,9 @@ extensions = [
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
     "numpydoc",
+    # The user guide and the development pages are Markdown, readable on the
+    # repository's page as they stand.
+    "myst_parser",
     "sphinx_gallery.gen_gallery",
     # MathJax's files copied into the site: equations render without a network.
     "sphinx-mathjax-offline",
@@ -30,6 +33,9 @@ extensions = [
 ]
 
 templates_path = ["_templates"]
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+myst_heading_anchors = 3
+myst_enable_extensions = ["dollarmath"]
 exclude_patterns = ["_build", "generated_examples/*.ipynb", "generated_examples/*.py"]
 
 # A broken cross-reference is an error. Names outside the project (numpy's,

@@ -22,7 +22,7 @@ settings.load_profile("ci" if os.environ.get("CI") else "dev")
 
 
 def pytest_configure(config):
-    """Under a mutant, import the project afresh (mutation testing, README).
+    """Under a mutant, import the project afresh (mutation testing, docs: Development).
 
     mutmut forks each mutant's test run from a process that has already
     imported emdamper and the tests, so code that runs at import time (the

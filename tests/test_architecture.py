@@ -1,4 +1,4 @@
-"""The shape of the package: what the README's Design section promises, checked.
+"""The shape of the package: what the documentation's Design page promises, checked.
 
 The import contracts (layers, the core without wings, private kernels,
 acyclic siblings) are checked by ``lint-imports`` in CI; these tests check
@@ -121,9 +121,9 @@ def test_no_module_over_600_lines_and_no_function_over_80():
     assert long_functions == []
 
 
-def _readme_layout():
-    readme = (SOURCE.parent.parent / "README.md").read_text()
-    block = readme.split("<!-- layout -->", 1)[1].split("```", 2)[1]
+def _documented_layout():
+    design = (SOURCE.parent.parent / "docs" / "development" / "design.md").read_text()
+    block = design.split("<!-- layout -->", 1)[1].split("```", 2)[1]
     paths, stack = set(), []
     for line in block.strip("\n").splitlines()[1:]:  # below "emdamper/"
         depth = (len(line) - len(line.lstrip(" "))) // 2 - 1
@@ -134,9 +134,9 @@ def _readme_layout():
     return paths
 
 
-def test_the_readme_layout_is_the_tree():
+def test_the_documented_layout_is_the_tree():
     tree = {str(p.relative_to(SOURCE)) for p in MODULES if p.name != "__init__.py"}
-    assert _readme_layout() == tree
+    assert _documented_layout() == tree
 
 
 WINGS = ("cli", "identification", "interop", "io", "plotting", "report", "simulation", "vehicle")

@@ -5,6 +5,8 @@ import re
 import subprocess
 from pathlib import Path
 
+import pytest
+
 import emdamper
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,10 +28,14 @@ def test_every_public_module_has_an_api_page():
     assert sorted(listed - set(public_modules())) == []
 
 
-def test_every_theory_page_is_in_the_table_of_contents():
-    index = (ROOT / "docs" / "theory" / "index.rst").read_text()
-    pages = sorted(p.stem for p in (ROOT / "docs" / "theory").glob("*.rst") if p.stem != "index")
-    assert pages, "no theory pages"
+@pytest.mark.parametrize("folder", ["theory", "guide", "development"])
+def test_every_page_is_in_its_table_of_contents(folder):
+    index = (ROOT / "docs" / folder / "index.rst").read_text()
+    pages = sorted(
+        p.stem for p in (ROOT / "docs" / folder).glob("*.*") if p.suffix in (".rst", ".md")
+    )
+    pages.remove("index")
+    assert pages, f"no pages in docs/{folder}"
     assert [p for p in pages if not re.search(rf"^   {p}$", index, flags=re.M)] == []
 
 

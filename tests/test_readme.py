@@ -1,4 +1,4 @@
-"""The README's examples run, and its set-up block is what CI extracts."""
+"""The README's and the user guide's examples run, and the set-up block is what CI extracts."""
 
 import glob
 import re
@@ -9,11 +9,21 @@ import pytest
 
 from emdamper.cli import main
 
-README = (Path(__file__).parent.parent / "README.md").read_text()
+ROOT = Path(__file__).parent.parent
+README = (ROOT / "README.md").read_text()
+# The guide's pages in the order of its table of contents: later examples
+# use what earlier ones made, as a reader going through them would.
+GUIDE = [
+    ROOT / "docs" / "guide" / f"{page}.md"
+    for page in re.findall(
+        r"^   ([\w-]+)$", (ROOT / "docs" / "guide" / "index.rst").read_text(), flags=re.M
+    )
+]
 
 
 def blocks(language):
-    return re.findall(rf"```{language}\n(.*?)```", README, flags=re.S)
+    texts = [README, *(page.read_text() for page in GUIDE)]
+    return [b for text in texts for b in re.findall(rf"```{language}\n(.*?)```", text, flags=re.S)]
 
 
 @pytest.mark.slow
@@ -39,7 +49,8 @@ def test_cli_examples_run(tmp_path, monkeypatch, capsys):
     (tmp_path / "my_damper.toml").write_text(
         "[parameters]\nm_eq=10\nc_eq=500\nc_1=1e4\nc_m=20\nk_m=1e5\n"
     )
-    example = README.split("```\nemdamper report --output paper-figures", 1)[1].split("```", 1)[0]
+    guide = (ROOT / "docs" / "guide" / "command-line.md").read_text()
+    example = guide.split("```\nemdamper report --output paper-figures", 1)[1].split("```", 1)[0]
     lines = ["emdamper report --output paper-figures", *example.strip().splitlines()]
     for line in lines:
         # expand wildcards as a shell would
