@@ -61,3 +61,35 @@ def test_no_file_points_to_a_model_reference_outside_the_project():
         and "MODEL.md" in (ROOT / f).read_text(errors="ignore")
     ]
     assert offending == []
+
+
+CORE = [
+    "parameters",
+    "transmission",
+    "device",
+    "presets",
+    "network",
+    "rational",
+    "machine",
+    "frequency",
+    "features",
+    "comparison",
+    "interop",
+    "symbolic",
+    "errors",
+]
+
+
+@pytest.mark.parametrize("module", CORE)
+def test_every_public_function_of_the_core_shows_an_example(module):
+    # The examples run as doctests (test_package.py): they cannot go stale.
+    import importlib
+    import inspect
+
+    mod = importlib.import_module(f"emdamper.{module}")
+    functions = [
+        name
+        for name in mod.__all__
+        if inspect.isfunction(getattr(mod, name)) and getattr(mod, name).__module__ == mod.__name__
+    ]
+    assert [n for n in functions if ">>> " not in (getattr(mod, n).__doc__ or "")] == []

@@ -72,6 +72,11 @@ def json_number(value: Any) -> Any:
         ``None`` (``null``) for NaN (an absent feature), ``"inf"`` or
         ``"-inf"`` for infinity, the value itself otherwise.
 
+    Examples
+    --------
+    >>> json_number(float('inf')), json_number(float('nan')), json_number(2.5)
+    ('inf', None, 2.5)
+
     """
     if isinstance(value, float) and math.isnan(value):
         return None
@@ -98,6 +103,11 @@ def json_text(data: Any, indent: int | None = 2) -> str:
     -------
     str
         The JSON text, ending in a newline.
+
+    Examples
+    --------
+    >>> print(json_text({'c_1': float('inf'), 'k_m': 2e5}, indent=None))
+    {"c_1": "inf", "k_m": 200000.0}
 
     """
 
@@ -283,6 +293,13 @@ def compare(
     ------
     InputError
         If two devices share a name (their columns would be confused).
+
+    Examples
+    --------
+    >>> from emdamper.presets import EHA, ROT
+    >>> table = compare([EHA, ROT])
+    >>> [round(f.resonance_frequency_hz, 2) for f in table.features.values()]
+    [2.57, 29.47]
 
     """
     names = [d.name for d in devices]

@@ -79,6 +79,16 @@ def as_parameters(value: Any, name: str = "params") -> Parameters:
     InputError
         For anything else, naming the argument and its type.
 
+    Examples
+    --------
+    >>> from emdamper.presets import ROT
+    >>> as_parameters(ROT) is ROT.parameters
+    True
+    >>> as_parameters('rot')
+    Traceback (most recent call last):
+        ...
+    emdamper.errors.InputError: params must be Parameters or a Device (a preset such as ...
+
     """
     if isinstance(value, Parameters):
         return value

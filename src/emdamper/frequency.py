@@ -184,6 +184,11 @@ def frequency_grid(
     InputError
         Unless ``0 < f_min < f_max`` (finite) and ``points >= 2``.
 
+    Examples
+    --------
+    >>> frequency_grid(1.0, 100.0, 3).tolist()
+    [1.0, 10.0, 100.0]
+
     """
     f_min = float(validate_positive("f_min", f_min, "Hz"))
     f_max = float(validate_positive("f_max", f_max, "Hz"))

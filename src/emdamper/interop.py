@@ -59,6 +59,13 @@ def proper_coefficients(rational: Rational) -> tuple[list[float], list[float]]:
         transfer function has no state-space realisation), or the
         denominator is zero.
 
+    Examples
+    --------
+    >>> from emdamper.network import transfer_function
+    >>> from emdamper.presets import ROT
+    >>> proper_coefficients(transfer_function(ROT.parameters, 'H_a'))
+    ([50.0, 200000.0], [5.6, 300.0, 200000.0])
+
     """
     num = np.trim_zeros(np.asarray(rational.numerator, dtype=float), "f")
     den = np.trim_zeros(np.asarray(rational.denominator, dtype=float), "f")
@@ -101,6 +108,13 @@ def to_scipy_state_space(
     InputError
         For a family of devices.
 
+    Examples
+    --------
+    >>> from emdamper.presets import ROT
+    >>> ss = to_scipy_state_space(ROT.parameters)
+    >>> ss.A.shape, ss.B.shape
+    ((2, 2), (2, 2))
+
     """
     params = as_parameters(params)
     _single(params)
@@ -135,6 +149,13 @@ def to_scipy_transfer_function(
     ------
     InputError
         For a family of devices.
+
+    Examples
+    --------
+    >>> from emdamper.presets import ROT
+    >>> tf = to_scipy_transfer_function(ROT.parameters, 'H_v')
+    >>> round(float(tf.num[-1] / tf.den[-1]), 6)
+    250.0
 
     """
     params = as_parameters(params)
@@ -185,6 +206,13 @@ def to_control_state_space(
     InputError
         For a family of devices, or when python-control is not installed.
 
+    Examples
+    --------
+    >>> from emdamper.presets import ROT
+    >>> sys = to_control_state_space(ROT, c_a=1500.0)
+    >>> sys.state_labels, sys.input_labels, sys.output_labels
+    (['delta', 'v_eq'], ['v'], ['F'])
+
     """
     params = as_parameters(params)
     control = _control()
@@ -226,6 +254,14 @@ def to_control_transfer_function(
     InputError
         For an improper function, or when python-control is not installed.
 
+    Examples
+    --------
+    >>> from emdamper.network import transfer_function
+    >>> from emdamper.presets import ROT
+    >>> tf = to_control_transfer_function(transfer_function(ROT, 'H_a'), 'F_a', 'F')
+    >>> round(float(abs(tf(0))), 12)
+    1.0
+
     """
     control = _control()
     num, den = proper_coefficients(rational)
@@ -251,6 +287,13 @@ def to_control_miso(params: Parameters | Device, name: str = "absorber") -> Any:
     ------
     InputError
         For a family of devices, or when python-control is not installed.
+
+    Examples
+    --------
+    >>> from emdamper.presets import ROT
+    >>> sys = to_control_miso(ROT)
+    >>> sys.ninputs, sys.noutputs
+    (2, 1)
 
     """
     params = as_parameters(params)

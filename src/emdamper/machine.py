@@ -134,6 +134,13 @@ def shunt_damping(machine: Machine, R_ext: float, s: ArrayLike) -> NDArray[np.co
         ``c_sh(s)`` [N s/m], reflected to the equivalent mass; zero for an
         open circuit.
 
+    Examples
+    --------
+    >>> from emdamper.machine import Machine
+    >>> machine = Machine(k_t=0.5, k_e=0.5, R=0.8, L=2e-3, tau_m=0.01)
+    >>> complex(shunt_damping(machine, 1.2, 0.0))
+    (1250+0j)
+
     """
     R_ext = _check("R_ext", R_ext, "ohm", ">= 0 (inf for an open circuit)", True, True)
     s = np.asarray(s, dtype=np.complex128)
@@ -168,6 +175,14 @@ def shunted_impedance(
     -------
     numpy.ndarray of complex
         ``c_t(s)`` [N s/m].
+
+    Examples
+    --------
+    >>> from emdamper.machine import Machine
+    >>> from emdamper.presets import ROT
+    >>> machine = Machine(k_t=0.5, k_e=0.5, R=0.8, L=2e-3, tau_m=0.01)
+    >>> round(abs(complex(shunted_impedance(ROT, machine, 1.2, 0.0))), 3)
+    1500.0
 
     """
     params = as_parameters(params)

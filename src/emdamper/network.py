@@ -83,6 +83,15 @@ def check_closure(closure: str) -> Closure:
     InputError
         For any other name.
 
+    Examples
+    --------
+    >>> check_closure('machine')
+    'machine'
+    >>> check_closure('wheel')
+    Traceback (most recent call last):
+        ...
+    emdamper.errors.InputError: closure = 'wheel' is not allowed: closure must be one of ...
+
     """
     if closure not in CLOSURES:
         raise InputError(
@@ -114,6 +123,15 @@ def check_gain(c_a: ArrayLike) -> float | Array:
     ------
     InputError
         For a negative, infinite, too large or non-numeric gain.
+
+    Examples
+    --------
+    >>> check_gain(1500)
+    1500.0
+    >>> check_gain(-1.0)
+    Traceback (most recent call last):
+        ...
+    emdamper.errors.InputError: c_a = -1.0 N s/m is not allowed: c_a must be finite and >= 0
 
     """
     gain = validate_non_negative("c_a", c_a, "N s/m")
@@ -148,6 +166,12 @@ def denominator(params: Parameters, c_eq_extra: ArrayLike = 0.0) -> Array:
     numpy.ndarray
         ``[m_eq (1 + g c_m), c_m + g k_m m_eq + c (1 + g c_m), k_m (1 + g c)]``
         with ``g = 1/c_1`` and ``c = c_eq + c_eq_extra``; all positive.
+
+    Examples
+    --------
+    >>> from emdamper.presets import ROT
+    >>> denominator(ROT.parameters).tolist()
+    [5.6, 300.0, 200000.0]
 
     """
     g = params.inverse_c_1

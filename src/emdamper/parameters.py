@@ -110,6 +110,15 @@ def validate_value(
     InputError
         With the name, the offending value, the unit and the allowed range.
 
+    Examples
+    --------
+    >>> validate_value('c_1', float('inf'), 'N s/m', '> 0, or inf', 0.0, False, True)
+    inf
+    >>> validate_value('m_eq', [1.0, -2.0], 'kg', 'finite and > 0', 0.0, False)
+    Traceback (most recent call last):
+        ...
+    emdamper.errors.InputError: m_eq = -2.0 kg is not allowed: m_eq must be finite and > 0
+
     """
 
     def fail(bad: Any) -> InputError:
@@ -175,6 +184,15 @@ def validate_positive(name: str, value: Any, unit: str) -> Value:
     float or numpy.ndarray
         As :func:`validate_value` returns it.
 
+    Examples
+    --------
+    >>> validate_positive('k_m', 2e5, 'N/m')
+    200000.0
+    >>> validate_positive('k_m', 0.0, 'N/m')
+    Traceback (most recent call last):
+        ...
+    emdamper.errors.InputError: k_m = 0.0 N/m is not allowed: k_m must be finite and > 0
+
     """
     return validate_value(name, value, unit, "finite and > 0", 0.0, False)
 
@@ -195,6 +213,11 @@ def validate_non_negative(name: str, value: Any, unit: str) -> Value:
     -------
     float or numpy.ndarray
         As :func:`validate_value` returns it.
+
+    Examples
+    --------
+    >>> validate_non_negative('c_eq', 250, 'N s/m')
+    250.0
 
     """
     return validate_value(name, value, unit, "finite and >= 0", 0.0, True)

@@ -198,6 +198,13 @@ def real_roots(c: ArrayLike) -> Array:
         a few ulps unless it is (nearly) multiple, even for roots many
         decades apart (one device at a time; compiled for batches).
 
+    Examples
+    --------
+    >>> real_roots([1.0, -3.0, 2.0]).tolist()
+    [2.0, 1.0]
+    >>> real_roots([1.0, 0.0, 1.0]).tolist()
+    [nan, nan]
+
     """
     coefficients = np.asarray(c, dtype=np.float64)
     size = coefficients.shape[-1]
@@ -224,6 +231,12 @@ def quotient_stationary(numerator: Array, denominator: Array) -> Array:
     -------
     numpy.ndarray
         The quadratic's coefficients ``(..., 3)``, highest power first.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> quotient_stationary(np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 1.0])).tolist()
+    [-1.0, 0.0, 1.0]
 
     """
     n2, n1, n0 = _split(numerator)
@@ -257,6 +270,12 @@ def phase_stationary(real_part: Array, imaginary_part: Array) -> Array:
     numpy.ndarray
         The cubic's coefficients ``(..., 4)``, highest power first.
 
+    Examples
+    --------
+    >>> import numpy as np
+    >>> phase_stationary(np.array([1.0, -3.0, 2.0]), np.array([0.0, 1.0, 1.0])).tolist()
+    [-1.0, -6.0, 9.0, 2.0]
+
     """
     p2, p1, p0 = _split(real_part)
     q1, q0 = imaginary_part[..., 1], imaginary_part[..., 2]
@@ -285,6 +304,12 @@ def level_crossing(numerator: Array, denominator: Array, level: ArrayLike) -> Ar
     -------
     numpy.ndarray
         The polynomial's coefficients, highest power first.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> level_crossing(np.array([1.0, 0.0, 4.0]), np.array([0.0, 1.0, 1.0]), 2.0).tolist()
+    [1.0, -2.0, 2.0]
 
     """
     level = np.asarray(level, dtype=np.float64)[..., None]

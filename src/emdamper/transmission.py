@@ -74,6 +74,11 @@ def tau_from_pump(displacement: float, piston_area: float) -> float:
     float
         ``tau = D / (2 pi A)`` [m/rad]: the piston speed per shaft speed.
 
+    Examples
+    --------
+    >>> round(tau_from_pump(8e-6, 1e-3), 6)
+    0.001273
+
     """
     displacement = float(validate_positive("displacement", displacement, "m^3"))
     piston_area = float(validate_positive("piston_area", piston_area, "m^2"))
@@ -94,6 +99,11 @@ def tau_from_lever(arm: float) -> float:
         ``tau = arm`` [m/rad]: a point at that radius moves ``arm`` metres per
         radian.
 
+    Examples
+    --------
+    >>> tau_from_lever(0.12)
+    0.12
+
     """
     return float(validate_positive("lever_arm", arm, "m"))
 
@@ -111,6 +121,11 @@ def tau_to_modelica_ratio(tau: float) -> float:
     float
         ``ratio = 1 / tau`` [rad/m].
 
+    Examples
+    --------
+    >>> tau_to_modelica_ratio(0.005)
+    200.0
+
     """
     return 1.0 / float(validate_positive("tau", tau, "m/rad"))
 
@@ -127,6 +142,11 @@ def tau_from_modelica_ratio(ratio: float) -> float:
     -------
     float
         ``tau = 1 / ratio`` [m/rad].
+
+    Examples
+    --------
+    >>> tau_from_modelica_ratio(314.159)
+    0.0031831015504887655
 
     """
     return 1.0 / float(validate_positive("ratio", ratio, "rad/m"))
@@ -148,6 +168,11 @@ def tau_to_simscape_lead(tau: float) -> float:
     float
         ``lead = 2 pi tau`` [m/rev].
 
+    Examples
+    --------
+    >>> round(tau_to_simscape_lead(0.005), 6)
+    0.031416
+
     """
     return 2.0 * math.pi * float(validate_positive("tau", tau, "m/rad"))
 
@@ -164,6 +189,11 @@ def tau_from_simscape_lead(lead: float) -> float:
     -------
     float
         ``tau = lead / (2 pi)`` [m/rad].
+
+    Examples
+    --------
+    >>> round(tau_from_simscape_lead(0.02), 6)
+    0.003183
 
     """
     return tau_from_ball_screw(lead)
