@@ -30,6 +30,7 @@ extensions = [
     # MathJax's files copied into the site: equations render without a network.
     "sphinx-mathjax-offline",
     "cli_reference",
+    "public_names",
 ]
 
 templates_path = ["_templates"]

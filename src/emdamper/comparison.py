@@ -34,6 +34,7 @@ __all__ = [
     "json_text",
 ]
 
+#: The name of an output format of :meth:`Comparison.render`.
 Format = Literal["table", "markdown", "csv", "json"]
 #: The formats :meth:`Comparison.render` writes.
 FORMATS: tuple[str, ...] = get_args(Format)

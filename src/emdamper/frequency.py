@@ -40,6 +40,7 @@ __all__ = [
 
 #: The three model quantities plus ``F/v = -H_v``, which the paper plots.
 PlotQuantity = Literal["H_a", "H_v", "c_t", "F/v"]
+#: The quantities :func:`response` evaluates (``F/v`` is ``-H_v``).
 PLOT_QUANTITIES: tuple[str, ...] = get_args(PlotQuantity)
 
 #: Unit of each quantity.

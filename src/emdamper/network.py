@@ -57,9 +57,13 @@ __all__ = [
     "transfer_function",
 ]
 
+#: The name of a transfer function of the model.
 Quantity = Literal["H_a", "H_v", "c_t"]
+#: The name of a damping-law closure: the speed the law feeds back.
 Closure = Literal["free-end", "machine"]
+#: Every transfer function's name.
 QUANTITIES: tuple[str, ...] = get_args(Quantity)
+#: Every closure's name.
 CLOSURES: tuple[str, ...] = get_args(Closure)
 
 Array = NDArray[np.float64]

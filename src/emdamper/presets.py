@@ -27,12 +27,14 @@ _SOURCE = (
     "'A Generalized Model to Describe Electromagnetic Shock Absorbers')"
 )
 
+#: The electro-hydrostatic prototype of the paper (pump and cylinder).
 EHA = Device(
     name="EHA",
     parameters=Parameters(m_eq=100.0, c_eq=1000.0, c_1=1.7e4, c_m=50.0, k_m=3.2e4),
     description="Electro-hydrostatic absorber: PMSM, gerotor pump, monotube cylinder; " + _SOURCE,
 )
 
+#: The electro-mechanical rotary prototype of the paper (gearbox and rocker arm).
 ROT = Device(
     name="ROT",
     parameters=Parameters(m_eq=5.6, c_eq=250.0, c_1=math.inf, c_m=50.0, k_m=2e5),

@@ -64,7 +64,8 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-NAMES = tuple(FIELDS)  # m_eq, c_eq, c_1, c_m, k_m
+#: The five lumped parameters, in the order of every fit: m_eq, c_eq, c_1, c_m, k_m.
+NAMES = tuple(FIELDS)
 #: A fit whose relative RMS residual is below this counts as exact (AIC floor).
 RESIDUAL_FLOOR = 1e-12
 #: Decades either way of the start that a parameter without bounds may move.

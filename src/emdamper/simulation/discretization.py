@@ -30,6 +30,7 @@ from emdamper.simulation.plant import Plant
 __all__ = ["HOLDS", "Discrete", "discretize"]
 
 Array = NDArray[np.float64]
+#: How inputs are held between samples: zero-order or first-order hold.
 HOLDS: tuple[str, ...] = ("zoh", "foh")
 
 

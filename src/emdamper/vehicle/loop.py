@@ -57,6 +57,7 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+#: The control laws a :class:`Law` may name.
 LAWS = ("viscous", "skyhook", "groundhook", "hybrid")
 
 #: Transmissibility outputs and their units (per unit road displacement, the unit over m).

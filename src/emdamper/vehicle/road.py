@@ -52,9 +52,12 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+#: The ISO 8608 road classes, smoothest first.
 CLASSES = "ABCDEFGH"
-N0 = 0.1  # [cycles/m]
-OMEGA0 = 1.0  # [rad/m]
+#: The reference spatial frequency of ISO 8608 [cycles/m].
+N0 = 0.1
+#: The reference angular spatial frequency of ISO 8608 [rad/m].
+OMEGA0 = 1.0
 
 
 def class_roughness(road_class: str) -> tuple[float, float, float]:
