@@ -93,3 +93,12 @@ def test_every_public_function_of_the_core_shows_an_example(module):
         if inspect.isfunction(getattr(mod, name)) and getattr(mod, name).__module__ == mod.__name__
     ]
     assert [n for n in functions if ">>> " not in (getattr(mod, n).__doc__ or "")] == []
+
+
+def test_every_command_s_reference_has_an_example():
+    # The CLI reference is each command's --help (docs/_ext/cli_reference.py).
+    from emdamper.cli import COMMANDS, _parser
+
+    for command in COMMANDS:
+        subparsers = next(a for a in _parser([command])._actions if a.dest == "command")
+        assert "\nexamples:\n  emdamper " in subparsers.choices[command].format_help(), command
