@@ -2,7 +2,6 @@
 
 import pkgutil
 import re
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -48,18 +47,25 @@ def test_every_gallery_example_is_a_plot_script_with_a_title():
         assert len(head) >= 2 and set(head[1]) == {"="}, script.name
 
 
+SKIPPED = {"_build", "generated", "generated_examples", "__pycache__"}
+
+
+def project_files():
+    # What a checkout holds (CI runs in a copy without .git): the top-level
+    # files and every file of the project's folders, built output left out.
+    yield from (ROOT / name for name in ("README.md", "CHANGELOG.md", "pyproject.toml"))
+    yield ROOT / ".ci" / "run"
+    for folder in ("src", "tests", "docs", "examples", "benchmarks", "fuzz"):
+        for path in (ROOT / folder).rglob("*"):
+            if path.is_file() and not SKIPPED & set(path.relative_to(ROOT).parts):
+                yield path
+
+
 def test_no_file_points_to_a_model_reference_outside_the_project():
     # The theory pages replaced it; a user has no such file.
-    files = subprocess.run(
-        ["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True
-    ).stdout.split()
-    offending = [
-        f
-        for f in files
-        if f != "tests/test_documentation.py"
-        and (ROOT / f).is_file()
-        and "MODEL.md" in (ROOT / f).read_text(errors="ignore")
-    ]
+    files = [p for p in project_files() if p.name != "test_documentation.py"]
+    assert len(files) > 100
+    offending = [str(p) for p in files if "MODEL.md" in p.read_text(errors="ignore")]
     assert offending == []
 
 
