@@ -183,6 +183,8 @@ def test_active_band_against_a_grid(device, c_a):
         assert abs(value.real) <= 1e-9 * abs(value)
     assert_allclose(feat.active_band_min_real_part, real.min(), rtol=1e-6)
     assert feat.active_band_min_real_part < 0
+    # Where the minimum is: the grid's deepest point, to its spacing.
+    assert_allclose(feat.active_band_min_frequency_hz, f[np.argmin(real)], rtol=1e-3)
 
 
 def test_no_active_band_at_zero_gain_or_with_the_machine_closure():
@@ -279,3 +281,58 @@ def test_the_old_phase_names_still_answer_with_a_warning():
         assert feat.phase_peak_frequency_hz == feat.peak_phase_frequency_hz
     values = feat.as_dict()
     assert values["phase_at_resonance_deg"] == values["peak_phase_deg"]
+
+
+def test_the_paper_features_are_at_zero_gain_by_default():
+    # The six features are defined at c_a = 0; the default must be that gain.
+    assert features(ROT.parameters).c_a == 0.0
+    # Under the machine closure the gain moves the poles: the default's are
+    # those of c_a = 0 (under the free-end closure the poles do not depend
+    # on c_a: the law only scales the numerator).
+    machine = features(ROT.parameters, closure="machine")
+    assert machine.damping_ratio == features(ROT.parameters, 0.0, "machine").damping_ratio
+    assert machine.damping_ratio != features(ROT.parameters, 1.0, "machine").damping_ratio
+
+
+def test_no_band_below_the_threshold_gain_reports_nothing_of_one():
+    # ROT at c_a = 300 N s/m: the real part's middle coefficient is negative
+    # but its roots are complex, so Re c_t never goes negative (a grid says
+    # so independently): no start, no end, no minimum.
+    p = ROT.parameters
+    f = np.logspace(-2, 4, 20001)
+    assert ref.c_t(ref.jw(f), 300.0, *ref.values(p)).real.min() > 0
+    feat = features(p, 300.0)
+    assert not feat.has_active_band
+    for name in (
+        "active_band_start_hz",
+        "active_band_end_hz",
+        "active_band_min_real_part",
+        "active_band_min_frequency_hz",
+    ):
+        assert math.isnan(getattr(feat, name)), name
+
+
+def test_a_band_just_above_its_threshold_keeps_its_small_minimum():
+    # Just above the gain where the band appears its deepest real part is a
+    # fraction of a N s/m: it is still a band with a negative minimum.
+    from scipy.optimize import brentq
+
+    from emdamper.network import transfer_function
+
+    p = ROT.parameters
+
+    def discriminant(c_a):
+        r = transfer_function(p, "c_t", c_a).real_part()
+        return r[1] ** 2 - 4 * r[0] * r[2]
+
+    threshold = brentq(discriminant, 300.0, 500.0, xtol=1e-12)
+    feat = features(p, threshold * (1 + 1e-6))
+    assert feat.has_active_band
+    assert -1.0 < feat.active_band_min_real_part < 0.0
+    assert feat.active_band_start_hz < feat.active_band_min_frequency_hz < feat.active_band_end_hz
+
+
+def test_the_table_leaves_the_law_to_its_title():
+    rows = [row[0] for row in features(ROT.parameters, 1000.0)._table().rows]
+    assert "resonance_frequency_hz" in rows
+    assert "c_a" not in rows and "closure" not in rows
