@@ -83,6 +83,15 @@ def linear_states(
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
+def _regular_step(
+    time: NDArray[np.float64], k: int, h: float, tolerance: float
+) -> bool:  # pragma: no cover - compiled
+    # The uniform-step rule, written once: the step from sample k to k + 1
+    # is h to within tolerance * h (false for a NaN time).
+    return bool(abs(time[k + 1] - time[k] - h) <= tolerance * h)
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def _limited(
     request: float, v_eq: float, force_limit: float, power_limit: float
 ) -> float:  # pragma: no cover
@@ -274,7 +283,7 @@ def linear_outputs(
                     Y[b, o, k] = d[dv, o] * v + C[dv, o, 0] * a + C[dv, o, 1] * c
                 if k < steps - 1:
                     if check:
-                        uniform = uniform and abs(time[k + 1] - time[k] - h) <= tolerance * h
+                        uniform = uniform and _regular_step(time, k, h, tolerance)
                     slope = V[r, k + 1] - v if foh else 0.0
                     # The inputs' terms first: off the chain from x_k to x_k+1.
                     ta = u0 * v + e0 * slope
@@ -293,7 +302,7 @@ def linear_outputs(
                     Y[b, o, k] = acc
                 if k < steps - 1:
                     if check:
-                        uniform = uniform and abs(time[k + 1] - time[k] - h) <= tolerance * h
+                        uniform = uniform and _regular_step(time, k, h, tolerance)
                     slope = V[r, k + 1] - v if foh else 0.0
                     for i in range(n):
                         acc = g_u[dv, i] * v + g_d[dv, i] * slope
@@ -329,7 +338,7 @@ def first_irregular_sample(time: NDArray[np.float64], tolerance: float) -> int: 
     for k in range(time.size):
         if not np.isfinite(time[k]):
             return k
-        if k > 0 and not np.abs(time[k] - time[k - 1] - step) <= tolerance * step:
+        if k > 0 and not _regular_step(time, k - 1, step, tolerance):
             return k
     return -1
 
