@@ -70,6 +70,9 @@ SMALLEST, LARGEST = 1e-30, 1e30
 #: (below it NumPy's copy and two reductions cost less than numba's call).
 COMPILED_CHECK = 65536
 
+# Types that numbers.Real or NumPy would take as numbers but a value is not.
+_NOT_REAL = bool | np.bool_ | str | bytes | complex | np.complexfloating
+
 
 def validate_value(
     name: str,
@@ -124,15 +127,20 @@ def validate_value(
     def fail(bad: Any) -> InputError:
         return InputError(f"{name} = {bad!r} {unit} is not allowed: {name} must be {allowed}")
 
-    if isinstance(value, bool | np.bool_ | str | bytes | complex | np.complexfloating):
-        raise fail(value)
-    if isinstance(value, numbers.Real):
+    # A plain float skips the type tests below (a few microseconds on every
+    # scalar argument of a small call).
+    if type(value) is float or (
+        not isinstance(value, _NOT_REAL)
+        and isinstance(value, numbers.Real)
+    ):
         scalar = float(value)  # messages show plain numbers, not np.float64(...)
         if math.isnan(scalar) or (math.isinf(scalar) and not (allow_inf and scalar > 0)):
             raise fail(scalar)
         if scalar < lower or (scalar == lower and not inclusive):
             raise fail(scalar)
         return scalar
+    if isinstance(value, _NOT_REAL):
+        raise fail(value)
     try:
         array = np.asarray(value)
     except (TypeError, ValueError):

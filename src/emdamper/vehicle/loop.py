@@ -274,7 +274,7 @@ class RideModel:
 
         """
         if not any(self.lags):
-            return tuple(0.0 for _ in self.lags)
+            return (0.0,) * len(self.lags)
         if speed is None:
             raise InputError(
                 "speed [m/s] is needed: the rear wheel meets the road "

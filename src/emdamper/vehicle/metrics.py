@@ -52,6 +52,9 @@ _FIXED = (
     "actuator_force",
 )
 
+# The RMS values that have a field of their own (the rest go to other_rms).
+_NAMED = frozenset((*_FIXED, "Wk", "Wd"))
+
 Array = NDArray[np.float64]
 
 
@@ -279,7 +282,7 @@ def ride_metrics(
         stable=stable,
         method=method,
         other_rms={
-            **{k: v for k, v in rms.items() if k not in _FIXED and k not in ("Wk", "Wd")},
+            **{k: v for k, v in rms.items() if k not in _NAMED},
             **ratios,
         },
     )
@@ -371,14 +374,11 @@ def _lyapunov_batch(
     follows from it (``_filter_constants``), without appending the
     filters' states (``emdamper.vehicle._kernels.stationary_moments``).
     """
-    import numba
-
     from emdamper.vehicle._kernels import stationary_moments
 
     A, b, c = model.stationary_inputs
     shape, n = model.A.shape[:-2], model.A.shape[-1]
     count = A.shape[0]
-    D_acc = model.outputs["body_acceleration"][1]
     filters = ("Wk", "Wd")
     modes, kappa, direct = _filter_constants(filters)
     P = np.empty((count, n, n))
@@ -393,37 +393,52 @@ def _lyapunov_batch(
         kappa,
         direct,
         # The designs' split into tasks: any split gives the same numbers.
-        1 if count == 1 else max(1, min(count, 8 * numba.get_num_threads())),  # pragma: no mutate
+        1 if count == 1 else _chunks(count),  # pragma: no mutate
         P,
         weighted,
         stable,
     )
-    P = P.reshape(*shape, n, n)
     if shape:
+        P = P.reshape(*shape, n, n)
         rms: dict[str, Any] = {
             name: _rms(bilinear(C, P, C), D) for name, (C, D) in model.outputs.items()
         }
         mean = _means(model, P)
+        D_acc = model.outputs["body_acceleration"][1]
+        for w, name in enumerate(filters):
+            rms[name] = _rms(weighted[:, w].reshape(shape), D_acc)
     else:
-        rms, mean = _one_design(model, P)
-    for w, name in enumerate(filters):
-        rms[name] = _rms(weighted[:, w].reshape(shape), D_acc)
+        rms, mean = _one_design(model, P, weighted[0].tolist())
     mean["road"] = _road_power(model, intensity, delays)
     return rms, mean, stable.reshape(shape)
 
 
-def _one_design(model: RideModel, P: Array) -> tuple[dict[str, Any], dict[str, Any]]:
+def _chunks(count: int) -> int:
+    """The pieces a batch of ``count`` designs is cut into for numba's threads."""
+    import numba
+
+    return max(1, min(count, 8 * numba.get_num_threads()))
+
+
+def _one_design(
+    model: RideModel, P: Array, weighted: list[float]
+) -> tuple[dict[str, Any], dict[str, Any]]:
     """One design's RMS outputs and mean powers (without the road's) in one product.
 
-    The same numbers as a batch's term-by-term route (a test compares them),
-    at a few microseconds instead of a hundred of Python calls.
+    ``weighted`` holds the variances of the body acceleration weighted by
+    ``Wk`` and ``Wd``, whose RMS is infinite too when the road reaches the
+    body's acceleration directly. The same numbers as a batch's
+    term-by-term route (a test compares them), at a few microseconds
+    instead of a hundred Python calls.
     """
     names, Q, feedthrough = model.quadratic_metrics
-    values = (Q.reshape(len(names), -1) @ P.reshape(-1)).tolist()
     q = len(feedthrough)
+    values = (Q.reshape(len(names), -1) @ P.reshape(-1)).tolist()
+    variances = [*values[:q], *weighted]
+    direct = [*feedthrough, *(feedthrough[names.index("body_acceleration")],) * 2]
     rms = {
-        name: math.inf if direct else math.sqrt(max(0.0, v))
-        for name, v, direct in zip(names, values, feedthrough, strict=False)
+        name: math.inf if infinite else (v if v > 0.0 else 0.0) ** 0.5
+        for name, v, infinite in zip((*names[:q], "Wk", "Wd"), variances, direct, strict=True)
     }
     return rms, _completed(dict(zip(names[q:], values[q:], strict=True)))
 

@@ -54,6 +54,7 @@ __all__ = [
 Array = NDArray[np.float64]
 #: The ISO 8608 road classes, smoothest first.
 CLASSES = "ABCDEFGH"
+_CLASS_LETTERS = frozenset(CLASSES)
 #: The reference spatial frequency of ISO 8608 [cycles/m].
 N0 = 0.1
 #: The reference angular spatial frequency of ISO 8608 [rad/m].
@@ -85,7 +86,7 @@ def class_roughness(road_class: str) -> tuple[float, float, float]:
 
     """
     key = road_class.strip().upper() if isinstance(road_class, str) else road_class
-    if key not in tuple(CLASSES):  # letters, not substrings: "" and "AB" are refused
+    if key not in _CLASS_LETTERS:  # letters, not substrings: "" and "AB" are refused
         raise InputError(f"road class {road_class!r} is not one of {', '.join(CLASSES)}")
     mean = 16e-6 * 4 ** (ord(key) - ord("A"))
     return (0.0 if key == "A" else mean / 2, mean, mean * 2)
