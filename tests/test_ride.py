@@ -539,24 +539,29 @@ def test_indexing_a_batch_gives_the_single_design():
         batch[0, 0][0]
 
 
-def test_a_batch_on_a_road_of_any_waviness(monkeypatch):
-    # w != 2: the spectral route over the batch (one solve per design and
-    # frequency) against each design's own; also when the batch is too
-    # large to hold at once and is taken along its first axis.
-    import emdamper.vehicle.metrics as ride_metrics_module
+@pytest.mark.parametrize("method", ["modal", "spectral"])
+def test_a_batch_on_a_road_of_any_waviness(monkeypatch, method):
+    # w != 2: each band route over the batch against each design's own;
+    # also when the batch is too large to hold at once and is taken along
+    # its first axis.
+    import emdamper.vehicle.band as band_module
 
     vehicles = QuarterCar(m_s=300.0, m_u=[40.0, 60.0, 80.0], k_s=16e3, k_t=190e3, c_s=300.0)
     devices = Parameters(m_eq=[[5.0], [30.0]], c_eq=300.0, c_1=math.inf, c_m=50.0, k_m=2e5)
     law = Law("skyhook", 1500.0)
     model = build_ride(vehicles, devices, law)
-    batch = ride_metrics(model, "C", 20.0, w=2.5)
-    assert batch.method == "spectral"
+    batch = ride_metrics(model, "C", 20.0, w=2.5, method=method)
+    assert batch.method == method
     assert batch.body_acceleration_rms.shape == (2, 3)
-    monkeypatch.setattr(ride_metrics_module, "_SPECTRAL_BUDGET", 1.0)
-    taken = ride_metrics(model, "C", 20.0, w=2.5)
+    monkeypatch.setattr(band_module, "_BUDGET", 1.0)
+    taken = ride_metrics(model, "C", 20.0, w=2.5, method=method)
     for index in np.ndindex(2, 3):
         single = ride_metrics(
-            build_ride(vehicles[index[1]], devices[index[0], 0], law), "C", 20.0, w=2.5
+            build_ride(vehicles[index[1]], devices[index[0], 0], law),
+            "C",
+            20.0,
+            w=2.5,
+            method=method,
         )
         assert bool(batch.stable[index]) == single.stable
         for key in (
@@ -566,6 +571,7 @@ def test_a_batch_on_a_road_of_any_waviness(monkeypatch):
             "dynamic_load_ratio",
             "mean_power_dissipated",
             "mean_power_harvestable",
+            "mean_power_road",
         ):
             assert_allclose(
                 getattr(batch, key)[index], getattr(single, key), rtol=1e-10, err_msg=key
@@ -601,10 +607,10 @@ def test_a_limited_corner_is_the_stand_alone_absorber_driven_by_its_stroke():
 
 @pytest.mark.parametrize("designs_per_chunk", [1, 2, 4])
 def test_a_large_batch_on_a_wavy_road_goes_in_chunks_of_designs(monkeypatch, designs_per_chunk):
-    # w != 2 takes the spectral route; a batch larger than its memory budget
-    # goes as many designs at a time as fit (not one by one), with the same
-    # numbers as in one piece, for a 1-D and a 2-D batch.
-    import emdamper.vehicle.metrics as module
+    # The spectral route: a batch larger than its memory budget goes as many
+    # designs at a time as fit (not one by one), with the same numbers as in
+    # one piece, for a 1-D and a 2-D batch.
+    import emdamper.vehicle.band as module
 
     devices = Parameters(
         m_eq=np.array([5.0, 12.0, 30.0, 45.0, 60.0]), c_eq=300.0, c_1=math.inf, c_m=50.0, k_m=2e5
@@ -612,11 +618,11 @@ def test_a_large_batch_on_a_wavy_road_goes_in_chunks_of_designs(monkeypatch, des
     vehicles = QuarterCar(m_s=300.0, m_u=[40.0, 60.0], k_s=16e3, k_t=190e3, c_s=300.0)
     law = Law("skyhook", 1500.0)
     for model in (build_ride(CAR, devices, law), build_ride(vehicles, devices[:, None], law)):
-        whole = ride_metrics(model, "C", 20.0, w=2.5)
+        whole = ride_metrics(model, "C", 20.0, w=2.5, method="spectral")
         n = model.A.shape[-1]
         count = int(200 * math.log10(2.83 / 0.011)) + 2
         rest = math.prod(model.A.shape[1:-2])
-        monkeypatch.setattr(module, "_SPECTRAL_BUDGET", designs_per_chunk * rest * count * n * n)
+        monkeypatch.setattr(module, "_BUDGET", designs_per_chunk * rest * count * n * n)
         calls = []
 
         def counted(m, *args, calls=calls, original=module.state_response):
@@ -624,7 +630,7 @@ def test_a_large_batch_on_a_wavy_road_goes_in_chunks_of_designs(monkeypatch, des
             return original(m, *args)
 
         monkeypatch.setattr(module, "state_response", counted)
-        chunked = ride_metrics(model, "C", 20.0, w=2.5)
+        chunked = ride_metrics(model, "C", 20.0, w=2.5, method="spectral")
         monkeypatch.undo()
         assert chunked.body_acceleration_rms.shape == model.A.shape[:-2]
         assert len(calls) == math.ceil(5 / designs_per_chunk)

@@ -130,8 +130,7 @@ def validate_value(
     # A plain float skips the type tests below (a few microseconds on every
     # scalar argument of a small call).
     if type(value) is float or (
-        not isinstance(value, _NOT_REAL)
-        and isinstance(value, numbers.Real)
+        not isinstance(value, _NOT_REAL) and isinstance(value, numbers.Real)
     ):
         scalar = float(value)  # messages show plain numbers, not np.float64(...)
         if math.isnan(scalar) or (math.isinf(scalar) and not (allow_inf and scalar > 0)):

@@ -34,10 +34,11 @@ from emdamper.network import CLOSURES
 from emdamper.parameters import Parameters
 from emdamper.plotting import bode, figure_bytes
 from emdamper.vehicle.half_car import HALF_CARS, HalfCar, build_half_ride
-from emdamper.vehicle.loop import LAWS, QUANTITIES, Law, RideModel, transmissibility
+from emdamper.vehicle.loop import LAWS, Law, RideModel
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
 from emdamper.vehicle.quarter_car import QUARTER_CARS, build_ride
 from emdamper.vehicle.road import CLASSES
+from emdamper.vehicle.transmissibility import QUANTITIES, transmissibility
 
 __all__ = ["arguments"]
 

@@ -24,7 +24,7 @@ The pipeline of the wing, one module each::
 
 from emdamper.vehicle.comfort import COMFORT_BANDS, WEIGHTINGS, Weighting, comfort_band, weighting
 from emdamper.vehicle.half_car import HALF_CARS, HalfCar, build_half_ride, half_car
-from emdamper.vehicle.loop import LAWS, QUANTITIES, Law, OpenLoop, RideModel, transmissibility
+from emdamper.vehicle.loop import LAWS, Law, OpenLoop, RideModel
 from emdamper.vehicle.metrics import RideMetrics, ride_metrics
 from emdamper.vehicle.quarter_car import GRAVITY, QUARTER_CARS, QuarterCar, build_ride, quarter_car
 from emdamper.vehicle.road import (
@@ -42,6 +42,7 @@ from emdamper.vehicle.road import (
     velocity_psd,
 )
 from emdamper.vehicle.simulation import RideRun, simulate_ride
+from emdamper.vehicle.transmissibility import QUANTITIES, transmissibility
 
 __all__ = [
     "CLASSES",

@@ -1,4 +1,4 @@
-"""The closed loop of a car with its force elements and laws, and its frequency response.
+"""The closed loop of a car with its force elements and laws.
 
 A car model (:mod:`~emdamper.vehicle.quarter_car`,
 :mod:`~emdamper.vehicle.half_car`) puts a force element between each body
@@ -23,7 +23,8 @@ Control laws (the force the law asks for, upward on the body):
 
 The result is a :class:`RideModel`; its stationary response to a random
 road is computed by :mod:`~emdamper.vehicle.metrics`, its time response by
-:mod:`~emdamper.vehicle.simulation`, its transmissibilities here.
+:mod:`~emdamper.vehicle.simulation`, its transmissibilities by
+:mod:`~emdamper.vehicle.transmissibility`.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from emdamper.errors import InputError
 from emdamper.network import check_closure, check_gain
@@ -45,30 +46,16 @@ from emdamper.vehicle.comfort import append_weightings
 
 __all__ = [
     "LAWS",
-    "QUANTITIES",
     "Law",
     "OpenLoop",
     "RideModel",
     "Vehicle",
-    "output_response",
-    "response",
-    "state_response",
-    "transmissibility",
+    "stable_poles",
 ]
 
 Array = NDArray[np.float64]
 #: The control laws a :class:`Law` may name.
 LAWS = ("viscous", "skyhook", "groundhook", "hybrid")
-
-#: Transmissibility outputs and their units (per unit road displacement, the unit over m).
-QUANTITIES = {
-    "body_acceleration": "m/s^2",
-    "suspension_deflection": "m",
-    "tyre_deflection": "m",
-    "dynamic_tyre_load": "N",
-    "absorber_force": "N",
-    "actuator_force": "N",
-}
 
 
 class Vehicle(Protocol):
@@ -431,9 +418,7 @@ class RideModel:
             Per design.
 
         """
-        poles = self.poles()
-        scale = np.maximum(1.0, np.max(np.abs(poles), axis=-1))
-        stable = np.all(poles.real < -1e-12 * scale[..., None], axis=-1)
+        stable = stable_poles(self.poles())
         return bool(stable) if stable.ndim == 0 else stable
 
     def unstable_modes(self) -> list[dict[str, float]]:
@@ -459,130 +444,31 @@ class RideModel:
                 "use stable() for a batch, or index the family"
             )
         poles = self.poles()
-        scale = max(1.0, float(np.max(np.abs(poles))))
         return [
             {"frequency_hz": float(p.imag) / (2 * math.pi), "growth_rate": float(p.real)}
-            for p in poles
-            if p.real >= -1e-12 * scale and p.imag >= 0
+            for p, unstable in zip(poles, _unstable(poles), strict=True)
+            if unstable and p.imag >= 0
         ]
 
 
-def transmissibility(
-    model: RideModel, quantity: str, frequency_hz: ArrayLike, speed: float | None = None
-) -> NDArray[np.complex128]:
-    """Response of ``quantity`` per unit road displacement at ``frequency_hz``.
-
-    ``H(s) = s sum_i (C (sI - A)^-1 B_i + D_i) e^{-s tau_i}``: the road
-    displacement's derivative is the input, met at each delay
-    ``tau_i = lags[i] / speed``.
+def stable_poles(poles: NDArray[np.complex128]) -> NDArray[np.bool_]:
+    """Whether all of a design's poles lie in the open left half-plane.
 
     Parameters
     ----------
-    model : RideModel
-        The closed loop (one design or a batch).
-    quantity : str
-        One of ``model.outputs`` (:data:`QUANTITIES`, and a half car's
-        ``_rear`` and pitch outputs).
-    frequency_hz : array_like
-        Frequencies [Hz].
-    speed : float, optional
-        Vehicle speed [m/s]; needed when the wheels meet the road apart (a
-        half car), unused otherwise.
+    poles : numpy.ndarray of complex
+        The poles [rad/s], ``(..., n)``.
 
     Returns
     -------
-    numpy.ndarray of complex
-        [the quantity's unit per m of road], shape ``(f,)``, or ``(..., f)``
-        for a batch of designs.
+    numpy.ndarray of bool
+        ``(...)``: a real part above ``-1e-12`` times the largest pole's
+        size (at least 1 rad/s) counts as on the axis, so not stable.
 
     """
-    if quantity not in model.outputs:
-        allowed = ", ".join(model.outputs)
-        raise InputError(f"quantity = {quantity!r} is not allowed: use one of {allowed}")
-    s = 2j * np.pi * np.atleast_1d(np.asarray(frequency_hz, dtype=float))
-    return np.asarray(s * response(model, quantity, frequency_hz, speed), dtype=np.complex128)
+    return np.asarray(~np.any(_unstable(poles), axis=-1))
 
 
-def state_response(
-    model: RideModel, frequency_hz: ArrayLike, speed: float | None = None
-) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
-    """The state per unit road speed, delays included, and the inputs' delay factors.
-
-    Parameters
-    ----------
-    model : RideModel
-        The closed loop (one design or a batch).
-    frequency_hz : array_like
-        Frequencies [Hz].
-    speed : float, optional
-        Vehicle speed [m/s], for a model whose wheels meet the road apart.
-
-    Returns
-    -------
-    x : numpy.ndarray of complex
-        ``sum_i (sI - A)^-1 B_i e^{-s tau_i}`` [state unit per m/s of road
-        speed], shape ``(..., f, n)`` (the leading axes those of a batch).
-    delay : numpy.ndarray of complex
-        ``e^{-s tau_i}``, shape ``(f, k)``.
-
-    """
-    s = 2j * np.pi * np.atleast_1d(np.asarray(frequency_hz, dtype=float))
-    n, k = model.B.shape[-2:]
-    # One (n, n) system per design and frequency: designs lead, frequencies next.
-    M = s[:, None, None] * np.eye(n) - model.A[..., None, :, :]
-    B = model.B[..., None, :, :] if model.B.ndim > 2 else model.B
-    per_input = np.linalg.solve(M, np.broadcast_to(B, (*M.shape[:-1], k)))
-    delay = np.exp(-s[:, None] * np.asarray(model.delays(speed))[None, :])
-    return np.einsum("...fnk,fk->...fn", per_input, delay), delay
-
-
-def response(
-    model: RideModel, quantity: str, frequency_hz: ArrayLike, speed: float | None = None
-) -> NDArray[np.complex128]:
-    """Response of ``quantity`` per unit road speed, delays included.
-
-    Parameters
-    ----------
-    model : RideModel
-        The closed loop (one design or a batch).
-    quantity : str
-        One of ``model.outputs``.
-    frequency_hz : array_like
-        Frequencies [Hz].
-    speed : float, optional
-        Vehicle speed [m/s], for a model whose wheels meet the road apart.
-
-    Returns
-    -------
-    numpy.ndarray of complex
-        [the quantity's unit per m/s of road speed], shape ``(..., f)``.
-
-    """
-    x, delay = state_response(model, frequency_hz, speed)
-    return output_response(x, delay, *model.outputs[quantity])
-
-
-def output_response(x: Any, delay: Any, C: Array, D: Array) -> NDArray[np.complex128]:
-    """``C x + D . delay`` at each frequency, from :func:`state_response`'s two results.
-
-    Parameters
-    ----------
-    x : numpy.ndarray of complex
-        The state per unit road speed, shape ``(..., f, n)``.
-    delay : numpy.ndarray of complex
-        The inputs' delay factors, shape ``(f, k)``.
-    C : numpy.ndarray
-        The output's row over the state, shared ``(n,)`` or per design ``(..., n)``.
-    D : numpy.ndarray
-        Its direct terms per input, shared ``(k,)`` or per design ``(..., k)``.
-
-    Returns
-    -------
-    numpy.ndarray of complex
-        [the output's unit per m/s of road speed], shape ``(..., f)``.
-
-    """
-    direct = np.sum(delay * np.asarray(D)[..., None, :], axis=-1)
-    return np.asarray(
-        np.sum(x * np.asarray(C)[..., None, :], axis=-1) + direct, dtype=np.complex128
-    )
+def _unstable(poles: NDArray[np.complex128]) -> NDArray[np.bool_]:
+    scale = np.maximum(1.0, np.max(np.abs(poles), axis=-1))
+    return np.asarray(poles.real >= -1e-12 * scale[..., None])

@@ -7,9 +7,10 @@ of the one-sided road-speed PSD ``G_v``). A loop fed by the same road at
 several delays (a half car's rear wheel meets the front's road ``L/V``
 later) adds, for each pair of inputs ``i``, ``j`` with
 ``tau_j >= tau_i``, the cross term ``e^{A (tau_j - tau_i)} X_ij`` and its
-transpose, with ``A X_ij + X_ij A^T + W B_i B_j^T = 0``: still exact. For any
-``w`` the spectral integral ``int |sum_i H_i e^{-j omega tau_i}|^2 G_v df``
-over the road's band is evaluated on a dense logarithmic grid. A closed loop
+transpose, with ``A X_ij + X_ij A^T + W B_i B_j^T = 0``: still exact. For
+any other ``w`` the integrals over the road's band come from
+:mod:`emdamper.vehicle.band`: exactly in the loop's modes for a quarter car,
+on a dense logarithmic grid for a half car. A closed loop
 with an eigenvalue in the right half-plane is reported as unstable, with its
 modes, and no stationary metric is computed for it.
 
@@ -36,8 +37,10 @@ from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.parameters import Value, validate_positive
 from emdamper.simulation.forms import bilinear
+from emdamper.vehicle.band import modal_moments, spectral_moments
 from emdamper.vehicle.comfort import comfort_band, weighting
-from emdamper.vehicle.loop import RideModel, output_response, state_response
+from emdamper.vehicle.loop import RideModel
+from emdamper.vehicle.moments import completed, mean_powers, plain
 from emdamper.vehicle.road import N0, _roughness, _waviness, velocity_psd
 
 __all__ = ["RideMetrics", "ride_metrics"]
@@ -128,7 +131,7 @@ class RideMetrics(Displayed):
     stable : bool
     unstable_modes : list of dict
     method : str
-        ``"lyapunov"`` or ``"spectral"``.
+        ``"lyapunov"``, ``"modal"`` or ``"spectral"``.
     other_rms : dict of str to float
         RMS of the model's other outputs (a half car's pitch acceleration
         [rad/s^2] and rear-axle values), and the other tyres' dynamic load
@@ -198,10 +201,14 @@ def ride_metrics(
     w : float
         Waviness [-]; ``w = 2`` makes the road speed white.
     n_band : tuple of float
-        Spatial band [cycles/m] of the spectral route (the Lyapunov route
+        Spatial band [cycles/m] of the modal and spectral routes (the Lyapunov route
         covers all frequencies).
-    method : {"auto", "lyapunov", "spectral"}
-        ``auto`` is Lyapunov for ``w = 2``, spectral otherwise.
+    method : {"auto", "lyapunov", "modal", "spectral"}
+        ``lyapunov`` (``w = 2`` only) covers all frequencies; ``modal``
+        (exact, one road input: a quarter car) and ``spectral`` (a grid
+        of 200 points per decade, any loop) integrate over ``n_band``.
+        ``auto`` is ``lyapunov`` for ``w = 2``, otherwise ``modal`` for a
+        quarter car and ``spectral`` for a half car.
 
     Returns
     -------
@@ -213,26 +220,28 @@ def ride_metrics(
     ------
     InputError
         For a bad road, speed or method, the Lyapunov route with ``w != 2``,
-        or a batch of half cars.
+        the modal route or a batch with a half car.
 
     """
     G0, w = _roughness(road), _waviness(w)
     speed = float(validate_positive("speed", speed, "m/s"))
+    one_input = model.B.shape[-1] == 1
     if method == "auto":
-        method = "lyapunov" if w == 2.0 else "spectral"
-    if method not in ("lyapunov", "spectral"):
-        raise InputError(f"method = {method!r} is not allowed: lyapunov, spectral or auto")
+        method = "lyapunov" if w == 2.0 else "modal" if one_input else "spectral"
+    if method not in ("lyapunov", "modal", "spectral"):
+        raise InputError(f"method = {method!r} is not allowed: lyapunov, modal, spectral or auto")
     if method == "lyapunov" and w != 2.0:
         raise InputError("the Lyapunov route needs w = 2 (a white road speed)")
     batch = model.A.ndim > 2
-    if batch and model.B.shape[-1] != 1:
-        raise InputError("a batch of designs takes a quarter car (one road input)")
+    if (batch or method == "modal") and not one_input:
+        what = "a batch of designs" if batch else "the modal route"
+        raise InputError(f"{what} takes a quarter car (one road input), not a half car")
     white = 4 * math.pi**2 * G0 * N0**2 * float(speed)  # one-sided road-speed PSD [m^2/s^2/Hz]
     intensity, delays = white / 2.0, model.delays(speed)
     stable: Any = True
     # Quarter cars, one or many, take the compiled route, which certifies
     # stability itself; one design's eigenvalues are needed only when it fails.
-    compiled = method == "lyapunov" and model.B.shape[-1] == 1
+    compiled = method == "lyapunov" and one_input
     if compiled:
         rms, mean, stable = _lyapunov_batch(model, intensity, delays)
         stable = stable if batch else bool(stable)
@@ -246,9 +255,13 @@ def ride_metrics(
         stable = True
         if method == "lyapunov":  # a half car, or a marginal quarter car
             rms, mean = _lyapunov(model, intensity, delays)
+    band = (n_band[0] * speed, n_band[1] * speed)
+    if method == "modal":
+        gain = float(velocity_psd(1.0, speed, G0, w))  # G_v = gain f^(2 - w)
+        rms, mean, modal_stable = modal_moments(model, gain, 2.0 - w, band)
+        stable = modal_stable if batch else stable
     if method == "spectral":
-        band = (n_band[0] * speed, n_band[1] * speed)
-        rms, mean = _spectral(model, lambda f: velocity_psd(f, speed, G0, w), band, speed)
+        rms, mean = spectral_moments(model, lambda f: velocity_psd(f, speed, G0, w), band, speed)
         if batch:
             stable = model.stable()
     if batch:
@@ -403,7 +416,7 @@ def _lyapunov_batch(
         rms: dict[str, Any] = {
             name: _rms(bilinear(C, P, C), D) for name, (C, D) in model.outputs.items()
         }
-        mean = _means(model, P)
+        mean = mean_powers(model, P)
         D_acc = model.outputs["body_acceleration"][1]
         for w, name in enumerate(filters):
             rms[name] = _rms(weighted[:, w].reshape(shape), D_acc)
@@ -440,28 +453,14 @@ def _one_design(
         name: math.inf if infinite else (v if v > 0.0 else 0.0) ** 0.5
         for name, v, infinite in zip((*names[:q], "Wk", "Wd"), variances, direct, strict=True)
     }
-    return rms, _completed(dict(zip(names[q:], values[q:], strict=True)))
+    return rms, completed(dict(zip(names[q:], values[q:], strict=True)))
 
 
 def _rms(variance: Any, D: Array) -> Any:
     """RMS from a variance; infinite when white noise reaches the output directly."""
     if D.any():  # NaN counts as non-zero, as in D != 0
         return math.inf
-    return _plain(np.sqrt(np.maximum(0.0, variance)))
-
-
-def _completed(mean: dict[str, Any]) -> dict[str, Any]:
-    """The balance's terms that a model without them has: zero, and ``load`` its whole take."""
-    mean.setdefault("harvest", 0.0)
-    mean.setdefault("copper", 0.0)
-    mean.setdefault("load", mean["harvest"])
-    return mean
-
-
-def _means(model: RideModel, P: Array) -> dict[str, Any]:
-    """Mean of each power for the state covariance ``P`` (without the road's)."""
-    forms = model.power_forms
-    return _completed({name: _plain(form.mean(P)) for name, form in forms.items()})
+    return plain(np.sqrt(np.maximum(0.0, variance)))
 
 
 def _road_power(model: RideModel, intensity: float, delays: tuple[float, ...]) -> Value:
@@ -494,7 +493,7 @@ def _road_power(model: RideModel, intensity: float, delays: tuple[float, ...]) -
 
                 reach = expm(A * (delays[i] - delays[j])) @ B[..., j]
             total = total + intensity * np.sum(np.asarray(C) * reach, axis=-1)
-    power: Value = _plain(total)
+    power: Value = plain(total)
     return power
 
 
@@ -512,79 +511,6 @@ def _lyapunov(
     P = P_full[: model.A.shape[-1], : model.A.shape[-1]]
     rms = {name: _rms(bilinear(C, P, C), D) for name, (C, D) in model.outputs.items()}
     rms.update({name: _rms(bilinear(C, P_full, C), D) for name, (C, D) in weighted.items()})
-    mean = _means(model, P)
+    mean = mean_powers(model, P)
     mean["road"] = _road_power(model, intensity, delays)
-    return rms, mean
-
-
-def _plain(value: Any) -> Any:
-    array = np.asarray(value, dtype=float)
-    return float(array) if array.ndim == 0 else array
-
-
-#: The most complex numbers the spectral route of a batch holds at once
-#: (about 1 GB); a larger batch is taken along its first axis.
-_SPECTRAL_BUDGET = 6e7
-
-
-def _spectral(
-    model: RideModel, psd: Any, band: tuple[float, float], speed: float
-) -> tuple[dict[str, Any], dict[str, Any]]:
-    # int g(f) df = int g(f) f d(ln f) on a log grid fine enough to resolve
-    # resonances with damping ratios down to ~1e-3 (200 points per decade;
-    # a point more or less changes no result beyond the route's accuracy).
-    decades = math.log10(band[1] / band[0])
-    count = int(200 * decades) + 2  # pragma: no mutate
-    f = np.logspace(math.log10(band[0]), math.log10(band[1]), count)
-    # A batch too large for memory goes in chunks along its first axis, as
-    # many designs at a time as fit (one at a time, and its own axes split in
-    # turn, when one alone does not): the same numbers either way (a batch
-    # is a quarter car, one road input, no delay).
-    shape, n = model.A.shape[:-2], model.A.shape[-1]  # pragma: no mutate
-    if shape and math.prod(shape) * f.size * n * n > _SPECTRAL_BUDGET:  # pragma: no mutate
-        row = math.prod(shape[1:]) * f.size * n * n  # one index of the first axis
-        step = int(_SPECTRAL_BUDGET // row)
-        if step >= 1:
-            chunks = [model[i : i + step] for i in range(0, shape[0], step)]
-            join: Any = np.concatenate
-        else:
-            chunks, join = [model[i] for i in range(shape[0])], np.stack
-        parts = [_spectral(c, psd, band, speed) for c in chunks]  # pragma: no mutate
-        # A value shared by a chunk's designs (a zero copper loss) is a float.
-        return tuple(  # type: ignore[return-value]
-            {
-                name: join(
-                    [
-                        np.broadcast_to(p[k][name], c.A.shape[:-2])
-                        for p, c in zip(parts, chunks, strict=True)
-                    ]
-                )
-                for name in parts[0][k]
-            }
-            for k in range(2)
-        )
-    G = psd(f)
-
-    def integral(values: Array) -> Any:
-        return _plain(np.trapezoid(values * G * f, np.log(f)))
-
-    # One solve per design and frequency; every output is a combination.
-    x, delay = state_response(model, f, speed)
-    rms = {
-        name: np.sqrt(integral(np.abs(output_response(x, delay, C, D)) ** 2))
-        for name, (C, D) in model.outputs.items()
-    }
-    acc = output_response(x, delay, *model.outputs["body_acceleration"])
-    for name in ("Wk", "Wd"):
-        rms[name] = np.sqrt(integral(np.abs(acc * weighting(name)(f)) ** 2))
-    rms = {name: _plain(value) for name, value in rms.items()}
-    # Mean of a power: int Re(x^H Q x) G df.
-    forms = model.power_forms
-    mean = _completed({name: integral(form.hermitian(x)) for name, form in forms.items()})
-    # The road's power: each tyre's force against the road speed under it.
-    road = [
-        np.real(output_response(x, delay, *model.outputs[name]) * np.conj(delay[:, i]))
-        for i, name in enumerate(model.static_loads)
-    ]
-    mean["road"] = integral(np.sum(road, axis=0))
     return rms, mean

@@ -1,0 +1,246 @@
+"""Exact stationary moments under a band-limited power-law road spectrum (``w != 2``).
+
+On an ISO 8608 road of waviness ``w`` the road speed has the one-sided PSD
+``G(f) = g f^beta`` with ``beta = 2 - w`` over the band ``f1 <= f <= f2``.
+For ``w = 2`` it is white and a Lyapunov equation gives the covariance; for
+any other ``w`` no finite set of states produces ``f^beta``, and the
+integrals are taken in the loop's modes instead.
+
+A stable loop ``x' = A x + b u`` with ``A = V diag(lambda) V^-1`` responds to
+the road speed with ``x(f) = V (j 2 pi f - lambda)^-1 beta_c``,
+``beta_c = V^-1 b``. Every moment is then a combination of the band
+integrals
+
+``L(p) = int_f1^f2 f^beta / (j 2 pi f - p) df``
+
+over the poles ``p``: with ``1 / ((j w - p)(-j w - conj(q)))
+= (1 / (j w - p) + 1 / (-j w - conj(q))) / (-p - conj(q))``,
+
+``P = int G Re(x x^H) df = g Re(V M V^H)``,
+``M_kl = beta_k conj(beta_l) (L_k + conj(L_l)) / (-lambda_k - conj(lambda_l))``,
+
+and the output ``y = d u + sum_p rho_p / (j w - p)`` has the variance
+``g (d^2 T + 2 d Re sum_p rho_p L_p + Re sum_pq rho_p conj(rho_q)
+(L_p + conj(L_q)) / (-p - conj(q)))``, ``T = int f^beta df``.
+
+Each ``L`` is exact: with ``s = p / (j 2 pi)``,
+``int f^beta / (f - s) df = s^beta [ln(f2 - s) - ln(f1 - s)]
++ int (f^beta - s^beta) / (f - s) df``. The last integrand has no
+singularity on the band (``f = s`` is removable), and in ``t = ln f`` it is
+analytic in a strip of half-width ``pi`` about the real axis, so
+Gauss-Legendre nodes in ``t`` converge geometrically; :func:`nodes` takes
+enough for a truncation error below ``1e-16`` (the rate follows from the
+strip: the Bernstein ellipse through ``+-j pi``).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from emdamper.vehicle.comfort import weighting
+
+__all__ = ["band_integrals", "nodes", "output_variance", "state_moments", "weighted_residues"]
+
+Array = NDArray[np.float64]
+Complex = NDArray[np.complex128]
+
+
+def nodes(band: tuple[float, float]) -> int:
+    """Gauss-Legendre nodes in ``ln f`` for a band's integrals to within ``1e-16``.
+
+    The integrand is analytic within ``+-pi`` of the real ``ln f`` axis; on
+    an interval of length ``ell = ln(f2 / f1)`` the error then falls as
+    ``rho^(-2 n)`` with ``rho = b + sqrt(1 + b^2)``, ``b = 2 pi / ell``.
+
+    Parameters
+    ----------
+    band : tuple of float
+        ``(f1, f2)`` [Hz], ``0 < f1 < f2``.
+
+    Returns
+    -------
+    int
+        The node count (eight more than the rate asks, for the constant).
+
+    Examples
+    --------
+    >>> nodes((0.22, 56.6))
+    27
+
+    """
+    b = 2 * math.pi / math.log(band[1] / band[0])
+    rho = b + math.sqrt(1 + b * b)
+    return math.ceil(16 * math.log(10) / (2 * math.log(rho))) + 8
+
+
+def band_integrals(
+    poles: Complex, exponent: float, band: tuple[float, float]
+) -> tuple[Complex, float]:
+    """``L(p) = int_f1^f2 f^beta / (j 2 pi f - p) df`` per pole, and ``T = int f^beta df``.
+
+    Parameters
+    ----------
+    poles : numpy.ndarray of complex
+        The poles ``p`` [rad/s], any shape, none on the band's
+        ``j 2 pi f`` (a stable pole never is).
+    exponent : float
+        ``beta`` [-] of the spectrum ``f^beta``.
+    band : tuple of float
+        ``(f1, f2)`` [Hz].
+
+    Returns
+    -------
+    L : numpy.ndarray of complex
+        The shape of ``poles`` [Hz^beta s].
+    T : float
+        ``int_f1^f2 f^beta df`` [Hz^(beta + 1)].
+
+    Examples
+    --------
+    For ``beta = 0`` and a real pole ``-a``, ``Re L = int a / (a^2 + w^2) df``
+    ``= [atan(2 pi f / a)] / (2 pi)``:
+
+    >>> import math
+    >>> L, T = band_integrals(np.array([-1.0 + 0j]), 0.0, (0.1, 10.0))
+    >>> exact = (math.atan(20 * math.pi) - math.atan(0.2 * math.pi)) / (2 * math.pi)
+    >>> bool(np.isclose(L[0].real, exact, rtol=1e-14))
+    True
+    >>> round(T, 12)
+    9.9
+
+    """
+    f1, f2 = band
+    t, w = np.polynomial.legendre.leggauss(nodes(band))
+    low, high = math.log(f1), math.log(f2)
+    f = np.exp(0.5 * (high - low) * t + 0.5 * (high + low))
+    w = 0.5 * (high - low) * w * f  # df = f d(ln f)
+    s = np.asarray(poles) / (2j * math.pi)
+    s_beta = s**exponent
+    smooth = ((f**exponent - s_beta[..., None]) / (f - s[..., None])) @ w
+    K = s_beta * (np.log(f2 - s) - np.log(f1 - s)) + smooth
+    # T without cancellation near beta = -1: f1^(beta+1) expm1((beta+1) ln(f2/f1)) / (beta+1).
+    up = exponent + 1
+    T = f1**up * math.expm1(up * (high - low)) / up if up else high - low
+    return K / (2j * math.pi), T
+
+
+def _mix(poles: Complex, L: Complex) -> Complex:
+    """``(L_p + conj(L_q)) / (-p - conj(q))`` for each pair of poles (the last axis)."""
+    return (L[..., :, None] + L.conj()[..., None, :]) / (
+        -poles[..., :, None] - poles.conj()[..., None, :]
+    )
+
+
+def output_variance(rho: Complex, poles: Complex, L: Complex, d: Any, T: float) -> Any:
+    """Variance of ``y = d u + sum_p rho_p / (j w - p)`` for ``G = f^beta`` on the band.
+
+    Parameters
+    ----------
+    rho, poles, L : numpy.ndarray of complex
+        Residues [output unit / (input unit s)], poles [rad/s] and their
+        :func:`band_integrals`, the poles on the last axis.
+    d : float or numpy.ndarray
+        The direct gain [output unit per input unit].
+    T : float
+        ``int f^beta df`` [Hz^(beta + 1)].
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``int |y|^2 f^beta df`` per design [output unit^2 / input unit^2
+        Hz^(beta + 1)].
+
+    """
+    cross = (rho * L).sum(axis=-1).real
+    pairs = np.einsum("...p,...pq,...q->...", rho, _mix(poles, L), rho.conj()).real
+    return d * d * T + 2 * d * cross + pairs
+
+
+def state_moments(
+    A: Array, b: Array, exponent: float, band: tuple[float, float]
+) -> tuple[Array, Array, Complex, Complex, Complex, Complex, float]:
+    """The state covariance and the states' correlation with the input on the band.
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        The loops [1/s], ``(..., n, n)``, stable.
+    b : numpy.ndarray
+        The input column [state units per input unit], ``(..., n)``
+        (broadcast against ``A``'s designs).
+    exponent : float
+        ``beta`` [-] of the input's spectrum ``f^beta``.
+    band : tuple of float
+        ``(f1, f2)`` [Hz].
+
+    Returns
+    -------
+    P : numpy.ndarray
+        ``int Re(x x^H) f^beta df``, ``(..., n, n)``.
+    r : numpy.ndarray
+        ``int Re(x) f^beta df``, ``(..., n)`` (``E[x u]`` for ``G = f^beta``).
+    poles, V, coefficients, L : numpy.ndarray of complex
+        The eigenvalues ``(..., n)``, eigenvectors ``(..., n, n)``,
+        ``V^-1 b`` and the poles' :func:`band_integrals`: an output
+        ``c x`` has the residues ``(c V) * coefficients``.
+    T : float
+        ``int f^beta df``.
+
+    """
+    poles, V = np.linalg.eig(A)
+    column = np.broadcast_to(np.asarray(b, dtype=complex), A.shape[:-1])[..., None]
+    coefficients = np.linalg.solve(V, column)[..., 0]
+    L, T = band_integrals(poles, exponent, band)
+    inner = coefficients[..., :, None] * coefficients.conj()[..., None, :] * _mix(poles, L)
+    P = (V @ inner @ np.swapaxes(V.conj(), -1, -2)).real
+    r = (V @ (coefficients * L)[..., None])[..., 0].real
+    return P, r, poles, V, coefficients, L, T
+
+
+@functools.cache
+def _filter_modes(name: str) -> tuple[Complex, Complex, float]:
+    """A weighting's modal form ``W(s) = D + sum_r kappa_r / (s - mu_r)``."""
+    Af, Bf, Cf, Df = weighting(name).state_space()
+    mu, Vf = np.linalg.eig(Af)
+    kappa = (Cf[0] @ Vf) * np.linalg.solve(Vf, Bf[:, 0].astype(complex))
+    return mu, kappa, float(Df[0, 0])
+
+
+def weighted_residues(
+    name: str, residues: Complex, poles: Complex, d: Any
+) -> tuple[Complex, Complex, Any]:
+    """The residues, poles and direct gain of ``W(s) H(s)`` for a weighting ``W``.
+
+    ``H = d + sum_k g_k / (s - lambda_k)`` times ``W = D + sum_r kappa_r /
+    (s - mu_r)`` has the residue ``g_k W(lambda_k)`` at each ``lambda_k``
+    and ``kappa_r H(mu_r)`` at each ``mu_r`` (no pole of the loop on a
+    filter's).
+
+    Parameters
+    ----------
+    name : {"Wk", "Wd"}
+        The ISO 2631-1 weighting.
+    residues, poles : numpy.ndarray of complex
+        ``g`` and ``lambda`` of ``H``, ``(..., n)``.
+    d : float or numpy.ndarray
+        ``H``'s direct gain.
+
+    Returns
+    -------
+    residues, poles : numpy.ndarray of complex
+        ``(..., n + r)``.
+    direct : float or numpy.ndarray
+        ``D d``.
+
+    """
+    mu, kappa, D = _filter_modes(name)
+    W_at = D + (kappa / (poles[..., :, None] - mu)).sum(axis=-1)
+    H_at = d + (residues[..., :, None] / (mu - poles[..., :, None])).sum(axis=-2)
+    shape = poles.shape[:-1]
+    joined = np.concatenate([residues * W_at, kappa * np.asarray(H_at)], axis=-1)
+    return joined, np.concatenate([poles, np.broadcast_to(mu, (*shape, mu.size))], axis=-1), D * d
