@@ -86,20 +86,23 @@ def test_every_rms_matches_adaptive_quadrature(w, label, device, machine):
         assert_allclose(getattr(metrics, field), expected, rtol=1e-10, err_msg=weight)
 
 
+@pytest.mark.parametrize("c_tyre", [0.0, 150.0])
 @pytest.mark.parametrize("w", [1.5, 2.5, 3.0])
-def test_the_road_s_power_matches_quadrature_and_closes_the_balance(w):
-    # The road's power int Re(F_tyre(f)) G df against quadrature, and the
-    # balance: on the band the stored energy's mean rate is zero as well
+def test_the_road_s_power_matches_quadrature_and_closes_the_balance(w, c_tyre):
+    # The road's power int Re(F_tyre(f)) G df against quadrature (with a
+    # tyre damper, the tyre force has a direct path from the road speed), and
+    # the balance: on the band the stored energy's mean rate is zero as well
     # (each frequency's cycle stores nothing on average), so the road puts in
-    # what the car dissipates and the machine takes (a car without a tyre
-    # damper, whose loss is not a form of the states).
-    car = QuarterCar(m_s=300.0, m_u=60.0, k_s=16e3, k_t=190e3, c_s=300.0)
+    # what the car dissipates and the machine takes (without a tyre damper,
+    # whose loss is not a form of the states).
+    car = QuarterCar(m_s=300.0, m_u=60.0, k_s=16e3, k_t=190e3, c_s=300.0, c_tyre=c_tyre)
     machine = Machine(k_t=0.5, k_e=0.5, R=0.2, L=5e-4, tau_m=0.5 / 60, current_limit=3.0)
     device = Parameters(m_eq=2.0, c_eq=300.0, c_1=2e4, c_m=50.0, k_m=1e6)
     model = build_ride(car, device, Law("viscous", 800.0), machine, "current")
     metrics = ride_metrics(model, "C", SPEED, w=w)
     n = model.A.shape[-1]
     C, D = model.outputs["dynamic_tyre_load"]
+    assert (D[0] != 0) == (c_tyre > 0)
 
     def integrand(f):
         x = np.linalg.solve(2j * math.pi * f * np.eye(n) - model.A, model.B[:, 0])
@@ -109,8 +112,9 @@ def test_the_road_s_power_matches_quadrature_and_closes_the_balance(w):
     points = [p for p in poles if BAND[0] < p < BAND[1]]
     road = quad(integrand, *BAND, points=points, limit=1000, epsabs=0.0, epsrel=1e-13)[0]
     assert_allclose(metrics.mean_power_road, road, rtol=1e-10)
-    taken = metrics.mean_power_dissipated + metrics.mean_power_machine
-    assert_allclose(metrics.mean_power_road, taken, rtol=1e-9)
+    if c_tyre == 0.0:
+        taken = metrics.mean_power_dissipated + metrics.mean_power_machine
+        assert_allclose(metrics.mean_power_road, taken, rtol=1e-9)
 
 
 def test_at_w_2_over_a_wide_band_it_is_the_lyapunov_route():
