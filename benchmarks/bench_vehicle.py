@@ -227,6 +227,39 @@ def main() -> None:
         f"({control_vehicles / ours_vehicles:.1f}x), measured on {peer_count}"
     )
 
+    # (2c) the family on a wavy road (w = 2.5): the exact modal route in one
+    # call against the grid route (timed on a subset) and the w = 2 call.
+    wavy_model = build_ride(car, family, law)
+    ride_metrics(wavy_model[:2], "C", 20.0, w=2.5)
+    wavy = best_time(lambda: ride_metrics(wavy_model, "C", 20.0, w=2.5), repeat=3)
+    grid_count = 20 if args.quick else 100
+    grid = best_time(
+        lambda: ride_metrics(wavy_model[:grid_count], "C", 20.0, w=2.5, method="spectral"),
+        repeat=1,
+    )
+    grid *= count / grid_count
+    modal_part = ride_metrics(wavy_model[:grid_count], "C", 20.0, w=2.5)
+    grid_part = ride_metrics(wavy_model[:grid_count], "C", 20.0, w=2.5, method="spectral")
+    kept = modal_part.stable
+    gaps = np.abs(
+        grid_part.body_acceleration_rms[kept] / modal_part.body_acceleration_rms[kept] - 1
+    )
+    per_design = 1e6 * wavy / count
+    print(f"\n(2c) the {count} device designs on a wavy road (w = 2.5)")
+    print(f"  emdamper, modal route (exact), one call: {wavy:.3f} s = {per_design:.0f} us a design")
+    print(
+        f"  emdamper, spectral route (a grid of 200 points per decade): {grid:.3f} s "
+        f"({grid / wavy:.0f}x the modal route), measured on {grid_count}"
+    )
+    print(f"  the w = 2 Lyapunov call on the same family: {ours:.3f} s ({wavy / ours:.1f}x faster)")
+    # A resonance with a damping ratio near 1e-3 falls between the grid's
+    # points: there the grid is off, not the modal route (tests/test_power_law.py
+    # holds the modal route to adaptive quadrature).
+    print(
+        "  the grid's body acceleration RMS against the modal route's: median "
+        f"{np.median(gaps):.1e}, largest {np.max(gaps):.1e} (the most lightly damped design)"
+    )
+
     road = random_road("C", 20.0, 500.0, 1e-3, seed=1)
     simulate_ride(model, random_road("C", 20.0, 1.0, 1e-3, seed=1))
     simulation = best_time(lambda: simulate_ride(model, road))
