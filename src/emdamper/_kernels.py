@@ -55,6 +55,10 @@ def rational_on_imaginary_axis(
             )
 
 
+def _in_range(v: float, lower: float, inclusive: bool, allow_inf: bool) -> bool:
+    return (v >= lower if inclusive else v > lower) and (allow_inf or v < np.inf)
+
+
 def checked_copy(
     values: NDArray[np.float64],
     lower: float,
@@ -67,15 +71,22 @@ def checked_copy(
     In range: ``>= lower`` (``> lower`` unless ``inclusive``), and below
     ``+inf`` unless ``allow_inf``; NaN never is. The copy and the check in
     one pass, where NumPy needs a pass for each (a frequency grid may hold
-    1e7 values).
+    1e7 values): the pass counts the values in range, which vectorises where
+    stopping at the first one out of range would not; only a grid that fails
+    is read again, for where.
     """
-    bad = -1
-    for k in range(values.shape[0]):
+    n = values.shape[0]
+    good = 0
+    for k in range(n):
         v = values[k]
         out[k] = v
-        if bad < 0 and not ((v >= lower if inclusive else v > lower) and (allow_inf or v < np.inf)):
-            bad = k
-    return bad
+        good += _in_range(v, lower, inclusive, allow_inf)
+    if good == n:
+        return -1
+    for k in range(n):
+        if not _in_range(values[k], lower, inclusive, allow_inf):
+            return k
+    return -1  # pragma: no cover - unreachable: fewer than n were in range
 
 
 # --- polynomial roots, one device at a time ---------------------------------
@@ -248,6 +259,7 @@ KERNELS = Kernels(
         "real_roots",
         "_value",
         "best_maximum",
+        "_in_range",
         "checked_copy",
     ),
     small={

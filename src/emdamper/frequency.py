@@ -26,6 +26,7 @@ from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.network import Closure, Quantity, transfer_function
 from emdamper.parameters import Parameters, validate_non_negative, validate_positive
+from emdamper.rational import Rational
 
 __all__ = [
     "MAX_POINTS",
@@ -257,11 +258,10 @@ def response(
         )
     f = np.atleast_1d(validate_non_negative("frequency_hz", frequency_hz, "Hz"))
     model_quantity: Quantity = "H_v" if quantity == "F/v" else quantity
-    values = transfer_function(params, model_quantity, c_a, closure).on_imaginary_axis(
-        f, scale=2.0 * np.pi, out=out
-    )
-    if quantity == "F/v":
-        np.negative(values, out=values)
+    tf = transfer_function(params, model_quantity, c_a, closure)
+    if quantity == "F/v":  # -H_v: the sign in the numerator, not a pass over the values
+        tf = Rational(-tf.numerator, tf.denominator)
+    values = tf.on_imaginary_axis(f, scale=2.0 * np.pi, out=out)
     return FrequencyResponse(
         frequency_hz=f,
         response=values,
