@@ -159,17 +159,104 @@ def dense_features(p: Parameters) -> tuple[float, ...]:
     return f_a, abs(num_a[2] / den[2]), g_a, abs(num_v[2] / den[2]), g_v, phase
 
 
-def bench_features(n_devices: int, n_peer: int) -> float:
+def six_features_kernel() -> Callable[..., None]:
+    """The floor: the six paper features of each device in one compiled pass.
+
+    The same definitions as emdamper.features, each polynomial expanded by
+    hand for the one model (``H_a = (c_m s + k_m) / D``, ``H_v = H_a (m s +
+    c)``, ``D / c_1`` as in emdamper.network.denominator) and the roots
+    taken by emdamper's own compiled cubic: what a fused implementation of
+    those six costs. On ``s = j omega`` each ``|H|^2 = Q(u) / P(u)`` in
+    ``u = omega^2`` is stationary where ``Q' P - Q P'`` (a quadratic here)
+    changes sign, and the phase ``atan(omega I(u) / R(u))`` of ``H_v``
+    (``R + j omega I = N_v conj(D)``) where the cubic
+    ``(I + 2 u I') R - 2 u I R'`` does.
+    """
+    import numba
+
+    from emdamper._kernels import KERNELS
+
+    cubic = KERNELS.compiled("_cubic")
+
+    @numba.njit(cache=True, nogil=True)
+    def falling(a, b, c, d):
+        # The roots of a u^3 + b u^2 + c u + d, NaN where not positive and falling.
+        r1, r2, r3 = cubic(a, b, c, d)
+        return (
+            r1 if r1 > 0.0 and (3.0 * a * r1 + 2.0 * b) * r1 + c < 0.0 else np.nan,
+            r2 if r2 > 0.0 and (3.0 * a * r2 + 2.0 * b) * r2 + c < 0.0 else np.nan,
+            r3 if r3 > 0.0 and (3.0 * a * r3 + 2.0 * b) * r3 + c < 0.0 else np.nan,
+        )
+
+    @numba.njit(cache=True, nogil=True)
+    def kernel(m, c, g, c_m, k_m, out):
+        for i in range(m.shape[0]):
+            series = 1.0 + g[i] * c_m[i]
+            d2 = m[i] * series
+            d1 = c_m[i] + g[i] * k_m[i] * m[i] + c[i] * series
+            d0 = k_m[i] * (1.0 + g[i] * c[i])
+            P2, P1, P0 = d2 * d2, d1 * d1 - 2.0 * d0 * d2, d0 * d0
+            out[i, 1] = k_m[i] / d0
+            out[i, 3] = k_m[i] * c[i] / d0
+            # |H_a|^2, Q = a1 u + a0.
+            a1, a0 = c_m[i] * c_m[i], k_m[i] * k_m[i]
+            out[i, 0] = out[i, 2] = np.nan
+            for u in falling(0.0, -a1 * P2, -2.0 * a0 * P2, a1 * P0 - a0 * P1):
+                if u == u:  # a quadratic has at most one falling root
+                    out[i, 0] = math.sqrt(u) / (2.0 * math.pi)
+                    out[i, 2] = math.sqrt((a1 * u + a0) / ((P2 * u + P1) * u + P0))
+            # |H_v|^2, N_v = [n2, n1, n0].
+            n2, n1, n0 = c_m[i] * m[i], c_m[i] * c[i] + k_m[i] * m[i], k_m[i] * c[i]
+            Q2, Q1, Q0 = n2 * n2, n1 * n1 - 2.0 * n0 * n2, n0 * n0
+            out[i, 4] = np.nan
+            for u in falling(0.0, Q2 * P1 - Q1 * P2, 2.0 * (Q2 * P0 - Q0 * P2), Q1 * P0 - Q0 * P1):
+                if u == u:
+                    out[i, 4] = math.sqrt(((Q2 * u + Q1) * u + Q0) / ((P2 * u + P1) * u + P0))
+            # The phase of H_v.
+            R2, R1, R0 = n2 * d2, n1 * d1 - n0 * d2 - n2 * d0, n0 * d0
+            I1, I0 = n2 * d1 - n1 * d2, n1 * d0 - n0 * d1
+            best = -np.inf
+            for u in falling(-I1 * R2, I1 * R1 - 3.0 * I0 * R2, 3.0 * I1 * R0 - I0 * R1, I0 * R0):
+                if u == u:
+                    phase = math.atan2(math.sqrt(u) * (I1 * u + I0), (R2 * u + R1) * u + R0)
+                    best = max(best, math.degrees(phase) - 180.0)
+            out[i, 5] = best if best > -np.inf else np.nan
+
+    return kernel
+
+
+def bench_features(n_devices: int, n_peer: int) -> tuple[float, float]:
     p = family(n_devices, seed=1)
     ours = best_time(lambda: features(p), repeat=3)
+    kernel = six_features_kernel()
+    columns = [
+        np.ascontiguousarray(np.broadcast_to(v, p.shape))
+        for v in (p.m_eq, p.c_eq, p.inverse_c_1, p.c_m, p.k_m)
+    ]
+    six = np.empty((n_devices, 6))
+    kernel(*columns, six)
+    floor = best_time(lambda: kernel(*columns, six), repeat=3)
     singles = [p[i] for i in range(n_peer)]
     start = time.perf_counter()
     dense = [dense_features(d) for d in singles]
     peer = (time.perf_counter() - start) * n_devices / n_peer
     exact = features(p)
     worst = max(abs(dense[i][2] / exact.resonant_force_gain[i] - 1) for i in range(n_peer))
+    names = (
+        "resonance_frequency_hz",
+        "static_force_gain",
+        "resonant_force_gain",
+        "static_impedance_gain",
+        "resonant_impedance_gain",
+        "peak_phase_deg",
+    )
+    agreement = max(
+        float(np.nanmax(np.abs(six[:, k] / getattr(exact, name) - 1)))
+        for k, name in enumerate(names)
+    )
     rows = [
-        ("emdamper.features (exact stationary points)", ours, ""),
+        ("emdamper.features (exact stationary points, 20 fields)", ours, ""),
+        ("floor: the six paper features fused, compiled", floor, "(same definitions)"),
         (
             "dense grid (4000 pts) + bounded optimiser, looped",
             peer,
@@ -178,7 +265,8 @@ def bench_features(n_devices: int, n_peer: int) -> float:
     ]
     report(f"(c) six features of {n_devices:.0e} devices", rows, ours)
     print(f"  largest relative difference of the resonant force gain, dense vs exact: {worst:.1e}")
-    return peer / ours
+    print(f"  the floor's six features against emdamper's: {agreement:.1e} relative at most")
+    return peer / ours, ours / floor
 
 
 def main() -> None:
@@ -208,7 +296,12 @@ def main() -> None:
     print(f"  (b) >= 50x faster than looping python-control: {control_ratio:.0f}x")
     print(f"      -> {verdict[control_ratio >= 50]}")
     print(f"  (b) within 3x of the floor: {floor_ratio:.2f}x -> {verdict[floor_ratio <= 3]}")
-    print(f"  (c) >= 1000x faster than grid + optimiser: {feats:.0f}x -> {verdict[feats >= 1000]}")
+    grid_ratio, fused_ratio = feats
+    print(f"  (c) >= 1000x faster than grid + optimiser: {grid_ratio:.0f}x")
+    print(f"      -> {verdict[grid_ratio >= 1000]}")
+    print(
+        f"  (c) within 2x of a fused closed form: {fused_ratio:.1f}x -> {verdict[fused_ratio <= 2]}"
+    )
 
 
 if __name__ == "__main__":

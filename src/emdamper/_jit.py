@@ -64,12 +64,13 @@ class Kernels:
         self._compiled: dict[str, Callable[..., Any]] | None = None
 
     def compiled(self, name: str) -> Callable[..., Any]:
-        """An entry kernel compiled by numba (numba imported, all compiled, on first use).
+        """A kernel compiled by numba (numba imported, all compiled, on first use).
 
         Parameters
         ----------
         name : str
-            The kernel.
+            The kernel: an entry, or a helper for other compiled code to
+            call (a benchmark's floor, say).
 
         Returns
         -------
@@ -98,7 +99,7 @@ class Kernels:
                 copy.__module__ = function.__module__
                 copy.__doc__ = function.__doc__
                 scope[kernel] = numba.njit(cache=True, nogil=True, error_model="numpy")(copy)
-            self._compiled = {n: scope[n] for n in self.small}
+            self._compiled = {n: scope[n] for n in self._names}
         return self._compiled[name]
 
     def plain(self, name: str) -> Callable[..., Any]:
