@@ -322,7 +322,10 @@ def test_a_band_just_above_its_threshold_keeps_its_small_minimum():
     p = ROT.parameters
 
     def discriminant(c_a):
-        r = transfer_function(p, "c_t", c_a).real_part()
+        # Re(N conj D) on s = j omega, a quadratic in u = omega^2, written out.
+        tf = transfer_function(p, "c_t", c_a)
+        (n2, n1, n0), (d2, d1, d0) = tf.numerator, tf.denominator
+        r = (n2 * d2, n1 * d1 - n0 * d2 - n2 * d0, n0 * d0)
         return r[1] ** 2 - 4 * r[0] * r[2]
 
     threshold = brentq(discriminant, 300.0, 500.0, xtol=1e-12)

@@ -15,10 +15,12 @@ from numpy.typing import NDArray
 from emdamper._jit import Kernels
 
 __all__ = [
+    "FEATURE_COLUMNS",
     "KERNELS",
     "KINDS",
     "best_maximum",
     "checked_copy",
+    "device_features",
     "rational_on_imaginary_axis",
     "real_roots",
 ]
@@ -213,6 +215,29 @@ def _value(kind: int, num: NDArray[np.float64], den: NDArray[np.float64], u: flo
     return float(-re / (re_d * re_d + im_d * im_d))
 
 
+def _best(
+    a: float,
+    b: float,
+    c: float,
+    d: float,
+    kind: int,
+    num: NDArray[np.float64],
+    den: NDArray[np.float64],
+) -> tuple[float, float]:
+    # The best maximum of kind where a u^3 + b u^2 + c u + d falls from + to -.
+    r1, r2, r3 = _cubic(a, b, c, d)
+    best_u, best = _NAN, -np.inf
+    for r in (r1, r2, r3):
+        if not r > 0.0:
+            continue
+        if not (3.0 * a * r + 2.0 * b) * r + c < 0.0:
+            continue
+        value = _value(kind, num, den, r)
+        if value > best:
+            best_u, best = r, value
+    return best_u, (best if best_u == best_u else _NAN)
+
+
 def best_maximum(
     derivative: NDArray[np.float64],
     kind: int,
@@ -230,19 +255,165 @@ def best_maximum(
     there is none.
     """
     for i in range(derivative.shape[0]):
-        a, b, c, d = derivative[i, 0], derivative[i, 1], derivative[i, 2], derivative[i, 3]
-        r1, r2, r3 = _cubic(a, b, c, d)
-        best_u, best = _NAN, -np.inf
-        for r in (r1, r2, r3):
-            if not r > 0.0:
-                continue
-            if not (3.0 * a * r + 2.0 * b) * r + c < 0.0:
-                continue
-            value = _value(kind, num[i], den[i], r)
-            if value > best:
-                best_u, best = r, value
-        u_out[i] = best_u
-        value_out[i] = best if best_u == best_u else _NAN
+        row = derivative[i]
+        u_out[i], value_out[i] = _best(row[0], row[1], row[2], row[3], kind, num[i], den[i])
+
+
+# --- every feature of a device in one pass ----------------------------------
+
+#: The fields of :class:`~emdamper.features.Features` that
+#: :func:`device_features` writes, in order (``has_*`` as 0 or 1).
+FEATURE_COLUMNS = (
+    "resonance_frequency_hz",
+    "resonant_force_gain",
+    "static_force_gain",
+    "impedance_resonance_frequency_hz",
+    "resonant_impedance_gain",
+    "static_impedance_gain",
+    "peak_phase_frequency_hz",
+    "peak_phase_deg",
+    "phase_at_force_resonance_deg",
+    "bandwidth_hz",
+    "natural_frequency_hz",
+    "damping_ratio",
+    "high_frequency_impedance",
+    "active_band_start_hz",
+    "active_band_end_hz",
+    "has_active_band",
+    "active_band_min_frequency_hz",
+    "active_band_min_real_part",
+)
+
+_TO_HZ = 0.15915494309189535  # 1 / (2 pi): sqrt(u) [rad/s] to [Hz]
+
+
+def _sum(x: float, y: float, z: float = 0.0) -> float:
+    # x + y + z, exactly 0 where it is below the terms' rounding level: the
+    # coefficients are sums of products that cancel exactly for some devices
+    # (a pole-zero cancellation makes |H_v| constant, say), and their
+    # rounding noise would put spurious stationary points anywhere.
+    total = x + y + z
+    scale = np.abs(x) + np.abs(y) + np.abs(z)
+    return 0.0 if np.abs(total) <= 8.0 * 2.220446049250313e-16 * scale else total
+
+
+def _squared_modulus(c: NDArray[np.float64]) -> tuple[float, float, float]:
+    # |c0 - c2 u + j w c1|^2 = c2^2 u^2 + (c1^2 - 2 c0 c2) u + c0^2.
+    return c[0] * c[0], _sum(c[1] * c[1], -2.0 * c[2] * c[0]), c[2] * c[2]
+
+
+def _quotient_stationary(
+    n2: float, n1: float, n0: float, d2: float, d1: float, d0: float
+) -> tuple[float, float, float]:
+    # N' D - N D' for quadratics N, D in u: the cubic terms cancel exactly.
+    return _sum(n2 * d1, -n1 * d2), 2.0 * _sum(n2 * d0, -n0 * d2), _sum(n1 * d0, -n0 * d1)
+
+
+def _real_part(num: NDArray[np.float64], den: NDArray[np.float64]) -> tuple[float, float, float]:
+    # Re(N(j w) conj(D(j w))) as a quadratic in u: it has the sign of Re(N/D).
+    n2, n1, n0 = num[0], num[1], num[2]
+    d2, d1, d0 = den[0], den[1], den[2]
+    return n2 * d2, _sum(n1 * d1, -n0 * d2, -n2 * d0), n0 * d0
+
+
+def device_features(
+    num_a: NDArray[np.float64],
+    den_a: NDArray[np.float64],
+    num_v: NDArray[np.float64],
+    den_v: NDArray[np.float64],
+    num_t: NDArray[np.float64],
+    den_t: NDArray[np.float64],
+    imaginary: NDArray[np.float64],
+    out: NDArray[np.float64],
+) -> None:
+    """Every feature of each row (a device and gain), in one pass.
+
+    The rows hold ``H_a``, ``H_v`` and ``c_t`` (numerators and denominators,
+    highest power first) and ``imaginary``, the linear ``Q(u)`` with
+    ``omega Q = Im(N_v conj D)`` (expanded so that it does not cancel). On
+    ``s = j omega`` each squared magnitude, real part and phase condition is
+    a polynomial of degree <= 3 in ``u = omega^2``: the peaks are where
+    ``N' D - N D'`` (or the phase's cubic) falls through zero, the -3 dB
+    bandwidth where ``|H_a|^2 = |H_a(0)|^2 / 2`` for the last time, the
+    active band where ``Re c_t`` is negative. ``out`` gets
+    :data:`FEATURE_COLUMNS` in their units, NaN where a feature does not
+    exist. The phases are of ``F/v = -H_v`` on its -180 deg branch,
+    ``arg(H_v) - 180`` (``arg H_v`` is the principal angle: ``Re H_v >= 0``).
+    """
+    for i in range(out.shape[0]):
+        na, da, nv, dv, nt, dt = num_a[i], den_a[i], num_v[i], den_v[i], num_t[i], den_t[i]
+        # |H_a| and |H_v|: peaks where d|H|^2/du changes sign + to -.
+        sa2, sa1, sa0 = _squared_modulus(na)
+        qa2, qa1, qa0 = _squared_modulus(da)
+        a2, a1, a0 = _quotient_stationary(sa2, sa1, sa0, qa2, qa1, qa0)
+        u_a, out[i, 1] = _best(0.0, a2, a1, a0, MAGNITUDE, na, da)
+        out[i, 0] = np.sqrt(u_a) * _TO_HZ
+        out[i, 2] = np.abs(na[2] / da[2])
+        sv2, sv1, sv0 = _squared_modulus(nv)
+        qv2, qv1, qv0 = _squared_modulus(dv)
+        v2, v1, v0 = _quotient_stationary(sv2, sv1, sv0, qv2, qv1, qv0)
+        u_v, out[i, 4] = _best(0.0, v2, v1, v0, MAGNITUDE, nv, dv)
+        out[i, 3] = np.sqrt(u_v) * _TO_HZ
+        out[i, 5] = np.abs(nv[2] / dv[2])
+        # The phase of H_v: atan2(omega Q, P) is stationary where
+        # (Q + 2 u Q') P - 2 u Q P' changes sign (a cubic).
+        p2, p1, p0 = _real_part(nv, dv)
+        q1, q0 = imaginary[i, 1], imaginary[i, 2]
+        u_p, peak = _best(
+            -q1 * p2,
+            _sum(q1 * p1, -3.0 * q0 * p2),
+            _sum(3.0 * q1 * p0, -q0 * p1),
+            q0 * p0,
+            PHASE_DEG,
+            nv,
+            dv,
+        )
+        out[i, 6] = np.sqrt(u_p) * _TO_HZ
+        out[i, 7] = peak - 180.0
+        # The phase at the force resonance, from H_v(j omega) itself: none on
+        # an undamped pole, where the value is not finite.
+        s = 1j * np.sqrt(u_a) if u_a == u_a else 0j
+        d = (dv[0] * s + dv[1]) * s + dv[2]
+        value = ((nv[0] * s + nv[1]) * s + nv[2]) / d if d != 0 else complex(_NAN, 0.0)
+        finite = u_a == u_a and np.isfinite(value.real) and np.isfinite(value.imag)
+        out[i, 8] = np.degrees(np.arctan2(value.imag, value.real)) - 180.0 if finite else _NAN
+        # -3 dB: N(u) D(0) - N(0) D(u) / 2 = 0; the largest positive root.
+        r1, r2, _ = _cubic(
+            0.0,
+            sa2 * qa0 - 0.5 * sa0 * qa2,
+            sa1 * qa0 - 0.5 * sa0 * qa1,
+            sa0 * qa0 - 0.5 * sa0 * qa0,
+        )
+        top = _NAN
+        for r in (r1, r2):
+            if r > 0.0 and not r <= top:
+                top = r
+        out[i, 9] = np.sqrt(top) * _TO_HZ
+        # The closed loop's poles for the gain, from c_t's denominator.
+        out[i, 10] = np.sqrt(dt[2] / dt[0]) * _TO_HZ
+        out[i, 11] = dt[1] / (2.0 * np.sqrt(dt[0] * dt[2]))
+        out[i, 12] = np.abs(nv[0] / dv[0])
+        # The active band: Re c_t < 0 between the positive roots of P(u)
+        # (leading coefficient n2 d2 >= 0), or beyond the one root of a
+        # falling line when n2 = 0.
+        t2, t1, t0 = _real_part(nt, dt)
+        r1, r2, _ = _cubic(0.0, t2, t1, t0)
+        r1 = r1 if r1 > 0.0 else _NAN
+        r2 = r2 if r2 > 0.0 else _NAN
+        low, high = (r2, r1) if r2 < r1 or r1 != r1 else (r1, r2)
+        two = high == high
+        unbounded = not two and low == low and t2 == 0.0 and t1 < 0.0
+        exists = two or unbounded
+        out[i, 13] = np.sqrt(low) * _TO_HZ if exists else _NAN
+        out[i, 14] = np.sqrt(high) * _TO_HZ if two else (np.inf if unbounded else _NAN)
+        out[i, 15] = 1.0 if exists else 0.0
+        # Its minimum, the maximum of -Re c_t: the same search, signs flipped.
+        e2, e1, e0 = _squared_modulus(dt)
+        m2, m1, m0 = _quotient_stationary(t2, t1, t0, e2, e1, e0)
+        u_min, negative = _best(0.0, -m2, -m1, -m0, NEGATIVE_REAL_PART, nt, dt)
+        inside = exists and u_min == u_min and negative > 0.0
+        out[i, 16] = np.sqrt(u_min) * _TO_HZ if inside else _NAN
+        out[i, 17] = -negative if inside else _NAN
 
 
 #: The kernels above, each after the ones it calls, and the work (devices, or
@@ -258,7 +429,13 @@ KERNELS = Kernels(
         "_cubic",
         "real_roots",
         "_value",
+        "_best",
         "best_maximum",
+        "_sum",
+        "_squared_modulus",
+        "_quotient_stationary",
+        "_real_part",
+        "device_features",
         "_in_range",
         "checked_copy",
     ),
@@ -266,6 +443,7 @@ KERNELS = Kernels(
         "rational_on_imaginary_axis": 2048,
         "real_roots": 64,
         "best_maximum": 64,
+        "device_features": 16,
         "checked_copy": 65536,
     },
 )

@@ -4,8 +4,10 @@ Every feature is found at an exact stationary point: on ``s = j omega`` the
 squared magnitudes, real parts and phase conditions of the model's rational
 functions are polynomials of degree <= 3 in ``u = omega**2``
 (:mod:`emdamper.rational`), so peaks, crossings and band edges are polynomial
-roots, computed in closed form (or from a 3x3 companion matrix) and polished
-by Newton steps. No frequency grid is involved.
+roots, computed in closed form and polished by Newton steps. No frequency
+grid is involved. Every feature of a device comes from one pass over its
+coefficients (``emdamper._kernels.device_features``: plain Python for a few
+devices, compiled for many).
 
 When a feature does not exist (``|H_a|`` decreasing from DC, so no interior
 peak; no active band), the value is NaN and a boolean field says so: a grid
@@ -14,7 +16,6 @@ edge is never passed off as a peak.
 
 from __future__ import annotations
 
-import math
 import warnings
 from dataclasses import dataclass, fields
 from typing import Any
@@ -22,25 +23,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from emdamper._kernels import KERNELS, KINDS
+from emdamper._kernels import FEATURE_COLUMNS, KERNELS
 from emdamper.device import Device, as_parameters
 from emdamper.display import Displayed, Table, summary
 from emdamper.network import Closure, check_closure, check_gain, transfer_function
 from emdamper.parameters import Parameters, Value
-from emdamper.rational import (
-    Rational,
-    level_crossing,
-    phase_stationary,
-    quotient_stationary,
-    real_roots,
-)
 
 __all__ = ["FEATURE_UNITS", "Features", "features"]
 
-Array = NDArray[np.float64]
 #: Whether a feature exists: one device's bool, or an array of them.
 Flag = bool | NDArray[np.bool_]
-TWO_PI = 2.0 * math.pi
 
 #: Unit of every field of :class:`Features`, for tables and plots.
 FEATURE_UNITS: dict[str, str] = {
@@ -212,45 +204,6 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _hz(u: Array) -> Array:
-    return np.sqrt(u) / TWO_PI
-
-
-def _best_maximum(derivative: Array, kind: str, tf: Rational) -> tuple[Array, Array]:
-    """Per device, the largest interior maximum of a function of ``u = omega^2``.
-
-    ``derivative`` (a quadratic or cubic in ``u``) has the sign of the
-    function's derivative; the function (``kind``: magnitude, phase [deg] or
-    minus the real part of ``tf`` at ``s = j omega``) is evaluated at its
-    positive roots where it falls from + to -. Returns ``(u, value)``, NaN
-    where no such root exists.
-    """
-    shape = np.broadcast_shapes(derivative.shape[:-1], tf.shape)
-    padded = np.zeros((*shape, 4))
-    padded[..., 4 - derivative.shape[-1] :] = derivative
-
-    def rows(c: Array) -> Array:
-        return np.ascontiguousarray(
-            np.broadcast_to(c, (*shape, c.shape[-1])).reshape(-1, c.shape[-1])
-        )
-
-    u = np.empty(padded[..., 0].size)
-    value = np.empty_like(u)
-    kernel = KERNELS.pick("best_maximum", u.size)
-    kernel(rows(padded), KINDS[kind], rows(tf.numerator), rows(tf.denominator), u, value)
-    return u.reshape(shape), value.reshape(shape)
-
-
-def _phase_at(tf: Rational, u: Array) -> Array:
-    """The principal phase [deg] of ``tf`` at ``s = j sqrt(u)`` per device; NaN where ``u`` is."""
-    omega = np.sqrt(np.where(np.isfinite(u), u, 0.0))
-    # An undamped resonance is a pole on the axis: no phase there (NaN).
-    with np.errstate(divide="ignore", invalid="ignore"):
-        value = tf(1j * omega)
-    defined = np.isfinite(u) & np.isfinite(value)
-    return np.where(defined, np.degrees(np.angle(np.where(defined, value, 1.0))), np.nan)
-
-
 def _squeeze(value: Any) -> Any:
     array = np.asarray(value)
     return array.item() if array.ndim == 0 else array
@@ -290,16 +243,6 @@ def features(
     h_a = transfer_function(params, "H_a")
     h_v = transfer_function(params, "H_v")
     c_t = transfer_function(params, "c_t", gain, closure)
-
-    # |H_a|: peak where d|H_a|^2/du changes sign + to -.
-    num_a, den_a = h_a.squared_magnitude()
-    u_a, peak_a = _best_maximum(quotient_stationary(num_a, den_a), "magnitude", h_a)
-    static_force = np.abs(h_a.numerator[..., 2] / h_a.denominator[..., 2])
-
-    num_v, den_v = h_v.squared_magnitude()
-    u_v, peak_v = _best_maximum(quotient_stationary(num_v, den_v), "magnitude", h_v)
-    static_impedance = np.abs(h_v.numerator[..., 2] / h_v.denominator[..., 2])
-
     # Im(H_v num * conj D)/omega is linear in u; the generic coefficients
     # n2 d1 - n1 d2 and n1 d0 - n0 d1 cancel catastrophically when
     # c_m^2 ~ m_eq k_m or m_eq k_m ~ c_eq^2 and would create spurious
@@ -314,76 +257,26 @@ def features(
         ),
         axis=-1,
     )
-    # The phase of F/v = -H_v on its -180 deg branch is arg(H_v) - 180, and
-    # arg(H_v) is the principal angle because Re H_v >= 0 (passivity).
-    u_p, phase_peak = _best_maximum(phase_stationary(h_v.real_part(), imaginary), "phase_deg", h_v)
-    phase_peak = phase_peak - 180.0
-    phase_at_resonance = _phase_at(h_v, u_a) - 180.0
-
-    # -3 dB: |H_a|^2 = |H_a(0)|^2 / 2, i.e. N(u) D(0) - N(0) D(u) / 2 = 0.
-    crossing = level_crossing(num_a * den_a[..., 2:3], den_a, 0.5 * num_a[..., 2])
-    crossing_roots = real_roots(crossing)
-    bandwidth_u = np.nanmax(np.where(crossing_roots > 0, crossing_roots, np.nan), axis=-1)
-
-    d2, d1, d0 = (c_t.denominator[..., i] for i in range(3))
-    omega_n = np.sqrt(d0 / d2)
-    zeta = d1 / (2.0 * np.sqrt(d2 * d0))
-
-    n2, d2_v = h_v.numerator[..., 0], h_v.denominator[..., 0]
-    high_frequency = np.abs(n2 / d2_v)
-
-    band = _active_band(c_t)
-    shape = params.shape
-    result = {
-        "resonance_frequency_hz": _hz(u_a),
-        "static_force_gain": static_force,
-        "resonant_force_gain": peak_a,
-        "static_impedance_gain": static_impedance,
-        "resonant_impedance_gain": peak_v,
-        "peak_phase_deg": phase_peak,
-        "phase_at_force_resonance_deg": phase_at_resonance,
-        "has_force_resonance": np.isfinite(u_a),
-        "impedance_resonance_frequency_hz": _hz(u_v),
-        "peak_phase_frequency_hz": _hz(u_p),
-        "bandwidth_hz": _hz(bandwidth_u),
-        "natural_frequency_hz": omega_n / TWO_PI,
-        "damping_ratio": zeta,
-        "high_frequency_impedance": high_frequency,
-        "c_a": gain,
-        **band,
-    }
-    shape = np.broadcast_shapes(shape, np.shape(gain))
+    shape = np.broadcast_shapes(params.shape, np.shape(gain), c_t.shape)
+    rows = [
+        np.ascontiguousarray(np.broadcast_to(c, (*shape, 3)).reshape(-1, 3))
+        for c in (
+            h_a.numerator,
+            h_a.denominator,
+            h_v.numerator,
+            h_v.denominator,
+            c_t.numerator,
+            c_t.denominator,
+            imaginary,
+        )
+    ]
+    raw = np.empty((rows[0].shape[0], len(FEATURE_COLUMNS)))
+    KERNELS.pick("device_features", raw.shape[0])(*rows, raw)
+    result: dict[str, Any] = {n: raw[:, k].reshape(shape) for k, n in enumerate(FEATURE_COLUMNS)}
+    result["has_active_band"] = result["has_active_band"] > 0.0
+    result["has_force_resonance"] = np.isfinite(result["resonance_frequency_hz"])
+    result["c_a"] = gain
     return Features(
         closure=closure,
         **{k: _squeeze(np.broadcast_to(v, shape)) for k, v in result.items()},
     )
-
-
-def _active_band(c_t: Rational) -> dict[str, Array]:
-    """The interval of ``omega`` where ``Re c_t(j omega) < 0`` and its minimum."""
-    real = c_t.real_part()  # Re(N conj D) = P(u), same sign as Re c_t
-    roots = real_roots(real)
-    roots = np.sort(np.where(roots > 0, roots, np.nan), axis=-1)
-    p2, p1 = real[..., 0], real[..., 1]
-    low, high = roots[..., 0], roots[..., 1]
-    two_roots = np.isfinite(high)
-    # P(u) has leading coefficient n2 d2 >= 0. Two positive roots: negative
-    # between them. One positive root with P(0) > 0 and a falling line
-    # (n2 = 0): negative beyond it, the band is unbounded.
-    unbounded = ~two_roots & np.isfinite(low) & (p2 == 0) & (p1 < 0)
-    start = np.where(two_roots | unbounded, low, np.nan)
-    end = np.where(two_roots, high, np.where(unbounded, np.inf, np.nan))
-    exists = np.isfinite(start)
-    _, den = c_t.squared_magnitude()
-    stationary = quotient_stationary(real, den)
-
-    # The minimum of Re c_t is the maximum of -Re c_t: the same search.
-    u_min, negative_min = _best_maximum(-stationary, "negative_real_part", c_t)
-    inside = exists & np.isfinite(u_min) & (negative_min > 0)
-    return {
-        "active_band_start_hz": _hz(start),
-        "active_band_end_hz": np.where(np.isinf(end), np.inf, _hz(end)),
-        "active_band_min_real_part": np.where(inside, -negative_min, np.nan),
-        "active_band_min_frequency_hz": np.where(inside, _hz(u_min), np.nan),
-        "has_active_band": exists,
-    }

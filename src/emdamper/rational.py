@@ -1,11 +1,12 @@
 """Rational functions of ``s`` with numerator and denominator of degree <= 2.
 
 Every transfer function of the model (``H_a``, ``H_v``, ``c_t``) is of this
-form. On the imaginary axis ``s = j omega`` its squared magnitude, real part
-and phase condition are polynomials of low degree in ``u = omega**2``, so the
+form: evaluated here on the imaginary axis for whole arrays of devices and
+frequencies at once. On ``s = j omega`` its squared magnitude, real part and
+phase condition are polynomials of low degree in ``u = omega**2``, so the
 stationary points that define the dynamic features are roots of quadratics
-or cubics: they are found exactly here, for whole arrays of devices at once,
-without any frequency grid.
+or cubics (:func:`real_roots`; the features themselves are computed device
+by device in one compiled pass, :mod:`emdamper.features`).
 
 Coefficient arrays have the polynomial axis last, highest power first
 (NumPy's ``polyval`` order); leading axes index devices and broadcast.
@@ -21,13 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from emdamper._kernels import KERNELS
 from emdamper.errors import InputError
 
-__all__ = [
-    "Rational",
-    "level_crossing",
-    "phase_stationary",
-    "quotient_stationary",
-    "real_roots",
-]
+__all__ = ["Rational", "real_roots"]
 
 Array = NDArray[np.float64]
 
@@ -124,60 +119,6 @@ class Rational:
         kernel(coefficients, np.ascontiguousarray(flat), rows)
         return out
 
-    def squared_magnitude(self) -> tuple[Array, Array]:
-        """``|N(j w)|**2`` and ``|D(j w)|**2`` as quadratics in ``u = w**2``.
-
-        Returns
-        -------
-        numerator, denominator : numpy.ndarray
-            Coefficients ``(..., 3)`` each, highest power first.
-
-        """
-        return _squared_modulus(self.numerator), _squared_modulus(self.denominator)
-
-    def real_part(self) -> Array:
-        """``Re(N(j w) conj(D(j w)))`` as a quadratic in ``u = w**2``.
-
-        Returns
-        -------
-        numpy.ndarray
-            Coefficients ``(..., 3)``, highest power first; ``Re H`` is this over
-            ``|D|**2``, so it has the sign of ``Re H``.
-
-        """
-        n2, n1, n0 = _split(self.numerator)
-        d2, d1, d0 = _split(self.denominator)
-        middle = _difference(n1 * d1, -n0 * d2, -n2 * d0)
-        return np.stack(np.broadcast_arrays(n2 * d2, middle, n0 * d0), axis=-1)
-
-
-def _difference(*terms: Array) -> Array:
-    """The sum of ``terms``, exactly 0 where it is below their rounding level.
-
-    Coefficients here are sums of products that cancel exactly for some
-    devices (a pole-zero cancellation makes ``|H_v|`` constant, say); their
-    floating-point value is then noise that would put spurious stationary
-    points anywhere. Below ``8 eps`` of the terms' magnitudes a sum is
-    indistinguishable from zero, so it is made zero.
-    """
-    # Term by term, in order: the sums NumPy's reduction over a stack of the
-    # terms would give, without the stack.
-    total, scale = terms[0], np.abs(terms[0])
-    for term in terms[1:]:
-        total = total + term
-        scale = scale + np.abs(term)
-    return np.where(np.abs(total) <= 8.0 * np.finfo(float).eps * scale, 0.0, total)
-
-
-def _split(c: Array) -> tuple[Array, Array, Array]:
-    return c[..., 0], c[..., 1], c[..., 2]
-
-
-def _squared_modulus(c: Array) -> Array:
-    # |c0 - c2 u + j w c1|^2 = c2^2 u^2 + (c1^2 - 2 c0 c2) u + c0^2
-    c2, c1, c0 = _split(c)
-    return np.stack((c2 * c2, _difference(c1 * c1, -2.0 * c0 * c2), c0 * c0), axis=-1)
-
 
 def real_roots(c: ArrayLike) -> Array:
     """Real roots of polynomials of degree <= 3, NaN where a root is not real.
@@ -214,103 +155,3 @@ def real_roots(c: ArrayLike) -> Array:
     out = np.empty((rows.shape[0], size - 1))
     KERNELS.pick("real_roots", rows.shape[0])(rows, out)
     return out.reshape(*coefficients.shape[:-1], size - 1)
-
-
-def quotient_stationary(numerator: Array, denominator: Array) -> Array:
-    """Numerator of ``d/du (N(u)/D(u))`` for quadratics ``N``, ``D`` in ``u``.
-
-    ``N' D - N D'`` has degree 2 (the cubic terms cancel exactly); its sign is
-    that of the derivative of ``N/D``.
-
-    Parameters
-    ----------
-    numerator, denominator : numpy.ndarray
-        Quadratics in ``u``, coefficients ``(..., 3)``.
-
-    Returns
-    -------
-    numpy.ndarray
-        The quadratic's coefficients ``(..., 3)``, highest power first.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> quotient_stationary(np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 1.0])).tolist()
-    [-1.0, 0.0, 1.0]
-
-    """
-    n2, n1, n0 = _split(numerator)
-    d2, d1, d0 = _split(denominator)
-    return np.stack(
-        np.broadcast_arrays(
-            _difference(n2 * d1, -n1 * d2),
-            2.0 * _difference(n2 * d0, -n0 * d2),
-            _difference(n1 * d0, -n0 * d1),
-        ),
-        axis=-1,
-    )
-
-
-def phase_stationary(real_part: Array, imaginary_part: Array) -> Array:
-    """Numerator of ``d phase / d omega`` (up to a positive factor), a cubic in ``u``.
-
-    With ``P(u) = Re(N conj D)`` (quadratic) and ``omega Q(u) = Im(N conj D)``
-    (``Q`` linear), ``phase = atan2(omega Q, P)`` and its derivative has the
-    sign of ``(Q + 2 u Q') P - 2 u Q P'``.
-
-    Parameters
-    ----------
-    real_part : numpy.ndarray
-        ``P``, coefficients ``(..., 3)``.
-    imaginary_part : numpy.ndarray
-        ``Q`` padded to ``(..., 3)`` (its first coefficient zero).
-
-    Returns
-    -------
-    numpy.ndarray
-        The cubic's coefficients ``(..., 4)``, highest power first.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> phase_stationary(np.array([1.0, -3.0, 2.0]), np.array([0.0, 1.0, 1.0])).tolist()
-    [-1.0, -6.0, 9.0, 2.0]
-
-    """
-    p2, p1, p0 = _split(real_part)
-    q1, q0 = imaginary_part[..., 1], imaginary_part[..., 2]
-    return np.stack(
-        np.broadcast_arrays(
-            -q1 * p2,
-            _difference(q1 * p1, -3.0 * q0 * p2),
-            _difference(3.0 * q1 * p0, -q0 * p1),
-            q0 * p0,
-        ),
-        axis=-1,
-    )
-
-
-def level_crossing(numerator: Array, denominator: Array, level: ArrayLike) -> Array:
-    """Coefficients of ``N(u) - level * D(u)``: its roots are where ``N/D = level``.
-
-    Parameters
-    ----------
-    numerator, denominator : numpy.ndarray
-        Polynomials in ``u``, coefficients along the last axis.
-    level : float or array_like
-        The level, per device [the unit of ``N/D``].
-
-    Returns
-    -------
-    numpy.ndarray
-        The polynomial's coefficients, highest power first.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> level_crossing(np.array([1.0, 0.0, 4.0]), np.array([0.0, 1.0, 1.0]), 2.0).tolist()
-    [1.0, -2.0, 2.0]
-
-    """
-    level = np.asarray(level, dtype=np.float64)[..., None]
-    return np.asarray(numerator - level * denominator)
