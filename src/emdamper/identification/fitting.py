@@ -319,7 +319,8 @@ def report(
     rss = float(2 * result.cost)
     residual_rms = math.sqrt(rss / n_obs)
     J = result.jac
-    _, singular, Vt = np.linalg.svd(J, full_matrices=False)
+    # The thin SVD; full_matrices changes only the left vectors, unused here.
+    _, singular, Vt = np.linalg.svd(J, full_matrices=False)  # pragma: no mutate
     dof = max(1, n_obs - p)
     s2 = rss / dof
     tolerance = 1e-7 * (singular[0] if singular.size else 1.0)
@@ -339,7 +340,9 @@ def report(
         # An unidentifiable parameter's interval may be unbounded: inf, not an error.
         spread = float(np.exp(min(t * sigma_log[i], 700.0)))
         confidence[name] = (values[name] / spread, values[name] * spread)
-    with np.errstate(invalid="ignore", divide="ignore"):
+    # A flat direction's zero spread gives NaN correlations; the warnings
+    # are silenced, the values are the same either way.
+    with np.errstate(invalid="ignore", divide="ignore"):  # pragma: no mutate
         correlation = cov / np.outer(sigma_log, sigma_log)
     identifiable = {n: True for n in NAMES}
     reasons: dict[str, str] = {}
