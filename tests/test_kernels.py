@@ -15,7 +15,7 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 from emdamper import ROT, Parameters, features
-from emdamper._kernels import KERNELS, KINDS
+from emdamper._kernels import FEATURE_COLUMNS, KERNELS
 
 ROWS = 5000
 
@@ -55,15 +55,29 @@ def test_real_roots_routes_agree(rng, size):
     assert np.isfinite(plain[0]).sum() > ROWS // 2  # real roots were found, not only NaN
 
 
-@pytest.mark.parametrize("kind", sorted(KINDS))
-def test_best_maximum_routes_agree(rng, kind):
-    derivative = _coefficients(rng, 4)
-    num = np.abs(rng.normal(size=(ROWS, 3))) * 10 ** rng.uniform(-3, 3, (ROWS, 3))
-    den = np.abs(rng.normal(size=(ROWS, 3))) * 10 ** rng.uniform(-3, 3, (ROWS, 3))
-    shapes = [((ROWS,), float), ((ROWS,), float)]
-    plain, compiled = _both("best_maximum", derivative, KINDS[kind], num, den, out_shapes=shapes)
+def test_device_features_routes_agree(rng):
+    # Random devices over decades (both closures' c_t rows alike): every
+    # column, the NaN pattern included, is the same both ways.
+    from emdamper.network import transfer_function
+
+    n = ROWS
+    p = Parameters(
+        m_eq=10 ** rng.uniform(-2, 2, n),
+        c_eq=10 ** rng.uniform(0, 4, n),
+        c_1=np.where(rng.uniform(size=n) < 0.3, np.inf, 10 ** rng.uniform(2, 6, n)),
+        c_m=10 ** rng.uniform(-1, 3, n),
+        k_m=10 ** rng.uniform(3, 9, n),
+    )
+    rows = []
+    for quantity, gain in (("H_a", 0.0), ("H_v", 0.0), ("c_t", 1500.0)):
+        tf = transfer_function(p, quantity, gain)
+        rows += [np.ascontiguousarray(tf.numerator), np.ascontiguousarray(tf.denominator)]
+    mk = p.m_eq * p.k_m
+    imaginary = np.stack([np.zeros(n), p.m_eq * (p.c_m**2 - mk), p.k_m * (mk - p.c_eq**2)], axis=-1)
+    shapes = [((n, len(FEATURE_COLUMNS)), float)]
+    plain, compiled = _both("device_features", *rows, imaginary, out_shapes=shapes)
     _agree(plain, compiled)
-    assert np.isfinite(plain[0]).sum() > ROWS // 10
+    assert np.isfinite(plain[0][:, 0]).sum() > n // 10  # resonances were found
 
 
 def test_rational_on_imaginary_axis_routes_agree_exactly(rng):
@@ -83,10 +97,14 @@ def test_plain_route_is_quiet_on_division_by_zero():
     assert np.isnan(out[0, 0])
 
 
-def test_pick_switches_at_the_threshold():
-    small = KERNELS.small["best_maximum"]
-    assert KERNELS.pick("best_maximum", small) is KERNELS.plain("best_maximum")
-    assert KERNELS.pick("best_maximum", small + 1) is KERNELS.compiled("best_maximum")
+def test_pick_switches_at_the_threshold(monkeypatch):
+    small = KERNELS.small["device_features"]
+    assert KERNELS.pick("device_features", small) is KERNELS.plain("device_features")
+    assert KERNELS.pick("device_features", small + 1) is KERNELS.compiled("device_features")
+    # A mutation run asks for plain Python throughout (numba cannot compile
+    # mutmut's rewritten functions).
+    monkeypatch.setenv("EMDAMPER_PLAIN_KERNELS", "1")
+    assert KERNELS.pick("device_features", 10**9) is KERNELS.plain("device_features")
 
 
 def test_features_of_one_device_equal_its_features_in_a_batch():

@@ -13,6 +13,7 @@ same order, so they agree to the last bit or so (tests compare them).
 
 from __future__ import annotations
 
+import os
 import types
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
@@ -20,6 +21,11 @@ from typing import Any
 import numpy as np
 
 from emdamper._threads import prepare_numba
+
+#: An environment variable: set to ``1``, every :meth:`Kernels.pick` gives
+#: the plain Python kernel whatever the work. For mutation testing, whose
+#: rewritten functions numba cannot compile (and for debugging a kernel).
+PLAIN_KERNELS = "EMDAMPER_PLAIN_KERNELS"
 
 __all__ = ["Kernels", "Parallel", "parallel"]
 
@@ -121,6 +127,8 @@ class Kernels:
     def pick(self, name: str, work: int) -> Callable[..., Any]:
         """The plain kernel for ``work <= small[name]``, the compiled one beyond.
 
+        Always the plain one when :data:`PLAIN_KERNELS` is set to ``1``.
+
         Parameters
         ----------
         name : str
@@ -135,7 +143,8 @@ class Kernels:
             The kernel.
 
         """
-        return self.plain(name) if work <= self.small[name] else self.compiled(name)
+        plain = work <= self.small[name] or os.environ.get(PLAIN_KERNELS) == "1"
+        return self.plain(name) if plain else self.compiled(name)
 
 
 def _renamed(function: Callable[..., Any], suffix: str) -> Callable[..., Any]:

@@ -17,18 +17,15 @@ from emdamper._jit import Kernels
 __all__ = [
     "FEATURE_COLUMNS",
     "KERNELS",
-    "KINDS",
-    "best_maximum",
     "checked_copy",
     "device_features",
     "rational_on_imaginary_axis",
     "real_roots",
 ]
 
-#: What :func:`best_maximum` evaluates at ``s = j omega``, by name: the
-#: magnitude, the phase [deg] or minus the real part of a rational function.
+# What _best evaluates at s = j omega: the magnitude, the phase [deg] or
+# minus the real part of a rational function.
 MAGNITUDE, PHASE_DEG, NEGATIVE_REAL_PART = 0, 1, 2
-KINDS = {"magnitude": MAGNITUDE, "phase_deg": PHASE_DEG, "negative_real_part": NEGATIVE_REAL_PART}
 
 
 def rational_on_imaginary_axis(
@@ -238,27 +235,6 @@ def _best(
     return best_u, (best if best_u == best_u else _NAN)
 
 
-def best_maximum(
-    derivative: NDArray[np.float64],
-    kind: int,
-    num: NDArray[np.float64],
-    den: NDArray[np.float64],
-    u_out: NDArray[np.float64],
-    value_out: NDArray[np.float64],
-) -> None:
-    """Per row: the best interior maximum of a function of ``u = omega^2``.
-
-    ``derivative[i]`` (4 coefficients, a cubic or a padded quadratic) has the
-    sign of the function's derivative; its positive roots where it falls
-    from + to - are maxima, and the one with the largest value of ``kind``
-    (evaluated from ``num[i]/den[i]`` at ``s = j sqrt(u)``) is kept. NaN when
-    there is none.
-    """
-    for i in range(derivative.shape[0]):
-        row = derivative[i]
-        u_out[i], value_out[i] = _best(row[0], row[1], row[2], row[3], kind, num[i], den[i])
-
-
 # --- every feature of a device in one pass ----------------------------------
 
 #: The fields of :class:`~emdamper.features.Features` that
@@ -430,7 +406,6 @@ KERNELS = Kernels(
         "real_roots",
         "_value",
         "_best",
-        "best_maximum",
         "_sum",
         "_squared_modulus",
         "_quotient_stationary",
@@ -442,7 +417,6 @@ KERNELS = Kernels(
     small={
         "rational_on_imaginary_axis": 2048,
         "real_roots": 64,
-        "best_maximum": 64,
         "device_features": 16,
         "checked_copy": 65536,
     },

@@ -152,7 +152,7 @@ def validate_value(
 
         copy = np.empty_like(array)
         args = (array.reshape(-1), float(lower), inclusive, allow_inf, copy.reshape(-1))
-        bad = KERNELS.compiled("checked_copy")(*args)
+        bad = KERNELS.pick("checked_copy", array.size)(*args)
         if bad >= 0:
             raise fail(array.flat[bad].item())
         copy.setflags(write=False)
