@@ -30,7 +30,11 @@ MOVED: dict[str, tuple[str, ...]] = {
     "emdamper.nonlinear": ("emdamper.simulation.engine",),
     "emdamper.dyno": ("emdamper.simulation.dyno",),
     "emdamper.forms": ("emdamper.simulation.forms",),
-    "emdamper.ride": ("emdamper.vehicle.loop", "emdamper.vehicle.quarter_car"),
+    "emdamper.ride": (
+        "emdamper.vehicle.loop",
+        "emdamper.vehicle.transmissibility",
+        "emdamper.vehicle.quarter_car",
+    ),
     "emdamper.ride_metrics": ("emdamper.vehicle.metrics",),
     "emdamper.ride_simulation": ("emdamper.vehicle.simulation",),
     "emdamper.road": ("emdamper.vehicle.road",),
