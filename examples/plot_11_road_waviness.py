@@ -5,11 +5,14 @@ Roads of any waviness, exactly
 ISO 8608 gives each road class a waviness ``w = 2`` by default, but measured
 roads range from about 1.5 to 3.5: below 2 the road speed has more energy at
 high frequency, above 2 at low frequency. For ``w = 2`` the stationary
-metrics come from a Lyapunov equation; for any other ``w`` the quarter car
-takes the modal route, exact over the road's band. Here the ROT under a
+metrics come from a Lyapunov equation over all frequencies; for any other
+``w`` the quarter car takes the modal route, exact over the road's band
+(0.011 to 2.83 cycles/m, 0.22 to 57 Hz at 20 m/s). Here the ROT under a
 skyhook law and a passive damper of the same car, on class C at 20 m/s,
-for waviness from 1.5 to 3.5: comfort and suspension travel trade places as
-the road's energy moves down the spectrum.
+for waviness from 1.5 to 3.5, every point by the modal route (``w = 2``
+too, so that all of them cover the same band; the Lyapunov route adds what
+lies outside it, for the ROT's travel about 2 %): comfort improves and
+travel grows as the road's energy moves down the spectrum.
 """
 
 import matplotlib.pyplot as plt
@@ -28,12 +31,14 @@ loops = {
 waviness = np.linspace(1.5, 3.5, 21)
 fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(6.5, 5.5))
 for label, model in loops.items():
-    runs = [ride_metrics(model, "C", 20.0, w=w) for w in waviness]
+    runs = [ride_metrics(model, "C", 20.0, w=w, method="modal") for w in waviness]
     top.plot(waviness, [r.weighted_body_acceleration_rms for r in runs], label=label)
     bottom.plot(waviness, [1e3 * r.suspension_deflection_rms for r in runs], label=label)
+    everywhere = ride_metrics(model, "C", 20.0)  # w = 2, all frequencies
+    in_band = runs[5]  # w = 2 on the band
     print(
-        f"{label}: Wk RMS {runs[0].weighted_body_acceleration_rms:.3f} m/s^2 at w = 1.5, "
-        f"{runs[-1].weighted_body_acceleration_rms:.3f} m/s^2 at w = 3.5 ({runs[-1].method})"
+        f"{label}: travel at w = 2 {1e3 * in_band.suspension_deflection_rms:.2f} mm on the band, "
+        f"{1e3 * everywhere.suspension_deflection_rms:.2f} mm over all frequencies"
     )
 for ax in (top, bottom):
     ax.axvline(2.0, color="grey", ls=":")
