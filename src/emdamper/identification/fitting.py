@@ -323,10 +323,12 @@ def report(
     _, singular, Vt = np.linalg.svd(J, full_matrices=False)  # pragma: no mutate
     dof = max(1, n_obs - p)
     s2 = rss / dof
-    tolerance = 1e-7 * (singular[0] if singular.size else 1.0)
-    inverse = np.where(
-        singular > tolerance, 1.0 / np.where(singular > tolerance, singular, 1.0) ** 2, 0.0
-    )
+    # A direction below 1e-7 of the best-seen one is flat: no variance is
+    # given to it (a fit has at least one free parameter, so singular[0]).
+    tolerance = 1e-7 * singular[0]
+    kept = singular > tolerance  # pragma: no mutate (>= differs only at equality)
+    inverse = np.zeros_like(singular)
+    inverse[kept] = singular[kept] ** -2.0
     pseudo_inverse = (Vt.T * inverse) @ Vt  # (J'J)^+
     cov = pseudo_inverse * s2 if meat is None else pseudo_inverse @ meat @ pseudo_inverse
     sigma_log = np.sqrt(np.maximum(np.diag(cov), 0.0))
@@ -351,7 +353,7 @@ def report(
         if name in free and identifiable[name]:
             identifiable[name], reasons[name] = False, why
 
-    for k in np.flatnonzero(singular <= tolerance):
+    for k in np.flatnonzero(~kept):
         for j in np.flatnonzero(np.abs(Vt[k]) > 0.1):
             flag(free[int(j)], "lies in a flat direction of the fit")
     for i, name in enumerate(free):
