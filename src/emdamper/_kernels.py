@@ -292,6 +292,14 @@ def _real_part(num: NDArray[np.float64], den: NDArray[np.float64]) -> tuple[floa
     return n2 * d2, _sum(n1 * d1, -n0 * d2, -n2 * d0), n0 * d0
 
 
+def _magnitude_peak(num: NDArray[np.float64], den: NDArray[np.float64]) -> tuple[float, float]:
+    # (u, |H|) at the largest interior maximum of |num / den| on s = j omega.
+    n2, n1, n0 = _squared_modulus(num)
+    d2, d1, d0 = _squared_modulus(den)
+    a2, a1, a0 = _quotient_stationary(n2, n1, n0, d2, d1, d0)
+    return _best(0.0, a2, a1, a0, MAGNITUDE, num, den)
+
+
 def device_features(
     num_a: NDArray[np.float64],
     den_a: NDArray[np.float64],
@@ -319,16 +327,10 @@ def device_features(
     for i in range(out.shape[0]):
         na, da, nv, dv, nt, dt = num_a[i], den_a[i], num_v[i], den_v[i], num_t[i], den_t[i]
         # |H_a| and |H_v|: peaks where d|H|^2/du changes sign + to -.
-        sa2, sa1, sa0 = _squared_modulus(na)
-        qa2, qa1, qa0 = _squared_modulus(da)
-        a2, a1, a0 = _quotient_stationary(sa2, sa1, sa0, qa2, qa1, qa0)
-        u_a, out[i, 1] = _best(0.0, a2, a1, a0, MAGNITUDE, na, da)
+        u_a, out[i, 1] = _magnitude_peak(na, da)
         out[i, 0] = np.sqrt(u_a) * _TO_HZ
         out[i, 2] = np.abs(na[2] / da[2])
-        sv2, sv1, sv0 = _squared_modulus(nv)
-        qv2, qv1, qv0 = _squared_modulus(dv)
-        v2, v1, v0 = _quotient_stationary(sv2, sv1, sv0, qv2, qv1, qv0)
-        u_v, out[i, 4] = _best(0.0, v2, v1, v0, MAGNITUDE, nv, dv)
+        u_v, out[i, 4] = _magnitude_peak(nv, dv)
         out[i, 3] = np.sqrt(u_v) * _TO_HZ
         out[i, 5] = np.abs(nv[2] / dv[2])
         # The phase of H_v: atan2(omega Q, P) is stationary where
@@ -353,7 +355,10 @@ def device_features(
         value = ((nv[0] * s + nv[1]) * s + nv[2]) / d if d != 0 else complex(_NAN, 0.0)
         finite = u_a == u_a and np.isfinite(value.real) and np.isfinite(value.imag)
         out[i, 8] = np.degrees(np.arctan2(value.imag, value.real)) - 180.0 if finite else _NAN
-        # -3 dB: N(u) D(0) - N(0) D(u) / 2 = 0; the largest positive root.
+        # -3 dB: N(u) D(0) - N(0) D(u) / 2 = 0 for |H_a|^2 = N / D; the
+        # largest positive root.
+        sa2, sa1, sa0 = _squared_modulus(na)
+        qa2, qa1, qa0 = _squared_modulus(da)
         r1, r2, _ = _cubic(
             0.0,
             sa2 * qa0 - 0.5 * sa0 * qa2,
@@ -410,6 +415,7 @@ KERNELS = Kernels(
         "_squared_modulus",
         "_quotient_stationary",
         "_real_part",
+        "_magnitude_peak",
         "device_features",
         "_in_range",
         "checked_copy",
