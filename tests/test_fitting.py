@@ -306,3 +306,25 @@ def test_a_direction_below_1e_7_of_the_largest_singular_value_is_flat():
         fit = report(fitted(J, 0.01), Linear(), 3, (1.0, 200.0), "leaky", WIDE, 3)
         assert (fit.reasons.get("c_m") == "lies in a flat direction of the fit") == flat
         assert fit.identifiable["c_eq"]
+
+
+def test_the_band_and_the_bound_checks_include_their_edges():
+    # f_n on the band's edge is inside the band; a parameter exactly 1e-6
+    # inside its bound sits at it (both ends of each check are inclusive).
+    f_n = math.sqrt(1e6 / 5.0) / (2 * math.pi)  # the report's own expression
+
+    class Mass(Linear):
+        free = ("m_eq", "k_m")
+
+        def values(self, theta):
+            return {"c_eq": 300.0, "c_1": 2e4, "c_m": 40.0, "m_eq": 5.0, "k_m": 1e6}
+
+    for band in ((f_n, 200.0), (1.0, f_n)):
+        fit = report(fitted(J0, 0.02), Mass(), 4, band, "leaky", WIDE, 2)
+        assert fit.reasons == {}, band
+    for x, name in (
+        ((WIDE[0][0] + 1e-6, math.log(40.0)), "c_eq"),
+        ((math.log(300.0), WIDE[1][1] - 1e-6), "c_m"),
+    ):
+        fit = report(fitted(J0, 0.02, x), Linear(), 4, (1.0, 200.0), "leaky", WIDE, 2)
+        assert fit.reasons.get(name) == "sits at a bound"

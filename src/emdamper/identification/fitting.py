@@ -354,10 +354,10 @@ def report(
             identifiable[name], reasons[name] = False, why
 
     for k in np.flatnonzero(~kept):
-        for j in np.flatnonzero(np.abs(Vt[k]) > 0.1):
+        for j in np.flatnonzero(np.abs(Vt[k]) > 0.1):  # pragma: no mutate (>=: equality only)
             flag(free[int(j)], "lies in a flat direction of the fit")
     for i, name in enumerate(free):
-        if t * sigma_log[i] > math.log(3.0):
+        if t * sigma_log[i] > math.log(3.0):  # pragma: no mutate (>=: equality only)
             flag(
                 name,
                 "its 95 % interval spans more than a factor 3 "
