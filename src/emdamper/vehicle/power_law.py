@@ -78,6 +78,16 @@ def nodes(band: tuple[float, float]) -> int:
     return math.ceil(16 * math.log(10) / (2 * math.log(rho))) + 8
 
 
+@functools.cache
+def _gauss_legendre(count: int) -> tuple[Array, Array]:
+    # NumPy's rule costs milliseconds to build (an eigenproblem and Newton
+    # steps on the Legendre polynomial): once per node count.
+    t, w = np.polynomial.legendre.leggauss(count)
+    t.setflags(write=False)
+    w.setflags(write=False)
+    return t, w
+
+
 def band_integrals(
     poles: Complex, exponent: float, band: tuple[float, float]
 ) -> tuple[Complex, float]:
@@ -115,7 +125,7 @@ def band_integrals(
 
     """
     f1, f2 = band
-    t, w = np.polynomial.legendre.leggauss(nodes(band))
+    t, w = _gauss_legendre(nodes(band))
     low, high = math.log(f1), math.log(f2)
     f = np.exp(0.5 * (high - low) * t + 0.5 * (high + low))
     w = 0.5 * (high - low) * w * f  # df = f d(ln f)
