@@ -11,38 +11,34 @@ import numpy as np
 from numpy.typing import NDArray
 
 from emdamper._jit import parallel
+from emdamper.vehicle._linalg import (
+    balance,
+    eigenvalues,
+    hessenberg,
+    hessenberg_solve,
+    positive_definite,
+    resolvent,
+    solve,
+)
 
-__all__ = ["stationary_moments"]
+__all__ = ["chunks", "modes", "stationary_moments"]
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _balance(
-    A: NDArray[np.float64], At: NDArray[np.float64], d: NDArray[np.float64], f: NDArray[np.float64]
-) -> None:  # pragma: no cover - compiled
-    # Diagonal balancing: At = D^-1 A D with off-diagonal row and column
-    # norms brought together. The absorber's states and the vehicle's differ
-    # by many decades, which the elimination below would not survive
-    # unscaled. Each sweep scales every state at once by (row/column)^(1/4)
-    # (Osborne's factor, all states together so that the roots pipeline).
-    n = A.shape[0]
-    for i in range(n):
-        d[i] = 1.0
-        for j in range(n):
-            At[i, j] = A[i, j]
-    for _ in range(3):
-        for i in range(n):
-            rows = 0.0
-            columns = 0.0
-            for j in range(n):
-                if j != i:
-                    columns += At[j, i] * At[j, i]
-                    rows += At[i, j] * At[i, j]
-            f[i] = np.sqrt(np.sqrt(rows / columns)) if rows > 0.0 and columns > 0.0 else 1.0
-        for i in range(n):
-            d[i] *= f[i]
-            inverse = 1.0 / f[i]
-            for j in range(n):
-                At[i, j] *= inverse * f[j]
+def chunks(count: int) -> int:
+    """The pieces a batch of ``count`` designs is cut into for numba's threads.
+
+    Parameters
+    ----------
+    count : int
+        The designs.
+
+    Returns
+    -------
+    int
+        One for one design, otherwise eight a thread (fewer for a small batch).
+
+    """
+    return 1 if count == 1 else max(1, min(count, 8 * numba.get_num_threads()))
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -112,112 +108,6 @@ def _lyapunov(
     return True
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _positive_definite(P: NDArray[np.float64], L: NDArray[np.float64]) -> bool:  # pragma: no cover
-    # Cholesky: succeeds exactly when P is positive definite.
-    n = P.shape[0]
-    for j in range(n):
-        pivot = P[j, j]
-        for k in range(j):
-            pivot -= L[j, k] * L[j, k]
-        if not pivot > 0.0:
-            return False
-        L[j, j] = np.sqrt(pivot)
-        for i in range(j + 1, n):
-            total = P[i, j]
-            for k in range(j):
-                total -= L[i, k] * L[j, k]
-            L[i, j] = total / L[j, j]
-    return True
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _hessenberg(
-    H: NDArray[np.float64], Q: NDArray[np.float64], v: NDArray[np.float64]
-) -> None:  # pragma: no cover - compiled
-    # H <- Q^T H Q upper Hessenberg by Householder reflections, Q accumulated.
-    n = H.shape[0]
-    Q[:, :] = 0.0
-    for i in range(n):
-        Q[i, i] = 1.0
-    for k in range(n - 2):
-        norm = 0.0
-        for i in range(k + 1, n):
-            v[i] = H[i, k]
-            norm += v[i] * v[i]
-        norm = np.sqrt(norm)
-        if norm == 0.0:
-            continue
-        v[k + 1] += np.copysign(norm, v[k + 1])
-        vv = 0.0
-        for i in range(k + 1, n):
-            vv += v[i] * v[i]
-        beta = 2.0 / vv
-        for j in range(n):  # rows k+1.. of H: H -= beta v (v^T H)
-            total = 0.0
-            for i in range(k + 1, n):
-                total += v[i] * H[i, j]
-            total *= beta
-            for i in range(k + 1, n):
-                H[i, j] -= total * v[i]
-        for i in range(n):  # columns k+1.. of H and Q: X -= beta (X v) v^T
-            total = 0.0
-            other = 0.0
-            for j in range(k + 1, n):
-                total += H[i, j] * v[j]
-                other += Q[i, j] * v[j]
-            total *= beta
-            other *= beta
-            for j in range(k + 1, n):
-                H[i, j] -= total * v[j]
-                Q[i, j] -= other * v[j]
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _reciprocal(z: complex) -> complex:  # pragma: no cover - compiled
-    # 1/z with one real division (the pivots here are never tiny).
-    scale = 1.0 / (z.real * z.real + z.imag * z.imag)
-    return complex(z.real * scale, -z.imag * scale)
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _resolvent(
-    H: NDArray[np.float64],
-    mu: complex,
-    c: NDArray[np.float64],
-    u: NDArray[np.float64],
-    M: NDArray[np.complex128],
-    x: NDArray[np.complex128],
-) -> complex:  # pragma: no cover - compiled
-    # c^T (mu I + H)^-1 u for upper Hessenberg H: elimination of the one
-    # subdiagonal with partial pivoting between neighbouring rows, O(n^2).
-    n = H.shape[0]
-    for i in range(n):
-        for j in range(n):
-            M[i, j] = H[i, j]
-        M[i, i] += mu
-        x[i] = u[i]
-    for col in range(n - 1):
-        below, here = M[col + 1, col], M[col, col]
-        # |re| + |im| orders the pivots well enough and needs no square root.
-        if abs(below.real) + abs(below.imag) > abs(here.real) + abs(here.imag):
-            for j in range(col, n):
-                M[col, j], M[col + 1, j] = M[col + 1, j], M[col, j]
-            x[col], x[col + 1] = x[col + 1], x[col]
-        factor = M[col + 1, col] * _reciprocal(M[col, col])
-        for j in range(col + 1, n):
-            M[col + 1, j] -= factor * M[col, j]
-        x[col + 1] -= factor * x[col]
-    total = 0j
-    for i in range(n - 1, -1, -1):
-        value = x[i]
-        for j in range(i + 1, n):
-            value -= M[i, j] * x[j]
-        x[i] = value * _reciprocal(M[i, i])
-        total += c[i] * x[i]
-    return total
-
-
 # Parallel from about 10 ms of work: each design solves a packed system of
 # m = n (n + 1) / 2 unknowns (about m^3 operations); a row of prange is one
 # of the ``chunks`` pieces of the batch.
@@ -283,12 +173,12 @@ def stationary_moments(
         for k in range(chunk * N // chunks, (chunk + 1) * N // chunks):
             # Balanced coordinates x = D x~ (At = D^-1 A D), where the
             # Lyapunov equations are solved: At keeps A's zeros.
-            _balance(A[k], At, d, scratch)
+            balance(A[k], At, d, scratch)
             kb = k if b.shape[0] > 1 else 0
             for i in range(n):
                 bt[i] = b[kb, i] / d[i]
             ok = _lyapunov(At, bt, intensity, packed, M, rhs, P, P_identity)
-            stable[k] = ok and _positive_definite(P_identity, L)
+            stable[k] = ok and positive_definite(P_identity, L)
             if not stable[k]:
                 P_out[k] = np.nan
                 weighted[k, :] = np.nan
@@ -307,7 +197,7 @@ def stationary_moments(
             # y (mu I + At)^-1 u = (y Q) (mu I + H)^-1 (Q^T u) with the
             # Hessenberg form H = Q^T At Q: each resolvent is then O(n^2).
             H[:, :] = At
-            _hessenberg(H, Q, scratch)
+            hessenberg(H, Q, scratch)
             for j in range(n):
                 yh[j] = 0.0
                 uh[j] = 0.0
@@ -315,9 +205,105 @@ def stationary_moments(
                     yh[j] += y[i] * Q[i, j]
                     uh[j] += Q[i, j] * u[i]
             for r in range(modes.size):
-                resolvents[r] = _resolvent(H, modes[r], yh, uh, Mc, xc)
+                resolvents[r] = resolvent(H, modes[r], yh, uh, Mc, xc)
             for w in range(kappa.shape[0]):
                 total = direct[w] * base
                 for r in range(modes.size):
                     total += 2.0 * (kappa[w, r] * resolvents[r]).real
                 weighted[k, w] = total
+
+
+# Parallel from about 1 ms of work: a design costs about n^3 operations a
+# few dozen times over (the QR sweeps, one solve per eigenvector).
+@parallel(
+    rows=lambda a: a[2],
+    work=lambda a: a[0].shape[0] * 30 * a[0].shape[1] ** 3,
+    minimum=5_000_000,
+)
+def modes(
+    A: NDArray[np.float64],
+    b: NDArray[np.float64],
+    chunks: int,
+    poles: NDArray[np.complex128],
+    V: NDArray[np.complex128],
+    coefficients: NDArray[np.complex128],
+    found: NDArray[np.bool_],
+) -> None:  # pragma: no cover - compiled
+    """The modal form of each design's loop: ``A = V diag(poles) V^-1`` and ``V^-1 b``.
+
+    ``A`` is balanced (``D^-1 A D``) and brought to Hessenberg form
+    (``Q^T . Q``); Francis' QR gives the eigenvalues, inverse iteration on
+    the Hessenberg form each eigenvector (a conjugate pair's second vector
+    is the first's conjugate), and ``V = D Q Y``. The vectors' scale is
+    arbitrary; ``V[:, :, r] * coefficients[:, r]`` is not. ``found[k]`` is
+    False where the iteration did not converge or ``V`` is singular (a
+    defective loop); those rows are NaN. The designs (``b`` has a leading
+    axis of the batch or of 1, shared) are split into ``chunks`` pieces run
+    in parallel.
+    """
+    N, n = A.shape[0], A.shape[1]
+    eps = 2.220446049250313e-16
+    for chunk in numba.prange(chunks):
+        At = np.empty((n, n))
+        H = np.empty((n, n))
+        Q = np.empty((n, n))
+        d = np.empty(n)
+        scratch = np.empty(n)
+        re = np.empty(n)
+        im = np.empty(n)
+        M = np.empty((n, n), dtype=np.complex128)
+        Y = np.empty((n, n), dtype=np.complex128)
+        x = np.empty(n, dtype=np.complex128)
+        for k in range(chunk * N // chunks, (chunk + 1) * N // chunks):
+            balance(A[k], At, d, scratch)
+            hessenberg(At, Q, scratch)
+            H[:, :] = At
+            found[k] = eigenvalues(H, re, im)
+            norm = 0.0
+            for i in range(n):
+                for j in range(n):
+                    norm = max(norm, abs(At[i, j]))
+            floor = eps * max(norm, 1e-300)
+            r = 0
+            while found[k] and r < n:
+                lam = complex(re[r], im[r])
+                # One step of inverse iteration from a fixed start: with lam
+                # right to rounding it multiplies the wanted vector by about
+                # 1 / eps against the others (the vector's scale is free).
+                for i in range(n):
+                    x[i] = 1.0 + 0.1 * i / n
+                hessenberg_solve(At, -lam, floor, M, x)
+                for i in range(n):
+                    Y[i, r] = x[i]
+                if im[r] != 0.0 and r + 1 < n:
+                    for i in range(n):
+                        Y[i, r + 1] = x[i].conjugate()
+                    poles[k, r] = lam
+                    poles[k, r + 1] = lam.conjugate()
+                    r += 2
+                else:
+                    poles[k, r] = lam
+                    r += 1
+            kb = k if b.shape[0] > 1 else 0
+            for i in range(n):
+                total = 0.0
+                for j in range(n):
+                    total += Q[j, i] * b[kb, j] / d[j]
+                x[i] = total
+            for i in range(n):
+                for j in range(n):
+                    M[i, j] = Y[i, j]
+            if found[k]:
+                found[k] = solve(M, x)
+            if not found[k]:
+                poles[k] = np.nan
+                V[k] = np.nan
+                coefficients[k] = np.nan
+                continue
+            for i in range(n):
+                coefficients[k, i] = x[i]
+                for j in range(n):
+                    total = 0j
+                    for m in range(n):
+                        total += Q[i, m] * Y[m, j]
+                    V[k, i, j] = d[i] * total

@@ -387,7 +387,7 @@ def _lyapunov_batch(
     follows from it (``_filter_constants``), without appending the
     filters' states (``emdamper.vehicle._kernels.stationary_moments``).
     """
-    from emdamper.vehicle._kernels import stationary_moments
+    from emdamper.vehicle._kernels import chunks, stationary_moments
 
     A, b, c = model.stationary_inputs
     shape, n = model.A.shape[:-2], model.A.shape[-1]
@@ -406,7 +406,7 @@ def _lyapunov_batch(
         kappa,
         direct,
         # The designs' split into tasks: any split gives the same numbers.
-        1 if count == 1 else _chunks(count),  # pragma: no mutate
+        chunks(count),  # pragma: no mutate
         P,
         weighted,
         stable,
@@ -424,13 +424,6 @@ def _lyapunov_batch(
         rms, mean = _one_design(model, P, weighted[0].tolist())
     mean["road"] = _road_power(model, intensity, delays)
     return rms, mean, stable.reshape(shape)
-
-
-def _chunks(count: int) -> int:
-    """The pieces a batch of ``count`` designs is cut into for numba's threads."""
-    import numba
-
-    return max(1, min(count, 8 * numba.get_num_threads()))
 
 
 def _one_design(

@@ -202,14 +202,38 @@ def state_moments(
         ``int f^beta df``.
 
     """
-    poles, V = np.linalg.eig(A)
-    column = np.broadcast_to(np.asarray(b, dtype=complex), A.shape[:-1])[..., None]
-    coefficients = np.linalg.solve(V, column)[..., 0]
+    poles, V, coefficients = _modal_form(A, b)
     L, T = band_integrals(poles, exponent, band)
     inner = coefficients[..., :, None] * coefficients.conj()[..., None, :] * _mix(poles, L)
     P = (V @ inner @ np.swapaxes(V.conj(), -1, -2)).real
     r = (V @ (coefficients * L)[..., None])[..., 0].real
     return P, r, poles, V, coefficients, L, T
+
+
+def _modal_form(A: Array, b: Array) -> tuple[Complex, Complex, Complex]:
+    """``A = V diag(poles) V^-1`` and ``V^-1 b`` per design, compiled.
+
+    LAPACK's ``geev`` costs 25 to 45 us on a 6x6 loop, most of it set-up;
+    the unblocked kernel a few. A design the kernel cannot take (its QR not
+    converging, a defective loop) goes to LAPACK.
+    """
+    from emdamper.vehicle._kernels import chunks, modes
+
+    shape, n = A.shape[:-2], A.shape[-1]
+    flat = np.ascontiguousarray(np.reshape(A, (-1, n, n)), dtype=float)
+    count = flat.shape[0]
+    b = np.asarray(b, dtype=float)
+    shared = math.prod(b.shape[:-1]) == 1
+    column = b.reshape(1, n) if shared else np.broadcast_to(b, (*shape, n)).reshape(count, n)
+    poles = np.empty((count, n), dtype=complex)
+    V = np.empty((count, n, n), dtype=complex)
+    coefficients = np.empty((count, n), dtype=complex)
+    found = np.empty(count, dtype=bool)
+    modes(flat, np.ascontiguousarray(column), chunks(count), poles, V, coefficients, found)
+    for k in np.flatnonzero(~found):
+        poles[k], V[k] = np.linalg.eig(flat[k])
+        coefficients[k] = np.linalg.solve(V[k], column[0 if shared else k].astype(complex))
+    return poles.reshape(*shape, n), V.reshape(*shape, n, n), coefficients.reshape(*shape, n)
 
 
 @functools.cache
