@@ -5,6 +5,11 @@ spend more on their set-up than on such a matrix. These unblocked kernels
 (balancing, Householder's Hessenberg form, Francis' QR for the eigenvalues,
 Hessenberg and general solves) run inside the batch kernels of
 :mod:`emdamper.vehicle._kernels`, design by design.
+
+numba links these into the kernels that call them and keys its disk cache
+on the caller's file alone: after editing this file, delete the vehicle's
+``__pycache__/*.nbi`` and ``*.nbc`` (an installed release has fresh files
+and no such stale cache).
 """
 
 from __future__ import annotations
