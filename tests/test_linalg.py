@@ -18,7 +18,7 @@ from emdamper import Parameters
 from emdamper.vehicle import Law, QuarterCar, build_ride
 from emdamper.vehicle import power_law as power_law_module
 from emdamper.vehicle._kernels import modes
-from emdamper.vehicle._linalg import eigenvalues, hessenberg
+from emdamper.vehicle._linalg_kernels import eigenvalues, hessenberg
 
 CAR = QuarterCar(m_s=300.0, m_u=60.0, k_s=16e3, k_t=190e3, c_s=300.0, c_tyre=150.0)
 

@@ -11,17 +11,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from emdamper._jit import parallel
-from emdamper.vehicle._linalg import (
+from emdamper.vehicle._linalg_kernels import (
     balance,
     eigenvalues,
     hessenberg,
     hessenberg_solve,
     positive_definite,
+    reciprocal,
     resolvent,
     solve,
 )
 
-__all__ = ["chunks", "modes", "stationary_moments"]
+__all__ = ["chunks", "modes", "pair_forms", "quotient_sums", "stationary_moments"]
 
 
 def chunks(count: int) -> int:
@@ -303,7 +304,91 @@ def modes(
             for i in range(n):
                 coefficients[k, i] = x[i]
                 for j in range(n):
-                    total = 0j
+                    entry = 0j
                     for m in range(n):
-                        total += Q[i, m] * Y[m, j]
-                    V[k, i, j] = d[i] * total
+                        entry += Q[i, m] * Y[m, j]
+                    V[k, i, j] = d[i] * entry
+
+
+# Parallel from about 5 ms of work: a design costs n^2 complex divisions
+# and m^2 n^2 multiply-adds.
+@parallel(
+    rows=lambda a: a[3],
+    work=lambda a: a[0].shape[0] * (a[0].shape[1] ** 2 + 1) * a[0].shape[2] ** 2,
+    minimum=5_000_000,
+)
+def pair_forms(
+    X: NDArray[np.complex128],
+    poles: NDArray[np.complex128],
+    L: NDArray[np.complex128],
+    chunks: int,
+    out: NDArray[np.float64],
+) -> None:  # pragma: no cover - compiled
+    """``out[k, i, j] = Re sum_pq X_ip conj(X_jq) (L_p + conj(L_q)) / (-p_p - conj(p_q))``.
+
+    The band's stationary moments in modal form (see
+    :mod:`emdamper.vehicle.power_law`): ``X`` holds, per design, rows of
+    residues over the poles ``p`` (``(N, m, n)``), ``L`` the poles' band
+    integrals; ``out`` (``(N, m, m)``) is symmetric. The designs are split
+    into ``chunks`` pieces run in parallel.
+    """
+    N, m, n = X.shape
+    for chunk in numba.prange(chunks):
+        G = np.empty((n, n), dtype=np.complex128)
+        t = np.empty(n, dtype=np.complex128)
+        for k in range(chunk * N // chunks, (chunk + 1) * N // chunks):
+            for p in range(n):
+                for q in range(n):
+                    G[p, q] = (L[k, p] + L[k, q].conjugate()) * reciprocal(
+                        -poles[k, p] - poles[k, q].conjugate()
+                    )
+            for i in range(m):
+                for q in range(n):
+                    total = 0j
+                    for p in range(n):
+                        total += X[k, i, p] * G[p, q]
+                    t[q] = total
+                for j in range(i, m):
+                    value = 0.0
+                    for q in range(n):
+                        z = X[k, j, q]
+                        value += t[q].real * z.real + t[q].imag * z.imag  # Re(t conj(z))
+                    out[k, i, j] = value
+                    out[k, j, i] = value
+
+
+# Parallel from about 5 ms of work: a pole costs one pass over the nodes.
+@parallel(
+    rows=lambda a: a[0].size,
+    work=lambda a: a[0].size * a[2].size,
+    minimum=2_000_000,
+    chunk=1024,
+)
+def quotient_sums(
+    s: NDArray[np.complex128],
+    s_beta: NDArray[np.complex128],
+    f: NDArray[np.float64],
+    f_beta: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    out: NDArray[np.complex128],
+) -> None:  # pragma: no cover - compiled
+    """``out[i] = sum_j weights_j (f_beta_j - s_beta_i) / (f_j - s_i)``.
+
+    The smooth part of the band integrals of
+    :func:`emdamper.vehicle.power_law.band_integrals`. ``s`` is flat and
+    off the real nodes ``f`` (a stable pole's ``s`` has a positive
+    imaginary part); each quotient takes one real division.
+    """
+    for i in numba.prange(s.size):
+        re, im = s[i].real, s[i].imag
+        a, b = s_beta[i].real, s_beta[i].imag
+        total_re = 0.0
+        total_im = 0.0
+        for j in range(f.size):
+            # (u - j b) / (x - j im) = (u - j b)(x + j im) / (x^2 + im^2)
+            x = f[j] - re
+            scale = weights[j] / (x * x + im * im)
+            u = f_beta[j] - a
+            total_re += (u * x + b * im) * scale
+            total_im += (u * im - b * x) * scale
+        out[i] = complex(total_re, total_im)

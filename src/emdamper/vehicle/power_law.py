@@ -129,9 +129,9 @@ def band_integrals(
     low, high = math.log(f1), math.log(f2)
     f = np.exp(0.5 * (high - low) * t + 0.5 * (high + low))
     w = 0.5 * (high - low) * w * f  # df = f d(ln f)
-    s = np.asarray(poles) / (2j * math.pi)
+    s = np.asarray(poles, dtype=complex) / (2j * math.pi)
     s_beta = s**exponent
-    smooth = ((f**exponent - s_beta[..., None]) / (f - s[..., None])) @ w
+    smooth = _quotient_sums(s, s_beta, f, f**exponent, w)
     K = s_beta * (np.log(f2 - s) - np.log(f1 - s)) + smooth
     # T without cancellation near beta = -1: f1^(beta+1) expm1((beta+1) ln(f2/f1)) / (beta+1).
     up = exponent + 1
@@ -139,11 +139,36 @@ def band_integrals(
     return K / (2j * math.pi), T
 
 
-def _mix(poles: Complex, L: Complex) -> Complex:
-    """``(L_p + conj(L_q)) / (-p - conj(q))`` for each pair of poles (the last axis)."""
-    return (L[..., :, None] + L.conj()[..., None, :]) / (
-        -poles[..., :, None] - poles.conj()[..., None, :]
+def _quotient_sums(s: Complex, s_beta: Complex, f: Array, f_beta: Array, w: Array) -> Complex:
+    """``sum_j w_j (f_j^beta - s^beta) / (f_j - s)`` per ``s``, in a compiled loop."""
+    from emdamper.vehicle._kernels import quotient_sums
+
+    out = np.empty(s.size, dtype=complex)
+    quotient_sums(s.ravel(), np.ascontiguousarray(s_beta).ravel(), f, f_beta, w, out)
+    return out.reshape(s.shape)
+
+
+def _pair_forms(X: Complex, poles: Complex, L: Complex) -> Array:
+    """``Re sum_pq X_ip conj(X_jq) (L_p + conj(L_q)) / (-p_p - conj(p_q))``, ``(..., m, m)``.
+
+    For rows ``X`` ``(..., m, n)`` of residues over the poles on the last
+    axis; compiled, one design at a time (the pair matrix is never stored
+    for the batch).
+    """
+    from emdamper.vehicle._kernels import chunks, pair_forms
+
+    shape, (m, n) = X.shape[:-2], X.shape[-2:]
+    flat = np.ascontiguousarray(np.broadcast_to(X, (*shape, m, n))).reshape(-1, m, n)
+    count = flat.shape[0]
+    out = np.empty((count, m, m))
+    pair_forms(
+        flat,
+        np.ascontiguousarray(np.broadcast_to(poles, (*shape, n))).reshape(count, n),
+        np.ascontiguousarray(np.broadcast_to(L, (*shape, n))).reshape(count, n),
+        chunks(count),
+        out,
     )
+    return out.reshape(*shape, m, m)
 
 
 def output_variance(rho: Complex, poles: Complex, L: Complex, d: Any, T: float) -> Any:
@@ -167,7 +192,7 @@ def output_variance(rho: Complex, poles: Complex, L: Complex, d: Any, T: float) 
 
     """
     cross = (rho * L).sum(axis=-1).real
-    pairs = np.einsum("...p,...pq,...q->...", rho, _mix(poles, L), rho.conj()).real
+    pairs = _pair_forms(rho[..., None, :], poles, L)[..., 0, 0]
     return d * d * T + 2 * d * cross + pairs
 
 
@@ -204,8 +229,7 @@ def state_moments(
     """
     poles, V, coefficients = _modal_form(A, b)
     L, T = band_integrals(poles, exponent, band)
-    inner = coefficients[..., :, None] * coefficients.conj()[..., None, :] * _mix(poles, L)
-    P = (V @ inner @ np.swapaxes(V.conj(), -1, -2)).real
+    P = _pair_forms(V * coefficients[..., None, :], poles, L)
     r = (V @ (coefficients * L)[..., None])[..., 0].real
     return P, r, poles, V, coefficients, L, T
 

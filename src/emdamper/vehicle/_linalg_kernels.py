@@ -233,7 +233,88 @@ def _negligible(H: NDArray[np.float64], k: int, norm: float) -> bool:  # pragma:
     difference = abs(H[k - 1, k - 1] - H[k, k])
     aa, bb = max(abs(H[k, k]), difference), min(abs(H[k, k]), difference)
     s = aa + ab
-    return ba * (ab / s) <= max(tiny, eps * (bb * (aa / s)))
+    return bool(ba * (ab / s) <= max(tiny, eps * (bb * (aa / s))))
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _bulge_start(
+    H: NDArray[np.float64], first: int, last: int, x: float, y: float, w: float
+) -> tuple[int, float, float, float]:  # pragma: no cover - compiled
+    # The first column (p, q, r) of (H - s1)(H - s2) for the shifts s1, s2,
+    # the eigenvalues of the trailing 2x2 (x, y on its diagonal, w the
+    # product of its off-diagonals); the sweep starts at the row m above
+    # ``first`` where two consecutive subdiagonals are small enough.
+    m = last - 2
+    while True:
+        z = H[m, m]
+        r = x - z
+        s = y - z
+        p = (r * s - w) / H[m + 1, m] + H[m, m + 1]
+        q = H[m + 1, m + 1] - z - r - s
+        r = H[m + 2, m + 1]
+        s = abs(p) + abs(q) + abs(r)
+        p /= s
+        q /= s
+        r /= s
+        if m == first:
+            break
+        u = abs(H[m, m - 1]) * (abs(q) + abs(r))
+        v = abs(p) * (abs(H[m - 1, m - 1]) + abs(z) + abs(H[m + 1, m + 1]))
+        if u + v == v:
+            break
+        m -= 1
+    return m, p, q, r
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _chase(
+    H: NDArray[np.float64], first: int, last: int, m: int, p: float, q: float, r: float
+) -> None:  # pragma: no cover - compiled
+    # One double-shift sweep over the block [first, last] from row m: the
+    # bulge that (p, q, r) starts is chased down with 3-row reflections.
+    for i in range(m + 2, last + 1):
+        H[i, i - 2] = 0.0
+        if i != m + 2:
+            H[i, i - 3] = 0.0
+    x = 0.0
+    for k in range(m, last):
+        if k != m:
+            p = H[k, k - 1]
+            q = H[k + 1, k - 1]
+            r = H[k + 2, k - 1] if k != last - 1 else 0.0
+            x = abs(p) + abs(q) + abs(r)
+            if x != 0.0:
+                p /= x
+                q /= x
+                r /= x
+        s = np.copysign(np.sqrt(p * p + q * q + r * r), p)
+        if s == 0.0:
+            continue
+        if k == m:
+            if first != m:
+                H[k, k - 1] = -H[k, k - 1]
+        else:
+            H[k, k - 1] = -s * x
+        p += s
+        x = p / s
+        y = q / s
+        z = r / s
+        q /= p
+        r /= p
+        for j in range(k, last + 1):  # from the left
+            p = H[k, j] + q * H[k + 1, j]
+            if k != last - 1:
+                p += r * H[k + 2, j]
+                H[k + 2, j] -= p * z
+            H[k + 1, j] -= p * y
+            H[k, j] -= p * x
+        for i in range(first, min(last, k + 3) + 1):  # from the right
+            p = x * H[i, k] + y * H[i, k + 1]
+            if k != last - 1:
+                p += z * H[i, k + 2]
+                H[i, k + 2] -= p * r
+            H[i, k + 1] -= p * q
+            H[i, k] -= p
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -301,71 +382,8 @@ def eigenvalues(
             y = x
             w = -0.4375 * scale * scale
         sweeps += 1
-        # The first column of (H - s1)(H - s2) for the shifts s1, s2, the
-        # eigenvalues of the trailing 2x2 (x, y, w); the sweep may start at
-        # an m above first where two consecutive subdiagonals are small enough.
-        m = last - 2
-        while True:
-            z = H[m, m]
-            r = x - z
-            s = y - z
-            p = (r * s - w) / H[m + 1, m] + H[m, m + 1]
-            q = H[m + 1, m + 1] - z - r - s
-            r = H[m + 2, m + 1]
-            s = abs(p) + abs(q) + abs(r)
-            p /= s
-            q /= s
-            r /= s
-            if m == first:
-                break
-            u = abs(H[m, m - 1]) * (abs(q) + abs(r))
-            v = abs(p) * (abs(H[m - 1, m - 1]) + abs(z) + abs(H[m + 1, m + 1]))
-            if u + v == v:
-                break
-            m -= 1
-        for i in range(m + 2, last + 1):
-            H[i, i - 2] = 0.0
-            if i != m + 2:
-                H[i, i - 3] = 0.0
-        # Chase the bulge down the block with reflections on rows k..k+2.
-        for k in range(m, last):
-            if k != m:
-                p = H[k, k - 1]
-                q = H[k + 1, k - 1]
-                r = H[k + 2, k - 1] if k != last - 1 else 0.0
-                x = abs(p) + abs(q) + abs(r)
-                if x != 0.0:
-                    p /= x
-                    q /= x
-                    r /= x
-            s = np.copysign(np.sqrt(p * p + q * q + r * r), p)
-            if s == 0.0:
-                continue
-            if k == m:
-                if first != m:
-                    H[k, k - 1] = -H[k, k - 1]
-            else:
-                H[k, k - 1] = -s * x
-            p += s
-            x = p / s
-            y = q / s
-            z = r / s
-            q /= p
-            r /= p
-            for j in range(k, last + 1):  # from the left
-                p = H[k, j] + q * H[k + 1, j]
-                if k != last - 1:
-                    p += r * H[k + 2, j]
-                    H[k + 2, j] -= p * z
-                H[k + 1, j] -= p * y
-                H[k, j] -= p * x
-            for i in range(first, min(last, k + 3) + 1):  # from the right
-                p = x * H[i, k] + y * H[i, k + 1]
-                if k != last - 1:
-                    p += z * H[i, k + 2]
-                    H[i, k + 2] -= p * r
-                H[i, k + 1] -= p * q
-                H[i, k] -= p
+        m, p, q, r = _bulge_start(H, first, last, x, y, w)
+        _chase(H, first, last, m, p, q, r)
     return True
 
 
