@@ -251,7 +251,10 @@ def main() -> None:
         f"  emdamper, spectral route (a grid of 200 points per decade): {grid:.3f} s "
         f"({grid / wavy:.0f}x the modal route), measured on {grid_count}"
     )
-    print(f"  the w = 2 Lyapunov call on the same family: {ours:.3f} s ({wavy / ours:.1f}x faster)")
+    print(
+        f"  the w = 2 Lyapunov call on the same family: {ours:.3f} s "
+        f"(the modal route costs {wavy / ours:.1f}x it)"
+    )
     # A resonance with a damping ratio near 1e-3 falls between the grid's
     # points: there the grid is off, not the modal route (tests/test_power_law.py
     # holds the modal route to adaptive quadrature).
