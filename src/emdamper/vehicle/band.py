@@ -75,7 +75,7 @@ def modal_moments(
     shape, n = model.A.shape[:-2], model.A.shape[-1]
     if shape and math.prod(shape) * _modal_size(n, band) > _BUDGET:
         return cast(
-            "tuple[dict[str, Any], dict[str, Any], Any]",
+            "tuple[dict[str, Any], dict[str, Any], Any]",  # pragma: no mutate (a type)
             _in_pieces(modal_moments, model, _modal_size(n, band), gain, exponent, band),
         )
     P, r, poles, V, coefficients, L, T = state_moments(model.A, model.B[..., 0], exponent, band)
@@ -103,7 +103,8 @@ def modal_moments(
 
 def _modal_size(n: int, band: tuple[float, float]) -> int:
     """Complex numbers the modal route holds per design (the band's quotients dominate)."""
-    return (n + 16) * nodes(band) + 4 * n * n
+    # An estimate for the chunking only: the pieces' results are the same.
+    return (n + 16) * nodes(band) + 4 * n * n  # pragma: no mutate
 
 
 def spectral_moments(
@@ -140,8 +141,16 @@ def spectral_moments(
     shape, n = model.A.shape[:-2], model.A.shape[-1]  # pragma: no mutate
     if shape and math.prod(shape) * f.size * n * n > _BUDGET:  # pragma: no mutate
         return cast(
-            "tuple[dict[str, Any], dict[str, Any]]",
-            _in_pieces(spectral_moments, model, f.size * n * n, psd, band, speed),
+            "tuple[dict[str, Any], dict[str, Any]]",  # pragma: no mutate (a type)
+            # A batch is of quarter cars, whose loop has no delay to take the speed.
+            _in_pieces(
+                spectral_moments,
+                model,
+                f.size * n * n,
+                psd,
+                band,
+                speed,  # pragma: no mutate
+            ),
         )
     G = psd(f)
 
@@ -179,7 +188,7 @@ def _in_pieces(route: Callable[..., Any], model: RideModel, per_design: int, *ar
     """
     shape = model.A.shape[:-2]
     row = math.prod(shape[1:]) * per_design  # one index of the first axis
-    step = int(_BUDGET // row)
+    step = int(_BUDGET // row)  # pragma: no mutate (// and / agree under int)
     if step >= 1:
         pieces = [model[i : i + step] for i in range(0, shape[0], step)]
         join: Any = np.concatenate
@@ -189,13 +198,13 @@ def _in_pieces(route: Callable[..., Any], model: RideModel, per_design: int, *ar
 
     def joined(values: list[Any]) -> Any:
         # A value shared by a piece's designs (a zero copper loss) is a float.
-        return join(
-            [np.broadcast_to(v, c.A.shape[:-2]) for v, c in zip(values, pieces, strict=True)]
-        )
+        # (strict: the lists have one entry per piece by construction)
+        pairs = zip(values, pieces, strict=True)  # pragma: no mutate
+        return join([np.broadcast_to(v, c.A.shape[:-2]) for v, c in pairs])
 
     return tuple(
         {name: joined([p[k][name] for p in parts]) for name in part}
         if isinstance(part, dict)
         else joined([p[k] for p in parts])
-        for k, part in enumerate(parts[0])
+        for k, part in enumerate(parts[0])  # pragma: no mutate (every part has the same keys)
     )

@@ -1,0 +1,38 @@
+"""The ride metrics' record and one design's last arithmetic, worked by hand."""
+
+import math
+
+import numpy as np
+
+from emdamper import ROT
+from emdamper.vehicle import Law, build_ride, quarter_car, ride_metrics
+from emdamper.vehicle import metrics as metrics_module
+
+CAR = quarter_car("matlab")
+
+
+def test_the_table_lists_every_metric_with_its_unit_then_comfort_and_stability():
+    metrics = ride_metrics(build_ride(CAR, ROT.parameters, Law("viscous", 1000.0)), "C", 20.0)
+    rows = metrics._table().rows
+    expected = [
+        (name, getattr(metrics, name), unit) for name, unit in metrics_module.METRIC_UNITS.items()
+    ]
+    assert rows[: len(expected)] == expected
+    # The last two rows carry no unit: a comfort label and a flag.
+    assert rows[len(expected) :] == [
+        ("comfort (ISO 2631-1)", metrics.comfort, ""),
+        ("stable", True, ""),
+    ]
+
+
+def test_a_variance_rounded_below_zero_reads_as_a_zero_rms():
+    # A covariance a rounding below zero (an output that does not move) must
+    # give an RMS of exactly 0, not the complex square root of a negative.
+    model = build_ride(CAR, ROT.parameters, Law("viscous", 1000.0))
+    n = model.A.shape[-1]
+    rms, _ = metrics_module._one_design(model, -1e-30 * np.eye(n), [-1e-30, -1e-30])
+    for name, value in rms.items():
+        assert isinstance(value, float), name
+        assert value == 0.0 or math.isinf(value), (name, value)
+    assert rms["Wk"] == 0.0
+    assert rms["body_acceleration"] == 0.0
