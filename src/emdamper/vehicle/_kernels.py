@@ -22,7 +22,14 @@ from emdamper.vehicle._linalg_kernels import (
     solve,
 )
 
-__all__ = ["chunks", "modes", "pair_forms", "quotient_sums", "stationary_moments"]
+__all__ = [
+    "chunks",
+    "modes",
+    "pair_forms",
+    "product_residues",
+    "quotient_sums",
+    "stationary_moments",
+]
 
 
 def chunks(count: int) -> int:
@@ -392,3 +399,39 @@ def quotient_sums(
             total_re += (u * x + b * im) * scale
             total_im += (u * im - b * x) * scale
         out[i] = complex(total_re, total_im)
+
+
+# Parallel from about 2 ms of work: a design costs 2 n r complex divisions.
+@parallel(
+    rows=lambda a: a[0].shape[0],
+    work=lambda a: a[0].size * a[4].size,
+    minimum=1_000_000,
+    chunk=256,
+)
+def product_residues(
+    g: NDArray[np.complex128],
+    lam: NDArray[np.complex128],
+    d: NDArray[np.float64],
+    kappa: NDArray[np.complex128],
+    mu: NDArray[np.complex128],
+    D: float,
+    out: NDArray[np.complex128],
+) -> None:  # pragma: no cover - compiled
+    """The residues of the product ``H W`` of two partial-fraction expansions.
+
+    ``H = d + sum_p g_p / (s - lam_p)``, ``W = D + sum_r kappa_r / (s - mu_r)``
+    (no ``lam_p`` on a ``mu_r``). Per design ``k`` (rows of ``g``, ``lam``, ``d``; ``W`` shared):
+    ``out[k, p] = g_p W(lam_p)`` and ``out[k, n + r] = kappa_r H(mu_r)``.
+    """
+    n, r = g.shape[1], mu.size
+    for k in numba.prange(g.shape[0]):
+        for p in range(n):
+            total = complex(D, 0.0)
+            for q in range(r):
+                total += kappa[q] * reciprocal(lam[k, p] - mu[q])
+            out[k, p] = g[k, p] * total
+        for q in range(r):
+            total = complex(d[k], 0.0)
+            for p in range(n):
+                total += g[k, p] * reciprocal(mu[q] - lam[k, p])
+            out[k, n + q] = kappa[q] * total

@@ -296,9 +296,20 @@ def weighted_residues(
         ``D d``.
 
     """
+    from emdamper.vehicle._kernels import product_residues
+
     mu, kappa, D = _filter_modes(name)
-    W_at = D + (kappa / (poles[..., :, None] - mu)).sum(axis=-1)
-    H_at = d + (residues[..., :, None] / (mu - poles[..., :, None])).sum(axis=-2)
-    shape = poles.shape[:-1]
-    joined = np.concatenate([residues * W_at, kappa * np.asarray(H_at)], axis=-1)
-    return joined, np.concatenate([poles, np.broadcast_to(mu, (*shape, mu.size))], axis=-1), D * d
+    shape, n = poles.shape[:-1], poles.shape[-1]
+    count = math.prod(shape)
+    joined = np.empty((count, n + mu.size), dtype=complex)
+    product_residues(
+        np.ascontiguousarray(np.broadcast_to(residues, poles.shape)).reshape(count, n),
+        np.ascontiguousarray(poles).reshape(count, n),
+        np.ascontiguousarray(np.broadcast_to(d, shape), dtype=float).reshape(count),
+        kappa,
+        mu,
+        D,
+        joined,
+    )
+    poles_joined = np.concatenate([poles, np.broadcast_to(mu, (*shape, mu.size))], axis=-1)
+    return joined.reshape(*shape, n + mu.size), poles_joined, D * d
