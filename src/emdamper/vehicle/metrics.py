@@ -393,7 +393,7 @@ def _lyapunov_batch(
     from emdamper.vehicle._kernels import chunks, stationary_moments
 
     A, b, c = model.stationary_inputs
-    shape, n = model.A.shape[:-2], model.A.shape[-1]
+    shape, n = model.A.shape[:-2], model.A.shape[-1]  # pragma: no mutate (A is square)
     count = A.shape[0]
     filters = ("Wk", "Wd")
     modes, kappa, direct = _filter_constants(filters)
@@ -448,9 +448,15 @@ def _one_design(
     direct = [*feedthrough, *(feedthrough[names.index("body_acceleration")],) * 2]
     rms = {
         name: math.inf if infinite else max(v, 0.0) ** 0.5  # a rounding below zero reads as 0
-        for name, v, infinite in zip((*names[:q], "Wk", "Wd"), variances, direct, strict=True)
+        # (zip's strict: the lists have one entry per output by construction)
+        for name, v, infinite in zip(
+            (*names[:q], "Wk", "Wd"),
+            variances,
+            direct,
+            strict=True,  # pragma: no mutate
+        )
     }
-    return rms, completed(dict(zip(names[q:], values[q:], strict=True)))
+    return rms, completed(dict(zip(names[q:], values[q:], strict=True)))  # pragma: no mutate
 
 
 def _rms(variance: Any, D: Array) -> Any:
