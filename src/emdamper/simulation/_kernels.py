@@ -250,7 +250,9 @@ def linear_outputs(
     The lean path of :func:`linear_states`: the single input column ``g_u``,
     ``g_d`` of the speed record ``V[r]`` (shape ``(K,)``), and only the
     requested output rows are written, batch rows in parallel; two-state
-    plants (an ideal force source) take an unrolled loop.
+    plants (an ideal force source) take an unrolled loop, four rows stepped
+    together (their chains interleaved: a single recursion is bound by the
+    latency of its multiply-adds, not by the core's throughput).
 
     The record checks ride along in the same pass, where the latency-bound
     recursion leaves the core idle: ``status[b]`` gets 1 when row ``b``'s
@@ -260,9 +262,22 @@ def linear_outputs(
     judges it. An empty ``time`` is not checked.
     """
     n = Phi.shape[1]
+    rows = Y.shape[0]
+    if n == 2:
+        # Four rows at a time: their recursions are independent, so the core
+        # overlaps four latency-bound chains (about 2x one row's throughput);
+        # the rows left over, one at a time.
+        full = rows // 4
+        for item in numba.prange(full + rows % 4):
+            args = (Phi, g_u, g_d, C, d, V, foh, x0, device, record, time, tolerance, status, Y)
+            if item < full:
+                _two_states(*args, 4 * item)
+            else:
+                _two_state_row(*args, 4 * full + item - full)
+        return
     steps = V.shape[1]
     outputs = C.shape[1]
-    for b in numba.prange(Y.shape[0]):
+    for b in numba.prange(rows):
         dv = device[b]
         r = record[b]
         # probe stays 0 unless a speed is inf or nan (then inf * 0 = nan).
@@ -270,47 +285,187 @@ def linear_outputs(
         check = b == 0 and time.size > 0
         h = time[1] - time[0] if check else 0.0
         uniform = True
-        if n == 2:
-            p00, p01, p10, p11 = Phi[dv, 0, 0], Phi[dv, 0, 1], Phi[dv, 1, 0], Phi[dv, 1, 1]
-            u0, u1, e0, e1 = g_u[dv, 0], g_u[dv, 1], g_d[dv, 0], g_d[dv, 1]
-            a, c = x0[b, 0], x0[b, 1]
-            c0, c1, dd = C[dv, 0, 0], C[dv, 0, 1], d[dv, 0]
-            for k in range(steps):
-                v = V[r, k]
-                probe += v * 0.0
-                Y[b, 0, k] = dd * v + c0 * a + c1 * c
-                for o in range(1, outputs):
-                    Y[b, o, k] = d[dv, o] * v + C[dv, o, 0] * a + C[dv, o, 1] * c
-                if k < steps - 1:
-                    if check:
-                        uniform = uniform and _regular_step(time, k, h, tolerance)
-                    slope = V[r, k + 1] - v if foh else 0.0
-                    # The inputs' terms first: off the chain from x_k to x_k+1.
-                    ta = u0 * v + e0 * slope
-                    tc = u1 * v + e1 * slope
-                    a, c = ta + p00 * a + p01 * c, tc + p10 * a + p11 * c
-        else:
-            x = x0[b].copy()
-            new = np.empty(n)
-            for k in range(steps):
-                v = V[r, k]
-                probe += v * 0.0
-                for o in range(outputs):
-                    acc = d[dv, o] * v
+        x = x0[b].copy()
+        new = np.empty(n)
+        for k in range(steps):
+            v = V[r, k]
+            probe += v * 0.0
+            for o in range(outputs):
+                acc = d[dv, o] * v
+                for j in range(n):
+                    acc += C[dv, o, j] * x[j]
+                Y[b, o, k] = acc
+            if k < steps - 1:
+                if check:
+                    uniform = uniform and _regular_step(time, k, h, tolerance)
+                slope = V[r, k + 1] - v if foh else 0.0
+                for i in range(n):
+                    acc = g_u[dv, i] * v + g_d[dv, i] * slope
                     for j in range(n):
-                        acc += C[dv, o, j] * x[j]
-                    Y[b, o, k] = acc
-                if k < steps - 1:
-                    if check:
-                        uniform = uniform and _regular_step(time, k, h, tolerance)
-                    slope = V[r, k + 1] - v if foh else 0.0
-                    for i in range(n):
-                        acc = g_u[dv, i] * v + g_d[dv, i] * slope
-                        for j in range(n):
-                            acc += Phi[dv, i, j] * x[j]
-                        new[i] = acc
-                    x[:] = new
+                        acc += Phi[dv, i, j] * x[j]
+                    new[i] = acc
+                x[:] = new
         status[b] = (0 if probe == 0.0 else 1) + (0 if uniform else 2)
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+def _further_outputs(
+    Y: NDArray[np.float64],
+    C: NDArray[np.float64],
+    d: NDArray[np.float64],
+    b: int,
+    dv: int,
+    k: int,
+    v: float,
+    a: float,
+    c: float,
+) -> None:  # pragma: no cover - compiled
+    # The output rows after the first of a two-state plant at sample k.
+    for o in range(1, C.shape[1]):
+        Y[b, o, k] = d[dv, o] * v + C[dv, o, 0] * a + C[dv, o, 1] * c
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+def _two_state_row(
+    Phi: NDArray[np.float64],
+    g_u: NDArray[np.float64],
+    g_d: NDArray[np.float64],
+    C: NDArray[np.float64],
+    d: NDArray[np.float64],
+    V: NDArray[np.float64],
+    foh: bool,
+    x0: NDArray[np.float64],
+    device: NDArray[np.int64],
+    record: NDArray[np.int64],
+    time: NDArray[np.float64],
+    tolerance: float,
+    status: NDArray[np.int64],
+    Y: NDArray[np.float64],
+    b: int,
+) -> None:  # pragma: no cover - compiled
+    # linear_outputs for the one row b of a two-state plant (as _two_states
+    # does four).
+    dv, r, steps = device[b], record[b], V.shape[1]
+    more = C.shape[1] > 1
+    check = b == 0 and time.size > 0
+    h = time[1] - time[0] if check else 0.0
+    uniform = True
+    a, c = x0[b, 0], x0[b, 1]
+    p = _lane(Phi, g_u, g_d, C, d, dv)
+    probe = 0.0  # stays 0 unless a speed is inf or nan (then inf * 0 = nan)
+    for k in range(steps):
+        v = V[r, k]
+        probe += v * 0.0
+        Y[b, 0, k] = p[10] * v + p[8] * a + p[9] * c
+        if more:
+            _further_outputs(Y, C, d, b, dv, k, v, a, c)
+        if k == steps - 1:
+            break
+        if check:
+            uniform = uniform and _regular_step(time, k, h, tolerance)
+        a, c = _step(p, v, V[r, k + 1] - v if foh else 0.0, a, c)
+    status[b] = (0 if probe == 0.0 else 1) + (0 if uniform else 2)
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+def _two_states(
+    Phi: NDArray[np.float64],
+    g_u: NDArray[np.float64],
+    g_d: NDArray[np.float64],
+    C: NDArray[np.float64],
+    d: NDArray[np.float64],
+    V: NDArray[np.float64],
+    foh: bool,
+    x0: NDArray[np.float64],
+    device: NDArray[np.int64],
+    record: NDArray[np.int64],
+    time: NDArray[np.float64],
+    tolerance: float,
+    status: NDArray[np.int64],
+    Y: NDArray[np.float64],
+    first: int,
+) -> None:  # pragma: no cover - compiled
+    # linear_outputs for the rows first .. first + 3 of two-state plants,
+    # stepped together with every lane's state in a scalar (so in a
+    # register).
+    b0, b1, b2, b3 = first, first + 1, first + 2, first + 3
+    d0, d1, d2, d3 = device[b0], device[b1], device[b2], device[b3]
+    r0, r1, r2, r3 = record[b0], record[b1], record[b2], record[b3]
+    steps = V.shape[1]
+    more = C.shape[1] > 1
+    check = first == 0 and time.size > 0
+    h = time[1] - time[0] if check else 0.0
+    uniform = True
+    a0, c0, a1, c1 = x0[b0, 0], x0[b0, 1], x0[b1, 0], x0[b1, 1]
+    a2, c2, a3, c3 = x0[b2, 0], x0[b2, 1], x0[b3, 0], x0[b3, 1]
+    q0, q1, q2, q3 = 0.0, 0.0, 0.0, 0.0  # the probes for a value that is not finite
+    # Each lane's constants as a tuple of scalars: the compiler cannot keep
+    # array entries in registers across the stores to Y (they might alias).
+    p0, p1 = _lane(Phi, g_u, g_d, C, d, d0), _lane(Phi, g_u, g_d, C, d, d1)
+    p2, p3 = _lane(Phi, g_u, g_d, C, d, d2), _lane(Phi, g_u, g_d, C, d, d3)
+    for k in range(steps):
+        v0, v1, v2, v3 = V[r0, k], V[r1, k], V[r2, k], V[r3, k]
+        q0 += v0 * 0.0
+        q1 += v1 * 0.0
+        q2 += v2 * 0.0
+        q3 += v3 * 0.0
+        Y[b0, 0, k] = p0[10] * v0 + p0[8] * a0 + p0[9] * c0
+        Y[b1, 0, k] = p1[10] * v1 + p1[8] * a1 + p1[9] * c1
+        Y[b2, 0, k] = p2[10] * v2 + p2[8] * a2 + p2[9] * c2
+        Y[b3, 0, k] = p3[10] * v3 + p3[8] * a3 + p3[9] * c3
+        if more:
+            _further_outputs(Y, C, d, b0, d0, k, v0, a0, c0)
+            _further_outputs(Y, C, d, b1, d1, k, v1, a1, c1)
+            _further_outputs(Y, C, d, b2, d2, k, v2, a2, c2)
+            _further_outputs(Y, C, d, b3, d3, k, v3, a3, c3)
+        if k == steps - 1:
+            break
+        if check:
+            uniform = uniform and _regular_step(time, k, h, tolerance)
+        a0, c0 = _step(p0, v0, V[r0, k + 1] - v0 if foh else 0.0, a0, c0)
+        a1, c1 = _step(p1, v1, V[r1, k + 1] - v1 if foh else 0.0, a1, c1)
+        a2, c2 = _step(p2, v2, V[r2, k + 1] - v2 if foh else 0.0, a2, c2)
+        a3, c3 = _step(p3, v3, V[r3, k + 1] - v3 if foh else 0.0, a3, c3)
+    for b, q in ((b0, q0), (b1, q1), (b2, q2), (b3, q3)):
+        status[b] = 0 if q == 0.0 else 1
+    status[b0] += 0 if uniform else 2  # only a group with row 0 checks the time
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _lane(
+    Phi: NDArray[np.float64],
+    g_u: NDArray[np.float64],
+    g_d: NDArray[np.float64],
+    C: NDArray[np.float64],
+    d: NDArray[np.float64],
+    dv: int,
+) -> tuple[float, ...]:  # pragma: no cover - compiled
+    # A two-state plant's constants: Phi (4), g_u (2), g_d (2), the first
+    # output's C (2) and d.
+    return (
+        Phi[dv, 0, 0],
+        Phi[dv, 0, 1],
+        Phi[dv, 1, 0],
+        Phi[dv, 1, 1],
+        g_u[dv, 0],
+        g_u[dv, 1],
+        g_d[dv, 0],
+        g_d[dv, 1],
+        C[dv, 0, 0],
+        C[dv, 0, 1],
+        d[dv, 0],
+    )
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+def _step(
+    p: tuple[float, ...], v: float, slope: float, a: float, c: float
+) -> tuple[float, float]:  # pragma: no cover - compiled
+    # One exact step of a two-state plant (constants from _lane); the
+    # inputs' terms first, off the chain from x_k to x_k+1.
+    ta = p[4] * v + p[6] * slope
+    tc = p[5] * v + p[7] * slope
+    return ta + p[0] * a + p[1] * c, tc + p[2] * a + p[3] * c
 
 
 @numba.njit(cache=True, nogil=True)
