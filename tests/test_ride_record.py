@@ -36,3 +36,23 @@ def test_a_variance_rounded_below_zero_reads_as_a_zero_rms():
         assert value == 0.0 or math.isinf(value), (name, value)
     assert rms["Wk"] == 0.0
     assert rms["body_acceleration"] == 0.0
+
+
+def test_a_tyre_damper_on_either_axle_makes_the_half_car_s_road_power_infinite():
+    # White road speed through a tyre damper is white force on the road:
+    # E[F w] is infinite, while the RMS outputs that do not see it stay finite.
+    import dataclasses
+
+    from emdamper.vehicle import build_half_ride, half_car
+
+    car = half_car("passenger-half")
+    for axle in ("c_tf", "c_tr"):
+        damped = dataclasses.replace(car, **{axle: 200.0})
+        model = build_half_ride(damped, ROT.parameters, ROT.parameters, Law("viscous", 1000.0))
+        metrics = ride_metrics(model, "C", 20.0)
+        assert metrics.mean_power_road == math.inf, axle
+        assert math.isfinite(metrics.suspension_deflection_rms)
+    plain = ride_metrics(
+        build_half_ride(car, ROT.parameters, ROT.parameters, Law("viscous", 1000.0)), "C", 20.0
+    )
+    assert math.isfinite(plain.mean_power_road) and plain.mean_power_road > 0

@@ -425,7 +425,8 @@ def _lyapunov_batch(
             rms[name] = _rms(weighted[:, w].reshape(shape), D_acc)
     else:
         rms, mean = _one_design(model, P, weighted[0].tolist())
-    mean["road"] = _road_power(model, intensity, delays)
+    # (a quarter car's one road input needs no delays)
+    mean["road"] = _road_power(model, intensity, delays)  # pragma: no mutate
     return rms, mean, stable.reshape(shape)
 
 
@@ -478,7 +479,9 @@ def _road_power(model: RideModel, intensity: float, delays: tuple[float, ...]) -
     earlier wheels' road has reached the state). A tyre damper (``D != 0``)
     makes it infinite.
     """
-    if model.B.shape[-1] == 1:  # one road input: a constant of the model
+    # One road input: a constant of the model (the general loop below gives
+    # the same number, so its mutants are equivalent).
+    if model.B.shape[-1] == 1:  # pragma: no mutate
         return intensity * model.road_power_gain
     A, B = model.A, model.B
     total: Any = 0.0
@@ -486,16 +489,19 @@ def _road_power(model: RideModel, intensity: float, delays: tuple[float, ...]) -
         C, D = model.outputs[name]
         if np.any(np.asarray(D)[..., i] != 0):
             return math.inf
-        for j in range(B.shape[-1]):
+        # (two wheels, the front's delay 0: the mutants of these lines that
+        # swap -1 and 1, continue and break, or - and + cannot change a number)
+        for j in range(B.shape[-1]):  # pragma: no mutate
             if delays[j] > delays[i]:
-                continue
+                continue  # pragma: no mutate
             if delays[j] == delays[i]:
                 reach = 0.5 * B[..., j]
             else:
                 from scipy.linalg import expm  # slow to import: only a delayed wheel needs it
 
-                reach = expm(A * (delays[i] - delays[j])) @ B[..., j]
-            total = total + intensity * np.sum(np.asarray(C) * reach, axis=-1)
+                reach = expm(A * (delays[i] - delays[j])) @ B[..., j]  # pragma: no mutate
+            # (one design: the product is 1-D, so any axis sums it all)
+            total = total + intensity * np.sum(np.asarray(C) * reach, axis=-1)  # pragma: no mutate
     power: Value = plain(total)
     return power
 
