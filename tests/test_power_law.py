@@ -24,7 +24,7 @@ from emdamper.vehicle import (
     ride_metrics,
 )
 from emdamper.vehicle.comfort import weighting
-from emdamper.vehicle.power_law import band_integrals, nodes
+from emdamper.vehicle.power_law import band_integrals, nodes, output_variance
 from emdamper.vehicle.road import velocity_psd
 
 CAR = QuarterCar(m_s=300.0, m_u=60.0, k_s=16e3, k_t=190e3, c_s=300.0, c_tyre=150.0)
@@ -197,3 +197,25 @@ def test_the_modal_route_takes_one_road_input():
     with pytest.raises(InputError, match="modal route takes a quarter car"):
         ride_metrics(model, "C", SPEED, w=2.5, method="modal")
     assert ride_metrics(model, "C", SPEED, w=2.5).method == "spectral"
+
+
+def test_an_output_with_a_direct_gain_has_the_variance_of_quadrature():
+    # y = d u + sum_p rho_p / (j w - p): the direct term and its cross term
+    # with the modes (no vehicle output reaches the modal route with d != 0,
+    # so only this test checks them). Two designs in one batch.
+    beta, band = 0.5, (0.1, 10.0)
+    poles = np.array(
+        [[-3.0 + 20.0j, -3.0 - 20.0j, -50.0 + 0j], [-1.0 + 5.0j, -1.0 - 5.0j, -7.0 + 0j]]
+    )
+    rho = np.array([[2.0 + 1.0j, 2.0 - 1.0j, 30.0 + 0j], [0.5 - 2.0j, 0.5 + 2.0j, -4.0 + 0j]])
+    d = np.array([0.7, -1.3])
+    L, T = band_integrals(poles, beta, band)
+    ours = output_variance(rho, poles, L, d, T)
+    for k in range(2):
+
+        def integrand(f, k=k):
+            y = d[k] + np.sum(rho[k] / (2j * math.pi * f - poles[k]))
+            return abs(y) ** 2 * f**beta
+
+        expected = quad(integrand, *band, limit=400, epsabs=0, epsrel=1e-12)[0]
+        assert_allclose(ours[k], expected, rtol=1e-10)
