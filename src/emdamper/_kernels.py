@@ -230,7 +230,7 @@ def _best(
         if not (3.0 * a * r + 2.0 * b) * r + c < 0.0:
             continue
         value = _value(kind, num, den, r)
-        if value > best:
+        if value > best:  # pragma: no mutate (>= differs on a tie: either root is best)
             best_u, best = r, value
     return best_u, (best if best_u == best_u else _NAN)
 

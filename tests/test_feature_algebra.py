@@ -1,0 +1,71 @@
+"""The features' small algebra, worked by hand on polynomials with known roots.
+
+``emdamper._kernels`` finds each feature where a polynomial in ``u = omega^2``
+falls through zero, and drops the rounding noise of sums that cancel. These
+tests call its plain-Python helpers (the same functions numba compiles) on
+cubics and sums whose answers are known in closed form.
+"""
+
+import numpy as np
+import pytest
+
+from emdamper._kernels import MAGNITUDE, _best, _sum
+
+EPS = np.finfo(float).eps
+
+# 1 / |den(j omega)| with den = [1, 0.1, 2]: |den|^2 = (2 - u)^2 + 0.01 u, so
+# the value is largest at u = 2, then u = 1 (1.01), then u = 3 (1.03).
+NUM = np.array([0.0, 0.0, 1.0])
+DEN = np.array([1.0, 0.1, 2.0])
+
+
+def test_the_best_maximum_is_a_root_where_the_cubic_falls():
+    # -(u - 1)(u - 2)(u - 3) falls through 1 and 3 and rises through 2: u = 2
+    # is a minimum of the function it is the derivative of, although the value
+    # there is the largest. The best maximum is u = 1 (1 / sqrt(1.01)).
+    u, value = _best(-1.0, 6.0, -11.0, 6.0, MAGNITUDE, NUM, DEN)
+    assert u == pytest.approx(1.0, rel=1e-14)
+    assert value == pytest.approx(1.0 / np.sqrt(1.01), rel=1e-14)
+
+
+def test_a_root_at_zero_is_no_interior_maximum():
+    # -u (u - 1)(u - 2) falls through 0 and 2: u = 0 is the static end, not a
+    # peak, although 1 / |den| is larger there (1 / sqrt(0.25) against 2.27).
+    den = np.array([1.0, 0.1, 0.5])
+    u, value = _best(-1.0, 3.0, -2.0, 0.0, MAGNITUDE, NUM, den)
+    assert u == pytest.approx(2.0, rel=1e-14)
+    assert value == pytest.approx(1.0 / np.sqrt(2.27), rel=1e-14)
+
+
+def test_no_falling_root_gives_nan():
+    # u^3 + u has no positive root at all.
+    u, value = _best(1.0, 0.0, 1.0, 0.0, MAGNITUDE, NUM, DEN)
+    assert np.isnan(u) and np.isnan(value)
+
+
+@pytest.mark.parametrize(
+    ("terms", "zero"),
+    [
+        # 1 - 3 + (2 + 24 eps): the total, 24 eps, is below 8 eps times the
+        # sum of the terms' sizes (6), so it is rounding noise: exactly 0.
+        ((1.0, -3.0, 2.0 + 24 * EPS), True),
+        # 32 eps against terms of size 2 (noise level 16 eps) is not noise.
+        ((1.0, -1.0, 32 * EPS), False),
+        # An exact cancellation is 0 either way.
+        ((0.5, -0.25, -0.25), True),
+    ],
+)
+def test_a_sum_is_zero_exactly_where_it_is_rounding_noise(terms, zero):
+    total = _sum(*terms)
+    if zero:
+        assert total == 0.0
+    else:
+        assert total == sum(terms) != 0.0
+
+
+def test_a_two_term_sum_keeps_a_total_above_its_noise_level():
+    assert _sum(1.0, -(1.0 - 2**-40)) == 2**-40
+    # A total exactly at the noise level (2^-48 = 8 eps times 2) is noise.
+    assert _sum(1.0 + 2**-49, -(1.0 - 2**-49)) == 0.0
+    assert _sum(1.0, -1.0) == 0.0
+    assert _sum(0.0, 0.0) == 0.0
