@@ -63,9 +63,8 @@ def _lyapunov(
     # A P + P A^T = -R as n(n+1)/2 equations in the upper triangle of P
     # (packed[i, j]: the unknown P_ij = P_ji), for R = intensity b b^T and
     # for R = I (the stability certificate), by Gaussian elimination with
-    # partial pivoting. False when singular.
+    # partial pivoting (both right-hand sides at once). False when singular.
     n = A.shape[0]
-    m = n * (n + 1) // 2
     M[:, :] = 0.0
     row = 0
     for i in range(n):
@@ -77,38 +76,8 @@ def _lyapunov(
             rhs[row, 0] = -intensity * b[i] * b[j]
             rhs[row, 1] = -1.0 if i == j else 0.0
             row += 1
-    for col in range(m):
-        pivot = col
-        best = np.abs(M[col, col])
-        for r in range(col + 1, m):
-            size = np.abs(M[r, col])
-            if size > best:
-                best = size
-                pivot = r
-        if not best > 0.0:
-            return False
-        if pivot != col:
-            for c in range(col, m):
-                M[col, c], M[pivot, c] = M[pivot, c], M[col, c]
-            rhs[col, 0], rhs[pivot, 0] = rhs[pivot, 0], rhs[col, 0]
-            rhs[col, 1], rhs[pivot, 1] = rhs[pivot, 1], rhs[col, 1]
-        inverse = 1.0 / M[col, col]
-        for r in range(col + 1, m):
-            factor = M[r, col] * inverse
-            if factor != 0.0:  # the vehicle's kinematic rows leave many zeros
-                for c in range(col + 1, m):
-                    M[r, c] -= factor * M[col, c]
-                rhs[r, 0] -= factor * rhs[col, 0]
-                rhs[r, 1] -= factor * rhs[col, 1]
-    for col in range(m - 1, -1, -1):
-        first = rhs[col, 0]
-        second = rhs[col, 1]
-        for c in range(col + 1, m):
-            first -= M[col, c] * rhs[c, 0]
-            second -= M[col, c] * rhs[c, 1]
-        inverse = 1.0 / M[col, col]
-        rhs[col, 0] = first * inverse
-        rhs[col, 1] = second * inverse
+    if not solve(M, rhs):
+        return False
     for i in range(n):
         for j in range(n):
             P[i, j] = rhs[packed[i, j], 0]
@@ -302,7 +271,7 @@ def modes(
                 for j in range(n):
                     M[i, j] = Y[i, j]
             if found[k]:
-                found[k] = solve(M, x)
+                found[k] = solve(M, x.reshape(n, 1))
             if not found[k]:
                 poles[k] = np.nan
                 V[k] = np.nan

@@ -14,6 +14,8 @@ and no such stale cache).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba
 import numpy as np
 from numpy.typing import NDArray
@@ -388,9 +390,11 @@ def eigenvalues(
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def solve(M: NDArray[np.complex128], x: NDArray[np.complex128]) -> bool:  # pragma: no cover
-    # x <- M^-1 x by Gaussian elimination with partial pivoting (M overwritten).
-    n = M.shape[0]
+def solve(M: NDArray[Any], X: NDArray[Any]) -> bool:  # pragma: no cover - compiled
+    # X <- M^-1 X (columns of right-hand sides) by Gaussian elimination with
+    # partial pivoting, M overwritten; real or complex (numba compiles each).
+    # The pivot's size is |re| + |im|; False when a column has no pivot.
+    n, k = M.shape[0], X.shape[1]
     for col in range(n):
         pivot = col
         best = abs(M[col, col].real) + abs(M[col, col].imag)
@@ -404,16 +408,21 @@ def solve(M: NDArray[np.complex128], x: NDArray[np.complex128]) -> bool:  # prag
         if pivot != col:
             for c in range(col, n):
                 M[col, c], M[pivot, c] = M[pivot, c], M[col, c]
-            x[col], x[pivot] = x[pivot], x[col]
-        inverse = reciprocal(M[col, col])
+            for j in range(k):
+                X[col, j], X[pivot, j] = X[pivot, j], X[col, j]
+        inverse = 1.0 / M[col, col]
         for r in range(col + 1, n):
             factor = M[r, col] * inverse
+            if factor != 0.0:  # a structured matrix (a vehicle's kinematic rows) has many zeros
+                for c in range(col + 1, n):
+                    M[r, c] -= factor * M[col, c]
+                for j in range(k):
+                    X[r, j] -= factor * X[col, j]
+    for col in range(n - 1, -1, -1):
+        inverse = 1.0 / M[col, col]
+        for j in range(k):
+            value = X[col, j]
             for c in range(col + 1, n):
-                M[r, c] -= factor * M[col, c]
-            x[r] -= factor * x[col]
-    for i in range(n - 1, -1, -1):
-        value = x[i]
-        for j in range(i + 1, n):
-            value -= M[i, j] * x[j]
-        x[i] = value * reciprocal(M[i, i])
+                value -= M[col, c] * X[c, j]
+            X[col, j] = value * inverse
     return True
