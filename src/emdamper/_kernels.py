@@ -204,6 +204,14 @@ def _value(kind: int, num: NDArray[np.float64], den: NDArray[np.float64], u: flo
     re_n, im_n = num[2] - num[0] * u, num[1] * w
     re_d, im_d = den[2] - den[0] * u, den[1] * w
     if kind == MAGNITUDE:
+        # One square root of the squared moduli' quotient: hypot (two, each
+        # guarding against overflow) cost as much as the root finding. The
+        # squares stay far inside the doubles' range for any device; hypot
+        # takes over where they would not.
+        top = re_n * re_n + im_n * im_n
+        bottom = re_d * re_d + im_d * im_d
+        if 1e-290 < top < 1e290 and 1e-290 < bottom < 1e290:
+            return float(np.sqrt(top / bottom))
         return float(np.hypot(re_n, im_n) / np.hypot(re_d, im_d))
     re = re_n * re_d + im_n * im_d
     im = im_n * re_d - re_n * im_d
