@@ -150,6 +150,12 @@ def test_a_batch_marks_its_unstable_designs_and_matches_each_design():
         single = ride_metrics(model[int(i)], "C", SPEED, w=2.5, method="spectral")
         # The spectral grid's own error is about 1e-6 here.
         assert_allclose(batch.body_acceleration_rms[i], single.body_acceleration_rms, rtol=1e-5)
+        # Against the same exact route on the design alone: every metric, the
+        # damped tyre's load (an output with a direct term) and the road's power.
+        alone = ride_metrics(model[int(i)], "C", SPEED, w=2.5).as_dict()
+        for name, value in batch.as_dict().items():
+            if isinstance(alone[name], float):
+                assert_allclose(value[i], alone[name], rtol=1e-9, err_msg=name)
 
 
 def integral_by_quadrature(function, pole):

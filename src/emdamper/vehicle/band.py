@@ -72,8 +72,9 @@ def modal_moments(
         Per design (the moments of an unstable design are NaN).
 
     """
-    shape, n = model.A.shape[:-2], model.A.shape[-1]
-    if shape and math.prod(shape) * _modal_size(n, band) > _BUDGET:
+    shape, n = model.A.shape[:-2], model.A.shape[-1]  # pragma: no mutate (A is square)
+    # (the budget only sets the pieces, whose results are the same)
+    if shape and math.prod(shape) * _modal_size(n, band) > _BUDGET:  # pragma: no mutate
         return cast(
             "tuple[dict[str, Any], dict[str, Any], Any]",  # pragma: no mutate (a type)
             _in_pieces(modal_moments, model, _modal_size(n, band), gain, exponent, band),
