@@ -29,7 +29,7 @@ from emdamper.vehicle.comfort import weighting
 from emdamper.vehicle.loop import RideModel, stable_poles
 from emdamper.vehicle.moments import completed, mean_powers, plain
 from emdamper.vehicle.power_law import (
-    band_integrals,
+    filter_integrals,
     nodes,
     output_variance,
     state_moments,
@@ -91,7 +91,7 @@ def modal_moments(
     for name in ("Wk", "Wd"):
         rho, p, d = weighted_residues(name, acc, poles, D_acc[0])
         # The filter's poles are the same for every design: their integrals once.
-        filters = band_integrals(p.reshape(-1, p.shape[-1])[0, n:], exponent, band)[0]
+        filters = filter_integrals(name, float(exponent), (float(band[0]), float(band[1])))
         joined = np.concatenate([L, np.broadcast_to(filters, (*shape, filters.size))], axis=-1)
         variance = output_variance(rho, p, joined, d, T)
         rms[name] = plain(np.where(stable, np.sqrt(np.maximum(gain * variance, 0.0)), np.nan))

@@ -44,7 +44,14 @@ from numpy.typing import NDArray
 
 from emdamper.vehicle.comfort import weighting
 
-__all__ = ["band_integrals", "nodes", "output_variance", "state_moments", "weighted_residues"]
+__all__ = [
+    "band_integrals",
+    "filter_integrals",
+    "nodes",
+    "output_variance",
+    "state_moments",
+    "weighted_residues",
+]
 
 Array = NDArray[np.float64]
 Complex = NDArray[np.complex128]
@@ -139,6 +146,18 @@ def band_integrals(
     return K / (2j * math.pi), T
 
 
+def _flat(x: Any, shape: tuple[int, ...], tail: tuple[int, ...], dtype: Any = complex) -> Any:
+    """``x`` broadcast to ``(*shape, *tail)`` as contiguous rows ``(-1, *tail)``.
+
+    Without a copy where ``x`` has that shape already: for one design the
+    wrappers' NumPy calls cost more than the kernels they feed.
+    """
+    x = np.asarray(x, dtype=dtype)
+    if x.shape != (*shape, *tail):
+        x = np.broadcast_to(x, (*shape, *tail))
+    return np.ascontiguousarray(x).reshape(-1, *tail)
+
+
 def _quotient_sums(s: Complex, s_beta: Complex, f: Array, f_beta: Array, w: Array) -> Complex:
     """``sum_j w_j (f_j^beta - s^beta) / (f_j - s)`` per ``s``, in a compiled loop."""
     from emdamper.vehicle._kernels import quotient_sums
@@ -158,16 +177,10 @@ def _pair_forms(X: Complex, poles: Complex, L: Complex) -> Array:
     from emdamper.vehicle._kernels import chunks, pair_forms
 
     shape, (m, n) = X.shape[:-2], X.shape[-2:]
-    flat = np.ascontiguousarray(np.broadcast_to(X, (*shape, m, n))).reshape(-1, m, n)
+    flat = _flat(X, shape, (m, n))
     count = flat.shape[0]
     out = np.empty((count, m, m))
-    pair_forms(
-        flat,
-        np.ascontiguousarray(np.broadcast_to(poles, (*shape, n))).reshape(count, n),
-        np.ascontiguousarray(np.broadcast_to(L, (*shape, n))).reshape(count, n),
-        chunks(count),
-        out,
-    )
+    pair_forms(flat, _flat(poles, shape, (n,)), _flat(L, shape, (n,)), chunks(count), out)
     return out.reshape(*shape, m, m)
 
 
@@ -260,6 +273,31 @@ def _modal_form(A: Array, b: Array) -> tuple[Complex, Complex, Complex]:
     return poles.reshape(*shape, n), V.reshape(*shape, n, n), coefficients.reshape(*shape, n)
 
 
+@functools.lru_cache(maxsize=256)
+def filter_integrals(name: str, exponent: float, band: tuple[float, float]) -> Complex:
+    """The :func:`band_integrals` of a weighting filter's poles (the same for every design).
+
+    Parameters
+    ----------
+    name : {"Wk", "Wd"}
+        The ISO 2631-1 weighting.
+    exponent : float
+        ``beta`` [-] of the spectrum ``f^beta``.
+    band : tuple of float
+        ``(f1, f2)`` [Hz].
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        One per pole of the filter, in the order of :func:`weighted_residues`
+        (read-only: the result is kept for later calls).
+
+    """
+    L = band_integrals(_filter_modes(name)[0], exponent, band)[0]
+    L.setflags(write=False)
+    return L
+
+
 @functools.cache
 def _filter_modes(name: str) -> tuple[Complex, Complex, float]:
     """A weighting's modal form ``W(s) = D + sum_r kappa_r / (s - mu_r)``."""
@@ -303,9 +341,9 @@ def weighted_residues(
     count = math.prod(shape)
     joined = np.empty((count, n + mu.size), dtype=complex)
     product_residues(
-        np.ascontiguousarray(np.broadcast_to(residues, poles.shape)).reshape(count, n),
-        np.ascontiguousarray(poles).reshape(count, n),
-        np.ascontiguousarray(np.broadcast_to(d, shape), dtype=float).reshape(count),
+        _flat(residues, shape, (n,)),
+        _flat(poles, shape, (n,)),
+        _flat(d, shape, (), dtype=float),
         kappa,
         mu,
         D,
