@@ -51,6 +51,9 @@ WORKLOADS = {
     "ride_metrics of 1000 designs (parallel)": (
         "ride_metrics(build_ride(car, family(1000), law), 'C', 20.0)"
     ),
+    "ride_metrics of 1000 designs on a wavy road (modal route)": (
+        "ride_metrics(build_ride(car, family(1000), law), 'C', 20.0, w=2.5)"
+    ),
 }
 
 PROBE = """
