@@ -225,3 +225,23 @@ def test_an_output_with_a_direct_gain_has_the_variance_of_quadrature():
 
         expected = quad(integrand, *band, limit=400, epsabs=0, epsrel=1e-12)[0]
         assert_allclose(ours[k], expected, rtol=1e-10)
+
+
+def test_the_modal_route_itself_marks_unstable_designs_nan_and_one_design_with_a_bool():
+    from emdamper.vehicle.band import modal_moments
+
+    rng = np.random.default_rng(4)
+    devices = Parameters(
+        m_eq=10 ** rng.uniform(-1, 1.5, 12), c_eq=300.0, c_1=math.inf, c_m=50.0, k_m=2e5
+    )
+    model = build_ride(CAR, devices, Law("viscous", 1000.0))
+    gain = float(velocity_psd(1.0, SPEED, "C", 2.5))
+    rms, _, stable = modal_moments(model, gain, -0.5, BAND)
+    assert 0 < stable.sum() < 12
+    for name in ("Wk", "Wd", "body_acceleration"):
+        values = np.asarray(rms[name])
+        assert values.dtype == float, name
+        assert np.all(np.isnan(values[~stable])) and np.all(np.isfinite(values[stable])), name
+    one = int(np.flatnonzero(stable)[0])
+    _, _, single = modal_moments(model[one], gain, -0.5, BAND)
+    assert single is True
