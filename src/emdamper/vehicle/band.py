@@ -94,7 +94,9 @@ def modal_moments(
         filters = filter_integrals(name, float(exponent), (float(band[0]), float(band[1])))
         joined = np.concatenate([L, np.broadcast_to(filters, (*shape, filters.size))], axis=-1)
         variance = output_variance(rho, p, joined, d, T)
-        rms[name] = plain(np.where(stable, np.sqrt(np.maximum(gain * variance, 0.0)), np.nan))
+        # (plain makes a float array: None there would read as NaN too)
+        weighted = np.sqrt(np.maximum(gain * variance, 0.0))
+        rms[name] = plain(np.where(stable, weighted, np.nan))  # pragma: no mutate
     mean = mean_powers(model, P)
     # The road's power: the tyre's force against the road speed, int Re(F) G df.
     C_F, D_F = model.outputs[next(iter(model.static_loads))]
