@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from emdamper import ROT
 from emdamper.vehicle import Law, build_ride, quarter_car, ride_metrics
@@ -56,3 +57,43 @@ def test_a_tyre_damper_on_either_axle_makes_the_half_car_s_road_power_infinite()
         build_half_ride(car, ROT.parameters, ROT.parameters, Law("viscous", 1000.0)), "C", 20.0
     )
     assert math.isfinite(plain.mean_power_road) and plain.mean_power_road > 0
+
+
+def test_an_unstable_design_s_record_names_its_route():
+    model = build_ride(CAR, ROT.parameters, Law("viscous", 3000.0))  # unstable (test_ride)
+    for w, method in ((2.0, "lyapunov"), (2.5, "modal")):
+        metrics = ride_metrics(model, "C", 20.0, w=w)
+        assert metrics.stable is False
+        assert metrics.method == method
+
+
+def test_every_route_reports_a_stable_design_as_stable():
+    from emdamper.vehicle import build_half_ride, half_car
+
+    model = build_ride(CAR, ROT.parameters, Law("viscous", 1000.0))
+    for w, method in ((2.0, "lyapunov"), (2.5, "modal"), (2.5, "spectral")):
+        assert ride_metrics(model, "C", 20.0, w=w, method=method).stable is True, method
+    half = build_half_ride(half_car("passenger-half"), ROT.parameters, ROT.parameters)
+    assert ride_metrics(half, "C", 20.0).stable is True
+    assert ride_metrics(half, "C", 20.0, w=2.5).stable is True
+
+
+def test_a_route_that_does_not_apply_is_refused_by_name():
+    from emdamper import InputError
+    from emdamper.vehicle import build_half_ride, half_car
+
+    model = build_ride(CAR, ROT.parameters, Law("viscous", 1000.0))
+    with pytest.raises(InputError) as error:
+        ride_metrics(model, "C", 20.0, method="exact")
+    assert str(error.value) == (
+        "method = 'exact' is not allowed: lyapunov, modal, spectral or auto"
+    )
+    with pytest.raises(InputError) as error:
+        ride_metrics(model, "C", 20.0, w=2.5, method="lyapunov")
+    assert str(error.value) == "the Lyapunov route needs w = 2 (a white road speed)"
+    half = build_half_ride(half_car("passenger-half"), ROT.parameters, ROT.parameters)
+    with pytest.raises(InputError) as error:
+        ride_metrics(half, "C", 20.0, w=2.5, method="modal")
+    assert str(error.value) == (
+        "the modal route takes a quarter car (one road input), not a half car"
+    )
