@@ -240,7 +240,7 @@ def ride_metrics(
         raise InputError(f"{what} takes a quarter car (one road input), not a half car")
     white = 4 * math.pi**2 * G0 * N0**2 * float(speed)  # one-sided road-speed PSD [m^2/s^2/Hz]
     intensity, delays = white / 2.0, model.delays(speed)
-    stable: Any = True
+    stable: Any = True  # pragma: no mutate (every route below sets it)
     # Quarter cars, one or many, take the compiled route, which certifies
     # stability itself; one design's eigenvalues are needed only when it fails.
     compiled = method == "lyapunov" and one_input
