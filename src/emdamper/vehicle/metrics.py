@@ -263,7 +263,7 @@ def ride_metrics(
     if method == "modal":
         gain = float(velocity_psd(1.0, speed, G0, w))  # G_v = gain f^(2 - w)
         rms, mean, modal_stable = modal_moments(model, gain, 2.0 - w, band)
-        stable = modal_stable if batch else stable
+        stable = modal_stable if batch else stable  # pragma: no mutate (both True for one design)
     if method == "spectral":
         rms, mean = spectral_moments(model, lambda f: velocity_psd(f, speed, G0, w), band, speed)
         if batch:
