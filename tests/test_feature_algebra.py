@@ -71,13 +71,16 @@ def test_a_two_term_sum_keeps_a_total_above_its_noise_level():
     assert _sum(0.0, 0.0) == 0.0
 
 
-@pytest.mark.parametrize("scale", [1.0, 1e200, 1e-200])
-def test_a_magnitude_is_the_quotient_of_the_moduli_at_any_scale(scale):
+@pytest.mark.parametrize(
+    ("scale", "top"), [(1.0, 1.0), (1e200, 1.0), (1e-200, 1.0), (1.0, 1e200), (1.0, 1e-200)]
+)
+def test_a_magnitude_is_the_quotient_of_the_moduli_at_any_scale(scale, top):
     # |N(j w)| / |D(j w)| for N = [1, 2, 3] and D = [2, 1, 5] times a common
     # scale, at u = w^2 = 4: N = 3 - 4 + 4j, D = 5 - 8 + 2j. The squares of
     # 1e200 overflow and those of 1e-200 underflow: hypot takes over there.
-    num, den = scale * np.array([1.0, 2.0, 3.0]), scale * np.array([2.0, 1.0, 5.0])
-    expected = abs(complex(-1.0, 4.0)) / abs(complex(-3.0, 2.0))
+    # The numerator alone scaled by ``top``: one square in range, one not.
+    num, den = top * scale * np.array([1.0, 2.0, 3.0]), scale * np.array([2.0, 1.0, 5.0])
+    expected = top * abs(complex(-1.0, 4.0)) / abs(complex(-3.0, 2.0))
     with np.errstate(over="ignore", under="ignore"):  # as the kernels run (see _jit)
         value = _value(MAGNITUDE, num, den, 4.0)
-    assert value == pytest.approx(expected, rel=4 * EPS)
+    assert value == pytest.approx(expected, rel=4 * EPS, abs=0.0)

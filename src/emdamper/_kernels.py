@@ -210,7 +210,9 @@ def _value(kind: int, num: NDArray[np.float64], den: NDArray[np.float64], u: flo
         # takes over where they would not.
         top = re_n * re_n + im_n * im_n
         bottom = re_d * re_d + im_d * im_d
-        if 1e-290 < top < 1e290 and 1e-290 < bottom < 1e290:
+        # (the bounds' exact values do not matter, only that both squares are
+        # well inside the range: tests/test_feature_algebra.py mixes scales)
+        if 1e-290 < top < 1e290 and 1e-290 < bottom < 1e290:  # pragma: no mutate
             return float(np.sqrt(top / bottom))
         return float(np.hypot(re_n, im_n) / np.hypot(re_d, im_d))
     re = re_n * re_d + im_n * im_d
