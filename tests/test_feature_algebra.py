@@ -84,3 +84,19 @@ def test_a_magnitude_is_the_quotient_of_the_moduli_at_any_scale(scale, top):
     with np.errstate(over="ignore", under="ignore"):  # as the kernels run (see _jit)
         value = _value(MAGNITUDE, num, den, 4.0)
     assert value == pytest.approx(expected, rel=4 * EPS, abs=0.0)
+
+
+def test_an_undamped_device_has_an_infinite_peak_and_no_phase_there():
+    # m = 1 kg on k_m = 1e4 N/m with no damping: the force resonance sits on
+    # the pole at exactly 100 rad/s, where the denominator is 0 and no phase
+    # exists. One device runs the plain kernel, a batch the compiled one.
+    import math
+
+    from emdamper import Parameters, features
+
+    for count in (1, 40):
+        device = Parameters(m_eq=np.ones(count), c_eq=0.0, c_1=math.inf, c_m=0.0, k_m=1e4)
+        f = features(device[0] if count == 1 else device)
+        assert np.all(np.asarray(f.resonance_frequency_hz) == pytest.approx(100 / (2 * math.pi)))
+        assert np.all(np.isinf(f.resonant_force_gain))
+        assert np.all(np.isnan(f.phase_at_force_resonance_deg))

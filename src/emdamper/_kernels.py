@@ -360,9 +360,13 @@ def device_features(
         out[i, 7] = peak - 180.0
         # The phase at the force resonance, from H_v(j omega) itself: none on
         # an undamped pole, where the value is not finite.
-        s = 1j * np.sqrt(u_a) if u_a == u_a else 0j
+        # (without a resonance, finite below is False whatever s is)
+        s = 1j * np.sqrt(u_a) if u_a == u_a else 0j  # pragma: no mutate
         d = (dv[0] * s + dv[1]) * s + dv[2]
-        value = ((nv[0] * s + nv[1]) * s + nv[2]) / d if d != 0 else complex(_NAN, 0.0)
+        # (NumPy's complex division by 0 would give inf or NaN, which finite
+        # catches too: the guard only keeps the warning away)
+        numerator = (nv[0] * s + nv[1]) * s + nv[2]
+        value = numerator / d if d != 0 else complex(_NAN, 0.0)  # pragma: no mutate
         finite = u_a == u_a and np.isfinite(value.real) and np.isfinite(value.imag)
         out[i, 8] = np.degrees(np.arctan2(value.imag, value.real)) - 180.0 if finite else _NAN
         # -3 dB: N(u) D(0) - N(0) D(u) / 2 = 0 for |H_a|^2 = N / D; the
