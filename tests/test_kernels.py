@@ -73,9 +73,9 @@ def test_device_features_routes_agree(rng):
         tf = transfer_function(p, quantity, gain)
         rows += [np.ascontiguousarray(tf.numerator), np.ascontiguousarray(tf.denominator)]
     mk = p.m_eq * p.k_m
-    imaginary = np.stack([np.zeros(n), p.m_eq * (p.c_m**2 - mk), p.k_m * (mk - p.c_eq**2)], axis=-1)
+    imaginary = (p.m_eq * (p.c_m**2 - mk), p.k_m * (mk - p.c_eq**2))
     shapes = [((n, len(FEATURE_COLUMNS)), float)]
-    plain, compiled = _both("device_features", *rows, imaginary, out_shapes=shapes)
+    plain, compiled = _both("device_features", *rows, *imaginary, out_shapes=shapes)
     _agree(plain, compiled)
     assert np.isfinite(plain[0][:, 0]).sum() > n // 10  # resonances were found
 

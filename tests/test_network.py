@@ -9,6 +9,7 @@ from numpy.testing import assert_allclose
 
 import reference as ref
 from emdamper import EHA, ROT, InputError, Parameters, evaluate, state_space, transfer_function
+from emdamper.network import transfer_functions
 from strategies import log_uniform, parameters
 from tolerances import ALGEBRAIC, NUMERIC
 
@@ -126,6 +127,22 @@ def test_free_end_closure_at_zero_gain_is_H_v():
     s = ref.jw(F_HZ)
     for p in PRESETS:
         assert_allclose(evaluate(p, "c_t", s, 0.0), evaluate(p, "H_v", s), **ALGEBRAIC)
+
+
+@pytest.mark.parametrize("closure", ["free-end", "machine"])
+@pytest.mark.parametrize("c_a", [0.0, 700.0, np.array([0.0, 0.0]), np.array([0.0, 300.0])])
+def test_the_three_functions_at_once_are_the_three_calls(closure, c_a):
+    # The shared route against transfer_function itself, coefficient by
+    # coefficient: a family, a zero gain given as an array (c_t takes its
+    # shape) and a gain that changes D(s) under the machine closure.
+    p = Parameters(m_eq=[[3.0], [40.0]], c_eq=250.0, c_1=[[9e3], [math.inf]], c_m=50.0, k_m=2e5)
+    together = transfer_functions(p, c_a, closure)
+    alone = [transfer_function(p, q, c_a, closure) for q in ("H_a", "H_v", "c_t")]
+    for one, other in zip(together, alone, strict=True):
+        assert one.numerator.shape == other.numerator.shape
+        assert one.denominator.shape == other.denominator.shape
+        assert_allclose(one.numerator, other.numerator, rtol=1e-15, atol=0.0)
+        assert_allclose(one.denominator, other.denominator, rtol=1e-15, atol=0.0)
 
 
 def test_broadcasting_a_design_sweep():

@@ -310,6 +310,10 @@ def _magnitude_peak(num: NDArray[np.float64], den: NDArray[np.float64]) -> tuple
     return _best(0.0, a2, a1, a0, MAGNITUDE, num, den)
 
 
+def _row(a: NDArray[np.float64], i: int) -> tuple[float, float, float]:
+    return a[i, 0], a[i, 1], a[i, 2]
+
+
 def device_features(
     num_a: NDArray[np.float64],
     den_a: NDArray[np.float64],
@@ -317,14 +321,16 @@ def device_features(
     den_v: NDArray[np.float64],
     num_t: NDArray[np.float64],
     den_t: NDArray[np.float64],
-    imaginary: NDArray[np.float64],
+    imaginary_1: NDArray[np.float64],
+    imaginary_0: NDArray[np.float64],
     out: NDArray[np.float64],
 ) -> None:
     """Every feature of each row (a device and gain), in one pass.
 
     The rows hold ``H_a``, ``H_v`` and ``c_t`` (numerators and denominators,
-    highest power first) and ``imaginary``, the linear ``Q(u)`` with
-    ``omega Q = Im(N_v conj D)`` (expanded so that it does not cancel). On
+    highest power first) and ``imaginary_1 u + imaginary_0``, the linear
+    ``Q(u)`` with ``omega Q = Im(N_v conj D)`` (expanded so that it does not
+    cancel). On
     ``s = j omega`` each squared magnitude, real part and phase condition is
     a polynomial of degree <= 3 in ``u = omega^2``: the peaks are where
     ``N' D - N D'`` (or the phase's cubic) falls through zero, the -3 dB
@@ -335,7 +341,11 @@ def device_features(
     ``arg(H_v) - 180`` (``arg H_v`` is the principal angle: ``Re H_v >= 0``).
     """
     for i in range(out.shape[0]):
-        na, da, nv, dv, nt, dt = num_a[i], den_a[i], num_v[i], den_v[i], num_t[i], den_t[i]
+        # The rows as tuples, not array views: compiled, a view passed to a
+        # helper costs reference counting that doubled the kernel's time.
+        na, da = _row(num_a, i), _row(den_a, i)
+        nv, dv = _row(num_v, i), _row(den_v, i)
+        nt, dt = _row(num_t, i), _row(den_t, i)
         # |H_a| and |H_v|: peaks where d|H|^2/du changes sign + to -.
         u_a, out[i, 1] = _magnitude_peak(na, da)
         out[i, 0] = np.sqrt(u_a) * _TO_HZ
@@ -346,7 +356,7 @@ def device_features(
         # The phase of H_v: atan2(omega Q, P) is stationary where
         # (Q + 2 u Q') P - 2 u Q P' changes sign (a cubic).
         p2, p1, p0 = _real_part(nv, dv)
-        q1, q0 = imaginary[i, 1], imaginary[i, 2]
+        q1, q0 = imaginary_1[i], imaginary_0[i]
         u_p, peak = _best(
             -q1 * p2,
             _sum(q1 * p1, -3.0 * q0 * p2),
@@ -358,17 +368,12 @@ def device_features(
         )
         out[i, 6] = np.sqrt(u_p) * _TO_HZ
         out[i, 7] = peak - 180.0
-        # The phase at the force resonance, from H_v(j omega) itself: none on
-        # an undamped pole, where the value is not finite.
-        # (without a resonance, finite below is False whatever s is)
-        s = 1j * np.sqrt(u_a) if u_a == u_a else 0j  # pragma: no mutate
-        d = (dv[0] * s + dv[1]) * s + dv[2]
-        # (NumPy's complex division by 0 would give inf or NaN, which finite
-        # catches too: the guard only keeps the warning away)
-        numerator = (nv[0] * s + nv[1]) * s + nv[2]
-        value = numerator / d if d != 0 else complex(_NAN, 0.0)  # pragma: no mutate
-        finite = u_a == u_a and np.isfinite(value.real) and np.isfinite(value.imag)
-        out[i, 8] = np.degrees(np.arctan2(value.imag, value.real)) - 180.0 if finite else _NAN
+        # The phase at the force resonance, arg(N_v conj D_v) in real
+        # arithmetic: none without a resonance, nor on an undamped pole
+        # (D_v = 0 there, and the angle of 0 means nothing).
+        out[i, 8] = _NAN
+        if u_a == u_a and (dv[2] - dv[0] * u_a != 0.0 or dv[1] != 0.0):
+            out[i, 8] = _value(PHASE_DEG, nv, dv, u_a) - 180.0
         # -3 dB: N(u) D(0) - N(0) D(u) / 2 = 0 for |H_a|^2 = N / D; the
         # largest positive root.
         sa2, sa1, sa0 = _squared_modulus(na)
@@ -402,13 +407,16 @@ def device_features(
         out[i, 13] = np.sqrt(low) * _TO_HZ if exists else _NAN
         out[i, 14] = np.sqrt(high) * _TO_HZ if two else (np.inf if unbounded else _NAN)
         out[i, 15] = 1.0 if exists else 0.0
-        # Its minimum, the maximum of -Re c_t: the same search, signs flipped.
-        e2, e1, e0 = _squared_modulus(dt)
-        m2, m1, m0 = _quotient_stationary(t2, t1, t0, e2, e1, e0)
-        u_min, negative = _best(0.0, -m2, -m1, -m0, NEGATIVE_REAL_PART, nt, dt)
-        inside = exists and u_min == u_min and negative > 0.0
-        out[i, 16] = np.sqrt(u_min) * _TO_HZ if inside else _NAN
-        out[i, 17] = -negative if inside else _NAN
+        # Its minimum, the maximum of -Re c_t: the same search, signs flipped
+        # (only where there is a band: most devices at c_a = 0 have none).
+        out[i, 16] = out[i, 17] = _NAN
+        if exists:
+            e2, e1, e0 = _squared_modulus(dt)
+            m2, m1, m0 = _quotient_stationary(t2, t1, t0, e2, e1, e0)
+            u_min, negative = _best(0.0, -m2, -m1, -m0, NEGATIVE_REAL_PART, nt, dt)
+            if u_min == u_min and negative > 0.0:
+                out[i, 16] = np.sqrt(u_min) * _TO_HZ
+                out[i, 17] = -negative
 
 
 #: The kernels above, each after the ones it calls, and the work (devices, or
@@ -430,6 +438,7 @@ KERNELS = Kernels(
         "_quotient_stationary",
         "_real_part",
         "_magnitude_peak",
+        "_row",
         "device_features",
         "_in_range",
         "checked_copy",

@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 from emdamper._kernels import FEATURE_COLUMNS, KERNELS
 from emdamper.device import Device, as_parameters
 from emdamper.display import Displayed, Table, summary
-from emdamper.network import Closure, check_closure, check_gain, transfer_function
+from emdamper.network import Closure, check_closure, check_gain, transfer_functions
 from emdamper.parameters import Parameters, Value
 
 __all__ = ["FEATURE_UNITS", "Features", "features"]
@@ -240,22 +240,16 @@ def features(
     params = as_parameters(params)
     closure = check_closure(closure)
     gain = check_gain(c_a)
-    h_a = transfer_function(params, "H_a")
-    h_v = transfer_function(params, "H_v")
-    c_t = transfer_function(params, "c_t", gain, closure)
+    h_a, h_v, c_t = transfer_functions(params, gain, closure)
     # Im(H_v num * conj D)/omega is linear in u; the generic coefficients
     # n2 d1 - n1 d2 and n1 d0 - n0 d1 cancel catastrophically when
     # c_m^2 ~ m_eq k_m or m_eq k_m ~ c_eq^2 and would create spurious
     # stationary points. Expanded by hand, the 1/c_1 terms cancel exactly:
     #   Q(u) = m_eq (c_m^2 - m_eq k_m) u + k_m (m_eq k_m - c_eq^2)
     mk = np.multiply(params.m_eq, params.k_m)
-    imaginary = np.stack(
-        np.broadcast_arrays(
-            np.zeros_like(mk),
-            params.m_eq * (np.square(params.c_m) - mk),
-            params.k_m * (mk - np.square(params.c_eq)),
-        ),
-        axis=-1,
+    imaginary = (
+        params.m_eq * (np.square(params.c_m) - mk),
+        params.k_m * (mk - np.square(params.c_eq)),
     )
     shape = np.broadcast_shapes(params.shape, np.shape(gain), c_t.shape)
     rows = [
@@ -267,9 +261,9 @@ def features(
             h_v.denominator,
             c_t.numerator,
             c_t.denominator,
-            imaginary,
         )
     ]
+    rows += [np.ascontiguousarray(np.broadcast_to(q, shape).reshape(-1)) for q in imaginary]
     raw = np.empty((rows[0].shape[0], len(FEATURE_COLUMNS)))
     KERNELS.pick("device_features", raw.shape[0])(*rows, raw)
     result: dict[str, Any] = {n: raw[:, k].reshape(shape) for k, n in enumerate(FEATURE_COLUMNS)}

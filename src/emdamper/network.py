@@ -55,6 +55,7 @@ __all__ = [
     "evaluate",
     "state_space",
     "transfer_function",
+    "transfer_functions",
 ]
 
 #: The name of a transfer function of the model.
@@ -250,14 +251,58 @@ def transfer_function(
             _times_mass_branch(compliance, params.m_eq, params.c_eq),
             denominator(params),
         )
-    gain = check_gain(c_a)
+    return _closed(params, compliance, check_gain(c_a), closure)
+
+
+def _closed(params: Parameters, compliance: Array, gain: Array, closure: str) -> Rational:
+    # c_t: the mass branch's damping and (machine closure) D(s) take c_a.
+    numerator = _times_mass_branch(compliance, params.m_eq, np.add(params.c_eq, gain))
     if closure == "free-end":
-        return Rational(
-            _times_mass_branch(compliance, params.m_eq, np.add(params.c_eq, gain)),
-            denominator(params),
-        )
-    damping = np.add(params.c_eq, gain)
-    return Rational(_times_mass_branch(compliance, params.m_eq, damping), denominator(params, gain))
+        return Rational(numerator, denominator(params))
+    return Rational(numerator, denominator(params, gain))
+
+
+def transfer_functions(
+    params: Parameters | Device, c_a: ArrayLike = 0.0, closure: Closure = "free-end"
+) -> tuple[Rational, Rational, Rational]:
+    """``H_a``, ``H_v`` and ``c_t`` at once, sharing their common factors.
+
+    The same rational functions as three calls of :func:`transfer_function`,
+    for about a third of the work: the compliance and ``D(s)`` are built
+    once, and ``c_t`` is ``H_v`` itself for a scalar ``c_a = 0``.
+
+    Parameters
+    ----------
+    params : Parameters or Device
+        The device(s).
+    c_a : float or array_like
+        Damping-law gain [N s/m] of ``c_t``.
+    closure : {"free-end", "machine"}
+        Which speed the damping law feeds back.
+
+    Returns
+    -------
+    tuple of Rational
+        ``(H_a, H_v, c_t)``, as :func:`transfer_function` gives them.
+
+    Examples
+    --------
+    >>> from emdamper.presets import ROT
+    >>> h_a, h_v, c_t = transfer_functions(ROT.parameters, c_a=100.0)
+    >>> h_v.numerator.tolist(), c_t.numerator.tolist()
+    ([280.0, 1132500.0, 50000000.0], [280.0, 1137500.0, 70000000.0])
+
+    """
+    params = as_parameters(params)
+    check_closure(closure)
+    gain = check_gain(c_a)
+    compliance = _compliance(params)
+    den = denominator(params)
+    h_v = Rational(_times_mass_branch(compliance, params.m_eq, params.c_eq), den)
+    # (an array of zeros still broadcasts c_t to its shape)
+    scalar_zero = np.ndim(gain) == 0 and float(gain) == 0.0
+    c_t = h_v if scalar_zero else _closed(params, compliance, gain, closure)
+    return Rational(compliance, den), h_v, c_t
 
 
 def evaluate(
