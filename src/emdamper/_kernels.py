@@ -199,7 +199,11 @@ def real_roots(coefficients: NDArray[np.float64], out: NDArray[np.float64]) -> N
             out[i, 0] = -row[1] / row[0] if row[0] != 0.0 else _NAN
 
 
-def _value(kind: int, num: NDArray[np.float64], den: NDArray[np.float64], u: float) -> float:
+#: A quadratic's coefficients (highest power first), or a row's.
+Triple = tuple[float, float, float]
+
+
+def _value(kind: int, num: Triple, den: Triple, u: float) -> float:
     w = np.sqrt(u)
     re_n, im_n = num[2] - num[0] * u, num[1] * w
     re_d, im_d = den[2] - den[0] * u, den[1] * w
@@ -228,8 +232,8 @@ def _best(
     c: float,
     d: float,
     kind: int,
-    num: NDArray[np.float64],
-    den: NDArray[np.float64],
+    num: Triple,
+    den: Triple,
 ) -> tuple[float, float]:
     # The best maximum of kind where a u^3 + b u^2 + c u + d falls from + to -.
     r1, r2, r3 = _cubic(a, b, c, d)
@@ -283,7 +287,7 @@ def _sum(x: float, y: float, z: float = 0.0) -> float:
     return 0.0 if np.abs(total) <= 8.0 * 2.220446049250313e-16 * scale else total
 
 
-def _squared_modulus(c: NDArray[np.float64]) -> tuple[float, float, float]:
+def _squared_modulus(c: Triple) -> tuple[float, float, float]:
     # |c0 - c2 u + j w c1|^2 = c2^2 u^2 + (c1^2 - 2 c0 c2) u + c0^2.
     return c[0] * c[0], _sum(c[1] * c[1], -2.0 * c[2] * c[0]), c[2] * c[2]
 
@@ -295,14 +299,14 @@ def _quotient_stationary(
     return _sum(n2 * d1, -n1 * d2), 2.0 * _sum(n2 * d0, -n0 * d2), _sum(n1 * d0, -n0 * d1)
 
 
-def _real_part(num: NDArray[np.float64], den: NDArray[np.float64]) -> tuple[float, float, float]:
+def _real_part(num: Triple, den: Triple) -> tuple[float, float, float]:
     # Re(N(j w) conj(D(j w))) as a quadratic in u: it has the sign of Re(N/D).
     n2, n1, n0 = num[0], num[1], num[2]
     d2, d1, d0 = den[0], den[1], den[2]
     return n2 * d2, _sum(n1 * d1, -n0 * d2, -n2 * d0), n0 * d0
 
 
-def _magnitude_peak(num: NDArray[np.float64], den: NDArray[np.float64]) -> tuple[float, float]:
+def _magnitude_peak(num: Triple, den: Triple) -> tuple[float, float]:
     # (u, |H|) at the largest interior maximum of |num / den| on s = j omega.
     n2, n1, n0 = _squared_modulus(num)
     d2, d1, d0 = _squared_modulus(den)
@@ -310,7 +314,7 @@ def _magnitude_peak(num: NDArray[np.float64], den: NDArray[np.float64]) -> tuple
     return _best(0.0, a2, a1, a0, MAGNITUDE, num, den)
 
 
-def _row(a: NDArray[np.float64], i: int) -> tuple[float, float, float]:
+def _row(a: NDArray[np.float64], i: int) -> Triple:
     return a[i, 0], a[i, 1], a[i, 2]
 
 

@@ -254,7 +254,7 @@ def transfer_function(
     return _closed(params, compliance, check_gain(c_a), closure)
 
 
-def _closed(params: Parameters, compliance: Array, gain: Array, closure: str) -> Rational:
+def _closed(params: Parameters, compliance: Array, gain: float | Array, closure: str) -> Rational:
     # c_t: the mass branch's damping and (machine closure) D(s) take c_a.
     numerator = _times_mass_branch(compliance, params.m_eq, np.add(params.c_eq, gain))
     if closure == "free-end":
