@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from emdamper import EHA, ROT, Parameters, features, frequency_grid, response
+from emdamper import EHA, ROT, Parameters, evaluate, features, frequency_grid, response
 from emdamper.display import Table, format_number, summary
 
 
@@ -56,6 +56,27 @@ def test_features_and_responses_show_their_values_with_units():
     _assert_concise(f, ["Features (c_a = 2000 N s/m, free-end closure)", "29.4684  Hz"])
     r = response(ROT.parameters, "c_t", frequency_grid(0.1, 1000.0, 10**5), 2000.0)
     _assert_concise(r, ["FrequencyResponse of c_t", "100000 values, 0.1 to 1000  Hz"])
+
+
+def test_a_response_table_names_its_law_and_each_row_with_its_unit():
+    # The exact caption and rows: the law only for c_t, each row's unit, and
+    # the magnitude's range against |c_t| evaluated directly.
+    frequencies = [1.0, 10.0]
+    r = response(ROT.parameters, "c_t", frequencies, 2000.0, closure="machine")
+    lines = repr(r).splitlines()
+    assert lines[0] == "FrequencyResponse of c_t, c_a = 2000 N s/m, machine closure"
+    assert [line.split()[0] for line in lines[1:]] == ["frequency_hz", "magnitude", "phase_deg"]
+    assert lines[1].endswith("  Hz") and lines[3].endswith("  deg")
+    assert lines[2].endswith("  N s/m")
+    direct = np.abs(
+        evaluate(ROT.parameters, "c_t", 2j * np.pi * np.array(frequencies), 2000.0, "machine")
+    )
+    assert f"{direct.min():g} to {direct.max():g}" in lines[2]
+    assert "2 values, 1 to 10" in lines[1]
+    plain = repr(response(ROT.parameters, "H_a", frequencies)).splitlines()
+    assert plain[0] == "FrequencyResponse of H_a"
+    assert plain[2].endswith("  N/N")
+    assert "machine closure" in r._repr_html_()
 
 
 def test_a_batch_of_features_shows_ranges():
