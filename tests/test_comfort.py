@@ -107,6 +107,33 @@ def test_each_band_holds_its_lower_edge_and_not_its_upper():
     assert comfort_band(0.63) == "fairly uncomfortable"
 
 
+def test_a_sweep_holds_each_bands_lower_edge_as_one_value_does():
+    # The array route at every threshold of the standard, and a 0-d array
+    # (one value given as an array) labelled as a float is.
+    edges = np.array([0.315, 0.5, 0.63, 0.8, 1.0, 1.25, 1.6, 2.0, 2.5])
+    assert list(comfort_band(edges)) == [comfort_band(float(v)) for v in edges]
+    assert comfort_band(edges)[0] == "a little uncomfortable"
+    single = comfort_band(np.array(0.7))
+    assert isinstance(single, str) and single == comfort_band(0.7) == "fairly uncomfortable"
+
+
+def test_the_weightings_append_to_each_design_of_a_batch():
+    from emdamper.vehicle.comfort import append_weightings
+
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(3, 4, 4))
+    B = rng.normal(size=(4, 1))
+    C, D = rng.normal(size=(3, 4)), rng.normal(size=1)
+    big, inputs, rows = append_weightings(A, B, C, D, ("Wk", "Wd"))
+    for i in range(3):
+        one, one_inputs, one_rows = append_weightings(A[i], B, C[i], D, ("Wk", "Wd"))
+        assert_allclose(big[i], one, rtol=0, atol=0)
+        assert_allclose(inputs, one_inputs, rtol=0, atol=0)
+        for name in ("Wk", "Wd"):
+            assert_allclose(rows[name][0][i], one_rows[name][0], rtol=0, atol=0)
+            assert_allclose(rows[name][1], one_rows[name][1], rtol=0, atol=0)
+
+
 def test_comfort_bands_of_a_sweep_are_those_of_each_value():
     values = np.array([[0.2, 0.55, 0.9], [1.3, 3.0, np.nan]])
     bands = comfort_band(values)

@@ -261,18 +261,20 @@ def append_weightings(
         [m/s^2].
 
     """
-    n = A.shape[-1]
+    n = A.shape[-1]  # pragma: no mutate (A is square: its last two axes are both n)
     batch = A.shape[:-2]
     filters = [weighting(name).state_space() for name in names]
-    size = n + sum(f[0].shape[0] for f in filters)
+    # (a filter's B has as many rows as its A)
+    size = n + sum(f[0].shape[0] for f in filters)  # pragma: no mutate
     augmented = np.zeros((*batch, size, size))
     augmented[..., :n, :n] = A
     inputs = np.zeros((size, B.shape[1]))
     inputs[:n] = B
     rows: dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
     start = n
-    for name, (Af, Bf, Cf, Df) in zip(names, filters, strict=True):
-        stop = start + Af.shape[0]
+    # (one filter per name by construction; each filter's A is square)
+    for name, (Af, Bf, Cf, Df) in zip(names, filters, strict=True):  # pragma: no mutate
+        stop = start + Af.shape[0]  # pragma: no mutate
         augmented[..., start:stop, :n] = Bf @ C_acc[..., None, :]
         augmented[..., start:stop, start:stop] = Af
         inputs[start:stop] = Bf * D_acc[None, :]
