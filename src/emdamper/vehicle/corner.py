@@ -26,7 +26,7 @@ from emdamper.machine import Machine
 from emdamper.parameters import Parameters
 from emdamper.simulation.forms import QuadraticForm
 from emdamper.simulation.plant import Plant, build_plant
-from emdamper.vehicle.loop import Law, OpenLoop
+from emdamper.vehicle.loop import Commands, Law, OpenLoop
 
 #: The absorber's mechanical losses, by the names of its plant's power forms.
 MECHANICAL_LOSSES = ("dissipated_eq", "dissipated_leakage", "dissipated_compliance")
@@ -35,6 +35,7 @@ __all__ = [
     "MECHANICAL_LOSSES",
     "Corner",
     "LimitedCorner",
+    "build_commands",
     "build_open_loop",
     "couple",
     "element_plant",
@@ -69,6 +70,13 @@ def law_row(law: Law, body: Array, wheel: Array, v_eq_index: int | None) -> Arra
         For the machine-speed closure without an absorber.
 
     """
+    if law.row is not None:
+        if len(law.row) != body.size:
+            raise InputError(
+                f"a feedback row of {len(law.row)} entries is not allowed here: "
+                f"this model has {body.size} states"
+            )
+        return np.array(law.row)
     c = law.gain
     if law.kind == "viscous" and law.closure == "machine":
         if v_eq_index is None:
@@ -171,7 +179,7 @@ def couple(
     n = body.size
     v_row = body - wheel  # the free-end speed v = body - wheel
     if element is None:
-        if law.gain != 0:
+        if law.gain != 0 or law.row is not None:
             raise InputError(
                 f"law = {law.kind} with gain {law.gain} N s/m needs a force element: "
                 "give 'ideal' or a device, not None"
@@ -223,6 +231,87 @@ def couple(
         open_actuator_inputs=A_row @ T_in,
         law=asked,
     )
+
+
+def _command_input(
+    corner: Corner, offset: int, direction: Array
+) -> tuple[Array, float, float] | None:
+    """How the force a corner's law asks for enters the loop, for controller design.
+
+    Parameters
+    ----------
+    corner : Corner
+        The corner (one design).
+    offset : int
+        Index of its element's first state.
+    direction : numpy.ndarray
+        How a unit force between its mount and wheel enters ``x'`` [1/kg].
+
+    Returns
+    -------
+    tuple or None
+        ``(column, force, actuator)``: the column [per N] by which the
+        command enters ``x'``, and its direct terms [N/N] in the force on the
+        body and in the machine's force; None for a corner with no element
+        (nothing to command) or in a sweep (which keeps no open form).
+
+    """
+    if corner.harvest is None:
+        return None
+    if corner.rows is None:  # an ideal actuator applies the command itself
+        return direction.copy(), 1.0, 1.0
+    if corner.open_inputs is None:
+        return None
+    assert corner.open_force_inputs is not None
+    assert corner.open_actuator_inputs is not None
+    column = np.zeros(direction.size)
+    column[offset : offset + corner.open_inputs.shape[-2]] = corner.open_inputs[:, 0]
+    return column, float(corner.open_force_inputs[0]), float(corner.open_actuator_inputs[0])
+
+
+def build_commands(
+    corners: list[tuple[Corner, int, Array, str]],
+    outputs: dict[str, tuple[Array, Array]],
+    accelerations: dict[str, int],
+) -> Commands | None:
+    """The :class:`~emdamper.vehicle.loop.Commands` of a car's corners (one design).
+
+    Parameters
+    ----------
+    corners : list of (Corner, int, numpy.ndarray, str)
+        Each corner with its element's first state, the direction in which
+        its force enters ``x'`` and its signals' suffix (``""``, ``"_rear"``).
+    outputs : dict
+        The car's outputs (their names get a direct term each).
+    accelerations : dict of str to int
+        The outputs that are rows of the equations, by the state whose
+        derivative they are: the commands reach them through ``B``.
+
+    Returns
+    -------
+    Commands or None
+        None when no corner takes a command.
+
+    """
+    names, columns, direct = [], [], []
+    for corner, offset, direction, suffix in corners:
+        command = _command_input(corner, offset, direction)
+        if command is not None:
+            names.append("command" + suffix)
+            columns.append(command[0])
+            direct.append(
+                {"absorber_force" + suffix: command[1], "actuator_force" + suffix: command[2]}
+            )
+    if not names:
+        return None
+    B = np.stack(columns, axis=-1)
+    terms = {name: np.zeros(len(names)) for name in outputs}
+    for name, state in accelerations.items():
+        terms[name] = B[state].copy()
+    for j, own in enumerate(direct):
+        for name, value in own.items():
+            terms[name][j] = value
+    return Commands(names=tuple(names), B=B, outputs=terms)
 
 
 def _times(X: Array, T: Array) -> Array:

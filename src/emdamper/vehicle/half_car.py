@@ -39,6 +39,7 @@ from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.corner import (
     Corner,
     LimitedCorner,
+    build_commands,
     build_open_loop,
     couple,
     element_plant,
@@ -47,7 +48,7 @@ from emdamper.vehicle.corner import (
 from emdamper.vehicle.loop import Law, OpenLoop, RideModel
 from emdamper.vehicle.quarter_car import GRAVITY
 
-__all__ = ["HALF_CARS", "HalfCar", "build_half_ride", "half_car"]
+__all__ = ["HALF_CARS", "STATES", "HalfCar", "build_half_ride", "half_car"]
 
 Array = NDArray[np.float64]
 
@@ -71,6 +72,18 @@ _UNITS = {
 
 # State indices.
 _DF, _DR, _VZ, _W, _TF, _TR, _UF, _UR = range(8)
+#: The half car's own states, in order (the absorbers' follow, front then
+#: rear, ``absorber_*_front`` and ``absorber_*_rear``).
+STATES = (
+    "suspension_deflection",
+    "suspension_deflection_rear",
+    "heave_speed",
+    "pitch_rate",
+    "tyre_deflection",
+    "tyre_deflection_rear",
+    "wheel_speed",
+    "wheel_speed_rear",
+)
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -266,7 +279,21 @@ def build_half_ride(
     weights[:8] = 0.5 * np.array(
         [car.k_sf, car.k_sr, car.m_s, car.I_y, car.k_tf, car.k_tr, car.m_uf, car.m_ur]
     )
-    open_loop = None if mode == "shunt" else _open_half_car(car, corners, offsets, A, B, outputs)
+    directions = (
+        pick(n, _VZ) / car.m_s + car.a * pick(n, _W) / car.I_y - pick(n, _UF) / car.m_uf,
+        pick(n, _VZ) / car.m_s - car.b * pick(n, _W) / car.I_y - pick(n, _UR) / car.m_ur,
+    )
+    open_loop = commands = None
+    if mode != "shunt":
+        open_loop = _open_half_car(corners, offsets, directions, A, B, outputs)
+        commands = build_commands(
+            list(zip(corners, offsets, directions, ("", "_rear"), strict=True)),
+            outputs,
+            {"body_acceleration": _VZ, "pitch_acceleration": _W},
+        )
+    names = [*STATES]
+    for plant, suffix in zip(plants, ("front", "rear"), strict=True):
+        names += [f"absorber_{state}_{suffix}" for state in (plant.states if plant else ())]
     return RideModel(
         A=A,
         B=B,
@@ -282,6 +309,8 @@ def build_half_ride(
         ),
         energy_weights=weights,
         open_loop=open_loop,
+        state_names=tuple(names),
+        commands=commands,
     )
 
 
@@ -340,19 +369,14 @@ def _outputs(
 
 
 def _open_half_car(
-    car: HalfCar,
     corners: list[Corner],
     offsets: tuple[int, int],
+    directions: tuple[Array, Array],
     A: Array,
     B: Array,
     outputs: dict[str, tuple[Array, Array]],
 ) -> OpenLoop | None:
     """The loop with each absorber's machine force left open, for limited runs."""
-    n = A.shape[0]
-    directions = (
-        pick(n, _VZ) / car.m_s + car.a * pick(n, _W) / car.I_y - pick(n, _UF) / car.m_uf,
-        pick(n, _VZ) / car.m_s - car.b * pick(n, _W) / car.I_y - pick(n, _UR) / car.m_ur,
-    )
     limited = [
         LimitedCorner(corner, offset, direction, suffix)
         for corner, offset, direction, suffix in zip(

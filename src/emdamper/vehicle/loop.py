@@ -46,6 +46,7 @@ from emdamper.vehicle.comfort import append_weightings
 
 __all__ = [
     "LAWS",
+    "Commands",
     "Law",
     "OpenLoop",
     "RideModel",
@@ -83,13 +84,19 @@ class Law:
 
     Parameters
     ----------
-    kind : {"viscous", "skyhook", "groundhook", "hybrid"}
+    kind : {"viscous", "skyhook", "groundhook", "hybrid", "feedback"}
+        A hand-set law of :data:`LAWS`, or ``"feedback"``: the force is
+        ``row . x``, a row over the model's whole state (a state-feedback
+        controller, :mod:`emdamper.control`).
     gain : float
-        ``c_a`` [N s/m], >= 0.
+        ``c_a`` [N s/m], >= 0 (hand-set laws).
     closure : {"free-end", "machine"}
         For the viscous law: the speed it feeds back.
     alpha : float
         Hybrid blend in [0, 1]: 1 is skyhook, 0 groundhook.
+    row : sequence of float, optional
+        For ``"feedback"``: the force asked for [N per unit state], one entry
+        per state of the model it is built into.
 
     """
 
@@ -97,16 +104,31 @@ class Law:
     gain: float = 0.0
     closure: str = "free-end"
     alpha: float = 0.5
+    row: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        if self.kind not in LAWS:
+        if self.kind not in (*LAWS, "feedback"):
             raise InputError(
-                f"law = {self.kind!r} is not allowed: law must be one of {', '.join(LAWS)}"
+                f"law = {self.kind!r} is not allowed: law must be one of {', '.join(LAWS)} "
+                "or feedback"
             )
         object.__setattr__(self, "gain", float(check_gain(self.gain)))
         check_closure(self.closure)
         if not 0.0 <= self.alpha <= 1.0:
             raise InputError(f"alpha = {self.alpha!r} is not allowed: alpha must be in [0, 1]")
+        if (self.kind == "feedback") != (self.row is not None):
+            raise InputError(
+                f"row = {self.row!r} is not allowed with law = {self.kind}: a feedback law "
+                "takes a row over the state, and only a feedback law does"
+            )
+        if self.row is not None:
+            row = tuple(float(v) for v in np.ravel(np.asarray(self.row, dtype=float)))
+            if not row or not all(math.isfinite(v) for v in row):
+                raise InputError(
+                    f"row = {self.row!r} is not allowed: a feedback row [N per unit state] "
+                    "must be finite numbers, one per state"
+                )
+            object.__setattr__(self, "row", row)
 
 
 @dataclass(frozen=True)
@@ -140,6 +162,32 @@ class OpenLoop:
     laws: Array
     v_eq: tuple[int, ...]
     suffixes: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Commands:
+    """How the force each element's law asks for enters the loop (one design).
+
+    With the laws at zero, ``x' = A x + B_road w + B u`` for the commands
+    ``u`` [N] (the machine force ``F_a`` of an absorber, the force of an
+    ideal actuator), and each output gains ``outputs[name] . u``: the
+    generalized plant of controller design (:mod:`emdamper.control`).
+
+    Attributes
+    ----------
+    names : tuple of str
+        One per commanded element: ``command`` (front or single),
+        ``command_rear``.
+    B : numpy.ndarray
+        ``(n, m)`` [per N].
+    outputs : dict of str to numpy.ndarray
+        Output name -> its direct term in the commands, ``(m,)``.
+
+    """
+
+    names: tuple[str, ...]
+    B: Array
+    outputs: dict[str, Array]
 
 
 @dataclass(frozen=True)
@@ -188,6 +236,11 @@ class RideModel:
     open_loop : OpenLoop or None
         The loop with the machines' forces as inputs, for runs with limited
         machines (one design with an absorber that is not shunted).
+    state_names : tuple of str
+        The name of each state (one design's builders name them).
+    commands : Commands or None
+        How each element's command enters (one design with elements that
+        take one), for controller design.
 
     A batch indexes like an array: ``model[i]`` is design ``i``.
 
@@ -205,6 +258,8 @@ class RideModel:
     energy_weights: Array | None = None
     open_loop: OpenLoop | None = None
     electrical_forms: dict[str, QuadraticForm] = dataclasses.field(default_factory=dict)
+    state_names: tuple[str, ...] = ()
+    commands: Commands | None = None
 
     def __getitem__(self, index: Any) -> RideModel:
         """One design (or a sub-batch) of a batch, by NumPy index on the designs' axes."""

@@ -32,6 +32,7 @@ from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.corner import (
     Corner,
     LimitedCorner,
+    build_commands,
     build_open_loop,
     couple,
     element_plant,
@@ -39,7 +40,7 @@ from emdamper.vehicle.corner import (
 )
 from emdamper.vehicle.loop import Law, OpenLoop, RideModel
 
-__all__ = ["GRAVITY", "QUARTER_CARS", "QuarterCar", "build_ride", "quarter_car"]
+__all__ = ["GRAVITY", "QUARTER_CARS", "STATES", "QuarterCar", "build_ride", "quarter_car"]
 
 Array = NDArray[np.float64]
 
@@ -47,6 +48,8 @@ Array = NDArray[np.float64]
 GRAVITY = 9.80665
 
 _SD, _VS, _TD, _VU = 0, 1, 2, 3  # vehicle state indices
+#: The quarter car's own states, in order (an absorber's follow, ``absorber_*``).
+STATES = ("suspension_deflection", "body_speed", "tyre_deflection", "wheel_speed")
 
 
 _PHYSICAL = {
@@ -292,8 +295,14 @@ def build_ride(
     weights = np.zeros((*shape, n))
     for index, value in zip((_SD, _VS, _TD, _VU), (q.k_s, q.m_s, q.k_t, q.m_u), strict=True):
         weights[..., index] = 0.5 * value
-    limited = corner.law is not None and shape == () and mode != "shunt"
-    open_loop = _open_quarter_car(q, corner, n, B, A) if limited else None
+    one = shape == () and mode != "shunt"
+    direction = pick(n, _VS) / q.m_s - pick(n, _VU) / q.m_u if one else None
+    limited = corner.law is not None and one
+    open_loop = _open_quarter_car(q, corner, n, B, A, direction) if limited else None
+    commands = None
+    if direction is not None:
+        commands = build_commands([(corner, 4, direction, "")], outputs, {"body_acceleration": _VS})
+    extra = plant.states if plant is not None else ()
     return RideModel(
         A=A,
         B=B,
@@ -306,12 +315,15 @@ def build_ride(
         static_loads={"dynamic_tyre_load": q.static_tyre_load},
         energy_weights=weights,
         open_loop=open_loop,
+        state_names=(*STATES, *(f"absorber_{name}" for name in extra)),
+        commands=commands,
     )
 
 
-def _open_quarter_car(q: QuarterCar, corner: Corner, n: int, B: Array, closed: Array) -> OpenLoop:
+def _open_quarter_car(
+    q: QuarterCar, corner: Corner, n: int, B: Array, closed: Array, direction: Array
+) -> OpenLoop:
     """The quarter car with F_in and F_f as inputs (see :class:`OpenLoop`)."""
-    direction = pick(n, _VS) / q.m_s - pick(n, _VU) / q.m_u
     limited = [LimitedCorner(corner, 4, direction, "")]
 
     def outputs(A: Array, Bo: Array) -> dict[str, tuple[Array, Array]]:
