@@ -23,6 +23,7 @@ from emdamper.rational import Rational
 
 __all__ = [
     "proper_coefficients",
+    "require_control",
     "to_control_miso",
     "to_control_state_space",
     "to_control_transfer_function",
@@ -166,7 +167,20 @@ def to_scipy_transfer_function(
     return signal.TransferFunction(num, den)
 
 
-def _control() -> Any:
+def require_control() -> Any:
+    """python-control, or a clear error naming the extra that installs it.
+
+    Returns
+    -------
+    module
+        The ``control`` package.
+
+    Raises
+    ------
+    InputError
+        When python-control is not installed.
+
+    """
     try:
         import control
     except ImportError:
@@ -215,7 +229,7 @@ def to_control_state_space(
 
     """
     params = as_parameters(params)
-    control = _control()
+    control = require_control()
     _single(params)
     ss: StateSpace = state_space(params, c_a, closure)
     return control.ss(
@@ -263,7 +277,7 @@ def to_control_transfer_function(
     1.0
 
     """
-    control = _control()
+    control = require_control()
     num, den = proper_coefficients(rational)
     return control.tf(num, den, inputs=[input_name], outputs=[output_name], name=name)
 
@@ -297,7 +311,7 @@ def to_control_miso(params: Parameters | Device, name: str = "absorber") -> Any:
 
     """
     params = as_parameters(params)
-    control = _control()
+    control = require_control()
     _single(params)
     h_v = proper_coefficients(transfer_function(params, "H_v"))
     h_a = proper_coefficients(transfer_function(params, "H_a"))

@@ -1,0 +1,29 @@
+"""Controller synthesis through the real absorber: the generalized plant, LQR, the closed loop.
+
+The pipeline of the wing, one module each::
+
+    plant (GeneralizedPlant) -> controller (Controller, closed_loop) -> lqr
+
+* :mod:`~emdamper.control.plant` — the car with its elements' commands as
+  inputs, on one of three design models (``absorber``, ``ideal``,
+  ``first-order:HZ``);
+* :mod:`~emdamper.control.controller` — the state-feedback controller and
+  its loop on any car and element, as a
+  :class:`~emdamper.vehicle.loop.RideModel` for every vehicle analysis;
+* :mod:`~emdamper.control.lqr` — the linear-quadratic regulator with the
+  ride cost's weights.
+"""
+
+from emdamper.control.controller import Controller, closed_loop
+from emdamper.control.lqr import WEIGHTS, lqr
+from emdamper.control.plant import DESIGN_MODELS, GeneralizedPlant, generalized_plant
+
+__all__ = [
+    "DESIGN_MODELS",
+    "WEIGHTS",
+    "Controller",
+    "GeneralizedPlant",
+    "closed_loop",
+    "generalized_plant",
+    "lqr",
+]

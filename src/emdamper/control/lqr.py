@@ -1,0 +1,124 @@
+"""The linear-quadratic regulator on a generalized plant.
+
+Full-state feedback ``u = -K x`` minimising the stationary
+
+    J = E[q_acc a_s^2 + q_susp (z_s - z_u)^2 + q_tyre (z_u - z_r)^2 + r F_a^2],
+
+each weight multiplying the square of its output in SI units (a half car's
+weights apply to the front and rear outputs alike; ``pitch_acceleration``
+weights its pitch). With the weighted outputs ``z = C_z x + D_z u`` the cost
+is ``x'Qx + 2 x'Nu + u'Ru`` with ``Q = C_z' W C_z``, ``N = C_z' W D_z`` and
+``R = D_z' W D_z + r I``: ``r`` weights each command ``u`` (the machine
+force ``F_a`` of an absorber, the demanded force of an ideal or lagged
+actuator), and the cross term is there wherever a weighted output reaches
+the commands directly (the body acceleration under an ideal force).
+``K = R^-1 (B_u' P + N')`` with ``P`` the stabilising solution of the
+continuous algebraic Riccati equation (SciPy's ``solve_continuous_are``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+from scipy import linalg
+
+from emdamper.control.controller import Controller
+from emdamper.control.plant import GeneralizedPlant
+from emdamper.errors import InputError
+
+__all__ = ["WEIGHTS", "lqr"]
+
+#: The weights of the cost, and the outputs each one weights.
+WEIGHTS: dict[str, tuple[str, ...]] = {
+    "body_acceleration": ("body_acceleration",),
+    "pitch_acceleration": ("pitch_acceleration",),
+    "suspension_deflection": ("suspension_deflection", "suspension_deflection_rear"),
+    "tyre_deflection": ("tyre_deflection", "tyre_deflection_rear"),
+    "actuator_force": (),  # the commands themselves: r u'u
+}
+
+
+def _check(weights: Mapping[str, float]) -> dict[str, float]:
+    checked = {}
+    for name, value in weights.items():
+        if name not in WEIGHTS:
+            raise InputError(
+                f"weight {name!r} is not allowed: the weights are {', '.join(WEIGHTS)}"
+            )
+        w = float(value)
+        if not (math.isfinite(w) and w >= 0.0):
+            raise InputError(
+                f"weight {name} = {value!r} is not allowed: a weight (SI units, on the "
+                "square of its output) must be a finite number >= 0"
+            )
+        checked[name] = w
+    return checked
+
+
+def lqr(plant: GeneralizedPlant, weights: Mapping[str, float]) -> Controller:
+    """Design the LQR state feedback on a generalized plant.
+
+    Parameters
+    ----------
+    plant : GeneralizedPlant
+        The design model (:func:`~emdamper.control.plant.generalized_plant`).
+    weights : mapping of str to float
+        ``body_acceleration`` (``q_acc`` [1/(m/s^2)^2]),
+        ``suspension_deflection`` (``q_susp`` [1/m^2]), ``tyre_deflection``
+        (``q_tyre`` [1/m^2]), ``actuator_force`` (``r`` [1/N^2], on each
+        command) and, for a
+        half car, ``pitch_acceleration`` [1/(rad/s^2)^2]; missing ones are 0.
+
+    Returns
+    -------
+    Controller
+        The gain, the design loop's poles and the stationary cost.
+
+    Raises
+    ------
+    InputError
+        For an unknown or negative weight, weights that leave a command
+        free (``R`` singular), or a plant the commands cannot stabilise.
+
+    """
+    checked = _check(weights)
+    rows, scale = [], []
+    for name, value in checked.items():
+        for output in WEIGHTS[name]:
+            if value > 0.0 and output in plant.outputs:
+                rows.append(plant.outputs[output])
+                scale.append(value)
+    n, m = plant.B_u.shape
+    W = np.diag(scale)
+    C = np.array([r[0] for r in rows]).reshape(len(rows), n)
+    D = np.array([r[2] for r in rows]).reshape(len(rows), m)
+    # r weights each command (F_a of an absorber, the demanded force of an
+    # ideal or lagged actuator).
+    r = checked.get("actuator_force", 0.0)
+    Q, N, R = C.T @ W @ C, C.T @ W @ D, D.T @ W @ D + r * np.eye(m)
+    if np.linalg.eigvalsh(R).min() <= 1e-12 * max(1.0, float(np.abs(R).max())):
+        raise InputError(
+            f"weights {checked} are not allowed: the cost does not weight every command "
+            "(R is singular); give actuator_force > 0"
+        )
+    try:
+        P = linalg.solve_continuous_are(plant.A, plant.B_u, Q, R, s=N)
+    except (np.linalg.LinAlgError, ValueError) as error:
+        raise InputError(
+            f"no stabilising LQR gain for these weights on this plant ({error})"
+        ) from None
+    K = np.linalg.solve(R, plant.B_u.T @ P + N.T)
+    poles = np.linalg.eigvals(plant.A - plant.B_u @ K)
+    cost = float(np.trace(plant.B_w.T @ P @ plant.B_w))
+    return Controller(
+        method="lqr",
+        design_model=plant.design_model,
+        states=plant.states,
+        commands=plant.commands,
+        gain=K,
+        weights=checked,
+        closed_loop_poles=poles,
+        cost=cost,
+    )

@@ -1,0 +1,255 @@
+"""The generalized plant of controller design: the car, its elements and their commands.
+
+A controller asks each force element for a force ``u``; the car answers
+through whatever sits between the body mount and the wheel. The generalized
+plant is the linear model seen by the controller,
+
+    x' = A x + B_w w + B_u u,        z = C x + D_w w + D_u u,
+
+with ``w`` the road speed under each wheel [m/s] and ``u`` the commands [N].
+Three design models put different things between the command and the car:
+
+* ``absorber`` — the device itself: ``u`` is the machine force ``F_a`` and
+  reaches the suspension through the absorber's inertance, compliance and
+  leakage (its two states join the car's);
+* ``ideal`` — a force source between body and wheel, ``F = u`` (what most
+  published designs assume);
+* ``first-order:HZ`` — a force source behind a first-order lag of that
+  bandwidth, ``F' = 2 pi f_c (u - F)`` (the lag's force is a state).
+
+A design made on one model is evaluated on another through
+:func:`~emdamper.control.controller.closed_loop`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from emdamper.device import Device
+from emdamper.errors import InputError
+from emdamper.parameters import Parameters
+from emdamper.vehicle.half_car import HalfCar, build_half_ride
+from emdamper.vehicle.loop import Law, RideModel
+from emdamper.vehicle.quarter_car import QuarterCar, build_ride
+
+__all__ = ["DESIGN_MODELS", "GeneralizedPlant", "build_car", "generalized_plant"]
+
+Array = NDArray[np.float64]
+#: The design models, ``first-order`` with its bandwidth as ``first-order:HZ``.
+DESIGN_MODELS = ("absorber", "ideal", "first-order")
+
+Element = Parameters | Device | str | None
+
+
+@dataclass(frozen=True)
+class GeneralizedPlant:
+    """The linear model a controller is designed on (one design).
+
+    Attributes
+    ----------
+    A, B_w, B_u : numpy.ndarray
+        ``(n, n)``, ``(n, k)`` [per m/s of road speed] and ``(n, m)``
+        [per N of command].
+    outputs : dict of str to (numpy.ndarray, numpy.ndarray, numpy.ndarray)
+        Performance output name -> ``(C, D_w, D_u)``: body (and pitch)
+        acceleration [m/s^2, rad/s^2], suspension and tyre deflection [m],
+        dynamic tyre load [N], the force on the suspension
+        (``absorber_force``) and the command's force (``actuator_force``)
+        [N]; rear signals carry ``_rear``.
+    states : tuple of str
+        The name of each state.
+    disturbances, commands : tuple of str
+        The names of ``w`` (``road_speed``, ``road_speed_rear``) and ``u``
+        (``command``, ``command_rear``).
+    design_model : str
+        ``absorber``, ``ideal`` or ``first-order:HZ``.
+    model : RideModel
+        The car it came from (its laws at zero): its vehicle, lags and
+        static loads.
+
+    """
+
+    A: Array
+    B_w: Array
+    B_u: Array
+    outputs: dict[str, tuple[Array, Array, Array]]
+    states: tuple[str, ...]
+    disturbances: tuple[str, ...]
+    commands: tuple[str, ...]
+    design_model: str
+    model: RideModel
+
+    def output(self, name: str) -> tuple[Array, Array, Array]:
+        """``(C, D_w, D_u)`` of one performance output.
+
+        Parameters
+        ----------
+        name : str
+            A key of :attr:`outputs`.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(C, D_w, D_u)``, shapes ``(n,)``, ``(k,)`` and ``(m,)``.
+
+        """
+        if name not in self.outputs:
+            raise InputError(
+                f"output = {name!r} is not allowed: this plant has {', '.join(self.outputs)}"
+            )
+        return self.outputs[name]
+
+    def to_control(self) -> Any:
+        """The plant as a python-control ``StateSpace`` with named signals.
+
+        Returns
+        -------
+        control.StateSpace
+            Inputs ``disturbances + commands``, outputs every performance
+            output, states :attr:`states`.
+
+        """
+        from emdamper.interop import require_control
+
+        control = require_control()
+        names = list(self.outputs)
+        C = np.array([self.outputs[k][0] for k in names])
+        D = np.array([np.concatenate(self.outputs[k][1:]) for k in names])
+        return control.ss(
+            self.A,
+            np.hstack([self.B_w, self.B_u]),
+            C,
+            D,
+            inputs=[*self.disturbances, *self.commands],
+            outputs=names,
+            states=list(self.states),
+        )
+
+
+def build_car(
+    vehicle: QuarterCar | HalfCar,
+    front: Element,
+    rear: Element,
+    laws: dict[str, Law] | None = None,
+) -> RideModel:
+    """Build a car with a law per commanded corner (one design).
+
+    Parameters
+    ----------
+    vehicle : QuarterCar or HalfCar
+        The car (one design).
+    front, rear : Parameters, Device, "ideal" or None
+        The elements; a quarter car takes ``front`` only.
+    laws : dict of str to Law, optional
+        By command name (``command``, ``command_rear``); none by default.
+
+    Returns
+    -------
+    RideModel
+        The loop, with its :attr:`~emdamper.vehicle.loop.RideModel.commands`.
+
+    """
+    laws = laws or {}
+    if isinstance(vehicle, QuarterCar):
+        if vehicle.shape != ():
+            raise InputError("controller design takes one vehicle, not a family")
+        return build_ride(vehicle, front, laws.get("command"))
+    if isinstance(vehicle, HalfCar):
+        return build_half_ride(
+            vehicle, front, rear, laws.get("command", Law()), laws.get("command_rear", Law())
+        )
+    raise InputError(f"vehicle must be a QuarterCar or a HalfCar, got {type(vehicle).__name__}")
+
+
+def _design_model(design_model: str) -> tuple[str, float | None]:
+    kind, _, hz = design_model.partition(":")
+    if kind not in DESIGN_MODELS or (kind == "first-order") != bool(hz):
+        raise InputError(
+            f"design_model = {design_model!r} is not allowed: use absorber, ideal or "
+            "first-order:HZ (the lag's bandwidth in Hz)"
+        )
+    if not hz:
+        return kind, None
+    try:
+        bandwidth = float(hz)
+    except ValueError:
+        bandwidth = math.nan
+    if not (math.isfinite(bandwidth) and bandwidth > 0.0):
+        raise InputError(
+            f"first-order bandwidth = {hz!r} Hz is not allowed: it must be a finite number > 0"
+        )
+    return kind, bandwidth
+
+
+def generalized_plant(
+    vehicle: QuarterCar | HalfCar,
+    device: Parameters | Device,
+    design_model: str = "absorber",
+    rear: Parameters | Device | None = None,
+) -> GeneralizedPlant:
+    """The generalized plant of a car with an absorber at each commanded corner.
+
+    Parameters
+    ----------
+    vehicle : QuarterCar or HalfCar
+        The car (one design).
+    device : Parameters or Device
+        The absorber (at both axles of a half car unless ``rear`` is given);
+        only the ``absorber`` design model uses it.
+    design_model : str
+        ``absorber``, ``ideal`` or ``first-order:HZ`` (module docstring).
+    rear : Parameters or Device, optional
+        A half car's rear absorber, when it differs.
+
+    Returns
+    -------
+    GeneralizedPlant
+        The model with the road speeds and the commands as inputs.
+
+    Raises
+    ------
+    InputError
+        For an unknown design model, a bandwidth that is not positive, or
+        a vehicle family.
+
+    """
+    if not isinstance(device, Parameters | Device):
+        raise InputError(f"device must be Parameters or a Device, got {type(device).__name__}")
+    kind, bandwidth = _design_model(design_model)
+    front: Element = device if kind == "absorber" else "ideal"
+    back: Element = (rear if rear is not None else device) if kind == "absorber" else "ideal"
+    model = build_car(vehicle, front, back)
+    assert model.commands is not None  # every corner has an element here
+    commands = model.commands
+    suffixes = [name.removeprefix("command") for name in commands.names]
+    outputs = {name: (C, D, commands.outputs[name]) for name, (C, D) in model.outputs.items()}
+    A, B_w, B_u, states = model.A, model.B, commands.B, model.state_names
+    if bandwidth is not None:
+        # The lag's force is a state: F' = omega_c (u - F); every direct term
+        # of the ideal force moves onto it.
+        n, m = B_u.shape
+        omega = 2.0 * math.pi * bandwidth
+        A = np.block([[A, B_u], [np.zeros((m, n)), -omega * np.eye(m)]])
+        B_w = np.vstack([B_w, np.zeros((m, B_w.shape[1]))])
+        B_u = np.vstack([np.zeros((n, m)), omega * np.eye(m)])
+        outputs = {
+            name: (np.concatenate([C, D_u]), D_w, np.zeros(m))
+            for name, (C, D_w, D_u) in outputs.items()
+        }
+        states = (*states, *(f"absorber_force{s}" for s in suffixes))
+    return GeneralizedPlant(
+        A=A,
+        B_w=B_w,
+        B_u=B_u,
+        outputs=outputs,
+        states=states,
+        disturbances=tuple("road_speed" + s for s in ("", "_rear")[: B_w.shape[1]]),
+        commands=commands.names,
+        design_model=design_model,
+        model=model,
+    )

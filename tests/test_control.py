@@ -1,0 +1,197 @@
+"""Controller synthesis: the generalized plant, LQR and the closed loop on a real car.
+
+References: a quarter car written out here from Newton's law (not from the
+builders), SciPy's Riccati solver and python-control's ``lqr`` on it, the
+closed loop's Lyapunov equation for the stationary cost.
+"""
+
+import math
+
+import control as ct
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from scipy import linalg
+
+from emdamper import EHA, ROT, InputError
+from emdamper.control import closed_loop, generalized_plant, lqr
+from emdamper.vehicle import QuarterCar, half_car, quarter_car, ride_metrics
+
+Q_CAR = QuarterCar(m_s=320.0, m_u=45.0, k_s=18e3, k_t=190e3, c_s=900.0, c_tyre=60.0)
+WEIGHTS = {
+    "body_acceleration": 1.0,
+    "suspension_deflection": 1e4,
+    "tyre_deflection": 1e5,
+    "actuator_force": 1e-6,
+}
+
+
+def hand_quarter_car(q: QuarterCar):
+    """x = [z_s - z_u, v_s, z_u - z_r, v_u], road speed w, force u up on the body."""
+    m_s, m_u, k_s, k_t, c_s, c_t = q.m_s, q.m_u, q.k_s, q.k_t, q.c_s, q.c_tyre
+    A = np.array(
+        [
+            [0.0, 1.0, 0.0, -1.0],
+            [-k_s / m_s, -c_s / m_s, 0.0, c_s / m_s],
+            [0.0, 0.0, 0.0, 1.0],
+            [k_s / m_u, c_s / m_u, -k_t / m_u, -(c_s + c_t) / m_u],
+        ]
+    )
+    B_w = np.array([[0.0], [0.0], [-1.0], [c_t / m_u]])
+    B_u = np.array([[0.0], [1.0 / m_s], [0.0], [-1.0 / m_u]])
+    # Weighted outputs: a_s (row 1 of the equations), z_s - z_u, z_u - z_r.
+    C = np.vstack([A[1], np.eye(4)[0], np.eye(4)[2]])
+    D = np.vstack([B_u[1], [0.0], [0.0]])
+    return A, B_w, B_u, C, D
+
+
+def test_lqr_on_an_ideal_actuator_is_the_riccati_gain_of_the_hand_written_car():
+    A, B_w, B_u, C, D = hand_quarter_car(Q_CAR)
+    W = np.diag([1.0, 1e4, 1e5])
+    Q, N, R = C.T @ W @ C, C.T @ W @ D, D.T @ W @ D + 1e-6
+    P = linalg.solve_continuous_are(A, B_u, Q, R, s=N)
+    K = np.linalg.solve(R, B_u.T @ P + N.T)
+    plant = generalized_plant(Q_CAR, ROT, "ideal")
+    assert_allclose(plant.A, A, rtol=1e-14, atol=1e-12)
+    assert_allclose(plant.B_w, B_w, rtol=1e-14)
+    assert_allclose(plant.B_u, B_u, rtol=1e-14)
+    controller = lqr(plant, WEIGHTS)
+    assert_allclose(controller.gain, K, rtol=1e-9)
+    # python-control's lqr on the same problem, an independent route.
+    K_ct, _, poles = ct.lqr(A, B_u, Q, R, N)
+    assert_allclose(controller.gain, K_ct, rtol=1e-8)
+    # (the same poles: the same characteristic polynomial)
+    assert_allclose(np.poly(controller.closed_loop_poles).real, np.poly(poles).real, rtol=1e-8)
+    assert controller.stable
+    assert_allclose(controller.cost, np.trace(B_w.T @ P @ B_w), rtol=1e-12)
+
+
+@pytest.mark.parametrize("design_model", ["absorber", "ideal", "first-order:8"])
+def test_the_stationary_cost_is_the_closed_loops_lyapunov_value(design_model):
+    plant = generalized_plant(Q_CAR, EHA, design_model)
+    controller = lqr(plant, WEIGHTS)
+    K = controller.gain
+    A_cl = plant.A - plant.B_u @ K
+    X = linalg.solve_continuous_lyapunov(A_cl, -plant.B_w @ plant.B_w.T)
+    J = 1e-6 * np.trace(K @ X @ K.T)
+    for name, weight in (
+        ("body_acceleration", 1.0),
+        ("suspension_deflection", 1e4),
+        ("tyre_deflection", 1e5),
+    ):
+        C, _, D_u = plant.output(name)
+        row = C - D_u @ K
+        J += weight * row @ X @ row
+    assert_allclose(controller.cost, J, rtol=1e-8)
+
+
+def test_a_design_runs_on_its_own_element_as_its_design_loop():
+    # closed_loop folds u = -K x into the builder as feedback laws: on the
+    # element it was designed for, the loop is A - B_u K.
+    for element, model in ((EHA, "absorber"), ("ideal", "ideal")):
+        plant = generalized_plant(Q_CAR, EHA, model)
+        controller = lqr(plant, WEIGHTS)
+        loop = closed_loop(controller, Q_CAR, element)
+        assert_allclose(loop.A, plant.A - plant.B_u @ controller.gain, rtol=1e-12, atol=1e-9)
+        assert loop.stable()
+
+
+def test_a_lag_design_reads_its_lag_force_from_the_force_on_the_suspension():
+    # On an ideal actuator the lag's force is the command itself: u = -(K_x x
+    # + k_F u) closes an algebraic loop, u = -K_x x / (1 + k_F).
+    plant = generalized_plant(Q_CAR, EHA, "first-order:8")
+    assert plant.states[-1] == "absorber_force"
+    controller = lqr(plant, WEIGHTS)
+    K_x, k_F = controller.gain[0, :4], controller.gain[0, 4]
+    ideal = generalized_plant(Q_CAR, EHA, "ideal")
+    loop = closed_loop(controller, Q_CAR, "ideal")
+    expected = ideal.A - ideal.B_u @ (K_x / (1.0 + k_F))[None, :]
+    assert_allclose(loop.A, expected, rtol=1e-12, atol=1e-9)
+    # On the absorber it reads F = C_F x of the device's states.
+    on_device = closed_loop(controller, Q_CAR, EHA)
+    device = generalized_plant(Q_CAR, EHA, "absorber")
+    C_F = device.output("absorber_force")[0]
+    M = np.vstack([np.eye(6)[:4], C_F])
+    assert_allclose(on_device.A, device.A - device.B_u @ controller.gain @ M, rtol=1e-12, atol=1e-9)
+
+
+def test_the_first_order_lag_is_the_ideal_force_behind_its_pole():
+    # Its transfer function from the command to the body acceleration is
+    # the ideal one times omega_c / (s + omega_c).
+    ideal = generalized_plant(Q_CAR, EHA, "ideal").to_control()
+    lagged = generalized_plant(Q_CAR, EHA, "first-order:8").to_control()
+    omega_c = 2 * math.pi * 8.0
+    for f in (0.3, 1.2, 8.0, 40.0):
+        s = 2j * math.pi * f
+        want = ideal(s)[0, 1] * omega_c / (s + omega_c)
+        assert_allclose(lagged(s)[0, 1], want, rtol=1e-10)
+
+
+def test_a_half_car_takes_a_command_per_axle_and_its_design_runs_on_the_devices():
+    car = half_car("passenger-half")
+    plant = generalized_plant(car, ROT, "absorber", rear=EHA)
+    assert plant.commands == ("command", "command_rear")
+    assert plant.disturbances == ("road_speed", "road_speed_rear")
+    controller = lqr(plant, {**WEIGHTS, "pitch_acceleration": 1.0})
+    assert controller.gain.shape == (2, plant.A.shape[0])
+    loop = closed_loop(controller, car, ROT, EHA)
+    assert_allclose(loop.A, plant.A - plant.B_u @ controller.gain, rtol=1e-12, atol=1e-9)
+    metrics = ride_metrics(loop, "C", speed=20.0)
+    assert metrics.stable and math.isfinite(metrics.body_acceleration_rms)
+
+
+def test_the_absorber_aware_design_rides_better_on_the_device_than_the_ideal_one():
+    # Each design minimises its own model's cost: on the device, the one
+    # designed through the device's dynamics does at least as well on the
+    # weighted cost the road makes (the ride metrics' exact route).
+    car = quarter_car("passenger")
+    aware = closed_loop(lqr(generalized_plant(car, EHA, "absorber"), WEIGHTS), car, EHA)
+    naive = closed_loop(lqr(generalized_plant(car, EHA, "ideal"), WEIGHTS), car, EHA)
+
+    def cost(model):
+        m = ride_metrics(model, "C", speed=20.0)
+        return (
+            m.body_acceleration_rms**2
+            + 1e4 * m.suspension_deflection_rms**2
+            + 1e5 * m.tyre_deflection_rms**2
+            + 1e-6 * m.actuator_force_rms**2
+        )
+
+    assert cost(aware) <= cost(naive)
+
+
+def test_the_plant_converts_to_python_control_with_its_names():
+    plant = generalized_plant(Q_CAR, ROT, "absorber")
+    system = plant.to_control()
+    assert system.input_labels == ["road_speed", "command"]
+    assert system.state_labels == list(plant.states)
+    assert "body_acceleration" in system.output_labels
+    C, D_w, D_u = plant.output("body_acceleration")
+    k = system.output_labels.index("body_acceleration")
+    assert_allclose(system.C[k], C)
+    assert_allclose(system.D[k], [*D_w, *D_u])
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda p: lqr(p, {"comfort": 1.0}), "weight 'comfort' is not allowed"),
+        (lambda p: lqr(p, {"actuator_force": -1.0}), "weight actuator_force = -1.0"),
+        (lambda p: lqr(p, {"body_acceleration": 1.0}), "R is singular"),
+        (lambda p: lqr(p, {"actuator_force": math.inf}), "finite number >= 0"),
+        (lambda p: generalized_plant(Q_CAR, ROT, "first"), "design_model = 'first'"),
+        (lambda p: generalized_plant(Q_CAR, ROT, "first-order:-2"), "bandwidth = '-2' Hz"),
+        (lambda p: generalized_plant(Q_CAR, ROT, "first-order"), "first-order:HZ"),
+        (lambda p: generalized_plant(Q_CAR, "ideal"), "device must be Parameters"),
+        (lambda p: p.output("pitch_acceleration"), "output = 'pitch_acceleration'"),
+        (
+            lambda p: closed_loop(lqr(p, WEIGHTS), Q_CAR, "ideal"),
+            "feeds back state 'absorber_delta'",
+        ),
+        (lambda p: closed_loop(lqr(p, WEIGHTS), Q_CAR, None), "this car's elements take no"),
+    ],
+)
+def test_bad_designs_are_refused_by_name(call, message):
+    plant = generalized_plant(Q_CAR, ROT, "absorber")
+    with pytest.raises(InputError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        call(plant)
