@@ -139,7 +139,17 @@ def test_the_documented_layout_is_the_tree():
     assert _documented_layout() == tree
 
 
-WINGS = ("cli", "identification", "interop", "io", "plotting", "report", "simulation", "vehicle")
+WINGS = (
+    "cli",
+    "control",
+    "identification",
+    "interop",
+    "io",
+    "plotting",
+    "report",
+    "simulation",
+    "vehicle",
+)
 
 
 @pytest.mark.parametrize("wing", WINGS)

@@ -91,6 +91,7 @@ __all__ = [
 #: modules that need optional or heavy libraries.
 _LAZY = (
     "cli",
+    "control",
     "identification",
     "interop",
     "io",

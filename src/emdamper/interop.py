@@ -180,6 +180,11 @@ def require_control() -> Any:
     InputError
         When python-control is not installed.
 
+    Examples
+    --------
+    >>> require_control().__name__
+    'control'
+
     """
     try:
         import control

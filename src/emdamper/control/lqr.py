@@ -22,7 +22,6 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
-from scipy import linalg
 
 from emdamper.control.controller import Controller
 from emdamper.control.plant import GeneralizedPlant
@@ -103,6 +102,8 @@ def lqr(plant: GeneralizedPlant, weights: Mapping[str, float]) -> Controller:
             f"weights {checked} are not allowed: the cost does not weight every command "
             "(R is singular); give actuator_force > 0"
         )
+    from scipy import linalg  # (SciPy loads when a design is made)
+
     try:
         P = linalg.solve_continuous_are(plant.A, plant.B_u, Q, R, s=N)
     except (np.linalg.LinAlgError, ValueError) as error:
@@ -110,7 +111,7 @@ def lqr(plant: GeneralizedPlant, weights: Mapping[str, float]) -> Controller:
             f"no stabilising LQR gain for these weights on this plant ({error})"
         ) from None
     K = np.linalg.solve(R, plant.B_u.T @ P + N.T)
-    poles = np.linalg.eigvals(plant.A - plant.B_u @ K)
+    poles = np.linalg.eigvals(plant.A - plant.B_u @ K).astype(np.complex128)
     cost = float(np.trace(plant.B_w.T @ P @ plant.B_w))
     return Controller(
         method="lqr",

@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 
 from emdamper.device import Device
 from emdamper.errors import InputError
+from emdamper.interop import require_control
 from emdamper.parameters import Parameters
 from emdamper.vehicle.half_car import HalfCar, build_half_ride
 from emdamper.vehicle.loop import Law, RideModel
@@ -114,8 +115,6 @@ class GeneralizedPlant:
             output, states :attr:`states`.
 
         """
-        from emdamper.interop import require_control
-
         control = require_control()
         names = list(self.outputs)
         C = np.array([self.outputs[k][0] for k in names])

@@ -297,8 +297,9 @@ def build_ride(
         weights[..., index] = 0.5 * value
     one = shape == () and mode != "shunt"
     direction = pick(n, _VS) / q.m_s - pick(n, _VU) / q.m_u if one else None
-    limited = corner.law is not None and one
-    open_loop = _open_quarter_car(q, corner, n, B, A, direction) if limited else None
+    open_loop = None
+    if corner.law is not None and direction is not None:
+        open_loop = _open_quarter_car(q, corner, n, B, A, direction)
     commands = None
     if direction is not None:
         commands = build_commands([(corner, 4, direction, "")], outputs, {"body_acceleration": _VS})
