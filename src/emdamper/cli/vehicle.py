@@ -24,9 +24,11 @@ from emdamper.cli.common import (
     refuse_given,
 )
 from emdamper.comparison import format_number, json_number, json_text
+from emdamper.control.controller import closed_loop
 from emdamper.errors import InputError
 from emdamper.frequency import FrequencyResponse, frequency_grid
 from emdamper.io import load_device, write_bytes
+from emdamper.io.controllers import load_controller
 from emdamper.io.machines import read_machine
 from emdamper.io.responses import response_to_csv, response_to_json
 from emdamper.io.vehicles import load_vehicle
@@ -36,11 +38,11 @@ from emdamper.plotting import bode, figure_bytes
 from emdamper.vehicle.half_car import HALF_CARS, HalfCar, build_half_ride
 from emdamper.vehicle.loop import LAWS, Law, RideModel
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
-from emdamper.vehicle.quarter_car import QUARTER_CARS, build_ride
+from emdamper.vehicle.quarter_car import QUARTER_CARS, QuarterCar, build_ride
 from emdamper.vehicle.road import CLASSES
 from emdamper.vehicle.transmissibility import QUANTITIES, transmissibility
 
-__all__ = ["arguments"]
+__all__ = ["add_vehicle", "arguments", "road_class"]
 
 #: The metrics of the table, in order (units from the library's METRIC_UNITS).
 _TABLE_METRICS = tuple(k for k in METRIC_UNITS if k != "mean_power_harvestable")
@@ -55,6 +57,13 @@ def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideM
         reason = f"the blend is for --law hybrid (this is --law {args.law})"
         refuse_given(args, {"alpha": "--alpha"}, reason)
     vehicle = load_vehicle(args.vehicle)
+    if getattr(args, "controller", None):
+        if spec.lower() != "none":
+            return _controlled(spec, args, vehicle)
+        if not compared:
+            raise InputError(
+                "--controller needs a force element to command: give 'ideal' or a device"
+            )
     law = Law(args.law, args.c_a, args.closure, args.alpha)
     if spec.lower() == "none":
         # The passive car has no element to apply a law to: in a comparison
@@ -82,6 +91,27 @@ def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideM
             vehicle, element, element, law, None, machine, mode, args.r_ext, label
         )
     return build_ride(vehicle, element, law, machine, mode, args.r_ext, label=label)
+
+
+def _controlled(spec: str, args: argparse.Namespace, vehicle: QuarterCar | HalfCar) -> RideModel:
+    """The car with a saved controller commanding the element ``spec``."""
+    reason = "--controller sets the law (its gain feeds back the states)"
+    refuse_given(
+        args,
+        {"law": "--law", "c_a": "--c-a", "closure": "--closure", "alpha": "--alpha"},
+        reason,
+    )
+    for value, flag in ((args.machine, "--machine"), (args.r_ext, "--r-ext")):
+        if value is not None:
+            raise InputError(
+                f"{flag} does not apply: a controller commands the machine force F_a "
+                "(its machine model is for a later version)"
+            )
+    controller = load_controller(args.controller)
+    if spec.lower() == "ideal":
+        return closed_loop(controller, vehicle, "ideal", label="ideal")
+    device = load_device(spec)
+    return closed_loop(controller, vehicle, device.parameters, label=device.name)
 
 
 def _metrics(model: RideModel, args: argparse.Namespace) -> dict[str, Any]:
@@ -178,8 +208,16 @@ def _transmissibility(args: argparse.Namespace) -> None:
     emit(response_to_csv(f, values, phase), args, f"{args.quantity} transmissibility")
 
 
-def _add_common(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
+def add_vehicle(parser: argparse.ArgumentParser) -> None:
+    """Add the required ``--vehicle PRESET|FILE`` of the vehicle commands.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+
+    """
+    parser.add_argument(
         "--vehicle",
         required=True,
         metavar="PRESET|FILE",
@@ -188,13 +226,45 @@ def _add_common(p: argparse.ArgumentParser) -> None:
             f"({', '.join(HALF_CARS)}) or TOML file"
         ),
     )
+
+
+def road_class(text: str) -> str:
+    """Read an ISO 8608 road class (``A`` to ``H``, either case).
+
+    Parameters
+    ----------
+    text : str
+        The option's value.
+
+    Returns
+    -------
+    str
+        The class, upper case.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        For anything else.
+
+    """
+    if text.upper() not in CLASSES or len(text) != 1:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not an ISO 8608 class ({', '.join(CLASSES)})"
+        )
+    return text.upper()
+
+
+def _add_common(p: argparse.ArgumentParser) -> None:
+    add_vehicle(p)
     p.add_argument(
         "--law",
         choices=LAWS,
-        default="viscous",
+        default=Default("viscous"),
         help="control law of the absorber's machine (default viscous)",
     )
-    p.add_argument("--c-a", type=number, default=0.0, metavar="X", help="law gain c_a [N s/m]")
+    p.add_argument(
+        "--c-a", type=number, default=Default(0.0), metavar="X", help="law gain c_a [N s/m]"
+    )
     p.add_argument(
         "--closure",
         choices=CLOSURES,
@@ -214,14 +284,6 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--r-ext", type=number, metavar="OHM", help="shunt resistance [ohm]")
 
 
-def _road_class(text: str) -> str:
-    if text.upper() not in CLASSES or len(text) != 1:
-        raise argparse.ArgumentTypeError(
-            f"{text!r} is not an ISO 8608 class ({', '.join(CLASSES)})"
-        )
-    return text.upper()
-
-
 def _ride_arguments(p: Parser) -> None:
     p.add_argument(
         "device",
@@ -231,7 +293,7 @@ def _ride_arguments(p: Parser) -> None:
     _add_common(p)
     p.add_argument(
         "--road-class",
-        type=_road_class,
+        type=road_class,
         required=True,
         metavar="A..H",
         help=f"ISO 8608 road class ({', '.join(CLASSES)}; A is the smoothest)",
@@ -246,6 +308,11 @@ def _ride_arguments(p: Parser) -> None:
         "--plot", metavar="FILE", help="also write Bode plots of the devices' transmissibilities"
     )
     p.add_argument("--force", action="store_true", help="overwrite the --plot FILE")
+    p.add_argument(
+        "--controller",
+        metavar="CTRL.toml",
+        help="a controller file (emdamper control --output) commanding the element(s)",
+    )
     p.add_argument(
         "--format", choices=("table", "json"), default="table", help="table (default) or JSON"
     )

@@ -2,6 +2,7 @@
 
 * :mod:`emdamper.io.devices` — device TOML files (lumped or rotary, with units);
 * :mod:`emdamper.io.machines` — machine TOML files;
+* :mod:`emdamper.io.controllers` — controller TOML files (gain, signals, design);
 * :mod:`emdamper.io.records` — CSV time records in and simulation results out;
 * :mod:`emdamper.io.files` — the one reader of input files, atomic writes of
   files and output directories.

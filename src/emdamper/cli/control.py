@@ -1,0 +1,216 @@
+"""The ``control`` command: design a controller through the absorber, check it on the device."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Any
+
+from emdamper.cli.common import (
+    DEVICE_HELP,
+    Parser,
+    check_new_file,
+    examples,
+    note,
+    number,
+)
+from emdamper.cli.vehicle import add_vehicle, road_class
+from emdamper.comparison import format_number, json_number, json_text
+from emdamper.control.controller import Controller, closed_loop
+from emdamper.control.lqr import WEIGHTS, lqr
+from emdamper.control.plant import generalized_plant
+from emdamper.errors import InputError
+from emdamper.io import load_device
+from emdamper.io.controllers import save_controller
+from emdamper.io.vehicles import load_vehicle
+from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
+
+__all__ = ["arguments", "parse_weights"]
+
+#: The weights of ``--weights`` when none are given (SI units).
+DEFAULT_WEIGHTS = {
+    "body_acceleration": 1.0,
+    "suspension_deflection": 1e4,
+    "tyre_deflection": 1e5,
+    "actuator_force": 1e-6,
+}
+
+
+def parse_weights(text: str) -> dict[str, float]:
+    """Read ``name=value,...`` weights.
+
+    Parameters
+    ----------
+    text : str
+        For example ``body_acceleration=1,actuator_force=1e-6``.
+
+    Returns
+    -------
+    dict of str to float
+        The weights (SI units), by name.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        For an item that is not ``name=number`` or a name twice.
+
+    """
+    weights: dict[str, float] = {}
+    for item in text.split(","):
+        name, sep, value = item.strip().partition("=")
+        if not sep or name not in WEIGHTS:
+            raise argparse.ArgumentTypeError(
+                f"{item.strip()!r} is not NAME=VALUE with NAME one of {', '.join(WEIGHTS)}"
+            )
+        if name in weights:
+            raise argparse.ArgumentTypeError(f"{name} is given twice")
+        try:
+            weights[name] = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{name}={value!r}: the weight is not a number"
+            ) from None
+    return weights
+
+
+def _summary(controller: Controller, args: argparse.Namespace) -> dict[str, Any]:
+    vehicle = load_vehicle(args.vehicle)
+    device = load_device(args.device)
+    loop = closed_loop(controller, vehicle, device.parameters, label=device.name)
+    metrics = ride_metrics(loop, args.road_class, args.speed).as_dict()
+    plant = generalized_plant(vehicle, device, controller.design_model)
+    return {
+        "method": controller.method,
+        "design_model": controller.design_model,
+        "states": list(controller.states),
+        "inputs": [*plant.disturbances, *plant.commands],
+        "outputs": list(plant.outputs),
+        "stable": controller.stable,
+        "closed_loop_poles": [[p.real, p.imag] for p in controller.closed_loop_poles.tolist()],
+        "gain": controller.gain.tolist(),
+        "gamma": None,
+        "weights": controller.weights,
+        "cost": controller.cost,
+        "device": device.name,
+        "metrics": metrics,
+    }
+
+
+def _table(summary: dict[str, Any], args: argparse.Namespace) -> str:
+    metrics = summary["metrics"]
+    lines = [
+        f"LQR controller designed on the {summary['design_model']} model, "
+        f"run on {summary['device']} in {args.vehicle}",
+        f"  stable on the design model: {format_number(summary['stable'])}",
+        f"  slowest closed-loop pole: {max(p[0] for p in summary['closed_loop_poles']):.4g} 1/s",
+        f"  stable on the device: {format_number(metrics['stable'])}",
+        f"ride on an ISO 8608 class {args.road_class} road at {args.speed:g} m/s:",
+    ]
+    for key in (
+        "body_acceleration_rms",
+        "weighted_body_acceleration_rms",
+        "suspension_deflection_rms",
+        "tyre_deflection_rms",
+        "dynamic_load_ratio",
+        "actuator_force_rms",
+        "mean_power_load",
+    ):
+        lines.append(f"  {key:<32} {format_number(metrics[key]):>12}  {METRIC_UNITS[key]}")
+    return "\n".join(lines) + "\n"
+
+
+def _control(args: argparse.Namespace) -> None:
+    if args.output:
+        check_new_file(args.output, args.force, (".toml",))
+    if not (math.isfinite(args.speed) and args.speed > 0):
+        raise InputError(f"--speed {args.speed!r} m/s is not allowed: it must be > 0")
+    vehicle = load_vehicle(args.vehicle)
+    device = load_device(args.device)
+    plant = generalized_plant(vehicle, device, args.design_model)
+    controller = lqr(plant, args.weights if args.weights is not None else DEFAULT_WEIGHTS)
+    summary = _summary(controller, args)
+    if not summary["metrics"]["stable"]:
+        modes = ", ".join(
+            f"{m['frequency_hz']:.3g} Hz (growth {m['growth_rate']:.3g} 1/s)"
+            for m in summary["metrics"]["unstable_modes"]
+        )
+        sys.stderr.write(f"emdamper: the controller destabilises {device.name}: {modes}\n")
+    if args.output:
+        save_controller(args.output, controller, args.force)
+        note(args, f"controller written to {args.output}")
+    if args.format == "json":
+        clean = {
+            **summary,
+            "metrics": {
+                k: (json_number(v) if isinstance(v, float) else v)
+                for k, v in summary["metrics"].items()
+            },
+        }
+        sys.stdout.write(json_text(clean))
+        return
+    sys.stdout.write(_table(summary, args))
+
+
+def arguments(command: str, p: Parser) -> None:
+    """Add the arguments and the handler of ``control``.
+
+    Parameters
+    ----------
+    command : str
+        ``control``.
+    p : Parser
+        The command's parser.
+
+    """
+    p.add_argument("device", metavar="DEVICE", help=f"{DEVICE_HELP}: the absorber at each corner")
+    add_vehicle(p)
+    p.add_argument(
+        "--method",
+        choices=("lqr",),
+        default="lqr",
+        help="synthesis: lqr, full-state feedback (the only one so far)",
+    )
+    p.add_argument(
+        "--design-model",
+        default="absorber",
+        metavar="MODEL",
+        help=(
+            "what the design sees between command and car: absorber (the device, "
+            "default), ideal (a force source) or first-order:HZ (a force behind a lag)"
+        ),
+    )
+    p.add_argument(
+        "--weights",
+        type=parse_weights,
+        metavar="NAME=X,...",
+        help=(
+            "the cost's weights in SI units, each on the square of its quantity: "
+            f"{', '.join(WEIGHTS)} (default "
+            + ",".join(f"{k}={v:g}" for k, v in DEFAULT_WEIGHTS.items())
+            + "; missing ones are 0)"
+        ),
+    )
+    p.add_argument(
+        "--road-class",
+        type=road_class,
+        default="C",
+        metavar="A..H",
+        help="ISO 8608 road class of the ride metrics on the device (default C)",
+    )
+    p.add_argument(
+        "--speed", type=number, default=20.0, metavar="V", help="speed [m/s] (default 20)"
+    )
+    p.add_argument("--output", metavar="CTRL.toml", help="write the controller to this file")
+    p.add_argument("--force", action="store_true", help="overwrite the --output file")
+    p.add_argument(
+        "--format", choices=("table", "json"), default="table", help="table (default) or JSON"
+    )
+    p.set_defaults(handler=_control)
+    p.epilog = examples(
+        "emdamper control eha --vehicle passenger --output eha-lqr.toml",
+        "emdamper control rot --vehicle passenger --design-model ideal --format json",
+        "emdamper control eha --vehicle passenger --weights "
+        "body_acceleration=1,suspension_deflection=1e4,tyre_deflection=1e5,actuator_force=1e-6",
+        "emdamper ride eha --vehicle passenger --road-class C --speed 20 --controller eha-lqr.toml",
+    )

@@ -1,0 +1,202 @@
+"""Controller TOML files: a state-feedback gain with its signals and design.
+
+::
+
+    format = "emdamper-controller"
+    version = 1
+    method = "lqr"
+    design_model = "absorber"        # absorber, ideal or first-order:HZ
+    states = ["suspension_deflection", "body_speed", ...]
+    commands = ["command"]
+    gain = [[-1234.5, 678.9, ...]]   # K [N per unit state]: u = -K x
+    cost = 3589.8                    # the stationary cost per unit road intensity
+    closed_loop_poles = [[-5.6, 7.1], ...]   # (real, imaginary) [1/s]
+
+    [weights]                        # SI, each on the square of its output
+    body_acceleration = 1.0
+    actuator_force = 1e-6
+
+Floats are written to their last digit, so a file reads back the same
+controller. A file is checked as it is read: the gain's shape against the
+states and commands, every number finite.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Any
+
+import numpy as np
+import tomli_w
+
+from emdamper.control.controller import Controller
+from emdamper.control.plant import DESIGN_MODELS
+from emdamper.errors import InputError
+from emdamper.io.files import parse_toml, read_text, write_text
+
+__all__ = ["controller_from_toml", "controller_to_toml", "load_controller", "save_controller"]
+
+_FORMAT = "emdamper-controller"
+_KEYS = {
+    "format",
+    "version",
+    "method",
+    "design_model",
+    "states",
+    "commands",
+    "gain",
+    "cost",
+    "closed_loop_poles",
+    "weights",
+}
+
+
+def controller_to_toml(controller: Controller) -> str:
+    """The controller as the text of a controller file.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller.
+
+    Returns
+    -------
+    str
+        TOML text (module docstring).
+
+    """
+    document = {
+        "format": _FORMAT,
+        "version": 1,
+        "method": controller.method,
+        "design_model": controller.design_model,
+        "states": list(controller.states),
+        "commands": list(controller.commands),
+        "gain": controller.gain.tolist(),
+        "cost": controller.cost,
+        "closed_loop_poles": [[p.real, p.imag] for p in controller.closed_loop_poles.tolist()],
+        "weights": dict(controller.weights),
+    }
+    return tomli_w.dumps(document)
+
+
+def _names(document: dict[str, Any], key: str, source: str) -> tuple[str, ...]:
+    value = document.get(key)
+    if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+        raise InputError(f"{source}: {key} must be a non-empty list of names")
+    return tuple(value)
+
+
+def _matrix(value: Any, rows: int, columns: int, key: str, source: str) -> np.ndarray:
+    try:
+        matrix = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{source}: {key} must be a table of numbers") from None
+    if matrix.shape != (rows, columns):
+        raise InputError(
+            f"{source}: {key} has shape {matrix.shape}, not ({rows}, {columns}) "
+            "(one row per command, one column per state)"
+            if key == "gain"
+            else f"{source}: {key} has shape {matrix.shape}, not ({rows}, {columns})"
+        )
+    if not np.all(np.isfinite(matrix)):
+        raise InputError(f"{source}: {key} must hold finite numbers")
+    return matrix
+
+
+def controller_from_toml(text: str, source: str = "<string>") -> Controller:
+    """Parse a controller file.
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    source : str
+        Where it came from, to start messages.
+
+    Returns
+    -------
+    Controller
+        The controller it holds.
+
+    Raises
+    ------
+    InputError
+        For a file that is not a controller file, an unknown key, or a gain
+        whose shape does not match its states and commands.
+
+    """
+    document = parse_toml(text, source)
+    if document.get("format") != _FORMAT:
+        raise InputError(f"{source}: not a controller file (format = {_FORMAT!r} is missing)")
+    if document.get("version") != 1:
+        raise InputError(
+            f"{source}: controller file version {document.get('version')!r} is unknown"
+        )
+    unknown = sorted(set(document) - _KEYS)
+    if unknown:
+        raise InputError(f"{source}: unknown key(s) {', '.join(unknown)}")
+    method = document.get("method")
+    if method != "lqr":
+        raise InputError(f"{source}: method = {method!r} is not allowed: this version reads lqr")
+    design_model = document.get("design_model")
+    if not isinstance(design_model, str) or design_model.partition(":")[0] not in DESIGN_MODELS:
+        raise InputError(f"{source}: design_model = {design_model!r} is not a design model")
+    states = _names(document, "states", source)
+    commands = _names(document, "commands", source)
+    gain = _matrix(document.get("gain"), len(commands), len(states), "gain", source)
+    poles = _matrix(document.get("closed_loop_poles"), len(states), 2, "closed_loop_poles", source)
+    cost = document.get("cost")
+    if not isinstance(cost, int | float) or not math.isfinite(cost):
+        raise InputError(f"{source}: cost must be a finite number")
+    weights = document.get("weights", {})
+    if not isinstance(weights, dict) or not all(
+        isinstance(v, int | float) and math.isfinite(v) and v >= 0 for v in weights.values()
+    ):
+        raise InputError(f"{source}: weights must be a table of finite numbers >= 0")
+    return Controller(
+        method=method,
+        design_model=design_model,
+        states=states,
+        commands=commands,
+        gain=gain,
+        weights={k: float(v) for k, v in weights.items()},
+        closed_loop_poles=poles[:, 0] + 1j * poles[:, 1],
+        cost=float(cost),
+    )
+
+
+def save_controller(
+    path: str | os.PathLike[str], controller: Controller, force: bool = False
+) -> None:
+    """Write a controller file (refusing to overwrite one unless ``force``).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file.
+    controller : Controller
+        The controller.
+    force : bool
+        Overwrite an existing file.
+
+    """
+    write_text(path, controller_to_toml(controller), force)
+
+
+def load_controller(path: str | os.PathLike[str]) -> Controller:
+    """Read a controller file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file.
+
+    Returns
+    -------
+    Controller
+        The controller it holds.
+
+    """
+    return controller_from_toml(read_text(path, "controller file"), str(path))
