@@ -1,0 +1,199 @@
+"""``emdamper control`` and ``ride --controller``: contracts, files, refusals."""
+
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from emdamper import EHA, InputError
+from emdamper.cli import main
+from emdamper.control import closed_loop, generalized_plant, lqr
+from emdamper.io.controllers import controller_from_toml, controller_to_toml, load_controller
+from emdamper.vehicle import quarter_car, ride_metrics
+
+CAR = quarter_car("passenger")
+WEIGHTS = "body_acceleration=2,suspension_deflection=3e4,tyre_deflection=1e5,actuator_force=1e-6"
+PARSED = {
+    "body_acceleration": 2.0,
+    "suspension_deflection": 3e4,
+    "tyre_deflection": 1e5,
+    "actuator_force": 1e-6,
+}
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_control_json_contract_is_the_librarys_design(capsys):
+    code, out, err = run(
+        capsys, "control", "eha", "--vehicle", "passenger", "--weights", WEIGHTS, "--format", "json"
+    )
+    assert code == 0, err
+    result = json.loads(out)
+    expected = lqr(generalized_plant(CAR, EHA, "absorber"), PARSED)
+    assert result["method"] == "lqr" and result["design_model"] == "absorber"
+    assert result["states"] == list(expected.states)
+    assert result["inputs"] == ["road_speed", "command"]
+    assert "body_acceleration" in result["outputs"]
+    assert result["stable"] is True and result["gamma"] is None
+    assert_allclose(result["gain"], expected.gain, rtol=1e-12)
+    poles = np.array(result["closed_loop_poles"])
+    assert poles.shape == (6, 2)
+    assert_allclose(
+        np.poly(poles[:, 0] + 1j * poles[:, 1]).real,
+        np.poly(expected.closed_loop_poles).real,
+        rtol=1e-9,
+    )
+    # The metrics are ride's, on the device, for the loop the library builds.
+    _, ride_out, _ = run(
+        capsys,
+        "ride",
+        "eha",
+        "--vehicle",
+        "passenger",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--format",
+        "json",
+    )
+    assert set(result["metrics"]) == set(json.loads(ride_out))
+    direct = ride_metrics(closed_loop(expected, CAR, EHA), "C", 20.0)
+    assert_allclose(
+        result["metrics"]["body_acceleration_rms"], direct.body_acceleration_rms, rtol=1e-12
+    )
+
+
+def test_a_saved_controller_reads_back_the_same_and_rides_as_designed(capsys, tmp_path):
+    path = tmp_path / "ctrl.toml"
+    code, out, err = run(
+        capsys,
+        "control",
+        "eha",
+        "--vehicle",
+        "passenger",
+        "--weights",
+        WEIGHTS,
+        "--design-model",
+        "first-order:12",
+        "--output",
+        str(path),
+    )
+    assert code == 0, err
+    assert "stable on the device: yes" in out and f"written to {path}" in err
+    saved = load_controller(path)
+    designed = lqr(generalized_plant(CAR, EHA, "first-order:12"), PARSED)
+    assert saved.states == designed.states and saved.commands == designed.commands
+    assert np.array_equal(saved.gain, designed.gain)  # every digit
+    assert np.array_equal(saved.closed_loop_poles, designed.closed_loop_poles)
+    assert saved.cost == designed.cost and saved.weights == designed.weights
+    again = controller_from_toml(controller_to_toml(saved))
+    assert np.array_equal(again.gain, saved.gain)
+    code, out, err = run(
+        capsys,
+        "ride",
+        "rot",
+        "--vehicle",
+        "passenger",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--controller",
+        str(path),
+        "--format",
+        "json",
+    )
+    assert code == 0, err
+    from emdamper import ROT
+
+    direct = ride_metrics(closed_loop(designed, CAR, ROT), "C", 20.0)
+    result = json.loads(out)
+    assert_allclose(result["actuator_force_rms"], direct.actuator_force_rms, rtol=1e-12)
+    assert_allclose(result["tyre_deflection_rms"], direct.tyre_deflection_rms, rtol=1e-12)
+
+
+def test_an_existing_controller_file_is_kept_without_force(capsys, tmp_path):
+    path = tmp_path / "ctrl.toml"
+    path.write_text("keep me")
+    code, _, err = run(capsys, "control", "eha", "--vehicle", "passenger", "--output", str(path))
+    assert code == 2 and "exists" in err and path.read_text() == "keep me"
+    code, _, err = run(
+        capsys, "control", "eha", "--vehicle", "passenger", "--output", str(path), "--force"
+    )
+    assert code == 0, err
+    assert load_controller(path).design_model == "absorber"
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--weights", "comfort=1"], "'comfort=1' is not NAME=VALUE"),
+        (["--weights", "body_acceleration=x"], "the weight is not a number"),
+        (["--weights", "body_acceleration=1,body_acceleration=2"], "given twice"),
+        (["--weights", "body_acceleration=1"], "R is singular"),
+        (["--weights", "actuator_force=-1"], "weight actuator_force = -1.0"),
+        (["--design-model", "lagged"], "design_model = 'lagged'"),
+        (["--design-model", "first-order:0"], "bandwidth = '0' Hz"),
+        (["--speed", "0"], "--speed 0.0 m/s"),
+        (["--output", "ctrl.json"], "must end in .toml"),
+        (["--method", "hinf"], "invalid choice: 'hinf'"),
+    ],
+)
+def test_bad_control_input_is_one_line_and_exit_2(capsys, argv, message):
+    code, out, err = run(capsys, "control", "eha", "--vehicle", "passenger", *argv)
+    assert code == 2 and out == ""
+    assert message in err and err.count("\n") == 1
+
+
+def test_ride_refuses_a_controller_that_cannot_run_on_the_element(capsys, tmp_path):
+    path = tmp_path / "ctrl.toml"
+    assert run(capsys, "control", "eha", "--vehicle", "passenger", "--output", str(path))[0] == 0
+    base = ["ride", "--vehicle", "passenger", "--road-class", "C", "--speed", "20"]
+    cases = [
+        (["ideal", "--controller", str(path)], "feeds back state 'absorber_delta'"),
+        (["none", "--controller", str(path)], "needs a force element"),
+        (["eha", "--controller", str(path), "--c-a", "100"], "--c-a does not apply"),
+        (["eha", "--controller", str(path), "--law", "skyhook"], "--law does not apply"),
+        (["eha", "--controller", str(tmp_path / "missing.toml")], "missing.toml"),
+    ]
+    for extra, message in cases:
+        code, out, err = run(capsys, *base[:1], extra[0], *base[1:], *extra[1:])
+        assert code == 2 and out == "", extra
+        assert message in err and err.count("\n") == 1, err
+    # A half car's controller commands two elements: a quarter car has one.
+    half = tmp_path / "half.toml"
+    assert (
+        run(capsys, "control", "eha", "--vehicle", "passenger-half", "--output", str(half))[0] == 0
+    )
+    code, _, err = run(capsys, "ride", "eha", *base[1:], "--controller", str(half))
+    assert code == 2 and "commands command, command_rear" in err
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (
+            lambda t: t.replace('format = "emdamper-controller"', 'format = "x"'),
+            "not a controller file",
+        ),
+        (lambda t: t.replace("version = 1", "version = 2"), "version 2 is unknown"),
+        (lambda t: t.replace('method = "lqr"', 'method = "hinf"'), "method = 'hinf'"),
+        (
+            lambda t: t.replace('design_model = "absorber"', 'design_model = "x"'),
+            "not a design model",
+        ),
+        (lambda t: t.replace("cost = ", "extra = 1\ncost = "), "unknown key(s) extra"),
+        (lambda t: t.replace('    "absorber_v_eq",\n', ""), "gain has shape (1, 6), not (1, 5)"),
+        (lambda t: t.replace("cost = ", "cost = nan\nold_cost = "), "unknown key(s) old_cost"),
+    ],
+)
+def test_a_controller_file_is_checked_as_it_is_read(edit, message):
+    text = controller_to_toml(lqr(generalized_plant(CAR, EHA, "absorber"), PARSED))
+    with pytest.raises(InputError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        controller_from_toml(edit(text), "ctrl.toml")
