@@ -22,6 +22,15 @@ PARSED = {
 }
 
 
+# The command's documented default weights.
+DEFAULTS = {
+    "body_acceleration": 1.0,
+    "suspension_deflection": 1e4,
+    "tyre_deflection": 1e5,
+    "actuator_force": 1e-6,
+}
+
+
 def run(capsys, *argv):
     code = main(list(argv))
     out, err = capsys.readouterr()
@@ -67,6 +76,28 @@ def test_control_json_contract_is_the_librarys_design(capsys):
     assert_allclose(
         result["metrics"]["body_acceleration_rms"], direct.body_acceleration_rms, rtol=1e-12
     )
+
+
+def test_a_design_on_the_ideal_model_is_checked_on_the_device(capsys):
+    # The metrics are the device's, not the design model's.
+    code, out, err = run(
+        capsys,
+        "control",
+        "eha",
+        "--vehicle",
+        "passenger",
+        "--design-model",
+        "ideal",
+        "--format",
+        "json",
+    )
+    assert code == 0, err
+    designed = lqr(generalized_plant(CAR, EHA, "ideal"), DEFAULTS)
+    on_device = ride_metrics(closed_loop(designed, CAR, EHA), "C", 20.0)
+    on_ideal = ride_metrics(closed_loop(designed, CAR, "ideal"), "C", 20.0)
+    got = json.loads(out)["metrics"]["actuator_force_rms"]
+    assert_allclose(got, on_device.actuator_force_rms, rtol=1e-12)
+    assert abs(got / on_ideal.actuator_force_rms - 1) > 1e-3
 
 
 def test_a_saved_controller_reads_back_the_same_and_rides_as_designed(capsys, tmp_path):
