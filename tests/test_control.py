@@ -14,7 +14,7 @@ from numpy.testing import assert_allclose
 from scipy import linalg
 
 from emdamper import EHA, ROT, InputError
-from emdamper.control import closed_loop, generalized_plant, lqr
+from emdamper.control import closed_loop, generalized_plant, lqr, stability_margins
 from emdamper.vehicle import QuarterCar, half_car, quarter_car, ride_metrics
 
 Q_CAR = QuarterCar(m_s=320.0, m_u=45.0, k_s=18e3, k_t=190e3, c_s=900.0, c_tyre=60.0)
@@ -195,3 +195,85 @@ def test_bad_designs_are_refused_by_name(call, message):
     plant = generalized_plant(Q_CAR, ROT, "absorber")
     with pytest.raises(InputError, match=message.replace("(", r"\(").replace(")", r"\)")):
         call(plant)
+
+
+def _python_control_margins(controller, car, element, rear=None):
+    from emdamper.control.controller import readings
+
+    model, M, D = readings(controller, car, element, rear)
+    return model, M, D
+
+
+@pytest.mark.parametrize(
+    ("design_model", "element"),
+    [("absorber", EHA), ("ideal", EHA), ("ideal", "ideal"), ("first-order:3", EHA)],
+)
+def test_margins_against_python_control(design_model, element):
+    # python-control's stability_margins on the loop broken at the command,
+    # L = K (M (sI - A)^-1 B + D), built here from the model's own matrices.
+    car = quarter_car("passenger")
+    controller = lqr(generalized_plant(car, EHA, design_model), WEIGHTS)
+    margins = stability_margins(controller, car, element)
+    model, M, D = _python_control_margins(controller, car, element)
+    system = ct.ss(model.A, model.commands.B, controller.gain @ M, controller.gain @ D)
+    gm, pm, _, wpc, wgc, _ = ct.stability_margins(system, returnall=True)
+    gm, pm = np.atleast_1d(gm), np.atleast_1d(pm)
+    if gm.size and np.any(np.abs(np.log(gm)) < 30):
+        k = np.argmin(np.abs(np.log(gm)))
+        assert_allclose(margins.gain_margin[0], gm[k], rtol=1e-6)
+        assert_allclose(margins.phase_crossover_hz[0], wpc[k] / (2 * np.pi), rtol=1e-6)
+    else:
+        assert margins.gain_margin[0] == math.inf
+    k = np.argmin(np.abs(pm))
+    assert_allclose(margins.phase_margin_deg[0], pm[k], rtol=1e-6)
+    assert_allclose(margins.gain_crossover_hz[0], wgc[k] / (2 * np.pi), rtol=1e-6)
+
+
+def test_lqr_keeps_its_guaranteed_margins_on_its_own_design_model():
+    # Kalman's inequality: with no cross term (no weighted output reaches
+    # the machine force directly) |1 + L(j w)| >= 1 for an LQR loop, hence
+    # an infinite upward gain margin and at least 60 deg of phase.
+    car = quarter_car("passenger")
+    for weights in (
+        WEIGHTS,
+        {**WEIGHTS, "actuator_force": 1e-9},
+        {**WEIGHTS, "tyre_deflection": 0.0},
+    ):
+        controller = lqr(generalized_plant(car, ROT, "absorber"), weights)
+        margins = stability_margins(controller, car, ROT)
+        assert margins.phase_margin_deg[0] >= 60.0
+        assert margins.gain_margin[0] == math.inf or margins.gain_margin[0] <= 0.5
+
+
+def test_the_margins_of_a_half_car_are_taken_loop_at_a_time():
+    # Each channel broken with the other closed: the scalar loop it leaves,
+    # written here as a state space (u_o = -y_o eliminated), through
+    # python-control's stability_margins.
+    car = half_car("passenger-half")
+    controller = lqr(generalized_plant(car, EHA, "ideal"), {**WEIGHTS, "pitch_acceleration": 1.0})
+    margins = stability_margins(controller, car, EHA)
+    assert margins.commands == ("command", "command_rear")
+    model, M, D = _python_control_margins(controller, car, EHA)
+    A, B = model.A, model.commands.B
+    C, DD = controller.gain @ M, controller.gain @ D
+    for i in (0, 1):
+        o = 1 - i
+        # u_o = -(C_o x + D_oi u_i) / (1 + D_oo)
+        scale = 1.0 / (1.0 + DD[o, o])
+        A_i = A - scale * np.outer(B[:, o], C[o])
+        B_i = B[:, i] - scale * B[:, o] * DD[o, i]
+        C_i = C[i] - scale * DD[i, o] * C[o]
+        D_i = DD[i, i] - scale * DD[i, o] * DD[o, i]
+        loop = ct.ss(A_i, B_i[:, None], C_i[None, :], [[D_i]])
+        gm, pm, _, _, wgc, _ = ct.stability_margins(loop, returnall=True)
+        k = np.argmin(np.abs(pm))
+        assert_allclose(margins.phase_margin_deg[i], pm[k], rtol=1e-6)
+        assert_allclose(margins.gain_crossover_hz[i], wgc[k] / (2 * np.pi), rtol=1e-6)
+        gm = np.atleast_1d(gm)
+        near = gm[np.abs(np.log(gm)) < 30] if gm.size else gm
+        if near.size:
+            assert_allclose(
+                margins.gain_margin[i], near[np.argmin(np.abs(np.log(near)))], rtol=1e-6
+            )
+        else:
+            assert margins.gain_margin[i] == math.inf

@@ -2,7 +2,7 @@
 
 The pipeline of the wing, one module each::
 
-    plant (GeneralizedPlant) -> controller (Controller, closed_loop) -> lqr
+    plant (GeneralizedPlant) -> controller (Controller, closed_loop) -> lqr | margins
 
 * :mod:`~emdamper.control.plant` — the car with its elements' commands as
   inputs, on one of three design models (``absorber``, ``ideal``,
@@ -11,11 +11,14 @@ The pipeline of the wing, one module each::
   its loop on any car and element, as a
   :class:`~emdamper.vehicle.loop.RideModel` for every vehicle analysis;
 * :mod:`~emdamper.control.lqr` — the linear-quadratic regulator with the
-  ride cost's weights.
+  ride cost's weights;
+* :mod:`~emdamper.control.margins` — classical gain and phase margins at
+  the actuator input, on the car the controller runs on.
 """
 
 from emdamper.control.controller import Controller, closed_loop
 from emdamper.control.lqr import WEIGHTS, lqr
+from emdamper.control.margins import Margins, stability_margins
 from emdamper.control.plant import DESIGN_MODELS, GeneralizedPlant, generalized_plant
 
 __all__ = [
@@ -23,7 +26,9 @@ __all__ = [
     "WEIGHTS",
     "Controller",
     "GeneralizedPlant",
+    "Margins",
     "closed_loop",
     "generalized_plant",
     "lqr",
+    "stability_margins",
 ]

@@ -26,7 +26,7 @@ from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.loop import Law, RideModel
 from emdamper.vehicle.quarter_car import QuarterCar
 
-__all__ = ["Controller", "closed_loop"]
+__all__ = ["Controller", "closed_loop", "feedback", "readings"]
 
 Array = NDArray[np.float64]
 
@@ -144,8 +144,51 @@ def closed_loop(
         feeds back a state the car does not have.
 
     """
-    rear = element if rear is None else rear
-    model = build_car(vehicle, element, rear)
+    model, rows = feedback(controller, vehicle, element, rear)
+    assert model.commands is not None
+    laws = {
+        name: Law("feedback", row=tuple(row))
+        for name, row in zip(model.commands.names, rows, strict=True)
+    }
+    closed = build_car(vehicle, element, _rear(element, rear), laws)
+    return replace(closed, label=label) if label else closed
+
+
+def _rear(element: Element, rear: Element) -> Element:
+    """A half car's rear element: the front one unless given."""
+    return element if rear is None else rear
+
+
+def readings(
+    controller: Controller, vehicle: QuarterCar | HalfCar, element: Element, rear: Element = None
+) -> tuple[RideModel, Array, Array]:
+    """The car with no law, and how it gives each state the controller feeds back.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller.
+    vehicle : QuarterCar or HalfCar
+        The car (one design).
+    element, rear : Parameters, Device or "ideal"
+        The elements, as for :func:`closed_loop`.
+
+    Returns
+    -------
+    model : RideModel
+        The car with its laws at zero (its ``commands`` are the controller's).
+    M, D : numpy.ndarray
+        Each design state as ``M x + D u`` over this car's state and
+        commands, shapes ``(n_design, n)`` and ``(n_design, m)``.
+
+    Raises
+    ------
+    InputError
+        When the car's commands are not the controller's, or the controller
+        feeds back a state the car does not have.
+
+    """
+    model = build_car(vehicle, element, _rear(element, rear))
     if model.commands is None or model.commands.names != controller.commands:
         have = model.commands.names if model.commands is not None else ()
         raise InputError(
@@ -153,6 +196,38 @@ def closed_loop(
             f"take {', '.join(have) or 'no command'}"
         )
     M, D = _readings(controller, model)
+    return model, M, D
+
+
+def feedback(
+    controller: Controller, vehicle: QuarterCar | HalfCar, element: Element, rear: Element = None
+) -> tuple[RideModel, Array]:
+    """The car with no law and the commands' rows ``u = F x`` the controller gives on it.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller.
+    vehicle : QuarterCar or HalfCar
+        The car (one design).
+    element, rear : Parameters, Device or "ideal"
+        The elements, as for :func:`closed_loop`.
+
+    Returns
+    -------
+    model : RideModel
+        The car with its laws at zero.
+    F : numpy.ndarray
+        ``(m, n)`` [N per unit state].
+
+    Raises
+    ------
+    InputError
+        As :func:`readings`, and for a feedback of the actuator force that
+        closes an algebraic loop on this car.
+
+    """
+    model, M, D = readings(controller, vehicle, element, rear)
     K = controller.gain
     # u = -K (M x + D u)  =>  u = -(I + K D)^-1 K M x
     loop = np.eye(K.shape[0]) + K @ D
@@ -161,10 +236,5 @@ def closed_loop(
             "the controller's feedback of the actuator force closes an algebraic loop "
             "(1 + K D = 0) on this car: it cannot run on it"
         )
-    rows = -np.linalg.solve(loop, K @ M)
-    laws = {
-        name: Law("feedback", row=tuple(row))
-        for name, row in zip(model.commands.names, rows, strict=True)
-    }
-    closed = build_car(vehicle, element, rear, laws)
-    return replace(closed, label=label) if label else closed
+    rows = np.asarray(-np.linalg.solve(loop, K @ M), dtype=np.float64)
+    return model, rows

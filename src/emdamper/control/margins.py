@@ -1,0 +1,219 @@
+"""Classical stability margins of a controller at the actuator input, on a real car.
+
+The loop is broken at the commands. On the car and element the controller
+runs on (with its laws at zero, ``x' = A x + B_u u``), the controller reads
+its states as ``M x + D u`` (:func:`~emdamper.control.controller.readings`)
+and asks ``u = -K (M x + D u)``, so the loop's return ratio is
+
+    L(s) = K (M (sI - A)^-1 B_u + D).
+
+With several commands each channel is broken in turn with the others
+closed (loop-at-a-time): ``l_i = L_ii - L_io (I + L_oo)^-1 L_oi``. Its gain
+margin is ``1 / |l_i|`` where the phase crosses -180 deg (the smallest of
+them: the factor by which the loop gain may grow or shrink before the loop
+goes unstable is the one nearest 1), its phase margin ``180 + arg l_i``
+where ``|l_i| = 1`` (the smallest in size). The crossings are found on a
+log grid and refined by Brent's method on the exact return ratio.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from emdamper.control.controller import Controller, readings
+from emdamper.control.plant import Element
+from emdamper.display import Displayed, Table
+from emdamper.errors import InputError
+from emdamper.vehicle.half_car import HalfCar
+from emdamper.vehicle.quarter_car import QuarterCar
+
+__all__ = ["Margins", "stability_margins"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True, repr=False)
+class Margins(Displayed):
+    """Loop-at-a-time classical margins, one entry per command.
+
+    Attributes
+    ----------
+    commands : tuple of str
+        The commands, in order.
+    gain_margin : tuple of float
+        Per command, the factor [1] on its loop gain that brings the loop to
+        the stability boundary, the one nearest 1 (inf when the phase never
+        crosses -180 deg; below 1 when shrinking the gain destabilises).
+    phase_margin_deg : tuple of float
+        Per command, the smallest phase margin [deg] (inf when ``|l|``
+        never crosses 1).
+    phase_crossover_hz, gain_crossover_hz : tuple of float
+        Where each margin is taken [Hz] (NaN when it is infinite).
+
+    """
+
+    commands: tuple[str, ...]
+    gain_margin: tuple[float, ...]
+    phase_margin_deg: tuple[float, ...]
+    phase_crossover_hz: tuple[float, ...]
+    gain_crossover_hz: tuple[float, ...]
+
+    @property
+    def gain_margin_db(self) -> tuple[float, ...]:
+        """The gain margins in decibels [dB]."""
+        return tuple(20.0 * math.log10(g) for g in self.gain_margin)
+
+    def as_dict(self) -> dict[str, dict[str, float]]:
+        """The margins by command, as plain Python values.
+
+        Returns
+        -------
+        dict
+            Command -> ``gain_margin``, ``gain_margin_db``,
+            ``phase_margin_deg``, ``phase_crossover_hz``,
+            ``gain_crossover_hz``.
+
+        """
+        return {
+            name: {
+                "gain_margin": self.gain_margin[i],
+                "gain_margin_db": self.gain_margin_db[i],
+                "phase_margin_deg": self.phase_margin_deg[i],
+                "phase_crossover_hz": self.phase_crossover_hz[i],
+                "gain_crossover_hz": self.gain_crossover_hz[i],
+            }
+            for i, name in enumerate(self.commands)
+        }
+
+    def _table(self) -> Table:
+        rows = []
+        for i, name in enumerate(self.commands):
+            rows += [
+                (f"{name} gain_margin_db", self.gain_margin_db[i], "dB"),
+                (f"{name} phase_margin_deg", self.phase_margin_deg[i], "deg"),
+            ]
+        return Table("Margins at the actuator input (loop at a time)", rows)
+
+
+def _channel(L: NDArray[np.complex128], i: int) -> NDArray[np.complex128]:
+    # l_i = L_ii - L_io (I + L_oo)^-1 L_oi, at every frequency.
+    others = [j for j in range(L.shape[-1]) if j != i]
+    if not others:
+        return L[..., i, i]
+    L_oo = L[..., others, :][..., :, others]
+    L_io = L[..., i : i + 1, others]
+    L_oi = L[..., others, i : i + 1]
+    closed = np.eye(len(others)) + L_oo
+    return L[..., i, i] - (L_io @ np.linalg.solve(closed, L_oi))[..., 0, 0]
+
+
+def _refine(value: Callable[[float], float], low: float, high: float) -> float:
+    from scipy import optimize  # (SciPy loads when margins are asked for)
+
+    return float(optimize.brentq(value, low, high, xtol=1e-12, rtol=1e-12))
+
+
+def _gain_margin(
+    values: NDArray[np.complex128], omega: Array, one: Callable[[float], complex]
+) -> tuple[float, float]:
+    # Phase crossovers: Im l changes sign where Re l < 0; the margin nearest 1.
+    margin, where = math.inf, math.nan
+    for k in np.flatnonzero(np.sign(values.imag[:-1]) != np.sign(values.imag[1:])):
+        if values.real[k] < 0 or values.real[k + 1] < 0:
+            w = _refine(lambda x: one(x).imag, omega[k], omega[k + 1])
+            value = one(w)
+            if value.real < 0:
+                candidate = 1.0 / abs(value)
+                if abs(math.log(candidate)) < abs(math.log(margin)):
+                    margin, where = candidate, w / (2.0 * math.pi)
+    return margin, where
+
+
+def _phase_margin(
+    values: NDArray[np.complex128], omega: Array, one: Callable[[float], complex]
+) -> tuple[float, float]:
+    # Gain crossovers: |l| = 1; 180 + arg l wrapped to (-180, 180], the smallest.
+    margin, where = math.inf, math.nan
+    size = np.abs(values) - 1.0
+    for k in np.flatnonzero(np.sign(size[:-1]) != np.sign(size[1:])):
+        w = _refine(lambda x: abs(one(x)) - 1.0, omega[k], omega[k + 1])
+        pm = 180.0 - (-math.degrees(np.angle(one(w)))) % 360.0
+        if abs(pm) < abs(margin):
+            margin, where = pm, w / (2.0 * math.pi)
+    return margin, where
+
+
+def stability_margins(
+    controller: Controller,
+    vehicle: QuarterCar | HalfCar,
+    element: Element,
+    rear: Element = None,
+    f_min: float = 1e-3,
+    f_max: float = 1e4,
+    points: int = 6000,
+) -> Margins:
+    """The gain and phase margins of a controller at the actuator input.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller.
+    vehicle : QuarterCar or HalfCar
+        The car it runs on (one design).
+    element, rear : Parameters, Device or "ideal"
+        The element(s) it commands, as for
+        :func:`~emdamper.control.controller.closed_loop`.
+    f_min, f_max : float
+        The band searched for crossings [Hz].
+    points : int
+        Points of the log grid the crossings are bracketed on.
+
+    Returns
+    -------
+    Margins
+        Per command, its margins and where they are taken.
+
+    Raises
+    ------
+    InputError
+        For a band that is not ``0 < f_min < f_max``, too few points, or a
+        controller that cannot run on this car.
+
+    """
+    if not (0.0 < f_min < f_max < math.inf) or points < 10:
+        raise InputError(
+            f"f_min = {f_min!r} Hz, f_max = {f_max!r} Hz, points = {points!r} are not "
+            "allowed: the band needs 0 < f_min < f_max and at least 10 points"
+        )
+    model, M, D = readings(controller, vehicle, element, rear)
+    assert model.commands is not None
+    A, B, K = model.A, model.commands.B, controller.gain
+    n = A.shape[0]
+
+    def ratio(omega: Array) -> NDArray[np.complex128]:
+        s = 1j * np.asarray(omega, dtype=float)[..., None, None]
+        X = np.linalg.solve(s * np.eye(n) - A, np.broadcast_to(B, (*s.shape[:-2], *B.shape)))
+        return np.asarray(K @ (M @ X + D), dtype=np.complex128)
+
+    omega = 2.0 * np.pi * np.geomspace(f_min, f_max, points)
+    grid = ratio(omega)
+    gains, phases = [], []
+    for i in range(B.shape[1]):
+
+        def one(w: float, i: int = i) -> complex:
+            return complex(_channel(ratio(np.array([w])), i)[0])
+
+        gains.append(_gain_margin(_channel(grid, i), omega, one))
+        phases.append(_phase_margin(_channel(grid, i), omega, one))
+    return Margins(
+        commands=model.commands.names,
+        gain_margin=tuple(g for g, _ in gains),
+        phase_margin_deg=tuple(p for p, _ in phases),
+        phase_crossover_hz=tuple(f for _, f in gains),
+        gain_crossover_hz=tuple(f for _, f in phases),
+    )
