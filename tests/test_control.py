@@ -206,7 +206,13 @@ def _python_control_margins(controller, car, element, rear=None):
 
 @pytest.mark.parametrize(
     ("design_model", "element"),
-    [("absorber", EHA), ("ideal", EHA), ("ideal", "ideal"), ("first-order:3", EHA)],
+    [
+        ("absorber", EHA),
+        ("ideal", EHA),
+        ("ideal", "ideal"),
+        ("first-order:3", EHA),
+        ("first-order:0.5", "ideal"),
+    ],
 )
 def test_margins_against_python_control(design_model, element):
     # python-control's stability_margins on the loop broken at the command,

@@ -124,13 +124,12 @@ def _gain_margin(
     # Phase crossovers: Im l changes sign where Re l < 0; the margin nearest 1.
     margin, where = math.inf, math.nan
     for k in np.flatnonzero(np.sign(values.imag[:-1]) != np.sign(values.imag[1:])):
-        if values.real[k] < 0 or values.real[k + 1] < 0:
-            w = _refine(lambda x: one(x).imag, omega[k], omega[k + 1])
-            value = one(w)
-            if value.real < 0:
-                candidate = 1.0 / abs(value)
-                if abs(math.log(candidate)) < abs(math.log(margin)):
-                    margin, where = candidate, w / (2.0 * math.pi)
+        w = _refine(lambda x: one(x).imag, omega[k], omega[k + 1])
+        value = one(w)
+        if value.real < 0:  # (a crossing of the positive real axis is no margin)
+            candidate = 1.0 / abs(value)
+            if abs(math.log(candidate)) < abs(math.log(margin)):
+                margin, where = candidate, w / (2.0 * math.pi)
     return margin, where
 
 
