@@ -230,9 +230,21 @@ def test_margins_against_python_control(design_model, element):
         assert_allclose(margins.phase_crossover_hz[0], wpc[k] / (2 * np.pi), rtol=1e-6)
     else:
         assert margins.gain_margin[0] == math.inf
-    k = np.argmin(np.abs(pm))
-    assert_allclose(margins.phase_margin_deg[0], pm[k], rtol=1e-6)
-    assert_allclose(margins.gain_crossover_hz[0], wgc[k] / (2 * np.pi), rtol=1e-6)
+    if pm.size:
+        k = np.argmin(np.abs(pm))
+        assert_allclose(margins.phase_margin_deg[0], pm[k], rtol=1e-6)
+        assert_allclose(margins.gain_crossover_hz[0], wgc[k] / (2 * np.pi), rtol=1e-6)
+    else:
+        assert margins.phase_margin_deg[0] == math.inf
+    # The loop gain at a frequency, against the state space itself.
+    s = 2j * np.pi * 1.7
+    assert_allclose(margins_ratio(controller, car, element, s), complex(system(s)), rtol=1e-10)
+
+
+def margins_ratio(controller, car, element, s):
+    from emdamper.control.margins import return_ratio
+
+    return return_ratio(controller, car, element, s)[0, 0]
 
 
 def test_lqr_keeps_its_guaranteed_margins_on_its_own_design_model():

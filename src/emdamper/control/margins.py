@@ -23,16 +23,17 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from emdamper.control.controller import Controller, readings
 from emdamper.control.plant import Element
 from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.vehicle.half_car import HalfCar
+from emdamper.vehicle.loop import RideModel
 from emdamper.vehicle.quarter_car import QuarterCar
 
-__all__ = ["Margins", "stability_margins"]
+__all__ = ["Margins", "return_ratio", "stability_margins"]
 
 Array = NDArray[np.float64]
 
@@ -98,6 +99,54 @@ class Margins(Displayed):
                 (f"{name} phase_margin_deg", self.phase_margin_deg[i], "deg"),
             ]
         return Table("Margins at the actuator input (loop at a time)", rows)
+
+
+def _ratio(
+    model: RideModel, M: Array, D: Array, K: Array
+) -> Callable[[NDArray[np.complex128]], NDArray[np.complex128]]:
+    # L(s) = K (M (sI - A)^-1 B + D) at an array of s.
+    assert model.commands is not None
+    A, B = model.A, model.commands.B
+    n = A.shape[0]
+
+    def ratio(s: NDArray[np.complex128]) -> NDArray[np.complex128]:
+        s = np.asarray(s, dtype=complex)[..., None, None]
+        X = np.linalg.solve(s * np.eye(n) - A, np.broadcast_to(B, (*s.shape[:-2], *B.shape)))
+        return np.asarray(K @ (M @ X + D), dtype=np.complex128)
+
+    return ratio
+
+
+def return_ratio(
+    controller: Controller,
+    vehicle: QuarterCar | HalfCar,
+    element: Element,
+    s: ArrayLike,
+    rear: Element = None,
+) -> NDArray[np.complex128]:
+    """The loop's return ratio at the actuator input, ``L(s) = K (M (sI - A)^-1 B_u + D)``.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller.
+    vehicle : QuarterCar or HalfCar
+        The car it runs on (one design).
+    element : Parameters, Device or "ideal"
+        The element(s) it commands.
+    s : array_like of complex
+        Where to evaluate it [rad/s] (``2 pi j f`` on the frequency axis).
+    rear : Parameters, Device or "ideal", optional
+        A half car's rear element.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        Shape ``(*s.shape, m, m)`` [N/N]: the loop closes as ``u = -L u``.
+
+    """
+    model, M, D = readings(controller, vehicle, element, rear)
+    return _ratio(model, M, D, controller.gain)(np.asarray(s, dtype=np.complex128))
 
 
 def _channel(L: NDArray[np.complex128], i: int) -> NDArray[np.complex128]:
@@ -191,21 +240,15 @@ def stability_margins(
         )
     model, M, D = readings(controller, vehicle, element, rear)
     assert model.commands is not None
-    A, B, K = model.A, model.commands.B, controller.gain
-    n = A.shape[0]
-
-    def ratio(omega: Array) -> NDArray[np.complex128]:
-        s = 1j * np.asarray(omega, dtype=float)[..., None, None]
-        X = np.linalg.solve(s * np.eye(n) - A, np.broadcast_to(B, (*s.shape[:-2], *B.shape)))
-        return np.asarray(K @ (M @ X + D), dtype=np.complex128)
+    ratio = _ratio(model, M, D, controller.gain)
 
     omega = 2.0 * np.pi * np.geomspace(f_min, f_max, points)
-    grid = ratio(omega)
+    grid = ratio((1j * omega).astype(np.complex128))
     gains, phases = [], []
-    for i in range(B.shape[1]):
+    for i in range(len(model.commands.names)):
 
         def one(w: float, i: int = i) -> complex:
-            return complex(_channel(ratio(np.array([w])), i)[0])
+            return complex(_channel(ratio(np.array([1j * w])), i)[0])
 
         gains.append(_gain_margin(_channel(grid, i), omega, one))
         phases.append(_phase_margin(_channel(grid, i), omega, one))
