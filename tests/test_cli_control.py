@@ -8,7 +8,7 @@ from numpy.testing import assert_allclose
 
 from emdamper import EHA, InputError
 from emdamper.cli import main
-from emdamper.control import closed_loop, generalized_plant, lqr
+from emdamper.control import closed_loop, generalized_plant, lqr, stability_margins
 from emdamper.io.controllers import controller_from_toml, controller_to_toml, load_controller
 from emdamper.vehicle import quarter_car, ride_metrics
 
@@ -49,6 +49,9 @@ def test_control_json_contract_is_the_librarys_design(capsys):
     assert result["inputs"] == ["road_speed", "command"]
     assert "body_acceleration" in result["outputs"]
     assert result["stable"] is True and result["gamma"] is None
+    margins = stability_margins(expected, CAR, EHA)
+    assert result["margins"]["command"]["phase_margin_deg"] == margins.phase_margin_deg[0]
+    assert result["margins"]["command"]["gain_margin"] in ("inf", margins.gain_margin[0])
     assert_allclose(result["gain"], expected.gain, rtol=1e-12)
     poles = np.array(result["closed_loop_poles"])
     assert poles.shape == (6, 2)

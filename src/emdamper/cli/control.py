@@ -19,6 +19,7 @@ from emdamper.cli.vehicle import add_vehicle, road_class
 from emdamper.comparison import format_number, json_number, json_text
 from emdamper.control.controller import Controller, closed_loop
 from emdamper.control.lqr import WEIGHTS, lqr
+from emdamper.control.margins import stability_margins
 from emdamper.control.plant import generalized_plant
 from emdamper.errors import InputError
 from emdamper.io import load_device
@@ -79,6 +80,7 @@ def _summary(controller: Controller, args: argparse.Namespace) -> dict[str, Any]
     device = load_device(args.device)
     loop = closed_loop(controller, vehicle, device.parameters, label=device.name)
     metrics = ride_metrics(loop, args.road_class, args.speed).as_dict()
+    margins = stability_margins(controller, vehicle, device.parameters).as_dict()
     plant = generalized_plant(vehicle, device, controller.design_model)
     return {
         "method": controller.method,
@@ -90,6 +92,7 @@ def _summary(controller: Controller, args: argparse.Namespace) -> dict[str, Any]
         "closed_loop_poles": [[p.real, p.imag] for p in controller.closed_loop_poles.tolist()],
         "gain": controller.gain.tolist(),
         "gamma": None,
+        "margins": margins,
         "weights": controller.weights,
         "cost": controller.cost,
         "device": device.name,
@@ -105,6 +108,11 @@ def _table(summary: dict[str, Any], args: argparse.Namespace) -> str:
         f"  stable on the design model: {format_number(summary['stable'])}",
         f"  slowest closed-loop pole: {max(p[0] for p in summary['closed_loop_poles']):.4g} 1/s",
         f"  stable on the device: {format_number(metrics['stable'])}",
+        *(
+            f"  margins at {name} on the device: gain {format_number(m['gain_margin_db'])} dB, "
+            f"phase {format_number(m['phase_margin_deg'])} deg"
+            for name, m in summary["margins"].items()
+        ),
         f"ride on an ISO 8608 class {args.road_class} road at {args.speed:g} m/s:",
     ]
     for key in (
@@ -145,6 +153,10 @@ def _control(args: argparse.Namespace) -> None:
             "metrics": {
                 k: (json_number(v) if isinstance(v, float) else v)
                 for k, v in summary["metrics"].items()
+            },
+            "margins": {
+                name: {k: json_number(v) for k, v in m.items()}
+                for name, m in summary["margins"].items()
             },
         }
         sys.stdout.write(json_text(clean))
