@@ -221,8 +221,7 @@ def arguments(command: str, p: Parser) -> None:
     p.set_defaults(handler=_control)
     p.epilog = examples(
         "emdamper control eha --vehicle passenger --output eha-lqr.toml",
-        "emdamper ride eha --vehicle passenger --road-class C --speed 20 "
-        "--controller eha-lqr.toml",
+        "emdamper ride eha --vehicle passenger --road-class C --speed 20 --controller eha-lqr.toml",
         "emdamper control rot --vehicle passenger --design-model ideal --format json",
         "emdamper control eha --vehicle passenger --weights "
         "body_acceleration=1,suspension_deflection=1e4,tyre_deflection=1e5,actuator_force=1e-6",
