@@ -295,3 +295,46 @@ def test_the_margins_of_a_half_car_are_taken_loop_at_a_time():
             )
         else:
             assert margins.gain_margin[i] == math.inf
+
+
+def test_designs_compared_on_the_device_are_each_designs_own_loop():
+    # Every row against the route it summarises, done here call by call.
+    from emdamper.control import compare_designs
+    from emdamper.vehicle import build_ride
+
+    car = quarter_car("passenger")
+    table = compare_designs(car, EHA, ("ideal", "absorber"), WEIGHTS, road="B", speed=25.0)
+    assert list(table.rows) == ["uncommanded", "ideal", "absorber"]
+    passive = ride_metrics(build_ride(car, EHA.parameters), "B", 25.0)
+    assert table.rows["uncommanded"]["weighted_body_acceleration_rms"] == (
+        passive.weighted_body_acceleration_rms
+    )
+    assert table.rows["uncommanded"]["actuator_force_rms"] == 0.0
+    for model in ("ideal", "absorber"):
+        controller = lqr(generalized_plant(car, EHA, model), WEIGHTS)
+        direct = ride_metrics(closed_loop(controller, car, EHA), "B", 25.0)
+        row = table.rows[model]
+        for key in (
+            "weighted_body_acceleration_rms",
+            "suspension_deflection_rms",
+            "mean_power_machine",
+        ):
+            assert_allclose(row[key], getattr(direct, key), rtol=1e-12)
+        margins = stability_margins(controller, car, EHA)
+        assert row["phase_margin_deg"] == margins.phase_margin_deg[0]
+        assert row["stable_on_device"] is True and row["stable_on_design_model"] is True
+    # The ideal design's promise is its ride on an ideal actuator; the
+    # absorber design's is its ride on the device, which it delivers.
+    ideal = lqr(generalized_plant(car, EHA, "ideal"), WEIGHTS)
+    promise = ride_metrics(closed_loop(ideal, car, "ideal"), "B", 25.0)
+    assert_allclose(
+        table.rows["ideal"]["promised_weighted_body_acceleration_rms"],
+        promise.weighted_body_acceleration_rms,
+        rtol=1e-12,
+    )
+    absorber = table.rows["absorber"]
+    assert (
+        absorber["promised_weighted_body_acceleration_rms"]
+        == absorber["weighted_body_acceleration_rms"]
+    )
+    assert "| design | stable_on_design_model |" in table.to_markdown()

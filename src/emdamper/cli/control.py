@@ -18,7 +18,7 @@ from emdamper.cli.common import (
 from emdamper.cli.vehicle import add_vehicle, road_class
 from emdamper.comparison import format_number, json_number, json_text
 from emdamper.control.controller import Controller, closed_loop
-from emdamper.control.lqr import WEIGHTS, lqr
+from emdamper.control.lqr import DEFAULT_WEIGHTS, WEIGHTS, lqr
 from emdamper.control.margins import stability_margins
 from emdamper.control.plant import generalized_plant
 from emdamper.errors import InputError
@@ -28,14 +28,6 @@ from emdamper.io.vehicles import load_vehicle
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
 
 __all__ = ["arguments", "parse_weights"]
-
-#: The weights of ``--weights`` when none are given (SI units).
-DEFAULT_WEIGHTS = {
-    "body_acceleration": 1.0,
-    "suspension_deflection": 1e4,
-    "tyre_deflection": 1e5,
-    "actuator_force": 1e-6,
-}
 
 
 def parse_weights(text: str) -> dict[str, float]:

@@ -3,6 +3,7 @@
 The pipeline of the wing, one module each::
 
     plant (GeneralizedPlant) -> controller (Controller, closed_loop) -> lqr | margins
+        -> evaluation (compare_designs)
 
 * :mod:`~emdamper.control.plant` — the car with its elements' commands as
   inputs, on one of three design models (``absorber``, ``ideal``,
@@ -13,21 +14,27 @@ The pipeline of the wing, one module each::
 * :mod:`~emdamper.control.lqr` — the linear-quadratic regulator with the
   ride cost's weights;
 * :mod:`~emdamper.control.margins` — classical gain and phase margins at
-  the actuator input, on the car the controller runs on.
+  the actuator input, on the car the controller runs on;
+* :mod:`~emdamper.control.evaluation` — designs on several models run on
+  the real device, side by side.
 """
 
 from emdamper.control.controller import Controller, closed_loop
-from emdamper.control.lqr import WEIGHTS, lqr
+from emdamper.control.evaluation import DesignComparison, compare_designs
+from emdamper.control.lqr import DEFAULT_WEIGHTS, WEIGHTS, lqr
 from emdamper.control.margins import Margins, stability_margins
 from emdamper.control.plant import DESIGN_MODELS, GeneralizedPlant, generalized_plant
 
 __all__ = [
+    "DEFAULT_WEIGHTS",
     "DESIGN_MODELS",
     "WEIGHTS",
     "Controller",
+    "DesignComparison",
     "GeneralizedPlant",
     "Margins",
     "closed_loop",
+    "compare_designs",
     "generalized_plant",
     "lqr",
     "stability_margins",

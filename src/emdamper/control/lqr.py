@@ -27,7 +27,7 @@ from emdamper.control.controller import Controller
 from emdamper.control.plant import GeneralizedPlant
 from emdamper.errors import InputError
 
-__all__ = ["WEIGHTS", "lqr"]
+__all__ = ["DEFAULT_WEIGHTS", "WEIGHTS", "lqr"]
 
 #: The weights of the cost, and the outputs each one weights.
 WEIGHTS: dict[str, tuple[str, ...]] = {
@@ -36,6 +36,16 @@ WEIGHTS: dict[str, tuple[str, ...]] = {
     "suspension_deflection": ("suspension_deflection", "suspension_deflection_rear"),
     "tyre_deflection": ("tyre_deflection", "tyre_deflection_rear"),
     "actuator_force": (),  # the commands themselves: r u'u
+}
+
+
+#: Weights that trade comfort against travel and road holding for a passenger
+#: car with a force of a few hundred newtons (SI units).
+DEFAULT_WEIGHTS: dict[str, float] = {
+    "body_acceleration": 1.0,
+    "suspension_deflection": 1e4,
+    "tyre_deflection": 1e5,
+    "actuator_force": 1e-6,
 }
 
 

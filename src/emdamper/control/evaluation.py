@@ -1,0 +1,201 @@
+"""Design model versus real device: designs on several models, all run on the device.
+
+A controller designed for an ideal force actuator promises a ride; through
+the real absorber (its inertance, compliance and leakage between command and
+suspension) it delivers another, with other margins. :func:`compare_designs`
+designs one LQR per design model with the same weights, runs each on the
+device in the same car, and tabulates side by side: stability, the margins
+at the actuator input, every ride metric and the machine's mean power. The
+uncommanded absorber (``F_a = 0``) is the first row, the baseline.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from emdamper.control.controller import Controller, closed_loop
+from emdamper.control.lqr import DEFAULT_WEIGHTS, lqr
+from emdamper.control.margins import stability_margins
+from emdamper.control.plant import build_car, generalized_plant
+from emdamper.device import Device
+from emdamper.display import Displayed, Table
+from emdamper.parameters import Parameters
+from emdamper.vehicle.half_car import HalfCar
+from emdamper.vehicle.loop import RideModel
+from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
+from emdamper.vehicle.quarter_car import QuarterCar
+
+__all__ = ["COLUMNS", "DesignComparison", "compare_designs"]
+
+#: The table's columns after the design model, with their units.
+COLUMNS: dict[str, str] = {
+    "stable_on_design_model": "",
+    "stable_on_device": "",
+    "promised_weighted_body_acceleration_rms": METRIC_UNITS["weighted_body_acceleration_rms"],
+    "gain_margin_db": "dB",
+    "phase_margin_deg": "deg",
+    "weighted_body_acceleration_rms": METRIC_UNITS["weighted_body_acceleration_rms"],
+    "body_acceleration_rms": METRIC_UNITS["body_acceleration_rms"],
+    "suspension_deflection_rms": METRIC_UNITS["suspension_deflection_rms"],
+    "dynamic_load_ratio": METRIC_UNITS["dynamic_load_ratio"],
+    "actuator_force_rms": METRIC_UNITS["actuator_force_rms"],
+    "mean_power_machine": METRIC_UNITS["mean_power_machine"],
+}
+
+
+@dataclass(frozen=True, repr=False)
+class DesignComparison(Displayed):
+    """Designs on several models, each run on the real device.
+
+    Attributes
+    ----------
+    device : str
+        The device's name.
+    rows : dict of str to dict
+        By design (``uncommanded`` first, then each design model): the
+        values of :data:`COLUMNS` (NaN where a loop is unstable or a margin
+        does not apply). ``promised_weighted_body_acceleration_rms`` is
+        the design's own expectation, on its design model when that is a
+        car (``ideal``, ``absorber``; NaN for ``first-order``).
+    loops : dict of str to RideModel
+        The same keys: each design's closed loop on the device.
+    unstable_modes : dict of str to list
+        The unstable modes of the loops that have some (frequency, growth).
+    road, speed : str, float
+        The road class and speed [m/s] of the metrics.
+
+    """
+
+    device: str
+    rows: dict[str, dict[str, float | bool]]
+    loops: dict[str, RideModel]
+    unstable_modes: dict[str, list[dict[str, float]]]
+    road: str
+    speed: float
+
+    def _table(self) -> Table:
+        entries: list[tuple[str, Any, str]] = []
+        for name, row in self.rows.items():
+            entries += [(f"{name}: {k}", v, COLUMNS[k]) for k, v in row.items()]
+        return Table(f"Designs run on {self.device}", entries)
+
+    def to_markdown(self) -> str:
+        """The table as Markdown, one row per design.
+
+        Returns
+        -------
+        str
+            A Markdown table with a unit line under the header.
+
+        """
+        from emdamper.comparison import format_number
+
+        header = "| design | " + " | ".join(COLUMNS) + " |"
+        units = "| | " + " | ".join(COLUMNS.values()) + " |"
+        rule = "|---" * (len(COLUMNS) + 1) + "|"
+        body = [
+            f"| {name} | " + " | ".join(format_number(row[k]) for k in COLUMNS) + " |"
+            for name, row in self.rows.items()
+        ]
+        return "\n".join([header, rule, units, *body]) + "\n"
+
+
+def _row(
+    loop: RideModel,
+    road: str,
+    speed: float,
+    stable_design: bool,
+    margins: tuple[float, float],
+    promised: float,
+) -> tuple[dict[str, float | bool], list[dict[str, float]]]:
+    metrics = ride_metrics(loop, road, speed)
+    values = metrics.as_dict()
+    row: dict[str, float | bool] = {
+        "stable_on_design_model": stable_design,
+        "stable_on_device": bool(metrics.stable),
+        "promised_weighted_body_acceleration_rms": promised,
+        "gain_margin_db": margins[0],
+        "phase_margin_deg": margins[1],
+    }
+    for key in list(COLUMNS)[5:]:
+        row[key] = float(values[key])
+    return row, list(values.get("unstable_modes", []))
+
+
+def _promised(
+    controller: Controller,
+    vehicle: QuarterCar | HalfCar,
+    device: Parameters,
+    model: str,
+    road: str,
+    speed: float,
+) -> float:
+    # What the design expects: its weighted acceleration on its own model,
+    # where that model is a car (an ideal actuator, the device itself).
+    if model not in ("ideal", "absorber"):
+        return math.nan
+    element: Parameters | str = "ideal" if model == "ideal" else device
+    metrics = ride_metrics(closed_loop(controller, vehicle, element), road, speed)
+    return float(metrics.weighted_body_acceleration_rms)
+
+
+def compare_designs(
+    vehicle: QuarterCar | HalfCar,
+    device: Parameters | Device,
+    design_models: Sequence[str] = ("ideal", "first-order:10", "absorber"),
+    weights: Mapping[str, float] = DEFAULT_WEIGHTS,
+    road: str = "C",
+    speed: float = 20.0,
+) -> DesignComparison:
+    """Design an LQR on each model and run every design on the device.
+
+    Parameters
+    ----------
+    vehicle : QuarterCar or HalfCar
+        The car (one design).
+    device : Parameters or Device
+        The real absorber, at every corner.
+    design_models : sequence of str
+        The design models (:mod:`emdamper.control.plant`).
+    weights : mapping of str to float
+        The LQR weights (:func:`~emdamper.control.lqr.lqr`), the same for
+        every design.
+    road : str
+        ISO 8608 class of the ride metrics.
+    speed : float
+        Vehicle speed [m/s].
+
+    Returns
+    -------
+    DesignComparison
+        The table, the loops and any unstable modes.
+
+    """
+    name = device.name if isinstance(device, Device) else "the device"
+    params = device.parameters if isinstance(device, Device) else device
+    rows, loops, unstable = {}, {}, {}
+    baseline = build_car(vehicle, params, params)
+    loops["uncommanded"] = baseline
+    rows["uncommanded"], _ = _row(baseline, road, speed, True, (math.nan, math.nan), math.nan)
+    for model in design_models:
+        controller = lqr(generalized_plant(vehicle, device, model), weights)
+        loop = closed_loop(controller, vehicle, params, label=model)
+        margins = stability_margins(controller, vehicle, params)
+        worst = (min(margins.gain_margin_db, key=abs), min(margins.phase_margin_deg, key=abs))
+        rows[model], modes = _row(
+            loop,
+            road,
+            speed,
+            controller.stable,
+            worst,
+            _promised(controller, vehicle, params, model, road, speed),
+        )
+        loops[model] = loop
+        if modes:
+            unstable[model] = modes
+    return DesignComparison(
+        device=name, rows=rows, loops=loops, unstable_modes=unstable, road=road, speed=speed
+    )
