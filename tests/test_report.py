@@ -35,7 +35,7 @@ def test_report_writes_figures_tables_parameters_and_page(report_dir):
 
 def test_index_is_self_contained(report_dir):
     page = (report_dir / "index.html").read_text()
-    assert page.count("data:image/png;base64,") == 4
+    assert page.count("data:image/png;base64,") == 5  # Figures 6 to 9 and the control designs
     assert "<table>" in page
     assert "resonance frequency" in page
     assert "A Generalized Model to Describe Electromagnetic Shock Absorbers" in page
@@ -64,7 +64,10 @@ def test_progress_callback_reports_every_figure():
 
     messages = []
     build_report(frequency_hz=np.logspace(-1, 3, 50), progress=messages.append)
-    assert [m.split(":")[0] for m in messages] == [f"rendering figure {i}/4" for i in range(1, 5)]
+    assert [m.split(":")[0] for m in messages] == [
+        *(f"rendering figure {i}/4" for i in range(1, 5)),
+        "designing controllers through each device",
+    ]
 
 
 @pytest.mark.slow
@@ -72,7 +75,10 @@ def test_a_line_per_stage_when_not_a_terminal_and_none_when_quiet(tmp_path, caps
     assert main(["report", "--output", str(tmp_path / "r")]) == 0
     lines = capsys.readouterr().err.splitlines()
     stems = ["fig6_H_a", "fig7_F_over_v", "fig8_c_t_EHA", "fig9_c_t_ROT"]
-    assert lines[:-1] == [f"report: rendering figure {i}/4: {s}" for i, s in enumerate(stems, 1)]
+    assert lines[:-1] == [
+        *(f"report: rendering figure {i}/4: {s}" for i, s in enumerate(stems, 1)),
+        "report: designing controllers through each device",
+    ]
     files = len(list((tmp_path / "r").iterdir()))
     assert lines[-1] == (
         f"emdamper report: report written to {tmp_path / 'r'}/ ({files} files, open index.html)"
@@ -117,8 +123,8 @@ def test_each_impedance_figure_is_explained_for_its_own_device(report_dir):
 
     page = html.unescape((report_dir / "index.html").read_text())
     captions = re.findall(r"<figcaption>(.*?)</figcaption>", page)
-    assert len(captions) == 4
-    for caption, device in zip(captions[2:], (EHA, ROT), strict=True):
+    assert len(captions) == 5  # the paper's four, then the control designs'
+    for caption, device in zip(captions[2:4], (EHA, ROT), strict=True):
         other = ROT if device is EHA else EHA
         driven = features(device.parameters, 3000.0)
         assert caption.count(f"{device.name} under the free-end law") == 1
@@ -142,15 +148,46 @@ def test_every_device_gets_its_c_t_figure_and_its_place_on_the_page():
 
     third = Device(name="EHA2", parameters=EHA.parameters, description="a copy")
     rendered = build_report([EHA, ROT, third], frequency_hz=np.geomspace(0.1, 1000, 60))
-    stems = [*FIGURES, "fig10_c_t_EHA2"]
+    stems = [*FIGURES, "fig10_c_t_EHA2", "control_designs"]
     assert sorted(n for n in rendered.files if n.endswith(".svg")) == sorted(
         f"{s}.svg" for s in stems
     )
     page = rendered.files["index.html"].decode()
-    assert page.count("<figure>") == 5
+    assert page.count("<figure>") == 6
     for stem in stems:
         assert f'href="{stem}.svg"' in page
     assert "parameters_EHA2.toml" in rendered.files
+
+
+def test_the_control_section_shows_each_devices_designs_as_computed(report_dir):
+    # The section's tables and sentences against compare_designs itself.
+    import html
+
+    from emdamper.control import compare_designs
+    from emdamper.vehicle import quarter_car
+
+    page = html.unescape((report_dir / "index.html").read_text())
+    section = page[page.index("<h2>Controller synthesis through the absorber</h2>") :]
+    markdown = (report_dir / "control_designs.md").read_text()
+    for device in (EHA, ROT):
+        result = compare_designs(quarter_car("passenger"), device, road="C", speed=20.0)
+        assert result.to_markdown() in markdown
+        ideal = result.rows["ideal"]
+        assert (
+            f"the design for an ideal actuator promised a weighted body acceleration of "
+            f"{ideal['promised_weighted_body_acceleration_rms']:.3g} m/s^2; through the device "
+            f"it gives {ideal['weighted_body_acceleration_rms']:.3g} m/s^2"
+        ) in section
+    # Through the EHA (resonance 2.6 Hz) the ideal design rides worse than the
+    # uncommanded device and draws power; the design through it does not.
+    eha = compare_designs(quarter_car("passenger"), EHA).rows
+    assert (
+        eha["ideal"]["weighted_body_acceleration_rms"]
+        > eha["uncommanded"]["weighted_body_acceleration_rms"]
+        > eha["absorber"]["weighted_body_acceleration_rms"]
+    )
+    assert "W of mean machine power drawn from the supply" in section
+    assert (report_dir / "control_designs.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def test_the_page_keeps_its_content_within_a_narrow_window(report_dir):

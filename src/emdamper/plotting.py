@@ -36,6 +36,7 @@ __all__ = [
     "figure_bytes",
     "figure_files",
     "fit_plot",
+    "magnitude_panels",
     "time_histories",
 ]
 
@@ -156,6 +157,46 @@ def bode(
         magnitude_axes.legend(loc="best", fontsize="small")
     magnitude_axes.set_title(title if title is not None else symbol)
     return BodePlot(figure, magnitude_axes, phase_axes, lines)
+
+
+def magnitude_panels(
+    panels: Sequence[tuple[str, Sequence[FrequencyResponse], Sequence[str]]],
+    title: str,
+    ylabel: str,
+) -> Figure:
+    """Magnitudes only (log-log), one panel per case side by side, sharing the axes.
+
+    Parameters
+    ----------
+    panels : sequence of (str, sequence of FrequencyResponse, sequence of str)
+        Per panel its title, its curves and their legend entries.
+    title : str
+        The figure's title.
+    ylabel : str
+        The magnitude axis's label, with its unit.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One row of panels.
+
+    """
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(4.0 * len(panels) + 1.0, 4.2), layout="constrained")
+    axes = figure.subplots(1, len(panels), sharex=True, sharey=True, squeeze=False)[0]
+    for ax, (name, curves, labels) in zip(axes, panels, strict=True):
+        for k, (r, label) in enumerate(zip(curves, labels, strict=True)):
+            ax.loglog(r.frequency_hz, r.magnitude, _STYLES[k % len(_STYLES)], label=label)
+        ax.set_title(name)
+        ax.set_xlabel("frequency  [Hz]")
+        ax.grid(True, which="both", linewidth=0.4, alpha=0.6)
+        ax.set_xlim(curves[0].frequency_hz[0], curves[0].frequency_hz[-1])
+        _plain_log_labels(ax.xaxis)
+        ax.legend(loc="best", fontsize="small")
+    axes[0].set_ylabel(ylabel)
+    figure.suptitle(title)
+    return figure
 
 
 def fit_plot(data: Sequence[FrequencyData], result: FitResult, title: str | None = None) -> Figure:

@@ -11,6 +11,10 @@ Absorbers*. ``emdamper report`` renders, in memory, then writes all at once
   default); a device beyond the paper's two gets ``fig10_...`` and on;
 * ``features.md``, ``features.csv``, ``features.json`` — the comparison table;
 * ``parameters_<name>.toml`` — the parameters used, as device files;
+* ``control_designs.{png,svg,md}`` — the paper's
+  third use of the model: an LQR designed for an ideal actuator, for a
+  lagged one and through the device itself, each run on the device in a
+  passenger quarter car (:func:`emdamper.control.evaluation.compare_designs`);
 * ``index.html`` — a self-contained page with all of the above: the paper's
   Table 2 with the published value beside each computed one and a note
   where they differ, and what each figure shows, in numbers computed here.
@@ -27,13 +31,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from emdamper.comparison import Comparison, compare, format_number
+from emdamper.control.evaluation import COLUMNS, compare_designs
 from emdamper.device import Device
 from emdamper.features import FEATURE_UNITS, Features, features
-from emdamper.frequency import PlotQuantity, frequency_grid, response
+from emdamper.frequency import FrequencyResponse, PlotQuantity, frequency_grid, response
 from emdamper.io import device_to_toml
 from emdamper.network import Closure, check_gain, evaluate
-from emdamper.plotting import bode, figure_files
+from emdamper.plotting import bode, figure_files, magnitude_panels
 from emdamper.presets import EHA, PAPER, ROT, TABLE_2
+from emdamper.vehicle.quarter_car import quarter_car
+from emdamper.vehicle.transmissibility import transmissibility
 
 __all__ = ["DEFAULT_GAINS", "Report", "build_report"]
 
@@ -233,7 +240,28 @@ def build_report(
         parameter_blocks.append(
             f"<h3>{html.escape(device.name)}</h3><pre>{html.escape(toml_text)}</pre>"
         )
-    page = _page(comparison, _table_2(devices), sections, parameter_blocks, closure)
+    if progress is not None:
+        progress("designing controllers through each device")
+    control_sections, tables, panels = [], [], []
+    for device in devices:
+        block, table, panel = _control(device)
+        control_sections.append(block)
+        tables.append(f"## {device.name}\n\n{table}")
+        panels.append(panel)
+    files["control_designs.md"] = "\n".join(tables).encode()
+    title = "Control through each device: body acceleration per road displacement"
+    figure = magnitude_panels(panels, title, "body acceleration / road  [1/s^2]")
+    rendered = figure_files(figure, ("png", "svg"))
+    files["control_designs.png"], files["control_designs.svg"] = rendered["png"], rendered["svg"]
+    encoded = base64.b64encode(rendered["png"]).decode("ascii")
+    control_sections.append(
+        f'<figure><img alt="{html.escape(title)}" src="data:image/png;base64,{encoded}">'
+        f'<figcaption><b>{html.escape(title)}</b> (<a href="control_designs.svg">SVG</a>). '
+        "Each design's loop on the device, and the uncommanded device.</figcaption></figure>"
+    )
+    page = _page(
+        comparison, _table_2(devices), sections, parameter_blocks, closure, control_sections
+    )
     files["index.html"] = page.encode()
     return Report(files, comparison)
 
@@ -309,12 +337,65 @@ def _table_2(devices: Sequence[Device]) -> str:
     )
 
 
+def _control(device: Device) -> tuple[str, str, tuple[str, list[FrequencyResponse], list[str]]]:
+    """The control section of one device: its HTML, its Markdown table, its figure panel."""
+    result = compare_designs(quarter_car("passenger"), device, road="C", speed=20.0)
+    f = frequency_grid(0.1, 100.0, 500)
+    curves = [
+        FrequencyResponse(
+            f, transmissibility(loop, "body_acceleration", f), "body_acceleration", "1/s^2"
+        )
+        for loop in result.loops.values()
+    ]
+    names = list(result.rows)
+    header = "".join(f"<th>{html.escape(h)}</th>" for h in ["quantity", "unit", *names])
+    body = "".join(
+        "<tr>"
+        + "".join(
+            f"<td>{html.escape(c)}</td>"
+            for c in [key, unit, *_cells([result.rows[n][key] for n in names])]
+        )
+        + "</tr>"
+        for key, unit in COLUMNS.items()
+    )
+    rows = result.rows
+    ideal, aware, passive = rows["ideal"], rows["absorber"], rows["uncommanded"]
+    key = "weighted_body_acceleration_rms"
+    power = float(ideal["mean_power_machine"])
+    way = "drawn from the supply" if power < 0 else "taken from the motion"
+    text = (
+        f"<p>On {html.escape(device.name)}, the design for an ideal actuator promised a "
+        f"weighted body acceleration of {float(ideal['promised_' + key]):.3g} m/s^2; "
+        f"through the device it gives {float(ideal[key]):.3g} m/s^2 "
+        f"(the uncommanded device: {float(passive[key]):.3g} m/s^2), with "
+        f"{float(ideal['phase_margin_deg']):.3g} deg of phase margin at the actuator input "
+        f"and {abs(power):.3g} W of mean machine power {way}. The design through the "
+        f"device itself gives {float(aware[key]):.3g} m/s^2 with "
+        f"{float(aware['phase_margin_deg']):.3g} deg of phase margin: what its model "
+        "promised, since its model is the device.</p>"
+    )
+    if result.unstable_modes:
+        text += (
+            "<p>Unstable on the device: "
+            + html.escape(
+                "; ".join(
+                    f"{name}: " + ", ".join(f"{m['frequency_hz']:.3g} Hz" for m in modes)
+                    for name, modes in result.unstable_modes.items()
+                )
+            )
+            + ".</p>"
+        )
+    block = f"<h3>{html.escape(device.name)}</h3>{text}<table><tr>{header}</tr>{body}</table>"
+    return block, result.to_markdown(), (device.name, curves, list(result.loops))
+
+
 def _page(
     comparison: Comparison,
     table_2: str,
     figures: list[str],
     parameters: list[str],
     closure: Closure,
+    control: list[str],
 ) -> str:
     header = "".join(
         f"<th>{html.escape(h)}</th>" for h in ["feature", "unit", *comparison.features]
@@ -347,6 +428,15 @@ def _page(
         f"<p>At c_a = 0; the natural frequency, damping ratio and active band are for the "
         f"{html.escape(closure)} closure (features.csv, .json and .md hold them all).</p>"
         f"<table><tr>{header}</tr>{rows}</table>"
+        "<h2>Controller synthesis through the absorber</h2>"
+        "<p>The paper's third use of the generalized model: with the relative speed as "
+        "its input, a model-based controller sees the actuator as it is. One LQR (weights "
+        "body_acceleration 1, suspension_deflection 1e4, tyre_deflection 1e5, "
+        "actuator_force 1e-6, SI) is designed on each of three models of what lies between "
+        "the command and the car (an ideal force, a force behind a 10 Hz lag, the device "
+        "itself) and run on the device, in a passenger quarter car on an ISO 8608 class C "
+        "road at 20 m/s (control_designs.md holds the tables).</p>"
+        f"{''.join(control)}"
         f"<h2>Parameters</h2>{''.join(parameters)}</body></html>\n"
     )
 

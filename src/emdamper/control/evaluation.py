@@ -16,6 +16,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from emdamper.comparison import format_number
 from emdamper.control.controller import Controller, closed_loop
 from emdamper.control.lqr import DEFAULT_WEIGHTS, lqr
 from emdamper.control.margins import stability_margins
@@ -91,8 +92,6 @@ class DesignComparison(Displayed):
             A Markdown table with a unit line under the header.
 
         """
-        from emdamper.comparison import format_number
-
         header = "| design | " + " | ".join(COLUMNS) + " |"
         units = "| | " + " | ".join(COLUMNS.values()) + " |"
         rule = "|---" * (len(COLUMNS) + 1) + "|"
@@ -161,8 +160,8 @@ def compare_designs(
     design_models : sequence of str
         The design models (:mod:`emdamper.control.plant`).
     weights : mapping of str to float
-        The LQR weights (:func:`~emdamper.control.lqr.lqr`), the same for
-        every design.
+        The LQR weights [SI units, each on the square of its output]
+        (:func:`~emdamper.control.lqr.lqr`), the same for every design.
     road : str
         ISO 8608 class of the ride metrics.
     speed : float
