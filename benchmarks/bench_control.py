@@ -1,0 +1,125 @@
+"""Benchmarks of controller synthesis (issue 14, section 5), measured in one run.
+
+    python benchmarks/bench_control.py    # ~20 seconds
+
+(1) One LQR design on the quarter car through the EHA: emdamper's ``lqr``
+from the generalized plant, against python-control's ``lqr`` given the
+same ``A``, ``B``, ``Q``, ``R`` and ``N`` (the fair peer: the matrices
+ready-made, which emdamper builds from the weights itself). (2) 1000 weight
+sets, the same two looped (emdamper has no batched synthesis yet: the
+ratio is that of the loop). (3) The margins at the actuator input: ours
+against ``control.stability_margins`` on the same loop as a state space.
+
+The floor of (1) and (2) is SciPy's ``solve_continuous_are`` alone, on the
+same matrices: the Riccati solve both routes make.
+"""
+
+from __future__ import annotations
+
+import platform
+
+import control
+import numpy as np
+import scipy
+from scipy import linalg
+
+import emdamper
+from emdamper import EHA
+from emdamper.control import generalized_plant, lqr, stability_margins
+from emdamper.control.controller import readings
+from emdamper.vehicle import quarter_car
+from timing import best_times
+
+CAR = quarter_car("passenger")
+
+
+def _matrices(plant, weights):
+    # The cost's matrices, written out here for the peers.
+    names = ("body_acceleration", "suspension_deflection", "tyre_deflection")
+    C = np.array([plant.outputs[n][0] for n in names])
+    D = np.array([plant.outputs[n][2] for n in names])
+    W = np.diag([weights[n] for n in names])
+    R = D.T @ W @ D + weights["actuator_force"] * np.eye(plant.B_u.shape[1])
+    return C.T @ W @ C, R, C.T @ W @ D
+
+
+def main() -> None:
+    print(
+        f"emdamper {emdamper.__version__}, python-control {control.__version__}, "
+        f"scipy {scipy.__version__}, Python {platform.python_version()}, {platform.machine()}"
+    )
+    plant = generalized_plant(CAR, EHA, "absorber")
+    weights = {
+        "body_acceleration": 1.0,
+        "suspension_deflection": 1e4,
+        "tyre_deflection": 1e5,
+        "actuator_force": 1e-6,
+    }
+    Q, R, N = _matrices(plant, weights)
+    A, B = plant.A, plant.B_u
+    ours = lqr(plant, weights)
+    K_peer, _, _ = control.lqr(A, B, Q, R, N)
+    agreement = np.max(np.abs(ours.gain / K_peer - 1))
+    print(f"\n(1) one LQR design, 6 states: gains agree to {agreement:.1e}")
+    times = best_times(
+        {
+            "emdamper lqr (from the weights)": lambda: lqr(plant, weights),
+            "python-control lqr (matrices given)": lambda: control.lqr(A, B, Q, R, N),
+            "floor: scipy solve_continuous_are": lambda: linalg.solve_continuous_are(
+                A, B, Q, R, s=N
+            ),
+        },
+        repeat=50,
+    )
+    reference = times["emdamper lqr (from the weights)"]
+    for name, seconds in times.items():
+        print(f"  {name:<40} {seconds * 1e3:8.3f} ms  {seconds / reference:6.2f}x emdamper")
+
+    rng = np.random.default_rng(0)
+    sets = [
+        {
+            "body_acceleration": 1.0,
+            "suspension_deflection": 10 ** rng.uniform(3, 5),
+            "tyre_deflection": 10 ** rng.uniform(4, 6),
+            "actuator_force": 10 ** rng.uniform(-8, -5),
+        }
+        for _ in range(1000)
+    ]
+    matrices = [_matrices(plant, w) for w in sets]
+    times = best_times(
+        {
+            "emdamper lqr, looped": lambda: [lqr(plant, w) for w in sets],
+            "python-control lqr, looped": lambda: [control.lqr(A, B, *m) for m in matrices],
+            "floor: solve_continuous_are, looped": lambda: [
+                linalg.solve_continuous_are(A, B, q, r, s=n) for q, r, n in matrices
+            ],
+        },
+        repeat=3,
+    )
+    reference = times["emdamper lqr, looped"]
+    print("\n(2) 1000 weight sets")
+    for name, seconds in times.items():
+        print(f"  {name:<40} {seconds:8.3f} s   {seconds / reference:6.2f}x emdamper")
+
+    model, M, D = readings(ours, CAR, EHA)
+    system = control.ss(model.A, model.commands.B, ours.gain @ M, ours.gain @ D)
+    margins = stability_margins(ours, CAR, EHA)
+    _, pm, _, _, _, _ = control.stability_margins(system, returnall=True)
+    print(
+        f"\n(3) margins on the EHA: phase {margins.phase_margin_deg[0]:.6g} deg "
+        f"(python-control {float(np.min(np.abs(pm))):.6g})"
+    )
+    times = best_times(
+        {
+            "emdamper stability_margins": lambda: stability_margins(ours, CAR, EHA),
+            "python-control stability_margins": lambda: control.stability_margins(system),
+        },
+        repeat=5,
+    )
+    reference = times["emdamper stability_margins"]
+    for name, seconds in times.items():
+        print(f"  {name:<40} {seconds * 1e3:8.2f} ms  {seconds / reference:6.2f}x emdamper")
+
+
+if __name__ == "__main__":
+    main()
