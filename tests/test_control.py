@@ -338,3 +338,20 @@ def test_designs_compared_on_the_device_are_each_designs_own_loop():
         == absorber["weighted_body_acceleration_rms"]
     )
     assert "| design | stable_on_design_model |" in table.to_markdown()
+
+
+def test_the_return_ratio_by_modes_and_by_solves_agree(monkeypatch):
+    # The modal sum is the default; a loop whose modes are near-defective
+    # takes a solve per frequency. Both routes, forced, on the same loops.
+    from emdamper.control import margins as module
+
+    car = quarter_car("passenger")
+    s = 2j * np.pi * np.geomspace(0.05, 200.0, 40)
+    for model, element in (("absorber", EHA), ("first-order:0.5", "ideal")):
+        controller = lqr(generalized_plant(car, EHA, model), WEIGHTS)
+        modal = module.return_ratio(controller, car, element, s)
+        monkeypatch.setattr(module, "_MODAL_CONDITION", 0.0)
+        solved = module.return_ratio(controller, car, element, s)
+        monkeypatch.undo()
+        assert_allclose(modal, solved, rtol=1e-9)
+        assert modal.shape == (40, 1, 1)

@@ -101,20 +101,40 @@ class Margins(Displayed):
         return Table("Margins at the actuator input (loop at a time)", rows)
 
 
+#: The condition number of the modes' matrix up to which the return ratio is
+#: summed over the modes (its relative error is about this times 1e-16).
+_MODAL_CONDITION = 1e8
+
+
 def _ratio(
     model: RideModel, M: Array, D: Array, K: Array
 ) -> Callable[[NDArray[np.complex128]], NDArray[np.complex128]]:
-    # L(s) = K (M (sI - A)^-1 B + D) at an array of s.
+    # L(s) = K (M (sI - A)^-1 B + D) at an array of s: in the loop's modes,
+    # sum_k R_k / (s - lambda_k) + K D (a few operations per frequency), or
+    # by a solve per frequency when the modes are too close to a defective
+    # matrix for that to be accurate.
     assert model.commands is not None
     A, B = model.A, model.commands.B
     n = A.shape[0]
+    direct = K @ D
+    poles, V = np.linalg.eig(A)
+    if np.linalg.cond(V) < _MODAL_CONDITION:
+        left = (K @ M) @ V  # (m, n)
+        right = np.linalg.solve(V, B)  # (n, m)
+        residues = left.T[:, :, None] * right[:, None, :]  # (n, m, m)
 
-    def ratio(s: NDArray[np.complex128]) -> NDArray[np.complex128]:
+        def modal(s: NDArray[np.complex128]) -> NDArray[np.complex128]:
+            weights = 1.0 / (np.asarray(s, dtype=complex)[..., None] - poles)
+            return np.asarray(np.tensordot(weights, residues, axes=1) + direct, dtype=np.complex128)
+
+        return modal
+
+    def solved(s: NDArray[np.complex128]) -> NDArray[np.complex128]:
         s = np.asarray(s, dtype=complex)[..., None, None]
         X = np.linalg.solve(s * np.eye(n) - A, np.broadcast_to(B, (*s.shape[:-2], *B.shape)))
-        return np.asarray(K @ (M @ X + D), dtype=np.complex128)
+        return np.asarray(K @ (M @ X) + direct, dtype=np.complex128)
 
-    return ratio
+    return solved
 
 
 def return_ratio(
