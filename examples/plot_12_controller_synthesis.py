@@ -34,6 +34,7 @@ fig, (top, bottom) = plt.subplots(
 for name, loop in result.loops.items():
     top.loglog(f, np.abs(transmissibility(loop, "body_acceleration", f)), label=name)
 top.set(
+    xlabel="frequency [Hz]",
     ylabel="body acceleration / road [1/s^2]",
     title="LQR designs run on the EHA (passenger quarter car)",
 )
@@ -46,6 +47,6 @@ x = np.arange(len(names))
 bottom.bar(x - 0.2, delivered, 0.4, label="on the EHA")
 bottom.bar(x + 0.2, promised, 0.4, label="promised by the design model")
 bottom.set_xticks(x, names)
-bottom.set(ylabel="Wk-weighted RMS [m/s^2]", title="Class C at 20 m/s")
-bottom.legend(fontsize="small")
+bottom.set(ylabel="Wk-weighted RMS [m/s^2]", title="Class C at 20 m/s", ylim=(0.0, 1.9))
+bottom.legend(fontsize="small", loc="upper left", ncols=2)
 plt.show()
