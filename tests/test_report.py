@@ -199,3 +199,24 @@ def test_the_page_keeps_its_content_within_a_narrow_window(report_dir):
     assert "max-width:60em" in style
     assert "img{max-width:100%}" in style
     assert "pre{white-space:pre-wrap}" in style
+
+
+@pytest.mark.slow
+def test_the_report_never_loads_numba():
+    # The main job must not wait for the compiled kernels (seconds to load,
+    # a minute to compile in a fresh install): its control section takes
+    # the dense Lyapunov route.
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "import numpy as np\n"
+        "from emdamper.report import build_report\n"
+        "build_report(frequency_hz=np.geomspace(0.1, 1000.0, 40))\n"
+        "print('numba' in sys.modules)\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
+    assert result.stdout.strip() == "False"

@@ -651,3 +651,29 @@ def test_the_road_puts_in_what_the_car_dissipates_and_the_machine_takes(element,
         assert_allclose(
             r.mean_power_road, r.mean_power_dissipated + r.mean_power_machine, rtol=1e-9
         )
+
+
+def test_the_dense_route_is_the_compiled_one_for_one_quarter_car():
+    # SciPy's dense Lyapunov solve against the compiled kernel, every metric;
+    # the dense route takes one design and a white road only.
+    from emdamper import EHA
+
+    car = quarter_car("passenger")
+    for element, law in (
+        (EHA.parameters, Law("skyhook", 1500.0)),
+        ("ideal", Law("viscous", 900.0)),
+    ):
+        model = build_ride(car, element, law)
+        dense = ride_metrics(model, "B", 25.0, method="dense").as_dict()
+        compiled = ride_metrics(model, "B", 25.0).as_dict()
+        assert dense.pop("method") == "dense" and compiled.pop("method") == "lyapunov"
+        for key, value in compiled.items():
+            if isinstance(value, float):
+                assert value == pytest.approx(dense[key], rel=1e-9, abs=1e-12), key
+            else:
+                assert value == dense[key], key
+    family = build_ride(car, Parameters(m_eq=[2.0, 5.0], c_eq=300.0, c_1=np.inf, c_m=50.0, k_m=2e5))
+    with pytest.raises(InputError, match="method = 'dense' takes one design"):
+        ride_metrics(family, "C", 20.0, method="dense")
+    with pytest.raises(InputError, match="needs w = 2"):
+        ride_metrics(build_ride(car, "ideal"), "C", 20.0, w=2.5, method="dense")

@@ -339,7 +339,8 @@ def _table_2(devices: Sequence[Device]) -> str:
 
 def _control(device: Device) -> tuple[str, str, tuple[str, list[FrequencyResponse], list[str]]]:
     """The control section of one device: its HTML, its Markdown table, its figure panel."""
-    result = compare_designs(quarter_car("passenger"), device, road="C", speed=20.0)
+    # (the dense route: a few designs need not wait for numba to load)
+    result = compare_designs(quarter_car("passenger"), device, road="C", speed=20.0, method="dense")
     f = frequency_grid(0.1, 100.0, 500)
     curves = [
         FrequencyResponse(

@@ -106,11 +106,12 @@ def _row(
     loop: RideModel,
     road: str,
     speed: float,
+    method: str,
     stable_design: bool,
     margins: tuple[float, float],
     promised: float,
 ) -> tuple[dict[str, float | bool], list[dict[str, float]]]:
-    metrics = ride_metrics(loop, road, speed)
+    metrics = ride_metrics(loop, road, speed, method=method)
     values = metrics.as_dict()
     row: dict[str, float | bool] = {
         "stable_on_design_model": stable_design,
@@ -131,13 +132,14 @@ def _promised(
     model: str,
     road: str,
     speed: float,
+    method: str,
 ) -> float:
     # What the design expects: its weighted acceleration on its own model,
     # where that model is a car (an ideal actuator, the device itself).
     if model not in ("ideal", "absorber"):
         return math.nan
     element: Parameters | str = "ideal" if model == "ideal" else device
-    metrics = ride_metrics(closed_loop(controller, vehicle, element), road, speed)
+    metrics = ride_metrics(closed_loop(controller, vehicle, element), road, speed, method=method)
     return float(metrics.weighted_body_acceleration_rms)
 
 
@@ -148,6 +150,7 @@ def compare_designs(
     weights: Mapping[str, float] = DEFAULT_WEIGHTS,
     road: str = "C",
     speed: float = 20.0,
+    method: str = "auto",
 ) -> DesignComparison:
     """Design an LQR on each model and run every design on the device.
 
@@ -166,6 +169,9 @@ def compare_designs(
         ISO 8608 class of the ride metrics.
     speed : float
         Vehicle speed [m/s].
+    method : str
+        The route of the ride metrics
+        (:func:`~emdamper.vehicle.metrics.ride_metrics`).
 
     Returns
     -------
@@ -178,20 +184,16 @@ def compare_designs(
     rows, loops, unstable = {}, {}, {}
     baseline = build_car(vehicle, params, params)
     loops["uncommanded"] = baseline
-    rows["uncommanded"], _ = _row(baseline, road, speed, True, (math.nan, math.nan), math.nan)
+    rows["uncommanded"], _ = _row(
+        baseline, road, speed, method, True, (math.nan, math.nan), math.nan
+    )
     for model in design_models:
         controller = lqr(generalized_plant(vehicle, device, model), weights)
         loop = closed_loop(controller, vehicle, params, label=model)
         margins = stability_margins(controller, vehicle, params)
         worst = (min(margins.gain_margin_db, key=abs), min(margins.phase_margin_deg, key=abs))
-        rows[model], modes = _row(
-            loop,
-            road,
-            speed,
-            controller.stable,
-            worst,
-            _promised(controller, vehicle, params, model, road, speed),
-        )
+        promised = _promised(controller, vehicle, params, model, road, speed, method)
+        rows[model], modes = _row(loop, road, speed, method, controller.stable, worst, promised)
         loops[model] = loop
         if modes:
             unstable[model] = modes

@@ -203,12 +203,15 @@ def ride_metrics(
     n_band : tuple of float
         Spatial band [cycles/m] of the modal and spectral routes (the Lyapunov route
         covers all frequencies).
-    method : {"auto", "lyapunov", "modal", "spectral"}
+    method : {"auto", "lyapunov", "dense", "modal", "spectral"}
         ``lyapunov`` (``w = 2`` only) covers all frequencies; ``modal``
         (exact, one road input: a quarter car) and ``spectral`` (a grid
         of 200 points per decade, any loop) integrate over ``n_band``.
         ``auto`` is ``lyapunov`` for ``w = 2``, otherwise ``modal`` for a
-        quarter car and ``spectral`` for a half car.
+        quarter car and ``spectral`` for a half car. ``dense`` is the
+        Lyapunov route by SciPy's dense solver for one design (a half car's
+        route; a quarter car's compiled one loads numba, seconds in a new
+        process, which a few designs need not wait for).
 
     Returns
     -------
@@ -228,11 +231,15 @@ def ride_metrics(
     one_input = model.B.shape[-1] == 1
     if method == "auto":
         method = "lyapunov" if w == 2.0 else "modal" if one_input else "spectral"
-    if method not in ("lyapunov", "modal", "spectral"):
-        raise InputError(f"method = {method!r} is not allowed: lyapunov, modal, spectral or auto")
-    if method == "lyapunov" and w != 2.0:
+    if method not in ("lyapunov", "dense", "modal", "spectral"):
+        raise InputError(
+            f"method = {method!r} is not allowed: lyapunov, dense, modal, spectral or auto"
+        )
+    if method in ("lyapunov", "dense") and w != 2.0:
         raise InputError("the Lyapunov route needs w = 2 (a white road speed)")
     batch = model.A.ndim > 2
+    if batch and method == "dense":
+        raise InputError("method = 'dense' takes one design: a batch takes lyapunov")
     if (batch or method == "modal") and not one_input:
         # (build_half_ride takes one device per axle: a half-car batch is only
         # a RideModel assembled by hand, which the tests do not build)
@@ -257,7 +264,7 @@ def ride_metrics(
                 nan, nan, nan, "", nan, nan, nan, nan, nan, nan, nan, nan, False, unstable, method
             )
         stable = True
-        if method == "lyapunov":  # a half car, or a marginal quarter car
+        if method in ("lyapunov", "dense"):  # a half car, a marginal quarter car, or asked
             rms, mean = _lyapunov(model, intensity, delays)
     band = (n_band[0] * speed, n_band[1] * speed)
     if method == "modal":
