@@ -86,7 +86,7 @@ def test_a_route_that_does_not_apply_is_refused_by_name():
     with pytest.raises(InputError) as error:
         ride_metrics(model, "C", 20.0, method="exact")
     assert str(error.value) == (
-        "method = 'exact' is not allowed: lyapunov, modal, spectral or auto"
+        "method = 'exact' is not allowed: lyapunov, dense, modal, spectral or auto"
     )
     with pytest.raises(InputError) as error:
         ride_metrics(model, "C", 20.0, w=2.5, method="lyapunov")

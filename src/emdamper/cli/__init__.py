@@ -28,7 +28,7 @@ __all__ = ["COMMANDS", "main"]
 #: Every command, in the order of ``emdamper --help``: the module of
 #: :mod:`emdamper.cli` that builds its arguments and runs it, and its summary.
 COMMANDS: dict[str, tuple[str, str]] = {
-    "report": ("core", "the paper's analysis of the two prototypes: figures, tables, index.html"),
+    "report": ("report", "the paper's analysis of the two prototypes: figures, tables, index.html"),
     "show": ("core", "a device's parameters with units"),
     "features": ("core", "dynamic features of one or more devices"),
     "response": ("core", "a frequency response as CSV or JSON"),

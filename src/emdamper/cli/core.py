@@ -1,4 +1,4 @@
-"""Frequency-domain commands: ``report``, ``show``, ``features``, ``response``, ``bode``."""
+"""Frequency-domain commands: ``show``, ``features``, ``response``, ``bode``."""
 
 from __future__ import annotations
 
@@ -6,10 +6,8 @@ import argparse
 import sys
 
 from emdamper.cli.common import (
-    DEVICE_HELP,
     Default,
     Parser,
-    Progress,
     add_device,
     add_frequencies,
     add_law,
@@ -26,17 +24,14 @@ from emdamper.comparison import FORMATS, compare, json_number, json_text
 from emdamper.device import Device
 from emdamper.frequency import response
 from emdamper.io import (
-    check_output_directory,
     device_to_toml,
     load_device,
     write_bytes,
-    write_files,
 )
 from emdamper.io.responses import response_to_csv, response_to_json
 from emdamper.network import CLOSURES, QUANTITIES
 from emdamper.parameters import FIELDS
 from emdamper.plotting import bode, figure_bytes
-from emdamper.report import build_report
 
 __all__ = ["arguments"]
 
@@ -115,45 +110,9 @@ def _bode(args: argparse.Namespace) -> None:
     note(args, f"Bode plot of {args.quantity} ({count}) written to {output}")
 
 
-def _report(args: argparse.Namespace) -> None:
-    devices = [load_device(d) for d in args.device]
-    output = check_output_directory(args.output, args.force)
-    progress = Progress("report", args.quiet)
-    rendered = build_report(devices, closure=args.closure, progress=progress.message)
-    progress.close()
-    write_files(output, rendered.files, args.force)
-    sys.stdout.write(rendered.comparison.to_table())
-    note(args, f"report written to {output}/ ({len(rendered.files)} files, open index.html)")
-
-
 def _features(args: argparse.Namespace) -> None:
     devices = [load_device(d) for d in args.devices]
     sys.stdout.write(compare(devices, args.c_a, args.closure).render(args.format))
-
-
-def _report_arguments(p: Parser) -> None:
-    p.add_argument(
-        "--output",
-        default="emdamper-report",
-        metavar="DIR",
-        help="output directory (default emdamper-report)",
-    )
-    p.add_argument("--force", action="store_true", help="write into a non-empty directory")
-    p.add_argument(
-        "--device",
-        nargs="+",
-        metavar="DEVICE",
-        default=["eha", "rot"],
-        help=f"devices to analyse: {DEVICE_HELP} (default eha rot)",
-    )
-    p.add_argument(
-        "--closure",
-        choices=CLOSURES,
-        default="free-end",
-        help="damping-law closure of the c_t figures (default free-end)",
-    )
-    p.set_defaults(handler=_report)
-    p.epilog = examples("emdamper report --output my-report", "emdamper report --device eha")
 
 
 def _show_arguments(p: Parser) -> None:
@@ -242,7 +201,6 @@ def _bode_arguments(p: Parser) -> None:
 
 
 _ARGUMENTS = {
-    "report": _report_arguments,
     "show": _show_arguments,
     "features": _features_arguments,
     "response": _response_arguments,
@@ -256,7 +214,7 @@ def arguments(command: str, parser: Parser) -> None:
     Parameters
     ----------
     command : str
-        ``report``, ``show``, ``features``, ``response`` or ``bode``.
+        ``show``, ``features``, ``response`` or ``bode``.
     parser : Parser
         The command's parser.
 

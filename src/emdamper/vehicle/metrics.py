@@ -179,6 +179,21 @@ class RideMetrics(Displayed):
         return dict(self.__dict__)
 
 
+def _route(method: str, w: float, one_input: bool, batch: bool) -> str:
+    """The route ``method`` names (``auto`` resolved), refused where it cannot go."""
+    if method == "auto":
+        method = "lyapunov" if w == 2.0 else "modal" if one_input else "spectral"
+    if method not in ("lyapunov", "dense", "modal", "spectral"):
+        raise InputError(
+            f"method = {method!r} is not allowed: lyapunov, dense, modal, spectral or auto"
+        )
+    if method in ("lyapunov", "dense") and w != 2.0:
+        raise InputError("the Lyapunov route needs w = 2 (a white road speed)")
+    if batch and method == "dense":
+        raise InputError("method = 'dense' takes one design: a batch takes lyapunov")
+    return method
+
+
 def ride_metrics(
     model: RideModel,
     road: str | float,
@@ -229,17 +244,8 @@ def ride_metrics(
     G0, w = _roughness(road), _waviness(w)
     speed = float(validate_positive("speed", speed, "m/s"))
     one_input = model.B.shape[-1] == 1
-    if method == "auto":
-        method = "lyapunov" if w == 2.0 else "modal" if one_input else "spectral"
-    if method not in ("lyapunov", "dense", "modal", "spectral"):
-        raise InputError(
-            f"method = {method!r} is not allowed: lyapunov, dense, modal, spectral or auto"
-        )
-    if method in ("lyapunov", "dense") and w != 2.0:
-        raise InputError("the Lyapunov route needs w = 2 (a white road speed)")
     batch = model.A.ndim > 2
-    if batch and method == "dense":
-        raise InputError("method = 'dense' takes one design: a batch takes lyapunov")
+    method = _route(method, w, one_input, batch)
     if (batch or method == "modal") and not one_input:
         # (build_half_ride takes one device per axle: a half-car batch is only
         # a RideModel assembled by hand, which the tests do not build)
