@@ -355,3 +355,34 @@ def test_the_return_ratio_by_modes_and_by_solves_agree(monkeypatch):
         monkeypatch.undo()
         assert_allclose(modal, solved, rtol=1e-9)
         assert modal.shape == (40, 1, 1)
+
+
+def test_a_sampled_loop_is_the_car_held_between_samples():
+    # Phi = exp(A T) and Gamma from Van Loan's block exponential, written
+    # here; at a fast rate the loop's eigenvalues are exp(p T) of the
+    # continuous loop's poles, at a slow one the loop goes unstable.
+    from emdamper.control import sampled_loop
+    from emdamper.control.controller import feedback
+
+    car = quarter_car("passenger")
+    controller = lqr(generalized_plant(car, EHA, "absorber"), WEIGHTS)
+    model, F = feedback(controller, car, EHA)
+    A, B = model.A, model.commands.B
+    n, m = B.shape
+    T = 1.0 / 400.0
+    block = linalg.expm(np.block([[A, B], [np.zeros((m, n + m))]]) * T)
+    loop = sampled_loop(controller, car, EHA, 400.0)
+    assert_allclose(loop.Phi, linalg.expm(A * T), rtol=1e-9, atol=1e-12)
+    assert_allclose(loop.Gamma, block[:n, n:], rtol=1e-9, atol=1e-15)
+    assert_allclose(loop.gain, F)
+    poles = closed_loop(controller, car, EHA).poles()
+    fast = sampled_loop(controller, car, EHA, 1e4)
+    continuous = np.log(fast.eigenvalues) * 1e4
+    for p in poles:
+        assert np.min(np.abs(continuous - p)) < 5e-3 * abs(p)
+    assert fast.stable and loop.stable
+    slow = sampled_loop(controller, car, EHA, 10.0)
+    assert not slow.stable and slow.spectral_radius > 1.0
+    for rate in (0.0, -5.0, math.inf, math.nan):
+        with pytest.raises(InputError, match="sample_rate_hz"):
+            sampled_loop(controller, car, EHA, rate)

@@ -15,6 +15,8 @@ The pipeline of the wing, one module each::
   ride cost's weights;
 * :mod:`~emdamper.control.margins` — classical gain and phase margins at
   the actuator input, on the car the controller runs on;
+* :mod:`~emdamper.control.sampled` — the loop of a controller run at a
+  sample rate, and its stability;
 * :mod:`~emdamper.control.evaluation` — designs on several models run on
   the real device, side by side.
 """
@@ -24,6 +26,7 @@ from emdamper.control.evaluation import DesignComparison, compare_designs
 from emdamper.control.lqr import DEFAULT_WEIGHTS, WEIGHTS, lqr
 from emdamper.control.margins import Margins, stability_margins
 from emdamper.control.plant import DESIGN_MODELS, GeneralizedPlant, generalized_plant
+from emdamper.control.sampled import SampledLoop, sampled_loop
 
 __all__ = [
     "DEFAULT_WEIGHTS",
@@ -33,9 +36,11 @@ __all__ = [
     "DesignComparison",
     "GeneralizedPlant",
     "Margins",
+    "SampledLoop",
     "closed_loop",
     "compare_designs",
     "generalized_plant",
     "lqr",
+    "sampled_loop",
     "stability_margins",
 ]
