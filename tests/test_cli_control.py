@@ -177,6 +177,7 @@ def test_an_existing_controller_file_is_kept_without_force(capsys, tmp_path):
         (["--speed", "0"], "--speed 0.0 m/s"),
         (["--output", "ctrl.json"], "must end in .toml"),
         (["--method", "hinf"], "invalid choice: 'hinf'"),
+        (["--sample-rate", "0"], "--sample-rate 0.0 Hz"),
     ],
 )
 def test_bad_control_input_is_one_line_and_exit_2(capsys, argv, message):
@@ -231,3 +232,32 @@ def test_a_controller_file_is_checked_as_it_is_read(edit, message):
     text = controller_to_toml(lqr(generalized_plant(CAR, EHA, "absorber"), PARSED))
     with pytest.raises(InputError, match=message.replace("(", r"\(").replace(")", r"\)")):
         controller_from_toml(edit(text), "ctrl.toml")
+
+
+def test_the_loop_sampled_at_a_rate_is_reported(capsys):
+    from emdamper.control import sampled_loop
+
+    code, out, err = run(
+        capsys,
+        "control",
+        "eha",
+        "--vehicle",
+        "passenger",
+        "--sample-rate",
+        "10",
+        "--format",
+        "json",
+    )
+    assert code == 0, err
+    sampled = json.loads(out)["sampled"]
+    designed = lqr(generalized_plant(CAR, EHA, "absorber"), DEFAULTS)
+    expected = sampled_loop(designed, CAR, EHA, 10.0)
+    assert sampled == {
+        "sample_rate_hz": 10.0,
+        "spectral_radius": expected.spectral_radius,
+        "stable": False,
+    }
+    code, out, _ = run(capsys, "control", "eha", "--vehicle", "passenger", "--sample-rate", "200")
+    assert "sampled at 200 Hz (zero-order hold) on the device: stable" in out
+    code, out, _ = run(capsys, "control", "eha", "--vehicle", "passenger", "--format", "json")
+    assert json.loads(out)["sampled"] is None

@@ -21,6 +21,7 @@ from emdamper.control.controller import Controller, closed_loop
 from emdamper.control.lqr import DEFAULT_WEIGHTS, WEIGHTS, lqr
 from emdamper.control.margins import stability_margins
 from emdamper.control.plant import generalized_plant
+from emdamper.control.sampled import sampled_loop
 from emdamper.errors import InputError
 from emdamper.io import load_device
 from emdamper.io.controllers import save_controller
@@ -74,6 +75,14 @@ def _summary(controller: Controller, args: argparse.Namespace) -> dict[str, Any]
     metrics = ride_metrics(loop, args.road_class, args.speed).as_dict()
     margins = stability_margins(controller, vehicle, device.parameters).as_dict()
     plant = generalized_plant(vehicle, device, controller.design_model)
+    sampled = None
+    if args.sample_rate is not None:
+        loop_at = sampled_loop(controller, vehicle, device.parameters, args.sample_rate)
+        sampled = {
+            "sample_rate_hz": loop_at.sample_rate_hz,
+            "spectral_radius": loop_at.spectral_radius,
+            "stable": loop_at.stable,
+        }
     return {
         "method": controller.method,
         "design_model": controller.design_model,
@@ -89,6 +98,7 @@ def _summary(controller: Controller, args: argparse.Namespace) -> dict[str, Any]
         "cost": controller.cost,
         "device": device.name,
         "metrics": metrics,
+        "sampled": sampled,
     }
 
 
@@ -107,6 +117,14 @@ def _table(summary: dict[str, Any], args: argparse.Namespace) -> str:
         ),
         f"ride on an ISO 8608 class {args.road_class} road at {args.speed:g} m/s:",
     ]
+    if summary["sampled"] is not None:
+        at = summary["sampled"]
+        lines.insert(
+            -1,
+            f"  sampled at {at['sample_rate_hz']:g} Hz (zero-order hold) on the device: "
+            f"{'stable' if at['stable'] else 'UNSTABLE'} "
+            f"(spectral radius {at['spectral_radius']:.4g})",
+        )
     for key in (
         "body_acceleration_rms",
         "weighted_body_acceleration_rms",
@@ -123,6 +141,10 @@ def _table(summary: dict[str, Any], args: argparse.Namespace) -> str:
 def _control(args: argparse.Namespace) -> None:
     if args.output:
         check_new_file(args.output, args.force, (".toml",))
+    if args.sample_rate is not None and not (
+        math.isfinite(args.sample_rate) and args.sample_rate > 0
+    ):
+        raise InputError(f"--sample-rate {args.sample_rate!r} Hz is not allowed: it must be > 0")
     if not (math.isfinite(args.speed) and args.speed > 0):
         raise InputError(f"--speed {args.speed!r} m/s is not allowed: it must be > 0")
     vehicle = load_vehicle(args.vehicle)
@@ -205,6 +227,12 @@ def arguments(command: str, p: Parser) -> None:
     p.add_argument(
         "--speed", type=number, default=20.0, metavar="V", help="speed [m/s] (default 20)"
     )
+    p.add_argument(
+        "--sample-rate",
+        type=number,
+        metavar="HZ",
+        help="also check the loop on the device run at this sample rate [Hz] (zero-order hold)",
+    )
     p.add_argument("--output", metavar="CTRL.toml", help="write the controller to this file")
     p.add_argument("--force", action="store_true", help="overwrite the --output file")
     p.add_argument(
@@ -215,6 +243,7 @@ def arguments(command: str, p: Parser) -> None:
         "emdamper control eha --vehicle passenger --output eha-lqr.toml",
         "emdamper ride eha --vehicle passenger --road-class C --speed 20 --controller eha-lqr.toml",
         "emdamper control rot --vehicle passenger --design-model ideal --format json",
+        "emdamper control eha --vehicle passenger --sample-rate 200",
         "emdamper control eha --vehicle passenger --weights "
         "body_acceleration=1,suspension_deflection=1e4,tyre_deflection=1e5,actuator_force=1e-6",
     )
