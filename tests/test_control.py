@@ -386,3 +386,38 @@ def test_a_sampled_loop_is_the_car_held_between_samples():
     for rate in (0.0, -5.0, math.inf, math.nan):
         with pytest.raises(InputError, match="sample_rate_hz"):
             sampled_loop(controller, car, EHA, rate)
+
+
+def test_a_controlled_car_in_time_reproduces_its_stationary_metrics_and_obeys_limits():
+    # The LQR through the EHA driven over a 400 s class C realisation on the
+    # band 1e-4 to 5 cycles/m, against the spectral route on the same band.
+    # Over 18 seeds (0-11, 100-105) the relative errors scatter with standard
+    # deviations of 3e-4 to 1.4e-3 around biases of at most 1.5e-3 (the tyre
+    # load's, from sampling); each bound is the bias plus four deviations.
+    from emdamper.simulation import Limits
+    from emdamper.vehicle import random_road, simulate_ride
+
+    car = quarter_car("passenger")
+    model = closed_loop(lqr(generalized_plant(car, EHA, "absorber"), WEIGHTS), car, EHA)
+    band = (1e-4, 5.0)
+    exact = ride_metrics(model, "C", 20.0, n_band=band, method="spectral")
+    road = random_road("C", 20.0, 400.0, 1e-3, seed=11, n_band=band)
+    rms = simulate_ride(model, road).rms(settle=5.0)
+    for key, rtol in (
+        ("body_acceleration", 3.1e-3),
+        ("weighted_body_acceleration", 2.3e-3),
+        ("suspension_deflection", 5.9e-3),
+        ("dynamic_tyre_load", 3.4e-3),
+        ("actuator_force", 2.4e-3),
+    ):
+        assert_allclose(rms[key], getattr(exact, key + "_rms"), rtol=rtol, err_msg=key)
+    # The machine's force limit acts on the controller's command (the
+    # nonlinear engine); a limit never reached changes nothing.
+    short = random_road("C", 20.0, 60.0, 1e-3, seed=11, n_band=band)
+    free = simulate_ride(model, short).rms(settle=5.0)
+    loose = simulate_ride(model, short, limits=Limits(force=1e7)).rms(settle=5.0)
+    for key in ("body_acceleration", "suspension_deflection", "actuator_force"):
+        assert_allclose(loose[key], free[key], rtol=5e-4, err_msg=key)
+    tight = simulate_ride(model, short, limits=Limits(force=150.0))
+    assert np.max(np.abs(tight.signals["actuator_force"])) == pytest.approx(150.0, rel=1e-12)
+    assert tight.rms(settle=5.0)["actuator_force"] < free["actuator_force"]
