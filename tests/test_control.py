@@ -421,3 +421,32 @@ def test_a_controlled_car_in_time_reproduces_its_stationary_metrics_and_obeys_li
     tight = simulate_ride(model, short, limits=Limits(force=150.0))
     assert np.max(np.abs(tight.signals["actuator_force"])) == pytest.approx(150.0, rel=1e-12)
     assert tight.rms(settle=5.0)["actuator_force"] < free["actuator_force"]
+
+
+def test_a_weight_sweep_trades_comfort_for_force_point_by_point():
+    # Every point is the design made alone; on the device it was designed
+    # through (w = 2: the road speed is the LQR's white noise), raising the
+    # acceleration's weight can only lower the acceleration it weights.
+    from emdamper.control import weight_sweep
+
+    car = quarter_car("passenger")
+    q_acc = np.geomspace(0.1, 100.0, 6)[:, None]
+    r = np.array([[1e-7, 1e-6]])
+    sweep = weight_sweep(
+        car, EHA, {**WEIGHTS, "body_acceleration": q_acc, "actuator_force": r}, road="C"
+    )
+    assert sweep.metrics["body_acceleration_rms"].shape == (6, 2) and sweep.stable.all()
+    assert np.all(np.diff(sweep.metrics["body_acceleration_rms"], axis=0) < 0)
+    one = {**WEIGHTS, "body_acceleration": float(q_acc[2, 0]), "actuator_force": 1e-6}
+    alone = ride_metrics(
+        closed_loop(lqr(generalized_plant(car, EHA, "absorber"), one), car, EHA), "C", 20.0
+    )
+    for key in ("weighted_body_acceleration_rms", "actuator_force_rms", "mean_power_machine"):
+        assert sweep.metrics[key][2, 1] == getattr(alone, key)
+    assert sweep.weights["actuator_force"][4, 0] == 1e-7
+    with pytest.raises(InputError, match="do not broadcast"):
+        weight_sweep(
+            car, EHA, {**WEIGHTS, "body_acceleration": [1.0, 2.0], "actuator_force": [1e-6] * 3}
+        )
+    with pytest.raises(InputError, match="weight 'comfort'"):
+        weight_sweep(car, EHA, {"comfort": [1.0]})

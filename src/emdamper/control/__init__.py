@@ -17,6 +17,8 @@ The pipeline of the wing, one module each::
   the actuator input, on the car the controller runs on;
 * :mod:`~emdamper.control.sampled` — the loop of a controller run at a
   sample rate, and its stability;
+* :mod:`~emdamper.control.sweep` — a family of designs over their weights,
+  the ride's trade-off curve;
 * :mod:`~emdamper.control.evaluation` — designs on several models run on
   the real device, side by side.
 """
@@ -27,6 +29,7 @@ from emdamper.control.lqr import DEFAULT_WEIGHTS, WEIGHTS, lqr
 from emdamper.control.margins import Margins, stability_margins
 from emdamper.control.plant import DESIGN_MODELS, GeneralizedPlant, generalized_plant
 from emdamper.control.sampled import SampledLoop, sampled_loop
+from emdamper.control.sweep import WeightSweep, weight_sweep
 
 __all__ = [
     "DEFAULT_WEIGHTS",
@@ -37,10 +40,12 @@ __all__ = [
     "GeneralizedPlant",
     "Margins",
     "SampledLoop",
+    "WeightSweep",
     "closed_loop",
     "compare_designs",
     "generalized_plant",
     "lqr",
     "sampled_loop",
     "stability_margins",
+    "weight_sweep",
 ]
