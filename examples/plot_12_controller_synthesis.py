@@ -50,3 +50,43 @@ bottom.set_xticks(x, names)
 bottom.set(ylabel="Wk-weighted RMS [m/s^2]", title="Class C at 20 m/s", ylim=(0.0, 1.9))
 bottom.legend(fontsize="small", loc="upper left", ncols=2)
 plt.show()
+
+# %%
+# The trade-off: designs over the acceleration's weight
+# -----------------------------------------------------
+#
+# One call designs an LQR for each weight and runs it on the EHA. Designed
+# for an ideal force, no weight on comfort makes the EHA ride better than it
+# does uncommanded: the loop rings at the EHA's resonance, and past a point
+# more force even makes the ride worse. Designed through the EHA, comfort
+# improves steadily with the force spent.
+
+from matplotlib.ticker import NullFormatter
+
+from emdamper.control import DEFAULT_WEIGHTS, weight_sweep
+
+q_acc = np.geomspace(0.05, 50.0, 12)
+fig, ax = plt.subplots(figsize=(6.5, 4.0), layout="constrained")
+for model in ("ideal", "absorber"):
+    sweep = weight_sweep(car, EHA, {**DEFAULT_WEIGHTS, "body_acceleration": q_acc}, model)
+    ax.plot(
+        sweep.metrics["actuator_force_rms"],
+        sweep.metrics["weighted_body_acceleration_rms"],
+        "o-",
+        label=f"designed on the {model} model",
+    )
+ax.axhline(
+    result.rows["uncommanded"]["weighted_body_acceleration_rms"],
+    color="grey",
+    ls=":",
+    label="uncommanded EHA",
+)
+ax.set(
+    xscale="log",
+    xlabel="machine force RMS on the EHA [N]",
+    ylabel="Wk-weighted RMS on the EHA [m/s^2]",
+    title="Trade-off over q_acc = 0.05 to 50 (the other weights fixed)",
+)
+ax.xaxis.set_minor_formatter(NullFormatter())
+ax.legend()
+plt.show()
