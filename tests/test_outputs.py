@@ -12,17 +12,18 @@ import math
 
 import pytest
 
+import emdamper.cli.identification
+
 # The command modules are imported here, before any test patches a name
 # they import (the command line imports them lazily, on first use).
-import emdamper.cli.core
-import emdamper.cli.identification
+import emdamper.cli.report
 import emdamper.cli.simulation
 from emdamper.cli import main
 from emdamper.errors import InputError
 from emdamper.io import check_output_directory, write_files
 
 COMMANDS = {
-    "report": (["report", "--output"], emdamper.cli.core, "build_report"),
+    "report": (["report", "--output"], emdamper.cli.report, "build_report"),
     "dyno": (
         ["dyno", "rot", "--amplitude", "0.01", "--frequencies", "2", "--output"],
         emdamper.cli.simulation,
