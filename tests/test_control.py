@@ -450,3 +450,34 @@ def test_a_weight_sweep_trades_comfort_for_force_point_by_point():
         )
     with pytest.raises(InputError, match="weight 'comfort'"):
         weight_sweep(car, EHA, {"comfort": [1.0]})
+
+
+def test_the_sensors_are_what_a_car_and_its_absorber_measure():
+    # Against the hand-written quarter car (a tyre damper, so that the road
+    # reaches the wheel's acceleration directly) and the half car's geometry.
+    A, B_w, B_u, _, _ = hand_quarter_car(Q_CAR)
+    ideal = generalized_plant(Q_CAR, EHA, "ideal")
+    C, D_w, D_u = ideal.sensor("relative_speed")
+    assert_allclose(C, [0.0, 1.0, 0.0, -1.0], atol=0)
+    assert not D_w.any()
+    assert not D_u.any()
+    C, D_w, D_u = ideal.sensor("wheel_acceleration")
+    assert_allclose(C, A[3], rtol=1e-14)
+    assert_allclose(D_w, B_w[3], rtol=1e-14)
+    assert_allclose(D_u, B_u[3], rtol=1e-14)
+    assert ideal.sensor("body_acceleration") is ideal.outputs["body_acceleration"]
+    assert "machine_speed" not in ideal.sensors
+    absorber = generalized_plant(Q_CAR, EHA, "absorber")
+    C, _, _ = absorber.sensor("machine_speed")
+    assert C[absorber.states.index("absorber_v_eq")] == 1.0 and C.sum() == 1.0
+    car = half_car("passenger-half")
+    half = generalized_plant(car, ROT, "absorber")
+    C, _, _ = half.sensor("relative_speed_rear")
+    expected = np.zeros(len(half.states))
+    expected[half.states.index("heave_speed")] = 1.0
+    expected[half.states.index("pitch_rate")] = -car.b
+    expected[half.states.index("wheel_speed_rear")] = -1.0
+    assert_allclose(C, expected, atol=1e-12)
+    assert half.sensor("machine_speed_rear")[0][half.states.index("absorber_v_eq_rear")] == 1.0
+    with pytest.raises(InputError, match="sensor = 'pitch_rate' is not allowed"):
+        half.sensor("pitch_rate")

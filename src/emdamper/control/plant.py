@@ -62,6 +62,13 @@ class GeneralizedPlant:
         dynamic tyre load [N], the force on the suspension
         (``absorber_force``) and the command's force (``actuator_force``)
         [N]; rear signals carry ``_rear``.
+    sensors : dict of str to (numpy.ndarray, numpy.ndarray, numpy.ndarray)
+        What a real car and absorber can measure, as ``(C, D_w, D_u)``:
+        ``body_acceleration`` [m/s^2], and per corner (``_rear`` for a half
+        car's rear) ``suspension_deflection`` [m], ``relative_speed`` [m/s]
+        (the deflection's rate), ``wheel_acceleration`` [m/s^2] and, on the
+        ``absorber`` model, ``machine_speed`` (``v_eq`` [m/s], the motor's
+        encoder through the transmission).
     states : tuple of str
         The name of each state.
     disturbances, commands : tuple of str
@@ -79,6 +86,7 @@ class GeneralizedPlant:
     B_w: Array
     B_u: Array
     outputs: dict[str, tuple[Array, Array, Array]]
+    sensors: dict[str, tuple[Array, Array, Array]]
     states: tuple[str, ...]
     disturbances: tuple[str, ...]
     commands: tuple[str, ...]
@@ -104,6 +112,26 @@ class GeneralizedPlant:
                 f"output = {name!r} is not allowed: this plant has {', '.join(self.outputs)}"
             )
         return self.outputs[name]
+
+    def sensor(self, name: str) -> tuple[Array, Array, Array]:
+        """``(C, D_w, D_u)`` of one measured output.
+
+        Parameters
+        ----------
+        name : str
+            A key of :attr:`sensors`.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(C, D_w, D_u)``, shapes ``(n,)``, ``(k,)`` and ``(m,)``.
+
+        """
+        if name not in self.sensors:
+            raise InputError(
+                f"sensor = {name!r} is not allowed: this plant measures {', '.join(self.sensors)}"
+            )
+        return self.sensors[name]
 
     def to_control(self) -> Any:
         """The plant as a python-control ``StateSpace`` with named signals.
@@ -185,6 +213,46 @@ def _design_model(design_model: str) -> tuple[str, float | None]:
     return kind, bandwidth
 
 
+def _sensors(
+    A: Array,
+    B_w: Array,
+    B_u: Array,
+    outputs: dict[str, tuple[Array, Array, Array]],
+    states: tuple[str, ...],
+    suffixes: list[str],
+) -> dict[str, tuple[Array, Array, Array]]:
+    """The measured outputs: some are outputs, some states, some their rates."""
+
+    def rate(row: Array) -> tuple[Array, Array, Array]:
+        # d(row . x)/dt = row A x + row B_w w + row B_u u
+        return row @ A, row @ B_w, row @ B_u
+
+    def state(name: str) -> Array:
+        row = np.zeros(len(states))
+        row[states.index(name)] = 1.0
+        return row
+
+    sensors = {"body_acceleration": outputs["body_acceleration"]}
+    for suffix in suffixes:
+        deflection = outputs["suspension_deflection" + suffix]
+        sensors["suspension_deflection" + suffix] = deflection
+        sensors["relative_speed" + suffix] = rate(deflection[0])
+        sensors["wheel_acceleration" + suffix] = rate(state("wheel_speed" + suffix))
+        # The absorber's own speed: a quarter car names it absorber_v_eq, a
+        # half car absorber_v_eq_front and absorber_v_eq_rear.
+        half = "_front" if suffix == "" else "_rear"
+        for name in ("absorber_v_eq" + suffix, "absorber_v_eq" + half):
+            if name in states:
+                row = state(name)
+                sensors["machine_speed" + suffix] = (
+                    row,
+                    np.zeros(B_w.shape[1]),
+                    np.zeros(B_u.shape[1]),
+                )
+                break
+    return sensors
+
+
 def generalized_plant(
     vehicle: QuarterCar | HalfCar,
     device: Parameters | Device,
@@ -246,6 +314,7 @@ def generalized_plant(
         B_w=B_w,
         B_u=B_u,
         outputs=outputs,
+        sensors=_sensors(A, B_w, B_u, outputs, states, suffixes),
         states=states,
         disturbances=tuple("road_speed" + s for s in ("", "_rear")[: B_w.shape[1]]),
         commands=commands.names,
