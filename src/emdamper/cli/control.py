@@ -20,13 +20,16 @@ from emdamper.comparison import format_number, json_number, json_text
 from emdamper.control.controller import Controller, closed_loop
 from emdamper.control.lqr import DEFAULT_WEIGHTS, WEIGHTS, lqr
 from emdamper.control.margins import stability_margins
-from emdamper.control.plant import generalized_plant
+from emdamper.control.plant import GeneralizedPlant, generalized_plant
 from emdamper.control.sampled import sampled_loop
+from emdamper.device import Device
 from emdamper.errors import InputError
 from emdamper.io import load_device
 from emdamper.io.controllers import save_controller
 from emdamper.io.vehicles import load_vehicle
+from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
+from emdamper.vehicle.quarter_car import QuarterCar
 
 __all__ = ["arguments", "parse_weights"]
 
@@ -68,13 +71,17 @@ def parse_weights(text: str) -> dict[str, float]:
     return weights
 
 
-def _summary(controller: Controller, args: argparse.Namespace) -> dict[str, Any]:
-    vehicle = load_vehicle(args.vehicle)
-    device = load_device(args.device)
+def _summary(
+    controller: Controller,
+    plant: GeneralizedPlant,
+    vehicle: QuarterCar | HalfCar,
+    device: Device,
+    args: argparse.Namespace,
+) -> dict[str, Any]:
+    # (the design plant and the device the command built, not read again)
     loop = closed_loop(controller, vehicle, device.parameters, label=device.name)
     metrics = ride_metrics(loop, args.road_class, args.speed).as_dict()
     margins = stability_margins(controller, vehicle, device.parameters).as_dict()
-    plant = generalized_plant(vehicle, device, controller.design_model)
     sampled = None
     if args.sample_rate is not None:
         loop_at = sampled_loop(controller, vehicle, device.parameters, args.sample_rate)
@@ -151,7 +158,7 @@ def _control(args: argparse.Namespace) -> None:
     device = load_device(args.device)
     plant = generalized_plant(vehicle, device, args.design_model)
     controller = lqr(plant, args.weights if args.weights is not None else DEFAULT_WEIGHTS)
-    summary = _summary(controller, args)
+    summary = _summary(controller, plant, vehicle, device, args)
     if not summary["metrics"]["stable"]:
         modes = ", ".join(
             f"{m['frequency_hz']:.3g} Hz (growth {m['growth_rate']:.3g} 1/s)"

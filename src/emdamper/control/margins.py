@@ -270,8 +270,9 @@ def stability_margins(
         def one(w: float, i: int = i) -> complex:
             return complex(_channel(ratio(np.array([1j * w])), i)[0])
 
-        gains.append(_gain_margin(_channel(grid, i), omega, one))
-        phases.append(_phase_margin(_channel(grid, i), omega, one))
+        channel = _channel(grid, i)
+        gains.append(_gain_margin(channel, omega, one))
+        phases.append(_phase_margin(channel, omega, one))
     return Margins(
         commands=model.commands.names,
         gain_margin=tuple(g for g, _ in gains),
