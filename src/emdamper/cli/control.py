@@ -18,6 +18,7 @@ from emdamper.cli.common import (
 from emdamper.cli.vehicle import add_vehicle, road_class
 from emdamper.comparison import format_number, json_number, json_text
 from emdamper.control.controller import Controller, closed_loop
+from emdamper.control.lqg import DEFAULT_NOISE, SENSOR_UNITS, h2, lqg, road_intensity
 from emdamper.control.lqr import DEFAULT_WEIGHTS, WEIGHTS, lqr
 from emdamper.control.margins import stability_margins
 from emdamper.control.plant import GeneralizedPlant, generalized_plant
@@ -31,7 +32,75 @@ from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
 from emdamper.vehicle.quarter_car import QuarterCar
 
-__all__ = ["arguments", "parse_weights"]
+__all__ = ["arguments", "parse_noise", "parse_sensors", "parse_weights"]
+
+#: Sensors a quarter car's or half car's front or rear corner may name.
+_SENSORS = (*SENSOR_UNITS, *(f"{name}_rear" for name in SENSOR_UNITS if name != "body_acceleration"))
+
+
+def parse_sensors(text: str) -> tuple[str, ...]:
+    """Read ``name,name,...`` sensors.
+
+    Parameters
+    ----------
+    text : str
+        For example ``body_acceleration,suspension_deflection``.
+
+    Returns
+    -------
+    tuple of str
+        The sensors, in order.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        For an unknown sensor or one named twice.
+
+    """
+    names = tuple(item.strip() for item in text.split(","))
+    for name in names:
+        if name not in _SENSORS:
+            raise argparse.ArgumentTypeError(
+                f"{name!r} is not a sensor: use {', '.join(_SENSORS)}"
+            )
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError("a sensor is named twice")
+    return names
+
+
+def parse_noise(text: str) -> dict[str, float]:
+    """Read ``sensor=density,...`` noise levels [unit/sqrt(Hz)].
+
+    Parameters
+    ----------
+    text : str
+        For example ``body_acceleration=1e-3,suspension_deflection=1e-5``.
+
+    Returns
+    -------
+    dict of str to float
+        One-sided noise densities by sensor.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        For an item that is not ``sensor=number`` or a sensor twice.
+
+    """
+    noise: dict[str, float] = {}
+    for item in text.split(","):
+        name, sep, value = item.strip().partition("=")
+        if not sep or name not in _SENSORS:
+            raise argparse.ArgumentTypeError(
+                f"{item.strip()!r} is not SENSOR=DENSITY with SENSOR one of {', '.join(_SENSORS)}"
+            )
+        if name in noise:
+            raise argparse.ArgumentTypeError(f"{name} is given twice")
+        try:
+            noise[name] = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name}={value!r}: the density is not a number") from None
+    return noise
 
 
 def parse_weights(text: str) -> dict[str, float]:
@@ -84,9 +153,12 @@ def _summary(
     margins = stability_margins(controller, vehicle, device.parameters).as_dict()
     sampled = None
     if args.sample_rate is not None:
-        loop_at = sampled_loop(controller, vehicle, device.parameters, args.sample_rate)
+        loop_at = sampled_loop(
+            controller, vehicle, device.parameters, args.sample_rate, method=args.discretization
+        )
         sampled = {
             "sample_rate_hz": loop_at.sample_rate_hz,
+            "method": loop_at.method,
             "spectral_radius": loop_at.spectral_radius,
             "stable": loop_at.stable,
         }
@@ -99,6 +171,9 @@ def _summary(
         "stable": controller.stable,
         "closed_loop_poles": [[p.real, p.imag] for p in controller.closed_loop_poles.tolist()],
         "gain": controller.gain.tolist(),
+        "sensors": list(controller.sensors),
+        "controller_states": list(controller.controller_states),
+        "noise": controller.noise,
         "gamma": None,
         "margins": margins,
         "weights": controller.weights,
@@ -112,8 +187,13 @@ def _summary(
 def _table(summary: dict[str, Any], args: argparse.Namespace) -> str:
     metrics = summary["metrics"]
     lines = [
-        f"LQR controller designed on the {summary['design_model']} model, "
-        f"run on {summary['device']} in {args.vehicle}",
+        f"{summary['method'].upper()} controller designed on the {summary['design_model']} "
+        f"model, run on {summary['device']} in {args.vehicle}",
+        *(
+            [f"  reads {', '.join(summary['sensors'])}; {len(summary['controller_states'])} states"]
+            if summary["sensors"]
+            else []
+        ),
         f"  stable on the design model: {format_number(summary['stable'])}",
         f"  slowest closed-loop pole: {max(p[0] for p in summary['closed_loop_poles']):.4g} 1/s",
         f"  stable on the device: {format_number(metrics['stable'])}",
@@ -128,7 +208,7 @@ def _table(summary: dict[str, Any], args: argparse.Namespace) -> str:
         at = summary["sampled"]
         lines.insert(
             -1,
-            f"  sampled at {at['sample_rate_hz']:g} Hz (zero-order hold) on the device: "
+            f"  sampled at {at['sample_rate_hz']:g} Hz ({at['method']}) on the device: "
             f"{'stable' if at['stable'] else 'UNSTABLE'} "
             f"(spectral radius {at['spectral_radius']:.4g})",
         )
@@ -157,7 +237,25 @@ def _control(args: argparse.Namespace) -> None:
     vehicle = load_vehicle(args.vehicle)
     device = load_device(args.device)
     plant = generalized_plant(vehicle, device, args.design_model)
-    controller = lqr(plant, args.weights if args.weights is not None else DEFAULT_WEIGHTS)
+    weights = args.weights if args.weights is not None else DEFAULT_WEIGHTS
+    if args.method == "lqr":
+        for option in ("sensors", "sensor_noise"):
+            if getattr(args, option) is not None:
+                raise InputError(
+                    f"--{option.replace('_', '-')} is not allowed with --method lqr: a state "
+                    "feedback reads every state (use --method lqg or h2)"
+                )
+        controller = lqr(plant, weights)
+    else:
+        sensors = args.sensors or ("body_acceleration", "suspension_deflection")
+        design = lqg if args.method == "lqg" else h2
+        controller = design(
+            plant,
+            weights,
+            sensors,
+            args.sensor_noise,
+            road_intensity(args.road_class, args.speed),
+        )
     summary = _summary(controller, plant, vehicle, device, args)
     if not summary["metrics"]["stable"]:
         modes = ", ".join(
@@ -200,9 +298,32 @@ def arguments(command: str, p: Parser) -> None:
     add_vehicle(p)
     p.add_argument(
         "--method",
-        choices=("lqr",),
+        choices=("lqr", "lqg", "h2"),
         default="lqr",
-        help="synthesis: lqr, full-state feedback (the only one so far)",
+        help=(
+            "synthesis: lqr (full-state feedback, default), lqg (a Kalman filter of the "
+            "--sensors and the LQR gain) or h2 (the H2 optimum from the same sensors)"
+        ),
+    )
+    p.add_argument(
+        "--sensors",
+        type=parse_sensors,
+        metavar="NAME,...",
+        help=(
+            "what lqg and h2 read: " + ", ".join(SENSOR_UNITS) + " (a half car's rear ones "
+            "end in _rear; default body_acceleration,suspension_deflection)"
+        ),
+    )
+    p.add_argument(
+        "--sensor-noise",
+        type=parse_noise,
+        metavar="NAME=X,...",
+        help=(
+            "each sensor's noise, a one-sided spectral density in its unit per sqrt(Hz) "
+            "(defaults: "
+            + ",".join(f"{k}={v:g}" for k, v in DEFAULT_NOISE.items())
+            + "); the road's intensity comes from --road-class and --speed"
+        ),
     )
     p.add_argument(
         "--design-model",
@@ -229,7 +350,10 @@ def arguments(command: str, p: Parser) -> None:
         type=road_class,
         default="C",
         metavar="A..H",
-        help="ISO 8608 road class of the ride metrics on the device (default C)",
+        help=(
+            "ISO 8608 road class of the ride metrics on the device, and of the road an lqg "
+            "or h2 design expects (default C)"
+        ),
     )
     p.add_argument(
         "--speed", type=number, default=20.0, metavar="V", help="speed [m/s] (default 20)"
@@ -239,6 +363,12 @@ def arguments(command: str, p: Parser) -> None:
         type=number,
         metavar="HZ",
         help="also check the loop on the device run at this sample rate [Hz] (zero-order hold)",
+    )
+    p.add_argument(
+        "--discretization",
+        choices=("zoh", "tustin"),
+        default="zoh",
+        help="how --sample-rate discretises an lqg or h2 controller's states (default zoh)",
     )
     p.add_argument("--output", metavar="CTRL.toml", help="write the controller to this file")
     p.add_argument("--force", action="store_true", help="overwrite the --output file")
@@ -251,6 +381,9 @@ def arguments(command: str, p: Parser) -> None:
         "emdamper ride eha --vehicle passenger --road-class C --speed 20 --controller eha-lqr.toml",
         "emdamper control rot --vehicle passenger --design-model ideal --format json",
         "emdamper control eha --vehicle passenger --sample-rate 200",
+        "emdamper control eha --vehicle passenger --method lqg "
+        "--sensors body_acceleration,suspension_deflection,machine_speed "
+        "--sensor-noise body_acceleration=1e-3 --output eha-lqg.toml",
         "emdamper control eha --vehicle passenger --weights "
         "body_acceleration=1,suspension_deflection=1e4,tyre_deflection=1e5,actuator_force=1e-6",
     )

@@ -1,27 +1,40 @@
-"""A state-feedback controller, and its loop on a real car and element.
+"""A linear controller, and its loop on a real car and element.
 
-A controller designed on one model (:mod:`emdamper.control.plant`) feeds
-back that model's states. On the car it is evaluated on, each design state
-is read from what the evaluation model has: the car's states by name, the
-absorber's states by name, and a first-order design's lag force from the
-force that reaches the suspension. The commands this gives,
-``u = -K (M x + D_M u)``, are folded into the car as feedback laws
-(:class:`~emdamper.vehicle.loop.Law`), so that every analysis of a
-:class:`~emdamper.vehicle.loop.RideModel` runs on the closed loop: the
-exact ride metrics, transmissibilities, stability with its unstable modes
-named, time runs with the machines' limits.
+A controller is a linear system from what it reads, ``y``, to the commands
+``u`` [N]::
+
+    x_k' = A_k x_k + B_k y,        u = C_k x_k + D_k y.
+
+A state-feedback design (LQR) has no states of its own (``u = -K x``) and
+reads the design model's states; an output-feedback design (LQG, H2,
+H-infinity) reads sensors (:attr:`~emdamper.control.plant.GeneralizedPlant.sensors`).
+
+On the car it is evaluated on, what the controller reads is taken from what
+that car has: each design state by name (the car's and the absorber's
+states, and a first-order design's lag force from the force that reaches
+the suspension), each sensor by name. A state feedback gives the commands
+``u = -K (M x + D_M u)``, folded into the car as feedback laws
+(:class:`~emdamper.vehicle.loop.Law`); an output feedback adds its own
+states to the car's (:mod:`emdamper.control.closure`). Either way every
+analysis of a :class:`~emdamper.vehicle.loop.RideModel` runs on the closed
+loop: the exact ride metrics, transmissibilities, stability with its
+unstable modes named, time runs.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from emdamper.control.plant import Element, build_car
+from emdamper.control.closure import close
+from emdamper.control.plant import Element, build_car, measurements
 from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
+from emdamper.interop import require_control
 from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.loop import Law, RideModel
 from emdamper.vehicle.quarter_car import QuarterCar
@@ -33,19 +46,21 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True, repr=False)
 class Controller(Displayed):
-    """A state-feedback controller ``u = -K x`` and how it was designed.
+    """A linear controller and how it was designed.
 
     Attributes
     ----------
     method : str
-        ``lqr``.
+        ``lqr`` (state feedback ``u = -K x``), ``lqg`` or ``h2`` (output
+        feedback from :attr:`sensors`).
     design_model : str
         The model it was designed on (``absorber``, ``ideal``,
         ``first-order:HZ``).
     states, commands : tuple of str
         The design model's states, and the commands ``u`` [N].
     gain : numpy.ndarray
-        ``K``, ``(m, n)`` [N per unit state].
+        ``K``, ``(m, n)`` [N per unit state]: the state-feedback gain (for
+        an LQG design, the one applied to the state estimate).
     weights : dict of str to float
         The cost's weights, in SI units (each multiplies the square of its
         output).
@@ -55,6 +70,20 @@ class Controller(Displayed):
         The stationary cost ``J`` when each road speed is independent white
         noise of unit intensity (``E[w(t) w(t + tau)] = delta(tau)``
         (m/s)^2 s): ``trace(B_w' P B_w)``. ``J`` scales with the intensity.
+        An output-feedback design gives its cost under the road intensity
+        and sensor noise it was designed for.
+    sensors : tuple of str
+        What an output-feedback controller reads (empty for state feedback).
+    system : tuple of numpy.ndarray, optional
+        ``(A_k, B_k, C_k, D_k)`` of an output-feedback controller, shapes
+        ``(q, q)``, ``(q, p)``, ``(m, q)``, ``(m, p)`` for ``q`` states and
+        ``p`` sensors [SI units of the commands and sensors].
+    controller_states : tuple of str
+        The names of its ``q`` states.
+    noise : dict of str to float
+        Per sensor, the one-sided spectral density of its noise it was
+        designed for [sensor unit/sqrt(Hz)]; ``road_intensity`` the road
+        speed's two-sided intensity [(m/s)^2 s].
 
     """
 
@@ -66,6 +95,104 @@ class Controller(Displayed):
     weights: dict[str, float]
     closed_loop_poles: NDArray[np.complex128]
     cost: float
+    sensors: tuple[str, ...] = ()
+    system: tuple[Array, Array, Array, Array] | None = None
+    controller_states: tuple[str, ...] = ()
+    noise: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        """What it reads: the sensors, or the design states of a state feedback."""
+        return self.sensors if self.system is not None else self.states
+
+    def realization(self) -> tuple[Array, Array, Array, Array]:
+        """The controller as ``(A_k, B_k, C_k, D_k)`` from :attr:`inputs` to the commands.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``x_k' = A_k x_k + B_k y``, ``u = C_k x_k + D_k y``; a state
+            feedback has no states (``D_k = -K``).
+
+        """
+        if self.system is not None:
+            return self.system
+        m, n = self.gain.shape
+        return np.zeros((0, 0)), np.zeros((0, n)), np.zeros((m, 0)), -self.gain
+
+    def to_control(self) -> Any:
+        """The controller as a python-control ``StateSpace`` with named signals.
+
+        Returns
+        -------
+        control.StateSpace
+            Inputs :attr:`inputs`, outputs :attr:`commands`.
+
+        """
+        control = require_control()
+        A, B, C, D = self.realization()
+        return control.ss(
+            A,
+            B,
+            C,
+            D,
+            inputs=list(self.inputs),
+            outputs=list(self.commands),
+            states=list(self.controller_states) or None,
+        )
+
+    def to_scipy(self) -> Any:
+        """The controller as a SciPy ``StateSpace``.
+
+        Returns
+        -------
+        scipy.signal.StateSpace
+            From :attr:`inputs` to :attr:`commands`, in that order.
+
+        """
+        from scipy import signal  # (SciPy loads when the system is asked for)
+
+        return signal.StateSpace(*self.realization())
+
+    def discretized(self, sample_rate_hz: float, method: str = "zoh") -> tuple[Array, ...]:
+        """The controller for a computer running at ``sample_rate_hz``.
+
+        Parameters
+        ----------
+        sample_rate_hz : float
+            The sample rate [Hz], finite and > 0.
+        method : {"zoh", "tustin"}
+            Zero-order hold of its input, or the bilinear (Tustin) map.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(A_d, B_d, C_d, D_d)``: ``x_k[i+1] = A_d x_k[i] + B_d y[i]``,
+            ``u[i] = C_d x_k[i] + D_d y[i]``.
+
+        Raises
+        ------
+        InputError
+            For a rate that is not a finite number > 0 or an unknown method.
+
+        """
+        rate = float(sample_rate_hz)
+        if not (math.isfinite(rate) and rate > 0.0):
+            raise InputError(
+                f"sample_rate_hz = {sample_rate_hz!r} Hz is not allowed: it must be a "
+                "finite number > 0"
+            )
+        if method not in ("zoh", "tustin"):
+            raise InputError(f"method = {method!r} is not allowed: use zoh or tustin")
+        A, B, C, D = self.realization()
+        if A.shape[0] == 0:
+            return A, B, C, D  # a gain runs as it is at any rate
+        from scipy import signal
+
+        discrete = signal.cont2discrete(
+            (A, B, C, D), 1.0 / rate, "zoh" if method == "zoh" else "bilinear"
+        )
+        return tuple(np.asarray(x, dtype=np.float64) for x in discrete[:4])
 
     @property
     def stable(self) -> bool:
@@ -78,6 +205,8 @@ class Controller(Displayed):
             ("states", len(self.states), ""),
             ("commands", ", ".join(self.commands), ""),
             ("stable", self.stable, ""),
+            ("sensors", ", ".join(self.sensors) or "the design states", ""),
+            ("controller_states", len(self.controller_states), ""),
             ("slowest_pole", float(np.max(self.closed_loop_poles.real)), "1/s"),
             ("cost", self.cost, ""),
             *((f"weight {k}", v, "SI") for k, v in self.weights.items()),
@@ -85,7 +214,7 @@ class Controller(Displayed):
         return Table(f"Controller ({self.method})", rows)
 
 
-def _readings(controller: Controller, model: RideModel) -> tuple[Array, Array]:
+def _design_states(controller: Controller, model: RideModel) -> tuple[Array, Array]:
     """Each design state as ``M x + D_M u`` of the evaluation model."""
     commands = model.commands
     assert commands is not None
@@ -106,6 +235,26 @@ def _readings(controller: Controller, model: RideModel) -> tuple[Array, Array]:
                 "on the absorber model needs the absorber to run on"
             )
     return M, D
+
+
+def _reads(controller: Controller, model: RideModel) -> tuple[Array, Array, Array]:
+    """What the controller reads on the evaluation model, ``M x + D_u u + D_w w``."""
+    if controller.system is None:
+        M, D = _design_states(controller, model)
+        return M, D, np.zeros((M.shape[0], model.B.shape[-1]))
+    sensors = measurements(model)
+    missing = [name for name in controller.sensors if name not in sensors]
+    if missing:
+        raise InputError(
+            f"the controller reads {', '.join(missing)}, which the car it is evaluated on "
+            f"cannot measure (it measures {', '.join(sensors)})"
+        )
+    rows = [sensors[name] for name in controller.sensors]  # each (C, D_w, D_u)
+    return (
+        np.array([r[0] for r in rows]),
+        np.array([r[2] for r in rows]),
+        np.array([r[1] for r in rows]),
+    )
 
 
 def closed_loop(
@@ -144,13 +293,24 @@ def closed_loop(
         feeds back a state the car does not have.
 
     """
+    back = _rear(element, rear)
+    if controller.system is not None:
+        model, M, D_u, D_w = _open(controller, vehicle, element, rear)
+        closed = close(
+            lambda laws: build_car(vehicle, element, back, laws),
+            model,
+            (M, D_u, D_w),
+            controller.realization(),
+            controller.controller_states,
+        )
+        return replace(closed, label=label) if label else closed
     model, rows = feedback(controller, vehicle, element, rear)
     assert model.commands is not None
     laws = {
         name: Law("feedback", row=tuple(row))
         for name, row in zip(model.commands.names, rows, strict=True)
     }
-    closed = build_car(vehicle, element, _rear(element, rear), laws)
+    closed = build_car(vehicle, element, back, laws)
     return replace(closed, label=label) if label else closed
 
 
@@ -159,10 +319,24 @@ def _rear(element: Element, rear: Element) -> Element:
     return element if rear is None else rear
 
 
+def _open(
+    controller: Controller, vehicle: QuarterCar | HalfCar, element: Element, rear: Element
+) -> tuple[RideModel, Array, Array, Array]:
+    """The car with no law, and what the controller reads on it."""
+    model = build_car(vehicle, element, _rear(element, rear))
+    if model.commands is None or model.commands.names != controller.commands:
+        have = model.commands.names if model.commands is not None else ()
+        raise InputError(
+            f"the controller commands {', '.join(controller.commands)}, this car's elements "
+            f"take {', '.join(have) or 'no command'}"
+        )
+    return (model, *_reads(controller, model))
+
+
 def readings(
     controller: Controller, vehicle: QuarterCar | HalfCar, element: Element, rear: Element = None
 ) -> tuple[RideModel, Array, Array]:
-    """The car with no law, and how it gives each state the controller feeds back.
+    """The car with no law, and how it gives what the controller reads.
 
     Parameters
     ----------
@@ -178,24 +352,18 @@ def readings(
     model : RideModel
         The car with its laws at zero (its ``commands`` are the controller's).
     M, D : numpy.ndarray
-        Each design state as ``M x + D u`` over this car's state and
-        commands, shapes ``(n_design, n)`` and ``(n_design, m)``.
+        Each of :attr:`Controller.inputs` (the design states it feeds back,
+        or its sensors) as ``M x + D u`` over this car's state and
+        commands, shapes ``(p, n)`` and ``(p, m)``.
 
     Raises
     ------
     InputError
         When the car's commands are not the controller's, or the controller
-        feeds back a state the car does not have.
+        reads a state or a sensor the car does not have.
 
     """
-    model = build_car(vehicle, element, _rear(element, rear))
-    if model.commands is None or model.commands.names != controller.commands:
-        have = model.commands.names if model.commands is not None else ()
-        raise InputError(
-            f"the controller commands {', '.join(controller.commands)}, this car's elements "
-            f"take {', '.join(have) or 'no command'}"
-        )
-    M, D = _readings(controller, model)
+    model, M, D, _ = _open(controller, vehicle, element, rear)
     return model, M, D
 
 
@@ -223,10 +391,16 @@ def feedback(
     Raises
     ------
     InputError
-        As :func:`readings`, and for a feedback of the actuator force that
-        closes an algebraic loop on this car.
+        As :func:`readings`, for a feedback of the actuator force that
+        closes an algebraic loop on this car, and for an output-feedback
+        controller (it has states of its own: :func:`closed_loop` adds them).
 
     """
+    if controller.system is not None:
+        raise InputError(
+            f"a {controller.method} controller has states of its own: it is no row over "
+            "the car's state (closed_loop adds its states to the car's)"
+        )
     model, M, D = readings(controller, vehicle, element, rear)
     K = controller.gain
     # u = -K (M x + D u)  =>  u = -(I + K D)^-1 K M x

@@ -22,12 +22,15 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
+from numpy.typing import NDArray
 
 from emdamper.control.controller import Controller
 from emdamper.control.plant import GeneralizedPlant
 from emdamper.errors import InputError
 
-__all__ = ["DEFAULT_WEIGHTS", "WEIGHTS", "lqr"]
+__all__ = ["DEFAULT_WEIGHTS", "WEIGHTS", "check_weights", "lqr", "weighted_outputs"]
+
+Array = NDArray[np.float64]
 
 #: The weights of the cost, and the outputs each one weights.
 WEIGHTS: dict[str, tuple[str, ...]] = {
@@ -49,7 +52,25 @@ DEFAULT_WEIGHTS: dict[str, float] = {
 }
 
 
-def _check(weights: Mapping[str, float]) -> dict[str, float]:
+def check_weights(weights: Mapping[str, float]) -> dict[str, float]:
+    """Check the cost's weights by name and value.
+
+    Parameters
+    ----------
+    weights : mapping of str to float
+        Keys of :data:`WEIGHTS`, values in SI units, finite and >= 0.
+
+    Returns
+    -------
+    dict of str to float
+        The weights as floats.
+
+    Raises
+    ------
+    InputError
+        For an unknown name or a value that is negative or not finite.
+
+    """
     checked = {}
     for name, value in weights.items():
         if name not in WEIGHTS:
@@ -64,6 +85,55 @@ def _check(weights: Mapping[str, float]) -> dict[str, float]:
             )
         checked[name] = w
     return checked
+
+
+def weighted_outputs(plant: GeneralizedPlant, weights: Mapping[str, float]) -> tuple[Array, Array]:
+    """The cost as the square of one output, ``J = E[|C_z x + D_z u|^2]``.
+
+    Parameters
+    ----------
+    plant : GeneralizedPlant
+        The design model.
+    weights : mapping of str to float
+        As for :func:`lqr`.
+
+    Returns
+    -------
+    C_z, D_z : numpy.ndarray
+        One row per weighted output (its row times the square root of its
+        weight), then one per command (``sqrt(r)`` on it), shapes ``(p, n)``
+        and ``(p, m)``: ``Q = C_z' C_z``, ``N = C_z' D_z``, ``R = D_z' D_z``.
+
+    Raises
+    ------
+    InputError
+        For an unknown or negative weight, or weights that leave a command
+        free (``R`` singular).
+
+    """
+    checked = check_weights(weights)
+    rows, scale = [], []
+    for name, value in checked.items():
+        for output in WEIGHTS[name]:
+            if value > 0.0 and output in plant.outputs:
+                rows.append(plant.outputs[output])
+                scale.append(math.sqrt(value))
+    n, m = plant.B_u.shape
+    root = np.array(scale).reshape(len(rows), 1)
+    C = np.array([r[0] for r in rows]).reshape(len(rows), n) * root
+    D = np.array([r[2] for r in rows]).reshape(len(rows), m) * root
+    # r weights each command (F_a of an absorber, the demanded force of an
+    # ideal or lagged actuator).
+    r = math.sqrt(checked.get("actuator_force", 0.0))
+    Cz = np.vstack([C, np.zeros((m, n))])
+    Dz = np.vstack([D, r * np.eye(m)])
+    R = Dz.T @ Dz
+    if np.linalg.eigvalsh(R).min() <= 1e-12 * max(1.0, float(np.abs(R).max())):
+        raise InputError(
+            f"weights {checked} are not allowed: the cost does not weight every command "
+            "(R is singular); give actuator_force > 0"
+        )
+    return Cz, Dz
 
 
 def lqr(plant: GeneralizedPlant, weights: Mapping[str, float]) -> Controller:
@@ -92,26 +162,9 @@ def lqr(plant: GeneralizedPlant, weights: Mapping[str, float]) -> Controller:
         free (``R`` singular), or a plant the commands cannot stabilise.
 
     """
-    checked = _check(weights)
-    rows, scale = [], []
-    for name, value in checked.items():
-        for output in WEIGHTS[name]:
-            if value > 0.0 and output in plant.outputs:
-                rows.append(plant.outputs[output])
-                scale.append(value)
-    n, m = plant.B_u.shape
-    W = np.diag(scale)
-    C = np.array([r[0] for r in rows]).reshape(len(rows), n)
-    D = np.array([r[2] for r in rows]).reshape(len(rows), m)
-    # r weights each command (F_a of an absorber, the demanded force of an
-    # ideal or lagged actuator).
-    r = checked.get("actuator_force", 0.0)
-    Q, N, R = C.T @ W @ C, C.T @ W @ D, D.T @ W @ D + r * np.eye(m)
-    if np.linalg.eigvalsh(R).min() <= 1e-12 * max(1.0, float(np.abs(R).max())):
-        raise InputError(
-            f"weights {checked} are not allowed: the cost does not weight every command "
-            "(R is singular); give actuator_force > 0"
-        )
+    checked = check_weights(weights)
+    Cz, Dz = weighted_outputs(plant, checked)
+    Q, N, R = Cz.T @ Cz, Cz.T @ Dz, Dz.T @ Dz
     from scipy import linalg  # (SciPy loads when a design is made)
 
     try:

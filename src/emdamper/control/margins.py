@@ -2,10 +2,12 @@
 
 The loop is broken at the commands. On the car and element the controller
 runs on (with its laws at zero, ``x' = A x + B_u u``), the controller reads
-its states as ``M x + D u`` (:func:`~emdamper.control.controller.readings`)
-and asks ``u = -K (M x + D u)``, so the loop's return ratio is
+its design states or sensors as ``M x + D u``
+(:func:`~emdamper.control.controller.readings`) and answers through its own
+transfer function ``K(s) = C_k (sI - A_k)^-1 B_k + D_k`` (a state feedback:
+``K(s) = -K``), so the loop's return ratio is
 
-    L(s) = K (M (sI - A)^-1 B_u + D).
+    L(s) = -K(s) (M (sI - A)^-1 B_u + D).
 
 With several commands each channel is broken in turn with the others
 closed (loop-at-a-time): ``l_i = L_ii - L_io (I + L_oo)^-1 L_oi``. Its gain
@@ -55,6 +57,11 @@ class Margins(Displayed):
         never crosses 1).
     phase_crossover_hz, gain_crossover_hz : tuple of float
         Where each margin is taken [Hz] (NaN when it is infinite).
+    disk_margin : tuple of float, optional
+        Per command, the balanced disk margin ``alpha = 1 / max |S - 1/2|``
+        [1] with ``S = 1 / (1 + l)`` (Seiler, Packard and Gahinet, 2020): the
+        loop stays stable for every simultaneous change of gain and phase
+        inside the disk it defines. NaN when not computed.
 
     """
 
@@ -63,11 +70,25 @@ class Margins(Displayed):
     phase_margin_deg: tuple[float, ...]
     phase_crossover_hz: tuple[float, ...]
     gain_crossover_hz: tuple[float, ...]
+    disk_margin: tuple[float, ...] = ()
 
     @property
     def gain_margin_db(self) -> tuple[float, ...]:
         """The gain margins in decibels [dB]."""
         return tuple(20.0 * math.log10(g) for g in self.gain_margin)
+
+    @property
+    def disk_gain_margin_db(self) -> tuple[float, ...]:
+        """The gain change the disk margin guarantees, ``(2 + alpha) / (2 - alpha)`` [dB]."""
+        return tuple(
+            20.0 * math.log10((2.0 + a) / (2.0 - a)) if a < 2.0 else math.inf
+            for a in self.disk_margin
+        )
+
+    @property
+    def disk_phase_margin_deg(self) -> tuple[float, ...]:
+        """The phase change the disk margin guarantees, ``2 atan(alpha / 2)`` [deg]."""
+        return tuple(math.degrees(2.0 * math.atan(a / 2.0)) for a in self.disk_margin)
 
     def as_dict(self) -> dict[str, dict[str, float]]:
         """The margins by command, as plain Python values.
@@ -77,7 +98,8 @@ class Margins(Displayed):
         dict
             Command -> ``gain_margin``, ``gain_margin_db``,
             ``phase_margin_deg``, ``phase_crossover_hz``,
-            ``gain_crossover_hz``.
+            ``gain_crossover_hz``, ``disk_margin``, ``disk_gain_margin_db``,
+            ``disk_phase_margin_deg``.
 
         """
         return {
@@ -87,6 +109,13 @@ class Margins(Displayed):
                 "phase_margin_deg": self.phase_margin_deg[i],
                 "phase_crossover_hz": self.phase_crossover_hz[i],
                 "gain_crossover_hz": self.gain_crossover_hz[i],
+                "disk_margin": self.disk_margin[i] if self.disk_margin else math.nan,
+                "disk_gain_margin_db": (
+                    self.disk_gain_margin_db[i] if self.disk_margin else math.nan
+                ),
+                "disk_phase_margin_deg": (
+                    self.disk_phase_margin_deg[i] if self.disk_margin else math.nan
+                ),
             }
             for i, name in enumerate(self.commands)
         }
@@ -98,6 +127,8 @@ class Margins(Displayed):
                 (f"{name} gain_margin_db", self.gain_margin_db[i], "dB"),
                 (f"{name} phase_margin_deg", self.phase_margin_deg[i], "deg"),
             ]
+            if self.disk_margin:
+                rows.append((f"{name} disk_margin", self.disk_margin[i], ""))
         return Table("Margins at the actuator input (loop at a time)", rows)
 
 
@@ -106,35 +137,57 @@ class Margins(Displayed):
 _MODAL_CONDITION = 1e8
 
 
-def _ratio(
-    model: RideModel, M: Array, D: Array, K: Array
+def _plant_response(
+    model: RideModel, M: Array, D: Array
 ) -> Callable[[NDArray[np.complex128]], NDArray[np.complex128]]:
-    # L(s) = K (M (sI - A)^-1 B + D) at an array of s: in the loop's modes,
-    # sum_k R_k / (s - lambda_k) + K D (a few operations per frequency), or
+    # G(s) = M (sI - A)^-1 B + D at an array of s: in the loop's modes,
+    # sum_k R_k / (s - lambda_k) + D (a few operations per frequency), or
     # by a solve per frequency when the modes are too close to a defective
     # matrix for that to be accurate.
     assert model.commands is not None
     A, B = model.A, model.commands.B
     n = A.shape[0]
-    direct = K @ D
     poles, V = np.linalg.eig(A)
     if np.linalg.cond(V) < _MODAL_CONDITION:
-        left = (K @ M) @ V  # (m, n)
+        left = M @ V  # (p, n)
         right = np.linalg.solve(V, B)  # (n, m)
-        residues = left.T[:, :, None] * right[:, None, :]  # (n, m, m)
+        residues = left.T[:, :, None] * right[:, None, :]  # (n, p, m)
 
         def modal(s: NDArray[np.complex128]) -> NDArray[np.complex128]:
             weights = 1.0 / (np.asarray(s, dtype=complex)[..., None] - poles)
-            return np.asarray(np.tensordot(weights, residues, axes=1) + direct, dtype=np.complex128)
+            return np.asarray(np.tensordot(weights, residues, axes=1) + D, dtype=np.complex128)
 
         return modal
 
     def solved(s: NDArray[np.complex128]) -> NDArray[np.complex128]:
         s = np.asarray(s, dtype=complex)[..., None, None]
         X = np.linalg.solve(s * np.eye(n) - A, np.broadcast_to(B, (*s.shape[:-2], *B.shape)))
-        return np.asarray(K @ (M @ X) + direct, dtype=np.complex128)
+        return np.asarray(M @ X + D, dtype=np.complex128)
 
     return solved
+
+
+def _ratio(
+    model: RideModel, M: Array, D: Array, controller: Controller
+) -> Callable[[NDArray[np.complex128]], NDArray[np.complex128]]:
+    # L(s) = -K(s) G(s): the controller K(s) = C_k (sI - A_k)^-1 B_k + D_k
+    # answers what it reads, G(s) u (a state feedback: K(s) = -K).
+    G = _plant_response(model, M, D)
+    A_k, B_k, C_k, D_k = controller.realization()
+    q = A_k.shape[0]
+
+    def ratio(s: NDArray[np.complex128]) -> NDArray[np.complex128]:
+        s = np.asarray(s, dtype=complex)
+        K = np.broadcast_to(D_k, (*s.shape, *D_k.shape)).astype(complex)
+        if q:
+            X = np.linalg.solve(
+                s[..., None, None] * np.eye(q) - A_k,
+                np.broadcast_to(B_k, (*s.shape, *B_k.shape)),
+            )
+            K = K + C_k @ X
+        return np.asarray(-(K @ G(s)), dtype=np.complex128)
+
+    return ratio
 
 
 def return_ratio(
@@ -144,7 +197,11 @@ def return_ratio(
     s: ArrayLike,
     rear: Element = None,
 ) -> NDArray[np.complex128]:
-    """The loop's return ratio at the actuator input, ``L(s) = K (M (sI - A)^-1 B_u + D)``.
+    """The loop's return ratio at the actuator input, ``L(s) = -K(s) G(s)``.
+
+    ``G(s) = M (sI - A)^-1 B_u + D`` is what the controller reads per unit
+    command, ``K(s)`` the controller (``-K`` for a state feedback, so that
+    ``L = K G``).
 
     Parameters
     ----------
@@ -166,7 +223,7 @@ def return_ratio(
 
     """
     model, M, D = readings(controller, vehicle, element, rear)
-    return _ratio(model, M, D, controller.gain)(np.asarray(s, dtype=np.complex128))
+    return _ratio(model, M, D, controller)(np.asarray(s, dtype=np.complex128))
 
 
 def _channel(L: NDArray[np.complex128], i: int) -> NDArray[np.complex128]:
@@ -216,6 +273,28 @@ def _phase_margin(
     return margin, where
 
 
+def _disk_margin(
+    values: NDArray[np.complex128], omega: Array, one: Callable[[float], complex]
+) -> float:
+    # alpha = 1 / max |S - 1/2|, S = 1 / (1 + l): the grid's peak, refined
+    # between its neighbours.
+    from scipy import optimize
+
+    def size(w: float) -> float:
+        return abs(1.0 / (1.0 + one(w)) - 0.5)
+
+    peaks = np.abs(1.0 / (1.0 + values) - 0.5)
+    k = int(np.argmax(peaks))
+    low, high = omega[max(k - 1, 0)], omega[min(k + 1, omega.size - 1)]
+    best = float(peaks[k])
+    if high > low:
+        found = optimize.minimize_scalar(
+            lambda w: -size(w), bounds=(low, high), method="bounded", options={"xatol": 1e-10}
+        )
+        best = max(best, -float(found.fun))
+    return 1.0 / best
+
+
 def stability_margins(
     controller: Controller,
     vehicle: QuarterCar | HalfCar,
@@ -260,11 +339,11 @@ def stability_margins(
         )
     model, M, D = readings(controller, vehicle, element, rear)
     assert model.commands is not None
-    ratio = _ratio(model, M, D, controller.gain)
+    ratio = _ratio(model, M, D, controller)
 
     omega = 2.0 * np.pi * np.geomspace(f_min, f_max, points)
     grid = ratio((1j * omega).astype(np.complex128))
-    gains, phases = [], []
+    gains, phases, disks = [], [], []
     for i in range(len(model.commands.names)):
 
         def one(w: float, i: int = i) -> complex:
@@ -273,10 +352,12 @@ def stability_margins(
         channel = _channel(grid, i)
         gains.append(_gain_margin(channel, omega, one))
         phases.append(_phase_margin(channel, omega, one))
+        disks.append(_disk_margin(channel, omega, one))
     return Margins(
         commands=model.commands.names,
         gain_margin=tuple(g for g, _ in gains),
         phase_margin_deg=tuple(p for p, _ in phases),
         phase_crossover_hz=tuple(f for _, f in gains),
         gain_crossover_hz=tuple(f for _, f in phases),
+        disk_margin=tuple(disks),
     )

@@ -38,7 +38,7 @@ from emdamper.vehicle.half_car import HalfCar, build_half_ride
 from emdamper.vehicle.loop import Law, RideModel
 from emdamper.vehicle.quarter_car import QuarterCar, build_ride
 
-__all__ = ["DESIGN_MODELS", "GeneralizedPlant", "build_car", "generalized_plant"]
+__all__ = ["DESIGN_MODELS", "GeneralizedPlant", "build_car", "generalized_plant", "measurements"]
 
 Array = NDArray[np.float64]
 #: The design models, ``first-order`` with its bandwidth as ``first-order:HZ``.
@@ -132,6 +132,40 @@ class GeneralizedPlant:
                 f"sensor = {name!r} is not allowed: this plant measures {', '.join(self.sensors)}"
             )
         return self.sensors[name]
+
+    def measured(self, names: tuple[str, ...]) -> tuple[Array, Array, Array]:
+        """The measured outputs ``y = C_y x + D_yw w + D_yu u`` of a sensor set.
+
+        Each sensor's noise adds to its reading (``y + v``); it is the
+        designer's choice (:mod:`emdamper.control.lqg`), not part of the plant.
+
+        Parameters
+        ----------
+        names : tuple of str
+            Keys of :attr:`sensors`, each once.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(C_y, D_yw, D_yu)``, shapes ``(p, n)``, ``(p, k)``, ``(p, m)``.
+
+        Raises
+        ------
+        InputError
+            For an unknown sensor, none, or one named twice.
+
+        """
+        if not names or len(set(names)) != len(names):
+            raise InputError(
+                f"sensors = {', '.join(names) or 'none'} is not allowed: name each sensor "
+                f"once, at least one of {', '.join(self.sensors)}"
+            )
+        rows = [self.sensor(name) for name in names]
+        return (
+            np.array([r[0] for r in rows]),
+            np.array([r[1] for r in rows]),
+            np.array([r[2] for r in rows]),
+        )
 
     def to_control(self) -> Any:
         """The plant as a python-control ``StateSpace`` with named signals.
@@ -251,6 +285,30 @@ def _sensors(
                 )
                 break
     return sensors
+
+
+def measurements(model: RideModel) -> dict[str, tuple[Array, Array, Array]]:
+    """What a car with commanded elements can measure, as ``(C, D_w, D_u)``.
+
+    Parameters
+    ----------
+    model : RideModel
+        A car with its laws at zero and its
+        :attr:`~emdamper.vehicle.loop.RideModel.commands` (:func:`build_car`).
+
+    Returns
+    -------
+    dict of str to (numpy.ndarray, numpy.ndarray, numpy.ndarray)
+        The sensors of :attr:`GeneralizedPlant.sensors`, over this car's
+        state, road speeds and commands.
+
+    """
+    commands = model.commands
+    if commands is None:
+        raise InputError("this car takes no command, so there is nothing to measure for a loop")
+    outputs = {name: (C, D, commands.outputs[name]) for name, (C, D) in model.outputs.items()}
+    suffixes = [name.removeprefix("command") for name in commands.names]
+    return _sensors(model.A, model.B, commands.B, outputs, model.state_names, suffixes)
 
 
 def generalized_plant(

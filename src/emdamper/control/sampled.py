@@ -10,6 +10,14 @@ lies inside the unit circle. The continuous loop's poles ``p`` map to about
 ``exp(p T)``: a sample rate well above the loop's fastest mode keeps them,
 a slow one moves them out. A state-feedback gain has no dynamics of its
 own, so it runs as it is at any rate; only the hold changes the loop.
+
+An output-feedback controller has states of its own, discretised
+(:meth:`~emdamper.control.controller.Controller.discretized`) by a
+zero-order hold of what it reads or by the bilinear (Tustin) map:
+``x_k[i+1] = A_d x_k[i] + B_d y[i]``, ``u[i] = C_d x_k[i] + D_d y[i]``
+with ``y[i] = M x[i] + D u[i]``. With ``E = I - D_d D`` the commands are
+``u = F_x x + F_k x_k``, ``[F_x, F_k] = E^-1 [D_d M, C_d]``, and the joint
+update is ``[[Phi + Gamma F_x, Gamma F_k], [B_d (M + D F_x), A_d + B_d D F_k]]``.
 """
 
 from __future__ import annotations
@@ -20,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from emdamper.control.controller import Controller, feedback
+from emdamper.control.controller import Controller, readings
 from emdamper.control.plant import Element
 from emdamper.display import Table
 from emdamper.errors import InputError
@@ -52,6 +60,7 @@ class SampledLoop:
     Gamma: NDArray[np.float64]
     gain: NDArray[np.float64]
     eigenvalues: NDArray[np.complex128]
+    method: str = "zoh"
 
     @property
     def spectral_radius(self) -> float:
@@ -78,6 +87,7 @@ def sampled_loop(
     element: Element,
     sample_rate_hz: float,
     rear: Element = None,
+    method: str = "zoh",
 ) -> SampledLoop:
     """The controller's loop on a car when it runs at ``sample_rate_hz``.
 
@@ -111,12 +121,22 @@ def sampled_loop(
         raise InputError(
             f"sample_rate_hz = {sample_rate_hz!r} Hz is not allowed: it must be a finite number > 0"
         )
+    A_d, B_d, C_d, D_d = controller.discretized(rate, method)
     from scipy import signal  # (SciPy loads when a loop is sampled)
 
-    model, F = feedback(controller, vehicle, element, rear)
+    model, M, D = readings(controller, vehicle, element, rear)
     assert model.commands is not None
     A, B = model.A, model.commands.B
     n, m = B.shape
     Phi, Gamma, *_ = signal.cont2discrete((A, B, np.eye(n), np.zeros((n, m))), 1.0 / rate, "zoh")
-    eigenvalues = np.linalg.eigvals(Phi + Gamma @ F).astype(np.complex128)
-    return SampledLoop(rate, Phi, Gamma, F, eigenvalues)
+    E = np.eye(m) - D_d @ D
+    if abs(np.linalg.det(E)) < 1e-12:
+        raise InputError(
+            "the controller's direct term closes an algebraic loop (I - D_d D is singular) "
+            "on this car: it cannot run on it"
+        )
+    F = np.linalg.solve(E, np.hstack([D_d @ M, C_d]))
+    F_x, F_k = F[:, :n], F[:, n:]
+    joint = np.block([[Phi + Gamma @ F_x, Gamma @ F_k], [B_d @ (M + D @ F_x), A_d + B_d @ D @ F_k]])
+    eigenvalues = np.linalg.eigvals(joint).astype(np.complex128)
+    return SampledLoop(rate, Phi, Gamma, F, eigenvalues, method)

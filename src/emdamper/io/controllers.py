@@ -1,4 +1,4 @@
-"""Controller TOML files: a state-feedback gain with its signals and design.
+"""Controller TOML files: a linear controller with its signals and design.
 
 ::
 
@@ -15,6 +15,21 @@
     [weights]                        # SI, each on the square of its output
     body_acceleration = 1.0
     actuator_force = 1e-6
+
+An output-feedback controller (``method = "lqg"`` or ``"h2"``) adds what it
+reads, its states and its matrices, ``x_k' = A x_k + B y``,
+``u = C x_k + D y``, and the noise it was designed for::
+
+    sensors = ["body_acceleration", "suspension_deflection"]
+    controller_states = ["estimate_suspension_deflection", ...]
+    [system]
+    A = [[...], ...]                 # (q, q) [1/s]
+    B = [[...], ...]                 # (q, p)
+    C = [[...]]                      # (m, q)
+    D = [[0.0, 0.0]]                 # (m, p)
+    [noise]                          # one-sided densities [unit/sqrt(Hz)]
+    body_acceleration = 0.001
+    road_intensity = 1.3e-3          # the road speed's two-sided intensity [(m/s)^2 s]
 
 Floats are written to their last digit, so a file reads back the same
 controller. A file is checked as it is read: the gain's shape against the
@@ -49,7 +64,13 @@ _KEYS = {
     "cost",
     "closed_loop_poles",
     "weights",
+    "sensors",
+    "controller_states",
+    "system",
+    "noise",
 }
+#: The methods a file may hold.
+_METHODS = ("lqr", "lqg", "h2")
 
 
 def controller_to_toml(controller: Controller) -> str:
@@ -78,6 +99,12 @@ def controller_to_toml(controller: Controller) -> str:
         "closed_loop_poles": [[p.real, p.imag] for p in controller.closed_loop_poles.tolist()],
         "weights": dict(controller.weights),
     }
+    if controller.system is not None:
+        A, B, C, D = controller.system
+        document["sensors"] = list(controller.sensors)
+        document["controller_states"] = list(controller.controller_states)
+        document["system"] = {"A": A.tolist(), "B": B.tolist(), "C": C.tolist(), "D": D.tolist()}
+        document["noise"] = dict(controller.noise)
     return tomli_w.dumps(document)
 
 
@@ -138,15 +165,20 @@ def controller_from_toml(text: str, source: str = "<string>") -> Controller:
     if unknown:
         raise InputError(f"{source}: unknown key(s) {', '.join(unknown)}")
     method = document.get("method")
-    if method != "lqr":
-        raise InputError(f"{source}: method = {method!r} is not allowed: this version reads lqr")
+    if method not in _METHODS:
+        raise InputError(
+            f"{source}: method = {method!r} is not allowed: this version reads "
+            f"{', '.join(_METHODS)}"
+        )
     design_model = document.get("design_model")
     if not isinstance(design_model, str) or design_model.partition(":")[0] not in DESIGN_MODELS:
         raise InputError(f"{source}: design_model = {design_model!r} is not a design model")
     states = _names(document, "states", source)
     commands = _names(document, "commands", source)
     gain = _matrix(document.get("gain"), len(commands), len(states), "gain", source)
-    poles = _matrix(document.get("closed_loop_poles"), len(states), 2, "closed_loop_poles", source)
+    raw = document.get("closed_loop_poles")
+    count = len(raw) if isinstance(raw, list) else 0
+    poles = _matrix(raw, max(count, 1), 2, "closed_loop_poles", source)
     cost = document.get("cost")
     if not isinstance(cost, int | float) or not math.isfinite(cost):
         raise InputError(f"{source}: cost must be a finite number")
@@ -155,6 +187,7 @@ def controller_from_toml(text: str, source: str = "<string>") -> Controller:
         isinstance(v, int | float) and math.isfinite(v) and v >= 0 for v in weights.values()
     ):
         raise InputError(f"{source}: weights must be a table of finite numbers >= 0")
+    dynamic = _dynamic(document, method, len(commands), source)
     return Controller(
         method=method,
         design_model=design_model,
@@ -164,7 +197,39 @@ def controller_from_toml(text: str, source: str = "<string>") -> Controller:
         weights={k: float(v) for k, v in weights.items()},
         closed_loop_poles=poles[:, 0] + 1j * poles[:, 1],
         cost=float(cost),
+        **dynamic,
     )
+
+
+def _dynamic(document: dict[str, Any], method: str, m: int, source: str) -> dict[str, Any]:
+    """An output-feedback controller's sensors, states, matrices and noise."""
+    keys = ("sensors", "controller_states", "system", "noise")
+    if method == "lqr":
+        given = [key for key in keys if key in document]
+        if given:
+            raise InputError(f"{source}: an lqr controller has no {', '.join(given)}")
+        return {}
+    sensors = _names(document, "sensors", source)
+    names = _names(document, "controller_states", source)
+    system = document.get("system")
+    if not isinstance(system, dict) or sorted(system) != ["A", "B", "C", "D"]:
+        raise InputError(f"{source}: system must be a table of the matrices A, B, C and D")
+    q, p = len(names), len(sensors)
+    shapes = {"A": (q, q), "B": (q, p), "C": (m, q), "D": (m, p)}
+    matrices = tuple(
+        _matrix(system[key], *shapes[key], f"system.{key}", source) for key in "ABCD"
+    )
+    noise = document.get("noise", {})
+    if not isinstance(noise, dict) or not all(
+        isinstance(v, int | float) and math.isfinite(v) and v > 0 for v in noise.values()
+    ):
+        raise InputError(f"{source}: noise must be a table of finite numbers > 0")
+    return {
+        "sensors": sensors,
+        "controller_states": names,
+        "system": matrices,
+        "noise": {k: float(v) for k, v in noise.items()},
+    }
 
 
 def save_controller(

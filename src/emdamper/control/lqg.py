@@ -1,0 +1,310 @@
+"""Output feedback from real sensors: LQG and the H2 optimum.
+
+A real car does not measure its state. It measures some of
+:attr:`~emdamper.control.plant.GeneralizedPlant.sensors`, each with noise:
+``y = C_y x + D_yw w + D_yu u + v``, with the road speed ``w`` white of
+two-sided intensity ``W`` [(m/s)^2 s] (an ISO 8608 road of waviness 2 at a
+speed: ``W = G_v / 2`` for its one-sided velocity PSD ``G_v``) and each
+sensor's noise white of one-sided spectral density ``sigma`` [unit/sqrt(Hz)],
+two-sided intensity ``V = sigma^2 / 2``.
+
+* ``lqg`` — the Kalman filter of the design model's state from the
+  sensors, and the LQR gain (:func:`~emdamper.control.lqr.lqr`) on the
+  estimate (the separation principle). The filter's gain is
+  ``L = (S C_y' + B_w W D_yw') V_y^-1`` with ``V_y = V + D_yw W D_yw'`` and
+  ``S`` the stabilising solution of the filter's Riccati equation. The
+  controller is ``x_k' = (A - B_u K - L (C_y - D_yu K)) x_k + L y``,
+  ``u = -K x_k``.
+* ``h2`` — the controller that minimises the H2 norm of the weighted
+  outputs (:func:`~emdamper.control.lqr.weighted_outputs`) from unit-intensity
+  road and noise, written from the generalized plant's four blocks by the
+  two-Riccati formulas of Doyle, Glover, Khargonekar and Francis (1989). For
+  white road and noise it is the LQG controller; its cost is the same norm
+  squared, ``J = trace(B_1' X B_1) + trace(R_1 F Y F')``.
+
+Both costs are the stationary ``J`` of the LQR cost under the intensities
+designed for. The sensors must see every mode that is not damped: a set
+that leaves one unseen is refused with the mode.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+from numpy.typing import NDArray
+
+from emdamper.control.controller import Controller
+from emdamper.control.lqr import check_weights, weighted_outputs
+from emdamper.control.plant import GeneralizedPlant
+from emdamper.errors import InputError
+
+__all__ = ["DEFAULT_NOISE", "SENSOR_UNITS", "h2", "lqg", "road_intensity"]
+
+Array = NDArray[np.float64]
+
+#: Each sensor's unit (a half car's rear sensors, ``_rear``, alike).
+SENSOR_UNITS: dict[str, str] = {
+    "body_acceleration": "m/s^2",
+    "suspension_deflection": "m",
+    "relative_speed": "m/s",
+    "wheel_acceleration": "m/s^2",
+    "machine_speed": "m/s",
+}
+
+#: Noise spectral densities of ordinary automotive sensors [unit/sqrt(Hz)],
+#: one-sided: a MEMS accelerometer of about 100 ug/sqrt(Hz), a ride-height
+#: sensor of 10 um/sqrt(Hz), its rate and a motor encoder's speed through the
+#: transmission of about 0.1 mm/s/sqrt(Hz). Illustrative values: give a
+#: data sheet's where one is at hand.
+DEFAULT_NOISE: dict[str, float] = {
+    "body_acceleration": 1e-3,
+    "suspension_deflection": 1e-5,
+    "relative_speed": 1e-4,
+    "wheel_acceleration": 1e-3,
+    "machine_speed": 1e-4,
+}
+
+
+def road_intensity(road_class: str | float = "C", speed: float = 20.0) -> float:
+    """The two-sided intensity of an ISO 8608 road's speed under a wheel.
+
+    Parameters
+    ----------
+    road_class : str or float
+        An ISO 8608 class letter or ``G_d(n0)`` [m^3] (waviness 2).
+    speed : float
+        Vehicle speed [m/s], > 0.
+
+    Returns
+    -------
+    float
+        ``W = G_v / 2`` [(m/s)^2 s]: ``E[w(t) w(t + tau)] = W delta(tau)``.
+
+    """
+    from emdamper.vehicle.road import velocity_psd
+
+    return float(velocity_psd(1.0, speed, road_class)) / 2.0
+
+
+def _noise(
+    plant: GeneralizedPlant, sensors: tuple[str, ...], noise: Mapping[str, float] | None
+) -> Array:
+    """The sensors' two-sided noise intensities ``sigma^2 / 2``."""
+    noise = dict(noise or {})
+    unknown = sorted(set(noise) - set(sensors))
+    if unknown:
+        raise InputError(
+            f"sensor noise of {', '.join(unknown)} is given, but the sensors are "
+            f"{', '.join(sensors)}: give noise for the sensors read"
+        )
+    values = []
+    for name in sensors:
+        kind = name.removesuffix("_rear")
+        sigma = float(noise.get(name, DEFAULT_NOISE.get(kind, math.nan)))
+        if not (math.isfinite(sigma) and sigma > 0.0):
+            raise InputError(
+                f"sensor noise {name} = {noise.get(name)!r} {SENSOR_UNITS.get(kind, '')}/sqrt(Hz)"
+                " is not allowed: a noise density must be a finite number > 0 (an ideal "
+                "sensor makes the filter singular)"
+            )
+        values.append(sigma)
+    return np.array(values) ** 2 / 2.0
+
+
+def _detectable(plant: GeneralizedPlant, C: Array, sensors: tuple[str, ...]) -> None:
+    # Hautus: a mode lambda with Re >= 0 is unseen when [lambda I - A; C] loses rank.
+    poles, vectors = np.linalg.eig(plant.A)
+    for k, p in enumerate(poles):
+        if p.real >= -1e-9 * max(1.0, abs(p)):
+            seen = np.linalg.norm(C @ vectors[:, k]) > 1e-9 * np.linalg.norm(C)
+            if not seen:
+                raise InputError(
+                    f"sensors {', '.join(sensors)} are not allowed: they do not see the mode "
+                    f"at {p.imag / (2 * math.pi):.3g} Hz (growth {p.real:.3g} 1/s), which "
+                    "nothing damps; add a sensor that moves with it"
+                )
+
+
+def _problem(
+    plant: GeneralizedPlant,
+    weights: Mapping[str, float],
+    sensors: tuple[str, ...],
+    noise: Mapping[str, float] | None,
+    intensity: float,
+) -> tuple[Array, Array, Array, Array, Array, Array, Array, Array]:
+    """The generalized plant's blocks for unit-intensity road and noise."""
+    if not (math.isfinite(intensity) and intensity > 0.0):
+        raise InputError(
+            f"road_intensity = {intensity!r} (m/s)^2 s is not allowed: it must be a finite "
+            "number > 0"
+        )
+    Cz, Dz = weighted_outputs(plant, weights)
+    C_y, D_yw, D_yu = plant.measured(sensors)
+    _detectable(plant, C_y, sensors)
+    V = _noise(plant, sensors, noise)
+    # The weighted outputs (accelerations, deflections) have no direct road
+    # term, so the loop's norm is finite (D11 = 0).
+    root_w = math.sqrt(intensity)
+    B1 = np.hstack([plant.B_w * root_w, np.zeros((plant.A.shape[0], len(sensors)))])
+    D21 = np.hstack([D_yw * root_w, np.diag(np.sqrt(V))])
+    return Cz, Dz, B1, C_y, D_yw, D21, D_yu, V
+
+
+def _riccati(A: Array, B: Array, Q: Array, R: Array, S: Array, what: str) -> Array:
+    from scipy import linalg  # (SciPy loads when a design is made)
+
+    try:
+        return np.asarray(linalg.solve_continuous_are(A, B, Q, R, s=S))
+    except (np.linalg.LinAlgError, ValueError) as error:
+        raise InputError(f"no stabilising {what} on this plant ({error})") from None
+
+
+def _design(
+    plant: GeneralizedPlant,
+    method: str,
+    weights: Mapping[str, float],
+    sensors: tuple[str, ...],
+    noise: Mapping[str, float] | None,
+    intensity: float,
+) -> Controller:
+    checked = check_weights(weights)
+    sensors = tuple(sensors)
+    Cz, Dz, B1, C2, D_yw, D21, D22, V = _problem(plant, checked, sensors, noise, intensity)
+    A, B2 = plant.A, plant.B_u
+    Q, N, R1 = Cz.T @ Cz, Cz.T @ Dz, Dz.T @ Dz
+    X = _riccati(A, B2, Q, R1, N, "regulator for these weights")
+    F = -np.linalg.solve(R1, B2.T @ X + N.T)  # u = F x on the state
+    if method == "lqg":
+        # The Kalman filter: process noise B_w W B_w', measurement noise
+        # V_y = V + D_yw W D_yw', their correlation B_w W D_yw'.
+        W = intensity
+        Vy = np.diag(V) + W * D_yw @ D_yw.T
+        S_cross = W * plant.B_w @ D_yw.T
+        Sigma = _riccati(A.T, C2.T, W * plant.B_w @ plant.B_w.T, Vy, S_cross, "Kalman filter")
+        L = np.linalg.solve(Vy, C2 @ Sigma + S_cross.T).T
+        K = -F
+        A_k = A - B2 @ K - L @ (C2 - D22 @ K)
+        B_k, C_k = L, -K
+    else:
+        # The H2 optimum from the four blocks (D11 = 0, D22 by a loop shift).
+        R2 = D21 @ D21.T
+        Y = _riccati(A.T, C2.T, B1 @ B1.T, R2, B1 @ D21.T, "H2 filter")
+        L2 = -np.linalg.solve(R2, C2 @ Y + D21 @ B1.T).T
+        A_k = A + B2 @ F + L2 @ C2 + L2 @ D22 @ F
+        B_k, C_k = -L2, F
+    D_k = np.zeros((B2.shape[1], len(sensors)))
+    # The design loop over [x; x_k] with unit-intensity road and noise
+    # (D_k = 0: y = C2 x + D22 C_k x_k + D21 w reaches x_k through B_k).
+    A_cl = np.block([[A, B2 @ C_k], [B_k @ C2, A_k + B_k @ D22 @ C_k]])
+    B_cl = np.vstack([B1, B_k @ D21])
+    C_cl = np.hstack([Cz, Dz @ C_k])
+    from scipy import linalg
+
+    poles = np.linalg.eigvals(A_cl).astype(np.complex128)
+    cost = math.inf
+    if np.all(poles.real < 0):
+        G = linalg.solve_continuous_lyapunov(A_cl, -B_cl @ B_cl.T)
+        cost = float(np.trace(C_cl @ G @ C_cl.T))
+    return Controller(
+        method=method,
+        design_model=plant.design_model,
+        states=plant.states,
+        commands=plant.commands,
+        gain=-F,
+        weights=checked,
+        closed_loop_poles=poles,
+        cost=cost,
+        sensors=sensors,
+        system=(A_k, B_k, C_k, D_k),
+        controller_states=tuple(f"estimate_{name}" for name in plant.states),
+        noise={
+            **{name: float(math.sqrt(2.0 * v)) for name, v in zip(sensors, V, strict=True)},
+            "road_intensity": float(intensity),
+        },
+    )
+
+
+def lqg(
+    plant: GeneralizedPlant,
+    weights: Mapping[str, float],
+    sensors: tuple[str, ...],
+    noise: Mapping[str, float] | None = None,
+    road_intensity: float | None = None,
+) -> Controller:
+    """Design the LQG output feedback: a Kalman filter and the LQR gain.
+
+    Parameters
+    ----------
+    plant : GeneralizedPlant
+        The design model.
+    weights : mapping of str to float
+        The cost's weights, as for :func:`~emdamper.control.lqr.lqr`.
+    sensors : tuple of str
+        What the controller reads: keys of the plant's ``sensors``.
+    noise : mapping of str to float, optional
+        Per sensor, its noise's one-sided spectral density
+        [sensor unit/sqrt(Hz)]; :data:`DEFAULT_NOISE` for the others.
+    road_intensity : float, optional
+        The road speed's two-sided intensity [(m/s)^2 s]; by default an ISO
+        8608 class C road at 20 m/s (:func:`road_intensity`).
+
+    Returns
+    -------
+    Controller
+        ``method = "lqg"``: the filter and gain as ``(A_k, B_k, C_k, D_k)``,
+        its states the estimates of the design model's, the design loop's
+        poles (the regulator's and the filter's) and its stationary cost.
+
+    Raises
+    ------
+    InputError
+        For bad weights, unknown sensors or noise, a noise density that is
+        not > 0, a sensor set that leaves an undamped mode unseen, or no
+        stabilising solution.
+
+    """
+    return _design(plant, "lqg", weights, sensors, noise, _intensity(road_intensity))
+
+
+def h2(
+    plant: GeneralizedPlant,
+    weights: Mapping[str, float],
+    sensors: tuple[str, ...],
+    noise: Mapping[str, float] | None = None,
+    road_intensity: float | None = None,
+) -> Controller:
+    """Design the H2-optimal output feedback from the generalized plant's blocks.
+
+    Parameters
+    ----------
+    plant : GeneralizedPlant
+        The design model.
+    weights : mapping of str to float
+        The cost's weights, as for :func:`~emdamper.control.lqr.lqr`.
+    sensors : tuple of str
+        What the controller reads: keys of the plant's ``sensors``.
+    noise : mapping of str to float, optional
+        Per sensor, its noise's one-sided spectral density
+        [sensor unit/sqrt(Hz)]; :data:`DEFAULT_NOISE` for the others.
+    road_intensity : float, optional
+        The road speed's two-sided intensity [(m/s)^2 s]; by default an ISO
+        8608 class C road at 20 m/s.
+
+    Returns
+    -------
+    Controller
+        ``method = "h2"``, as :func:`lqg` gives.
+
+    Raises
+    ------
+    InputError
+        As :func:`lqg`.
+
+    """
+    return _design(plant, "h2", weights, sensors, noise, _intensity(road_intensity))
+
+
+def _intensity(value: float | None) -> float:
+    return road_intensity() if value is None else float(value)
