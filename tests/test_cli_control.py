@@ -8,7 +8,13 @@ from numpy.testing import assert_allclose
 
 from emdamper import EHA, InputError
 from emdamper.cli import main
-from emdamper.control import closed_loop, generalized_plant, lqr, stability_margins
+from emdamper.control import (
+    DEFAULT_WEIGHTS,
+    closed_loop,
+    generalized_plant,
+    lqr,
+    stability_margins,
+)
 from emdamper.io.controllers import controller_from_toml, controller_to_toml, load_controller
 from emdamper.vehicle import quarter_car, ride_metrics
 
@@ -176,7 +182,19 @@ def test_an_existing_controller_file_is_kept_without_force(capsys, tmp_path):
         (["--design-model", "first-order:0"], "bandwidth = '0' Hz"),
         (["--speed", "0"], "--speed 0.0 m/s"),
         (["--output", "ctrl.json"], "must end in .toml"),
-        (["--method", "hinf"], "invalid choice: 'hinf'"),
+        (["--method", "lqe"], "invalid choice: 'lqe'"),
+        (["--sensors", "body_acceleration"], "--sensors is not allowed with --method lqr"),
+        (["--method", "lqg", "--sensors", "pitch"], "'pitch' is not a sensor"),
+        (["--method", "lqg", "--sensors", "body_acceleration,body_acceleration"], "twice"),
+        (
+            ["--method", "lqg", "--sensor-noise", "body_acceleration=0"],
+            "sensor noise body_acceleration = 0.0 m/s^2/sqrt(Hz) is not allowed",
+        ),
+        (
+            ["--method", "h2", "--sensor-noise", "machine_speed=1e-4"],
+            "sensor noise of machine_speed is given, but the sensors are",
+        ),
+        (["--method", "lqg", "--sensor-noise", "x=1"], "'x=1' is not SENSOR=DENSITY"),
         (["--sample-rate", "0"], "--sample-rate 0.0 Hz"),
     ],
 )
@@ -218,7 +236,7 @@ def test_ride_refuses_a_controller_that_cannot_run_on_the_element(capsys, tmp_pa
             "not a controller file",
         ),
         (lambda t: t.replace("version = 1", "version = 2"), "version 2 is unknown"),
-        (lambda t: t.replace('method = "lqr"', 'method = "hinf"'), "method = 'hinf'"),
+        (lambda t: t.replace('method = "lqr"', 'method = "lqe"'), "method = 'lqe'"),
         (
             lambda t: t.replace('design_model = "absorber"', 'design_model = "x"'),
             "not a design model",
@@ -254,6 +272,7 @@ def test_the_loop_sampled_at_a_rate_is_reported(capsys):
     expected = sampled_loop(designed, CAR, EHA, 10.0)
     assert sampled == {
         "sample_rate_hz": 10.0,
+        "method": "zoh",
         "spectral_radius": expected.spectral_radius,
         "stable": False,
     }
@@ -261,3 +280,112 @@ def test_the_loop_sampled_at_a_rate_is_reported(capsys):
     assert "sampled at 200 Hz (zero-order hold) on the device: stable" in out
     code, out, _ = run(capsys, "control", "eha", "--vehicle", "passenger", "--format", "json")
     assert json.loads(out)["sampled"] is None
+
+
+@pytest.mark.parametrize("method", ["lqg", "h2", "hinf"])
+def test_output_feedback_json_is_the_librarys_design_and_reads_back(capsys, tmp_path, method):
+    from emdamper import ROT
+    from emdamper.control import h2, lqg
+    from emdamper.control.hinf import hinf
+
+    path = tmp_path / "ctrl.toml"
+    sensors = "body_acceleration,suspension_deflection,machine_speed"
+    code, out, err = run(
+        capsys,
+        "control",
+        "eha",
+        "--vehicle",
+        "passenger",
+        "--method",
+        method,
+        "--sensors",
+        sensors,
+        "--sensor-noise",
+        "body_acceleration=2e-3",
+        "--output",
+        str(path),
+        "--format",
+        "json",
+    )
+    assert code == 0, err
+    result = json.loads(out)
+    design = {"lqg": lqg, "h2": h2, "hinf": hinf}[method]
+    plant = generalized_plant(CAR, EHA, "absorber")
+    expected = design(
+        plant, DEFAULT_WEIGHTS, tuple(sensors.split(",")), {"body_acceleration": 2e-3}
+    )
+    assert result["method"] == method and result["sensors"] == list(expected.sensors)
+    assert result["controller_states"] == list(expected.controller_states)
+    assert result["noise"]["body_acceleration"] == pytest.approx(2e-3, rel=1e-15)
+    assert (result["gamma"] is None) == (method != "hinf")
+    if method == "hinf":
+        assert result["gamma"] == pytest.approx(expected.gamma, rel=1e-12)
+    direct = ride_metrics(closed_loop(expected, CAR, EHA), "C", 20.0)
+    assert_allclose(
+        result["metrics"]["body_acceleration_rms"], direct.body_acceleration_rms, rtol=1e-9
+    )
+    # The file holds the controller to its last digit; ride runs it on ROT.
+    saved = load_controller(path)
+    for a, b in zip(saved.system, expected.system, strict=True):
+        assert_allclose(a, b, rtol=1e-9, atol=1e-9 * np.abs(b).max())
+    again = controller_from_toml(controller_to_toml(saved))
+    assert all(np.array_equal(a, b) for a, b in zip(again.system, saved.system, strict=True))
+    assert again.gamma == saved.gamma and again.noise == saved.noise
+    code, out, err = run(
+        capsys,
+        "ride",
+        "rot",
+        "--vehicle",
+        "passenger",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--controller",
+        str(path),
+        "--format",
+        "json",
+    )
+    assert code == 0, err
+    on_rot = closed_loop(saved, CAR, ROT)
+    got = json.loads(out)
+    assert got["stable"] == bool(on_rot.stable())
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda t: t.replace("[system]", "[systems]"), "unknown key"),
+        (
+            lambda t: t.replace("[system]\nA = ", "[system]\nE = "),
+            "system must be a table of the matrices",
+        ),
+        (
+            lambda t: t.replace('method = "lqg"', 'method = "lqr"').replace("[noise]", "[noise]"),
+            None,
+        ),
+        (
+            lambda t: t.replace("cost = ", "gamma = 0.4\ncost = "),
+            "an hinf controller has its gamma",
+        ),
+        (
+            lambda t: t.replace(
+                '"suspension_deflection",\n]', '"suspension_deflection", "x",\n]', 1
+            ),
+            "system.B has shape",
+        ),
+    ],
+)
+def test_an_output_feedback_file_is_checked_as_it_is_read(edit, message):
+    from emdamper.control import lqg
+
+    controller = lqg(generalized_plant(CAR, EHA, "absorber"), DEFAULT_WEIGHTS, SENSORS2)
+    text = edit(controller_to_toml(controller))
+    if message is None:  # an lqr that runs a filter reads back as one
+        assert controller_from_toml(text).system is not None
+        return
+    with pytest.raises(InputError, match=message):
+        controller_from_toml(text, "ctrl.toml")
+
+
+SENSORS2 = ("body_acceleration", "suspension_deflection")

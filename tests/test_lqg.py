@@ -7,6 +7,7 @@ sensor noise of a full measurement vanishes, and python-control's
 """
 
 import dataclasses
+import itertools
 import math
 
 import control as ct
@@ -76,9 +77,10 @@ def test_lqg_and_h2_are_the_same_controller_by_two_sets_of_formulas(design_model
 
 
 def _blocks(plant, sensors, noise):
-    from emdamper.control.lqg import _problem
+    from emdamper.control.lqg import blocks
 
-    return _problem(plant, DEFAULT_WEIGHTS, sensors, noise, W)
+    b = blocks(plant, DEFAULT_WEIGHTS, sensors, noise, W)
+    return b.C1, b.D12, b.B1, b.C2, b.D_yw, b.D21, b.D22, b.noise
 
 
 def test_the_h2_cost_is_the_two_riccati_formula_and_python_controls_optimum():
@@ -96,15 +98,20 @@ def test_the_h2_cost_is_the_two_riccati_formula_and_python_controls_optimum():
     assert controller.cost == pytest.approx(optimum, rel=1e-8)
     # python-control's h2syn (SLICOT SB10HD) needs D12 and D21 scaled to
     # orthonormal rows/columns: the problem is rescaled, the norm kept.
-    u, s, vt = np.linalg.svd(Dz, full_matrices=False)
+    _, s, vt = np.linalg.svd(Dz, full_matrices=False)
     Su = vt.T @ np.diag(1 / s) @ vt  # u = Su u' makes D12 Su orthonormal
-    u2, s2, vt2 = np.linalg.svd(D21, full_matrices=False)
+    u2, s2, _ = np.linalg.svd(D21, full_matrices=False)
     Sy = u2 @ np.diag(1 / s2) @ u2.T  # y' = Sy y
     P = ct.ss(
         A,
         np.hstack([B1, B2 @ Su]),
         np.vstack([Cz, Sy @ C2]),
-        np.block([[np.zeros((Cz.shape[0], B1.shape[1])), Dz @ Su], [Sy @ D21, np.zeros((2 * 0 + len(sensors), B2.shape[1]))]]),
+        np.block(
+            [
+                [np.zeros((Cz.shape[0], B1.shape[1])), Dz @ Su],
+                [Sy @ D21, np.zeros((len(sensors), B2.shape[1]))],
+            ]
+        ),
     )
     K = ct.h2syn(P, len(sensors), B2.shape[1])
     loop = ct.lft(P, K) if hasattr(ct, "lft") else P.lft(K)
@@ -134,7 +141,7 @@ def test_lqg_tends_to_lqr_as_the_noise_of_a_full_measurement_vanishes():
         assert_allclose(controller.gain, regulator.gain, rtol=1e-9)
         gaps.append(controller.cost - target)
     assert all(g > 0 for g in gaps)
-    ratios = [a / b for a, b in zip(gaps, gaps[1:], strict=False)]
+    ratios = [a / b for a, b in itertools.pairwise(gaps)]
     assert all(3.0 < r < 6.0 for r in ratios), ratios
     assert 1e-4 < gaps[-1] / target < 5e-4
 
@@ -194,7 +201,7 @@ def test_the_closed_loop_is_python_controls_interconnection_and_keeps_the_power_
     if design_model == "absorber":
         speed[plant.states.index("absorber_v_eq")] = 1.0
     else:  # an ideal actuator's take is -F v, v the deflection's rate
-        speed[: n] = plant.sensor("relative_speed")[0]
+        speed[:n] = plant.sensor("relative_speed")[0]
     u_row = joined.C[names.index("command")]
     assert not joined.D[names.index("command")].any()
     assert metrics.mean_power_machine == pytest.approx(-(u_row @ X @ speed), rel=1e-8)
@@ -250,7 +257,7 @@ def test_margins_of_an_output_feedback_against_python_control():
     model, M, D = readings(controller, CAR, EHA)
     G = ct.ss(model.A, model.commands.B, M, D)
     L = -ct.ss(*controller.realization()) * G
-    gm, pm, _, wpc, wgc, _ = ct.stability_margins(L, returnall=True)
+    _, pm, _, _, wgc, _ = ct.stability_margins(L, returnall=True)
     pm = np.atleast_1d(pm)
     k = np.argmin(np.abs(pm))
     assert_allclose(margins.phase_margin_deg[0], pm[k], rtol=1e-6)
@@ -291,21 +298,23 @@ def test_bad_output_feedback_designs_are_refused_by_name():
         lqg(plant, DEFAULT_WEIGHTS, ("pitch_rate",))
     with pytest.raises(InputError, match="name each sensor once"):
         lqg(plant, DEFAULT_WEIGHTS, ("body_acceleration", "body_acceleration"))
-    with pytest.raises(InputError, match=r"sensor noise body_acceleration = -1.0 m/s\^2/sqrt\(Hz\)"):
+    with pytest.raises(
+        InputError, match=r"sensor noise body_acceleration = -1.0 m/s\^2/sqrt\(Hz\)"
+    ):
         lqg(plant, DEFAULT_WEIGHTS, SENSORS, {"body_acceleration": -1.0})
     with pytest.raises(InputError, match="noise of machine_speed is given"):
         lqg(plant, DEFAULT_WEIGHTS, SENSORS, {"machine_speed": 1e-4})
-    with pytest.raises(InputError, match="road_intensity = 0.0"):
+    with pytest.raises(InputError, match=r"road_intensity = 0\.0"):
         h2(plant, DEFAULT_WEIGHTS, SENSORS, road_intensity=0.0)
     # An undamped car (no passive damper, no tyre damping) and a sensor that
     # reads nothing: the filter cannot see the modes nothing damps.
     bare = dataclasses.replace(CAR, c_s=0.0, c_tyre=0.0)
     ideal = generalized_plant(bare, EHA, "ideal")
     n, k, m = len(ideal.states), 1, 1
-    blind = dataclasses.replace(
-        ideal, sensors={"dead": (np.zeros(n), np.zeros(k), np.zeros(m))}
-    )
-    with pytest.raises(InputError, match=r"sensors dead are not allowed: they do not see the mode at 11\.8 Hz"):
+    blind = dataclasses.replace(ideal, sensors={"dead": (np.zeros(n), np.zeros(k), np.zeros(m))})
+    with pytest.raises(
+        InputError, match=r"sensors dead are not allowed: they do not see the mode at 11\.8 Hz"
+    ):
         lqg(blind, DEFAULT_WEIGHTS, ("dead",))
     # An LQG design on the ideal model does not read the machine's speed.
     controller = lqg(generalized_plant(CAR, EHA, "absorber"), DEFAULT_WEIGHTS, ("machine_speed",))
@@ -325,3 +334,45 @@ def test_an_ideal_actuator_lqg_can_destabilise_the_car_through_the_absorber():
     modes = on_device.unstable_modes()
     assert modes and all(mode["frequency_hz"] > 20.0 for mode in modes)
     assert closed_loop(aware, CAR, EHA).stable()
+
+
+def _comfort_weights():
+    weights = dict(DEFAULT_WEIGHTS)
+    weights["weighted_body_acceleration"] = weights.pop("body_acceleration")
+    return weights
+
+
+def _cost(weights, metrics):
+    # J = sum of weight x mean square, from the ride metrics' own route
+    # (their Wk filter, their Lyapunov solve), under the road's intensity.
+    return (
+        weights["weighted_body_acceleration"] * metrics.weighted_body_acceleration_rms**2
+        + weights["suspension_deflection"] * metrics.suspension_deflection_rms**2
+        + weights["tyre_deflection"] * metrics.tyre_deflection_rms**2
+        + weights["actuator_force"] * metrics.actuator_force_rms**2
+    )
+
+
+@pytest.mark.parametrize(("design_model", "element"), [("absorber", EHA), ("ideal", "ideal")])
+def test_an_lqr_on_the_comfort_weighted_acceleration_is_optimal_for_its_own_cost(
+    design_model, element
+):
+    weights = _comfort_weights()
+    plant = generalized_plant(CAR, EHA, design_model, comfort=True)
+    assert plant.states[-1].startswith("Wk_filter_")
+    controller = lqr(plant, weights)
+    # The filter runs in the controller, from the accelerometer.
+    assert controller.sensors[-1] == "body_acceleration"
+    assert controller.controller_states == plant.states[-len(controller.controller_states) :]
+    loop = closed_loop(controller, CAR, element)
+    assert_allclose(
+        np.sort_complex(loop.poles()), np.sort_complex(controller.closed_loop_poles), rtol=1e-8
+    )
+    J = _cost(weights, ride_metrics(loop, "C", 20.0))
+    assert W * controller.cost == pytest.approx(J, rel=1e-7)
+    # The plain-acceleration design, judged by the comfort-weighted cost,
+    # does worse: the LQR is the optimum of its own cost.
+    plain = lqr(generalized_plant(CAR, EHA, design_model), DEFAULT_WEIGHTS)
+    assert _cost(weights, ride_metrics(closed_loop(plain, CAR, element), "C", 20.0)) > J * 1.001
+    with pytest.raises(InputError, match="build the plant with comfort=True"):
+        lqr(generalized_plant(CAR, EHA, design_model), weights)

@@ -18,6 +18,7 @@ from emdamper.cli.common import (
 from emdamper.cli.vehicle import add_vehicle, road_class
 from emdamper.comparison import format_number, json_number, json_text
 from emdamper.control.controller import Controller, closed_loop
+from emdamper.control.hinf import hinf
 from emdamper.control.lqg import DEFAULT_NOISE, SENSOR_UNITS, h2, lqg, road_intensity
 from emdamper.control.lqr import DEFAULT_WEIGHTS, WEIGHTS, lqr
 from emdamper.control.margins import stability_margins
@@ -35,7 +36,10 @@ from emdamper.vehicle.quarter_car import QuarterCar
 __all__ = ["arguments", "parse_noise", "parse_sensors", "parse_weights"]
 
 #: Sensors a quarter car's or half car's front or rear corner may name.
-_SENSORS = (*SENSOR_UNITS, *(f"{name}_rear" for name in SENSOR_UNITS if name != "body_acceleration"))
+_SENSORS = (
+    *SENSOR_UNITS,
+    *(f"{name}_rear" for name in SENSOR_UNITS if name != "body_acceleration"),
+)
 
 
 def parse_sensors(text: str) -> tuple[str, ...]:
@@ -60,9 +64,7 @@ def parse_sensors(text: str) -> tuple[str, ...]:
     names = tuple(item.strip() for item in text.split(","))
     for name in names:
         if name not in _SENSORS:
-            raise argparse.ArgumentTypeError(
-                f"{name!r} is not a sensor: use {', '.join(_SENSORS)}"
-            )
+            raise argparse.ArgumentTypeError(f"{name!r} is not a sensor: use {', '.join(_SENSORS)}")
     if len(set(names)) != len(names):
         raise argparse.ArgumentTypeError("a sensor is named twice")
     return names
@@ -99,7 +101,9 @@ def parse_noise(text: str) -> dict[str, float]:
         try:
             noise[name] = float(value)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name}={value!r}: the density is not a number") from None
+            raise argparse.ArgumentTypeError(
+                f"{name}={value!r}: the density is not a number"
+            ) from None
     return noise
 
 
@@ -174,7 +178,7 @@ def _summary(
         "sensors": list(controller.sensors),
         "controller_states": list(controller.controller_states),
         "noise": controller.noise,
-        "gamma": None,
+        "gamma": controller.gamma,
         "margins": margins,
         "weights": controller.weights,
         "cost": controller.cost,
@@ -204,13 +208,16 @@ def _table(summary: dict[str, Any], args: argparse.Namespace) -> str:
         ),
         f"ride on an ISO 8608 class {args.road_class} road at {args.speed:g} m/s:",
     ]
+    if summary["gamma"] is not None:
+        lines.insert(3, f"  gamma (the design loop's peak gain): {summary['gamma']:.6g}")
     if summary["sampled"] is not None:
         at = summary["sampled"]
         lines.insert(
             -1,
-            f"  sampled at {at['sample_rate_hz']:g} Hz ({at['method']}) on the device: "
+            f"  sampled at {at['sample_rate_hz']:g} Hz "
+            f"({'zero-order hold' if at['method'] == 'zoh' else 'Tustin'}) on the device: "
             f"{'stable' if at['stable'] else 'UNSTABLE'} "
-            f"(spectral radius {at['spectral_radius']:.4g})",
+            f"(spectral radius {at['spectral_radius']:.6g})",
         )
     for key in (
         "body_acceleration_rms",
@@ -236,19 +243,21 @@ def _control(args: argparse.Namespace) -> None:
         raise InputError(f"--speed {args.speed!r} m/s is not allowed: it must be > 0")
     vehicle = load_vehicle(args.vehicle)
     device = load_device(args.device)
-    plant = generalized_plant(vehicle, device, args.design_model)
     weights = args.weights if args.weights is not None else DEFAULT_WEIGHTS
+    # Weighting the Wk-weighted acceleration puts the filter into the plant.
+    comfort = weights.get("weighted_body_acceleration", 0.0) > 0.0
+    plant = generalized_plant(vehicle, device, args.design_model, comfort=comfort)
     if args.method == "lqr":
         for option in ("sensors", "sensor_noise"):
             if getattr(args, option) is not None:
                 raise InputError(
                     f"--{option.replace('_', '-')} is not allowed with --method lqr: a state "
-                    "feedback reads every state (use --method lqg or h2)"
+                    "feedback reads every state (use --method lqg, h2 or hinf)"
                 )
         controller = lqr(plant, weights)
     else:
         sensors = args.sensors or ("body_acceleration", "suspension_deflection")
-        design = lqg if args.method == "lqg" else h2
+        design = {"lqg": lqg, "h2": h2, "hinf": hinf}[args.method]
         controller = design(
             plant,
             weights,
@@ -283,6 +292,30 @@ def _control(args: argparse.Namespace) -> None:
     sys.stdout.write(_table(summary, args))
 
 
+def _add_output_feedback(p: Parser) -> None:
+    """The sensors and their noise, for lqg, h2 and hinf."""
+    p.add_argument(
+        "--sensors",
+        type=parse_sensors,
+        metavar="NAME,...",
+        help=(
+            "what lqg, h2 and hinf read: " + ", ".join(SENSOR_UNITS) + " (a half car's rear ones "
+            "end in _rear; default body_acceleration,suspension_deflection)"
+        ),
+    )
+    p.add_argument(
+        "--sensor-noise",
+        type=parse_noise,
+        metavar="NAME=X,...",
+        help=(
+            "each sensor's noise, a one-sided spectral density in its unit per sqrt(Hz) "
+            "(defaults: "
+            + ",".join(f"{k}={v:g}" for k, v in DEFAULT_NOISE.items())
+            + "); the road's intensity comes from --road-class and --speed"
+        ),
+    )
+
+
 def arguments(command: str, p: Parser) -> None:
     """Add the arguments and the handler of ``control``.
 
@@ -298,33 +331,15 @@ def arguments(command: str, p: Parser) -> None:
     add_vehicle(p)
     p.add_argument(
         "--method",
-        choices=("lqr", "lqg", "h2"),
+        choices=("lqr", "lqg", "h2", "hinf"),
         default="lqr",
         help=(
             "synthesis: lqr (full-state feedback, default), lqg (a Kalman filter of the "
-            "--sensors and the LQR gain) or h2 (the H2 optimum from the same sensors)"
+            "--sensors and the LQR gain), h2 (the H2 optimum from the same sensors) or "
+            'hinf (the H-infinity optimum; needs slycot: pip install "emdamper[hinf]")'
         ),
     )
-    p.add_argument(
-        "--sensors",
-        type=parse_sensors,
-        metavar="NAME,...",
-        help=(
-            "what lqg and h2 read: " + ", ".join(SENSOR_UNITS) + " (a half car's rear ones "
-            "end in _rear; default body_acceleration,suspension_deflection)"
-        ),
-    )
-    p.add_argument(
-        "--sensor-noise",
-        type=parse_noise,
-        metavar="NAME=X,...",
-        help=(
-            "each sensor's noise, a one-sided spectral density in its unit per sqrt(Hz) "
-            "(defaults: "
-            + ",".join(f"{k}={v:g}" for k, v in DEFAULT_NOISE.items())
-            + "); the road's intensity comes from --road-class and --speed"
-        ),
-    )
+    _add_output_feedback(p)
     p.add_argument(
         "--design-model",
         default="absorber",
@@ -339,7 +354,9 @@ def arguments(command: str, p: Parser) -> None:
         type=parse_weights,
         metavar="NAME=X,...",
         help=(
-            "the cost's weights in SI units, each on the square of its quantity: "
+            "the cost's weights in SI units, each on the square of its quantity "
+            "(weighted_body_acceleration: the ISO 2631-1 Wk-weighted one, its filter run "
+            "by the controller): "
             f"{', '.join(WEIGHTS)} (default "
             + ",".join(f"{k}={v:g}" for k, v in DEFAULT_WEIGHTS.items())
             + "; missing ones are 0)"
@@ -368,7 +385,7 @@ def arguments(command: str, p: Parser) -> None:
         "--discretization",
         choices=("zoh", "tustin"),
         default="zoh",
-        help="how --sample-rate discretises an lqg or h2 controller's states (default zoh)",
+        help="how --sample-rate discretises an output feedback's states (default zoh)",
     )
     p.add_argument("--output", metavar="CTRL.toml", help="write the controller to this file")
     p.add_argument("--force", action="store_true", help="overwrite the --output file")

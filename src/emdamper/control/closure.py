@@ -137,15 +137,20 @@ def close(
         for name, (C, D) in zero.outputs.items()
     }
 
-    def form(pick: Callable[[RideModel], QuadraticForm]) -> QuadraticForm:
-        return _lift_form(pick(zero), [pick(p) for p in probes], F)
+    def form(pick: Callable[[RideModel], QuadraticForm | None]) -> QuadraticForm:
+        forms = [pick(model) for model in (zero, *probes)]
+        assert all(f is not None for f in forms)  # every build has the same forms
+        return _lift_form(forms[0], forms[1:], F)  # type: ignore[arg-type]
+
+    def by_name(table: str, key: str) -> Callable[[RideModel], QuadraticForm | None]:
+        return lambda model: getattr(model, table)[key]
 
     weights = zero.energy_weights
     return RideModel(
         A=np.vstack([top, bottom]),
         B=np.vstack([zero.B, B_k @ D_w]),
         outputs=outputs,
-        forms={key: form(lambda r, key=key: r.forms[key]) for key in zero.forms},
+        forms={key: form(by_name("forms", key)) for key in zero.forms},
         harvest_form=None if zero.harvest_form is None else form(lambda r: r.harvest_form),
         vehicle=zero.vehicle,
         label=zero.label,
@@ -153,7 +158,7 @@ def close(
         static_loads=zero.static_loads,
         energy_weights=None if weights is None else np.concatenate([weights, np.zeros(q)]),
         electrical_forms={
-            key: form(lambda r, key=key: r.electrical_forms[key]) for key in zero.electrical_forms
+            key: form(by_name("electrical_forms", key)) for key in zero.electrical_forms
         },
         state_names=(*zero.state_names, *names),
     )

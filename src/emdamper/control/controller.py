@@ -51,8 +51,8 @@ class Controller(Displayed):
     Attributes
     ----------
     method : str
-        ``lqr`` (state feedback ``u = -K x``), ``lqg`` or ``h2`` (output
-        feedback from :attr:`sensors`).
+        ``lqr`` (state feedback ``u = -K x``), ``lqg``, ``h2`` or ``hinf``
+        (output feedback from :attr:`sensors`).
     design_model : str
         The model it was designed on (``absorber``, ``ideal``,
         ``first-order:HZ``).
@@ -84,6 +84,9 @@ class Controller(Displayed):
         Per sensor, the one-sided spectral density of its noise it was
         designed for [sensor unit/sqrt(Hz)]; ``road_intensity`` the road
         speed's two-sided intensity [(m/s)^2 s].
+    gamma : float, optional
+        An H-infinity design's achieved bound on the peak gain of its design
+        loop, from the scaled road and noise to the weighted outputs [1].
 
     """
 
@@ -99,6 +102,7 @@ class Controller(Displayed):
     system: tuple[Array, Array, Array, Array] | None = None
     controller_states: tuple[str, ...] = ()
     noise: dict[str, float] = field(default_factory=dict)
+    gamma: float | None = None
 
     @property
     def inputs(self) -> tuple[str, ...]:
@@ -209,52 +213,53 @@ class Controller(Displayed):
             ("controller_states", len(self.controller_states), ""),
             ("slowest_pole", float(np.max(self.closed_loop_poles.real)), "1/s"),
             ("cost", self.cost, ""),
+            *((("gamma", self.gamma, ""),) if self.gamma is not None else ()),
             *((f"weight {k}", v, "SI") for k, v in self.weights.items()),
         ]
         return Table(f"Controller ({self.method})", rows)
 
 
-def _design_states(controller: Controller, model: RideModel) -> tuple[Array, Array]:
-    """Each design state as ``M x + D_M u`` of the evaluation model."""
+def _state_row(name: str, model: RideModel) -> tuple[Array, Array]:
+    """A design state as ``(M, D_M)``, ``M x + D_M u`` of the evaluation model."""
     commands = model.commands
     assert commands is not None
-    n, m = model.A.shape[-1], len(commands.names)
-    M = np.zeros((len(controller.states), n))
-    D = np.zeros((len(controller.states), m))
-    for i, name in enumerate(controller.states):
-        if name in model.state_names:
-            M[i, model.state_names.index(name)] = 1.0
-        elif name in model.outputs and name.startswith("absorber_force"):
-            # A first-order design's lag force: the force on the suspension.
-            M[i] = model.outputs[name][0]
-            D[i] = commands.outputs[name]
-        else:
-            raise InputError(
-                f"the controller feeds back state {name!r}, which the car it is evaluated "
-                f"on does not have (its states: {', '.join(model.state_names)}); a design "
-                "on the absorber model needs the absorber to run on"
-            )
-    return M, D
+    if name in model.state_names:
+        M = np.zeros(model.A.shape[-1])
+        M[model.state_names.index(name)] = 1.0
+        return M, np.zeros(len(commands.names))
+    if name in model.outputs and name.startswith("absorber_force"):
+        # A first-order design's lag force: the force on the suspension.
+        return model.outputs[name][0], commands.outputs[name]
+    raise InputError(
+        f"the controller feeds back state {name!r}, which the car it is evaluated "
+        f"on does not have (its states: {', '.join(model.state_names)}); a design "
+        "on the absorber model needs the absorber to run on"
+    )
 
 
 def _reads(controller: Controller, model: RideModel) -> tuple[Array, Array, Array]:
-    """What the controller reads on the evaluation model, ``M x + D_u u + D_w w``."""
-    if controller.system is None:
-        M, D = _design_states(controller, model)
-        return M, D, np.zeros((M.shape[0], model.B.shape[-1]))
+    """What the controller reads on the evaluation model, ``M x + D_u u + D_w w``.
+
+    Each input is a sensor of the car (:func:`~emdamper.control.plant.measurements`)
+    or a design state read as it is (a state feedback's).
+    """
     sensors = measurements(model)
-    missing = [name for name in controller.sensors if name not in sensors]
-    if missing:
-        raise InputError(
-            f"the controller reads {', '.join(missing)}, which the car it is evaluated on "
-            f"cannot measure (it measures {', '.join(sensors)})"
-        )
-    rows = [sensors[name] for name in controller.sensors]  # each (C, D_w, D_u)
-    return (
-        np.array([r[0] for r in rows]),
-        np.array([r[2] for r in rows]),
-        np.array([r[1] for r in rows]),
-    )
+    k = model.B.shape[-1]
+    M, D_u, D_w = [], [], []
+    for name in controller.inputs:
+        if name in sensors:
+            C, Dw, Du = sensors[name]
+        elif controller.system is not None and name not in controller.states:
+            raise InputError(
+                f"the controller reads {name}, which the car it is evaluated on cannot "
+                f"measure (it measures {', '.join(sensors)})"
+            )
+        else:
+            (C, Du), Dw = _state_row(name, model), np.zeros(k)
+        M.append(C)
+        D_u.append(Du)
+        D_w.append(Dw)
+    return np.array(M), np.array(D_u), np.array(D_w)
 
 
 def closed_loop(
@@ -402,7 +407,7 @@ def feedback(
             "the car's state (closed_loop adds its states to the car's)"
         )
     model, M, D = readings(controller, vehicle, element, rear)
-    K = controller.gain
+    K = -controller.realization()[3]
     # u = -K (M x + D u)  =>  u = -(I + K D)^-1 K M x
     loop = np.eye(K.shape[0]) + K @ D
     if abs(np.linalg.det(loop)) < 1e-12:

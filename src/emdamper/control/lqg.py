@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,8 +40,20 @@ from emdamper.control.controller import Controller
 from emdamper.control.lqr import check_weights, weighted_outputs
 from emdamper.control.plant import GeneralizedPlant
 from emdamper.errors import InputError
+from emdamper.vehicle.road import velocity_psd
 
-__all__ = ["DEFAULT_NOISE", "SENSOR_UNITS", "h2", "lqg", "road_intensity"]
+__all__ = [
+    "DEFAULT_NOISE",
+    "SENSOR_UNITS",
+    "Blocks",
+    "blocks",
+    "design_loop",
+    "h2",
+    "loop_cost",
+    "lqg",
+    "noise_record",
+    "road_intensity",
+]
 
 Array = NDArray[np.float64]
 
@@ -83,8 +96,6 @@ def road_intensity(road_class: str | float = "C", speed: float = 20.0) -> float:
         ``W = G_v / 2`` [(m/s)^2 s]: ``E[w(t) w(t + tau)] = W delta(tau)``.
 
     """
-    from emdamper.vehicle.road import velocity_psd
-
     return float(velocity_psd(1.0, speed, road_class)) / 2.0
 
 
@@ -110,7 +121,7 @@ def _noise(
                 "sensor makes the filter singular)"
             )
         values.append(sigma)
-    return np.array(values) ** 2 / 2.0
+    return np.asarray(np.array(values) ** 2 / 2.0, dtype=np.float64)
 
 
 def _detectable(plant: GeneralizedPlant, C: Array, sensors: tuple[str, ...]) -> None:
@@ -127,29 +138,201 @@ def _detectable(plant: GeneralizedPlant, C: Array, sensors: tuple[str, ...]) -> 
                 )
 
 
-def _problem(
+@dataclass(frozen=True)
+class Blocks:
+    """The generalized plant of output feedback, for unit-intensity road and noise.
+
+    ``x' = A x + B1 w + B2 u``, ``z = C1 x + D12 u``, ``y = C2 x + D21 w + D22 u``
+    with ``w`` the road speeds and the sensors' noises, each scaled to unit
+    intensity, ``z`` the weighted outputs (:func:`~emdamper.control.lqr.weighted_outputs`),
+    ``y`` the sensors.
+
+    Attributes
+    ----------
+    A, B1, B2, C1, D12, C2, D21, D22 : numpy.ndarray
+        The blocks.
+    D_yw : numpy.ndarray
+        The sensors' direct road term before scaling, ``(p, k)``.
+    noise : numpy.ndarray
+        The sensors' two-sided noise intensities ``sigma^2 / 2``, ``(p,)``.
+    sensors : tuple of str
+        The sensors, in the rows of ``y``.
+    weights : dict of str to float
+        The checked weights.
+    intensity : float
+        The road speed's two-sided intensity [(m/s)^2 s].
+
+    """
+
+    A: Array
+    B1: Array
+    B2: Array
+    C1: Array
+    D12: Array
+    C2: Array
+    D21: Array
+    D22: Array
+    D_yw: Array
+    noise: Array
+    sensors: tuple[str, ...]
+    weights: dict[str, float]
+    intensity: float
+
+
+def blocks(
     plant: GeneralizedPlant,
     weights: Mapping[str, float],
     sensors: tuple[str, ...],
-    noise: Mapping[str, float] | None,
-    intensity: float,
-) -> tuple[Array, Array, Array, Array, Array, Array, Array, Array]:
-    """The generalized plant's blocks for unit-intensity road and noise."""
+    noise: Mapping[str, float] | None = None,
+    intensity: float | None = None,
+) -> Blocks:
+    """The blocks of an output-feedback design on a plant.
+
+    Parameters
+    ----------
+    plant : GeneralizedPlant
+        The design model.
+    weights : mapping of str to float
+        The cost's weights [SI, on the square of each output]
+        (:func:`~emdamper.control.lqr.lqr`).
+    sensors : tuple of str
+        What the controller reads.
+    noise : mapping of str to float, optional
+        Per sensor, its noise's one-sided density [unit/sqrt(Hz)].
+    intensity : float, optional
+        The road speed's two-sided intensity [(m/s)^2 s] (class C at 20 m/s
+        by default).
+
+    Returns
+    -------
+    Blocks
+        The scaled blocks.
+
+    Raises
+    ------
+    InputError
+        For bad weights, sensors, noise or intensity, or sensors that do
+        not see a mode nothing damps.
+
+    """
+    intensity = _intensity(intensity)
     if not (math.isfinite(intensity) and intensity > 0.0):
         raise InputError(
             f"road_intensity = {intensity!r} (m/s)^2 s is not allowed: it must be a finite "
             "number > 0"
         )
-    Cz, Dz = weighted_outputs(plant, weights)
-    C_y, D_yw, D_yu = plant.measured(sensors)
-    _detectable(plant, C_y, sensors)
+    checked = check_weights(weights)
+    sensors = tuple(sensors)
+    C1, D12 = weighted_outputs(plant, checked)
+    C2, D_yw, D22 = plant.measured(sensors)
+    _detectable(plant, C2, sensors)
     V = _noise(plant, sensors, noise)
     # The weighted outputs (accelerations, deflections) have no direct road
-    # term, so the loop's norm is finite (D11 = 0).
-    root_w = math.sqrt(intensity)
-    B1 = np.hstack([plant.B_w * root_w, np.zeros((plant.A.shape[0], len(sensors)))])
-    D21 = np.hstack([D_yw * root_w, np.diag(np.sqrt(V))])
-    return Cz, Dz, B1, C_y, D_yw, D21, D_yu, V
+    # term, so the loop's norms are finite (D11 = 0).
+    root = math.sqrt(intensity)
+    return Blocks(
+        A=plant.A,
+        B1=np.hstack([plant.B_w * root, np.zeros((plant.A.shape[0], len(sensors)))]),
+        B2=plant.B_u,
+        C1=C1,
+        D12=D12,
+        C2=C2,
+        D21=np.hstack([D_yw * root, np.diag(np.sqrt(V))]),
+        D22=D22,
+        D_yw=D_yw,
+        noise=V,
+        sensors=sensors,
+        weights=checked,
+        intensity=intensity,
+    )
+
+
+def design_loop(
+    b: Blocks, system: tuple[Array, Array, Array, Array]
+) -> tuple[Array, Array, Array, Array]:
+    """The design loop from the unit-intensity inputs to the weighted outputs.
+
+    Parameters
+    ----------
+    b : Blocks
+        The plant's blocks.
+    system : tuple of numpy.ndarray
+        The controller ``(A_k, B_k, C_k, D_k)`` from ``y`` to ``u``.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(A, B, C, D)`` over ``[x; x_k]``.
+
+    Raises
+    ------
+    InputError
+        When the controller's direct term closes an algebraic loop.
+
+    """
+    A_k, B_k, C_k, D_k = system
+    E = np.eye(b.B2.shape[1]) - D_k @ b.D22
+    if abs(np.linalg.det(E)) < 1e-12:
+        raise InputError("the controller's direct term closes an algebraic loop (I - D_k D22)")
+    # u = F_x x + F_k x_k + F_w w, then y = C2 x + D21 w + D22 u.
+    F_x, F_k, F_w = (np.linalg.solve(E, X) for X in (D_k @ b.C2, C_k, D_k @ b.D21))
+    A = np.block(
+        [
+            [b.A + b.B2 @ F_x, b.B2 @ F_k],
+            [B_k @ (b.C2 + b.D22 @ F_x), A_k + B_k @ b.D22 @ F_k],
+        ]
+    )
+    B = np.vstack([b.B1 + b.B2 @ F_w, B_k @ (b.D21 + b.D22 @ F_w)])
+    C = np.hstack([b.C1 + b.D12 @ F_x, b.D12 @ F_k])
+    return A, B, C, b.D12 @ F_w
+
+
+def loop_cost(loop: tuple[Array, Array, Array, Array]) -> tuple[NDArray[np.complex128], float]:
+    """The design loop's poles and its H2 norm squared (the stationary cost).
+
+    Parameters
+    ----------
+    loop : tuple of numpy.ndarray
+        ``(A, B, C, D)`` of :func:`design_loop`.
+
+    Returns
+    -------
+    poles : numpy.ndarray of complex
+        [1/s].
+    cost : float
+        ``trace(C G C')`` with ``A G + G A' + B B' = 0``; infinite for an
+        unstable loop or one with a direct term (white noise out).
+
+    """
+    from scipy import linalg
+
+    A, B, C, D = loop
+    poles = np.linalg.eigvals(A).astype(np.complex128)
+    if not np.all(poles.real < 0) or np.any(D != 0):
+        return poles, math.inf
+    G = linalg.solve_continuous_lyapunov(A, -B @ B.T)
+    return poles, float(np.trace(C @ G @ C.T))
+
+
+def noise_record(b: Blocks) -> dict[str, float]:
+    """The noise a design was made for, as a controller records it.
+
+    Parameters
+    ----------
+    b : Blocks
+        The blocks.
+
+    Returns
+    -------
+    dict of str to float
+        Per sensor its one-sided density [unit/sqrt(Hz)], and
+        ``road_intensity`` [(m/s)^2 s].
+
+    """
+    return {
+        **{name: float(math.sqrt(2.0 * v)) for name, v in zip(b.sensors, b.noise, strict=True)},
+        "road_intensity": float(b.intensity),
+    }
 
 
 def _riccati(A: Array, B: Array, Q: Array, R: Array, S: Array, what: str) -> Array:
@@ -161,68 +344,49 @@ def _riccati(A: Array, B: Array, Q: Array, R: Array, S: Array, what: str) -> Arr
         raise InputError(f"no stabilising {what} on this plant ({error})") from None
 
 
-def _design(
-    plant: GeneralizedPlant,
-    method: str,
-    weights: Mapping[str, float],
-    sensors: tuple[str, ...],
-    noise: Mapping[str, float] | None,
-    intensity: float,
-) -> Controller:
-    checked = check_weights(weights)
-    sensors = tuple(sensors)
-    Cz, Dz, B1, C2, D_yw, D21, D22, V = _problem(plant, checked, sensors, noise, intensity)
-    A, B2 = plant.A, plant.B_u
-    Q, N, R1 = Cz.T @ Cz, Cz.T @ Dz, Dz.T @ Dz
-    X = _riccati(A, B2, Q, R1, N, "regulator for these weights")
-    F = -np.linalg.solve(R1, B2.T @ X + N.T)  # u = F x on the state
+def _design(plant: GeneralizedPlant, method: str, b: Blocks) -> Controller:
+    A, B2, C2, D22 = b.A, b.B2, b.C2, b.D22
+    R1 = b.D12.T @ b.D12
+    X = _riccati(A, B2, b.C1.T @ b.C1, R1, b.C1.T @ b.D12, "regulator for these weights")
+    F = -np.linalg.solve(R1, B2.T @ X + b.D12.T @ b.C1)  # u = F x on the state
     if method == "lqg":
         # The Kalman filter: process noise B_w W B_w', measurement noise
         # V_y = V + D_yw W D_yw', their correlation B_w W D_yw'.
-        W = intensity
-        Vy = np.diag(V) + W * D_yw @ D_yw.T
-        S_cross = W * plant.B_w @ D_yw.T
-        Sigma = _riccati(A.T, C2.T, W * plant.B_w @ plant.B_w.T, Vy, S_cross, "Kalman filter")
-        L = np.linalg.solve(Vy, C2 @ Sigma + S_cross.T).T
+        W, B_w = b.intensity, plant.B_w
+        Vy = np.diag(b.noise) + W * b.D_yw @ b.D_yw.T
+        cross = W * B_w @ b.D_yw.T
+        Sigma = _riccati(A.T, C2.T, W * B_w @ B_w.T, Vy, cross, "Kalman filter")
+        L = np.linalg.solve(Vy, C2 @ Sigma + cross.T).T
         K = -F
         A_k = A - B2 @ K - L @ (C2 - D22 @ K)
         B_k, C_k = L, -K
     else:
         # The H2 optimum from the four blocks (D11 = 0, D22 by a loop shift).
-        R2 = D21 @ D21.T
-        Y = _riccati(A.T, C2.T, B1 @ B1.T, R2, B1 @ D21.T, "H2 filter")
-        L2 = -np.linalg.solve(R2, C2 @ Y + D21 @ B1.T).T
+        R2 = b.D21 @ b.D21.T
+        Y = _riccati(A.T, C2.T, b.B1 @ b.B1.T, R2, b.B1 @ b.D21.T, "H2 filter")
+        L2 = -np.linalg.solve(R2, C2 @ Y + b.D21 @ b.B1.T).T
         A_k = A + B2 @ F + L2 @ C2 + L2 @ D22 @ F
         B_k, C_k = -L2, F
-    D_k = np.zeros((B2.shape[1], len(sensors)))
-    # The design loop over [x; x_k] with unit-intensity road and noise
-    # (D_k = 0: y = C2 x + D22 C_k x_k + D21 w reaches x_k through B_k).
-    A_cl = np.block([[A, B2 @ C_k], [B_k @ C2, A_k + B_k @ D22 @ C_k]])
-    B_cl = np.vstack([B1, B_k @ D21])
-    C_cl = np.hstack([Cz, Dz @ C_k])
-    from scipy import linalg
-
-    poles = np.linalg.eigvals(A_cl).astype(np.complex128)
-    cost = math.inf
-    if np.all(poles.real < 0):
-        G = linalg.solve_continuous_lyapunov(A_cl, -B_cl @ B_cl.T)
-        cost = float(np.trace(C_cl @ G @ C_cl.T))
+    system = (
+        np.asarray(A_k, dtype=np.float64),
+        np.asarray(B_k, dtype=np.float64),
+        np.asarray(C_k, dtype=np.float64),
+        np.zeros((B2.shape[1], len(b.sensors))),
+    )
+    poles, cost = loop_cost(design_loop(b, system))
     return Controller(
         method=method,
         design_model=plant.design_model,
         states=plant.states,
         commands=plant.commands,
-        gain=-F,
-        weights=checked,
+        gain=np.asarray(-F, dtype=np.float64),
+        weights=b.weights,
         closed_loop_poles=poles,
         cost=cost,
-        sensors=sensors,
-        system=(A_k, B_k, C_k, D_k),
+        sensors=b.sensors,
+        system=system,
         controller_states=tuple(f"estimate_{name}" for name in plant.states),
-        noise={
-            **{name: float(math.sqrt(2.0 * v)) for name, v in zip(sensors, V, strict=True)},
-            "road_intensity": float(intensity),
-        },
+        noise=noise_record(b),
     )
 
 
@@ -240,7 +404,8 @@ def lqg(
     plant : GeneralizedPlant
         The design model.
     weights : mapping of str to float
-        The cost's weights, as for :func:`~emdamper.control.lqr.lqr`.
+        The cost's weights [SI, on the square of each output], as for
+        :func:`~emdamper.control.lqr.lqr`.
     sensors : tuple of str
         What the controller reads: keys of the plant's ``sensors``.
     noise : mapping of str to float, optional
@@ -265,7 +430,7 @@ def lqg(
         stabilising solution.
 
     """
-    return _design(plant, "lqg", weights, sensors, noise, _intensity(road_intensity))
+    return _design(plant, "lqg", blocks(plant, weights, sensors, noise, road_intensity))
 
 
 def h2(
@@ -282,7 +447,8 @@ def h2(
     plant : GeneralizedPlant
         The design model.
     weights : mapping of str to float
-        The cost's weights, as for :func:`~emdamper.control.lqr.lqr`.
+        The cost's weights [SI, on the square of each output], as for
+        :func:`~emdamper.control.lqr.lqr`.
     sensors : tuple of str
         What the controller reads: keys of the plant's ``sensors``.
     noise : mapping of str to float, optional
@@ -303,7 +469,7 @@ def h2(
         As :func:`lqg`.
 
     """
-    return _design(plant, "h2", weights, sensors, noise, _intensity(road_intensity))
+    return _design(plant, "h2", blocks(plant, weights, sensors, noise, road_intensity))
 
 
 def _intensity(value: float | None) -> float:

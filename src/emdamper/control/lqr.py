@@ -20,12 +20,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from emdamper.control.controller import Controller
-from emdamper.control.plant import GeneralizedPlant
+from emdamper.control.plant import COMFORT_STATE, GeneralizedPlant
 from emdamper.errors import InputError
 
 __all__ = ["DEFAULT_WEIGHTS", "WEIGHTS", "check_weights", "lqr", "weighted_outputs"]
@@ -39,6 +40,8 @@ WEIGHTS: dict[str, tuple[str, ...]] = {
     "suspension_deflection": ("suspension_deflection", "suspension_deflection_rear"),
     "tyre_deflection": ("tyre_deflection", "tyre_deflection_rear"),
     "actuator_force": (),  # the commands themselves: r u'u
+    # ISO 2631-1 Wk-weighted, on a plant built with comfort=True.
+    "weighted_body_acceleration": ("weighted_body_acceleration",),
 }
 
 
@@ -58,7 +61,8 @@ def check_weights(weights: Mapping[str, float]) -> dict[str, float]:
     Parameters
     ----------
     weights : mapping of str to float
-        Keys of :data:`WEIGHTS`, values in SI units, finite and >= 0.
+        Keys of :data:`WEIGHTS`, values [SI, on the square of each output],
+        finite and >= 0.
 
     Returns
     -------
@@ -95,7 +99,7 @@ def weighted_outputs(plant: GeneralizedPlant, weights: Mapping[str, float]) -> t
     plant : GeneralizedPlant
         The design model.
     weights : mapping of str to float
-        As for :func:`lqr`.
+        [SI, on the square of each output], as for :func:`lqr`.
 
     Returns
     -------
@@ -114,8 +118,14 @@ def weighted_outputs(plant: GeneralizedPlant, weights: Mapping[str, float]) -> t
     checked = check_weights(weights)
     rows, scale = [], []
     for name, value in checked.items():
-        for output in WEIGHTS[name]:
-            if value > 0.0 and output in plant.outputs:
+        have = [output for output in WEIGHTS[name] if output in plant.outputs]
+        if value > 0.0 and WEIGHTS[name] and not have:
+            hint = " (build the plant with comfort=True)" if name.startswith("weighted") else ""
+            raise InputError(
+                f"weight {name} = {value:g} is not allowed: this plant has no output {name}{hint}"
+            )
+        for output in have:
+            if value > 0.0:
                 rows.append(plant.outputs[output])
                 scale.append(math.sqrt(value))
     n, m = plant.B_u.shape
@@ -185,4 +195,27 @@ def lqr(plant: GeneralizedPlant, weights: Mapping[str, float]) -> Controller:
         weights=checked,
         closed_loop_poles=poles,
         cost=cost,
+        **_filter_in_controller(plant, K),
     )
+
+
+def _filter_in_controller(plant: GeneralizedPlant, K: Array) -> dict[str, Any]:
+    """A gain on a plant with the comfort filter: the filter runs in the controller.
+
+    The filter's states are no car's: the controller integrates
+    ``x_f' = A_f x_f + B_f a`` from the body's accelerometer ``a`` and
+    commands ``u = -K_x x - K_f x_f`` from the car's states.
+    """
+    if plant.comfort_filter is None:
+        return {}
+    A_f, B_f = plant.comfort_filter
+    filtered = [i for i, s in enumerate(plant.states) if s.startswith(COMFORT_STATE)]
+    car = [i for i in range(len(plant.states)) if i not in filtered]
+    reads = (*(plant.states[i] for i in car), "body_acceleration")
+    B_k = np.hstack([np.zeros((len(filtered), len(car))), B_f])
+    D_k = np.hstack([-K[:, car], np.zeros((K.shape[0], 1))])
+    return {
+        "sensors": reads,
+        "system": (A_f, B_k, -K[:, filtered], D_k),
+        "controller_states": tuple(plant.states[i] for i in filtered),
+    }

@@ -34,11 +34,19 @@ from emdamper.device import Device
 from emdamper.errors import InputError
 from emdamper.interop import require_control
 from emdamper.parameters import Parameters
+from emdamper.vehicle.comfort import append_weightings, weighting
 from emdamper.vehicle.half_car import HalfCar, build_half_ride
 from emdamper.vehicle.loop import Law, RideModel
 from emdamper.vehicle.quarter_car import QuarterCar, build_ride
 
-__all__ = ["DESIGN_MODELS", "GeneralizedPlant", "build_car", "generalized_plant", "measurements"]
+__all__ = [
+    "COMFORT_STATE",
+    "DESIGN_MODELS",
+    "GeneralizedPlant",
+    "build_car",
+    "generalized_plant",
+    "measurements",
+]
 
 Array = NDArray[np.float64]
 #: The design models, ``first-order`` with its bandwidth as ``first-order:HZ``.
@@ -61,7 +69,8 @@ class GeneralizedPlant:
         acceleration [m/s^2, rad/s^2], suspension and tyre deflection [m],
         dynamic tyre load [N], the force on the suspension
         (``absorber_force``) and the command's force (``actuator_force``)
-        [N]; rear signals carry ``_rear``.
+        [N]; rear signals carry ``_rear``. A plant with the comfort filter
+        has ``weighted_body_acceleration`` [m/s^2] too.
     sensors : dict of str to (numpy.ndarray, numpy.ndarray, numpy.ndarray)
         What a real car and absorber can measure, as ``(C, D_w, D_u)``:
         ``body_acceleration`` [m/s^2], and per corner (``_rear`` for a half
@@ -79,6 +88,9 @@ class GeneralizedPlant:
     model : RideModel
         The car it came from (its laws at zero): its vehicle, lags and
         static loads.
+    comfort_filter : tuple of numpy.ndarray, optional
+        ``(A_f, B_f)`` of the appended ``Wk`` filter, ``x_f' = A_f x_f + B_f a``
+        for the body's acceleration ``a``: a state feedback runs it itself.
 
     """
 
@@ -92,6 +104,7 @@ class GeneralizedPlant:
     commands: tuple[str, ...]
     design_model: str
     model: RideModel
+    comfort_filter: tuple[Array, Array] | None = None
 
     def output(self, name: str) -> tuple[Array, Array, Array]:
         """``(C, D_w, D_u)`` of one performance output.
@@ -311,11 +324,45 @@ def measurements(model: RideModel) -> dict[str, tuple[Array, Array, Array]]:
     return _sensors(model.A, model.B, commands.B, outputs, model.state_names, suffixes)
 
 
+#: The prefix of the comfort filter's states in a plant.
+COMFORT_STATE = "Wk_filter_"
+
+
+def _with_comfort(
+    A: Array,
+    B_w: Array,
+    B_u: Array,
+    outputs: dict[str, tuple[Array, Array, Array]],
+    states: tuple[str, ...],
+) -> tuple[Array, Array, Array, dict[str, tuple[Array, Array, Array]], tuple[str, ...]]:
+    """The plant with the Wk filter driven by its body acceleration appended."""
+    k = B_w.shape[1]
+    C, D_w, D_u = outputs["body_acceleration"]
+    A2, B2, rows = append_weightings(
+        A, np.hstack([B_w, B_u]), C, np.concatenate([D_w, D_u]), ("Wk",)
+    )
+    q = A2.shape[0] - A.shape[0]
+    padded = {
+        name: (np.concatenate([C, np.zeros(q)]), D_w, D_u)
+        for name, (C, D_w, D_u) in outputs.items()
+    }
+    C_wk, D_wk = rows["Wk"]
+    padded["weighted_body_acceleration"] = (C_wk, D_wk[:k], D_wk[k:])
+    names = (*states, *(f"{COMFORT_STATE}{i + 1}" for i in range(q)))
+    return A2, B2[:, :k], B2[:, k:], padded, names
+
+
+def _comfort_filter() -> tuple[Array, Array]:
+    A_f, B_f, _, _ = weighting("Wk").state_space()
+    return np.asarray(A_f, dtype=float), np.asarray(B_f, dtype=float).reshape(-1, 1)
+
+
 def generalized_plant(
     vehicle: QuarterCar | HalfCar,
     device: Parameters | Device,
     design_model: str = "absorber",
     rear: Parameters | Device | None = None,
+    comfort: bool = False,
 ) -> GeneralizedPlant:
     """The generalized plant of a car with an absorber at each commanded corner.
 
@@ -330,6 +377,12 @@ def generalized_plant(
         ``absorber``, ``ideal`` or ``first-order:HZ`` (module docstring).
     rear : Parameters or Device, optional
         A half car's rear absorber, when it differs.
+    comfort : bool
+        Append the ISO 2631-1 ``Wk`` filter driven by the body's
+        acceleration, its states last (``Wk_filter_1``, ...), and the output
+        ``weighted_body_acceleration`` [m/s^2] that a cost may weight
+        instead of the plain acceleration. A controller designed on it runs
+        the filter itself, from the body's accelerometer.
 
     Returns
     -------
@@ -367,6 +420,8 @@ def generalized_plant(
             for name, (C, D_w, D_u) in outputs.items()
         }
         states = (*states, *(f"absorber_force{s}" for s in suffixes))
+    if comfort:
+        A, B_w, B_u, outputs, states = _with_comfort(A, B_w, B_u, outputs, states)
     return GeneralizedPlant(
         A=A,
         B_w=B_w,
@@ -378,4 +433,5 @@ def generalized_plant(
         commands=commands.names,
         design_model=design_model,
         model=model,
+        comfort_filter=_comfort_filter() if comfort else None,
     )

@@ -49,9 +49,12 @@ class SampledLoop:
     Phi, Gamma : numpy.ndarray
         The car's discrete update, ``(n, n)`` and ``(n, m)``.
     gain : numpy.ndarray
-        ``F``: ``u[k] = F x[k]`` [N per unit state], ``(m, n)``.
+        ``F``: ``u[k] = F z[k]`` [N per unit state] over the car's state and
+        the controller's (none for a state feedback), ``(m, n + q)``.
     eigenvalues : numpy.ndarray of complex
-        Of ``Phi + Gamma F``.
+        Of the joint update (``Phi + Gamma F`` for a state feedback).
+    method : str
+        How the controller was discretised (``zoh`` or ``tustin``).
 
     """
 
@@ -103,6 +106,9 @@ def sampled_loop(
         The controller's sample rate [Hz], finite and > 0.
     rear : Parameters, Device or "ideal", optional
         A half car's rear element.
+    method : {"zoh", "tustin"}
+        How an output-feedback controller's states are discretised (a
+        state feedback runs the same either way).
 
     Returns
     -------

@@ -16,9 +16,10 @@
     body_acceleration = 1.0
     actuator_force = 1e-6
 
-An output-feedback controller (``method = "lqg"`` or ``"h2"``) adds what it
-reads, its states and its matrices, ``x_k' = A x_k + B y``,
-``u = C x_k + D y``, and the noise it was designed for::
+An output-feedback controller (``method = "lqg"`` or ``"h2"``, and an
+``lqr`` that runs the comfort filter) adds what it reads, its states and
+its matrices, ``x_k' = A x_k + B y``, ``u = C x_k + D y``, and the noise it
+was designed for::
 
     sensors = ["body_acceleration", "suspension_deflection"]
     controller_states = ["estimate_suspension_deflection", ...]
@@ -30,6 +31,8 @@ reads, its states and its matrices, ``x_k' = A x_k + B y``,
     [noise]                          # one-sided densities [unit/sqrt(Hz)]
     body_acceleration = 0.001
     road_intensity = 1.3e-3          # the road speed's two-sided intensity [(m/s)^2 s]
+
+and an ``hinf`` controller its achieved bound, ``gamma = 0.395``.
 
 Floats are written to their last digit, so a file reads back the same
 controller. A file is checked as it is read: the gain's shape against the
@@ -68,9 +71,10 @@ _KEYS = {
     "controller_states",
     "system",
     "noise",
+    "gamma",
 }
 #: The methods a file may hold.
-_METHODS = ("lqr", "lqg", "h2")
+_METHODS = ("lqr", "lqg", "h2", "hinf")
 
 
 def controller_to_toml(controller: Controller) -> str:
@@ -105,6 +109,8 @@ def controller_to_toml(controller: Controller) -> str:
         document["controller_states"] = list(controller.controller_states)
         document["system"] = {"A": A.tolist(), "B": B.tolist(), "C": C.tolist(), "D": D.tolist()}
         document["noise"] = dict(controller.noise)
+    if controller.gamma is not None:
+        document["gamma"] = controller.gamma
     return tomli_w.dumps(document)
 
 
@@ -203,12 +209,9 @@ def controller_from_toml(text: str, source: str = "<string>") -> Controller:
 
 def _dynamic(document: dict[str, Any], method: str, m: int, source: str) -> dict[str, Any]:
     """An output-feedback controller's sensors, states, matrices and noise."""
-    keys = ("sensors", "controller_states", "system", "noise")
-    if method == "lqr":
-        given = [key for key in keys if key in document]
-        if given:
-            raise InputError(f"{source}: an lqr controller has no {', '.join(given)}")
-        return {}
+    keys = ("sensors", "controller_states", "system")
+    if method == "lqr" and not any(key in document for key in keys):
+        return {}  # a plain gain (an lqr on a comfort plant runs its filter: it has these)
     sensors = _names(document, "sensors", source)
     names = _names(document, "controller_states", source)
     system = document.get("system")
@@ -216,19 +219,26 @@ def _dynamic(document: dict[str, Any], method: str, m: int, source: str) -> dict
         raise InputError(f"{source}: system must be a table of the matrices A, B, C and D")
     q, p = len(names), len(sensors)
     shapes = {"A": (q, q), "B": (q, p), "C": (m, q), "D": (m, p)}
-    matrices = tuple(
-        _matrix(system[key], *shapes[key], f"system.{key}", source) for key in "ABCD"
-    )
+    matrices = tuple(_matrix(system[key], *shapes[key], f"system.{key}", source) for key in "ABCD")
     noise = document.get("noise", {})
     if not isinstance(noise, dict) or not all(
         isinstance(v, int | float) and math.isfinite(v) and v > 0 for v in noise.values()
     ):
         raise InputError(f"{source}: noise must be a table of finite numbers > 0")
+    gamma = document.get("gamma")
+    if (method == "hinf") != (gamma is not None) or not (
+        gamma is None or (isinstance(gamma, int | float) and math.isfinite(gamma) and gamma > 0)
+    ):
+        raise InputError(
+            f"{source}: gamma = {gamma!r} is not allowed: an hinf controller has its gamma "
+            "(a finite number > 0), and only an hinf controller does"
+        )
     return {
         "sensors": sensors,
         "controller_states": names,
         "system": matrices,
         "noise": {k: float(v) for k, v in noise.items()},
+        "gamma": None if gamma is None else float(gamma),
     }
 
 

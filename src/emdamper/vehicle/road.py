@@ -193,7 +193,7 @@ def velocity_psd(frequency_hz: ArrayLike, speed: float, road: str | float, w: fl
 
     """
     f = np.asarray(frequency_hz)
-    return (2 * math.pi * f) ** 2 * temporal_psd(f, speed, road, w)
+    return np.asarray((2 * math.pi * f) ** 2 * temporal_psd(f, speed, road, w), dtype=np.float64)
 
 
 def random_road(
