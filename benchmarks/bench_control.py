@@ -12,6 +12,14 @@ against ``control.stability_margins`` on the same loop as a state space.
 
 The floor of (1) and (2) is SciPy's ``solve_continuous_are`` alone, on the
 same matrices: the Riccati solve both routes make.
+
+(4) Output feedback from the accelerometer and the ride-height sensor: one
+LQG design against python-control's ``lqe`` and ``lqr`` given the filter's
+and the regulator's matrices (floor: the two Riccati solves); one
+H-infinity design against python-control's ``hinfsyn`` on the same scaled
+plant (one SB10AD call with its own gamma search), with the norm each
+controller's loop reaches beside the gamma each reports (floor: one SB10FD
+call, the controller at a given gamma).
 """
 
 from __future__ import annotations
@@ -119,6 +127,80 @@ def main() -> None:
     reference = times["emdamper stability_margins"]
     for name, seconds in times.items():
         print(f"  {name:<40} {seconds * 1e3:8.2f} ms  {seconds / reference:6.2f}x emdamper")
+    _output_feedback()
+
+
+def _output_feedback() -> None:
+    from slycot import sb10fd
+
+    from emdamper.control import lqg
+    from emdamper.control.hinf import _inverse_root, hinf, hinf_norm
+    from emdamper.control.lqg import blocks, design_loop
+
+    sensors = ("body_acceleration", "suspension_deflection")
+    weights = {
+        "body_acceleration": 1.0,
+        "suspension_deflection": 1e4,
+        "tyre_deflection": 1e5,
+        "actuator_force": 1e-6,
+    }
+    for model in ("absorber", "first-order:10"):
+        plant = generalized_plant(CAR, EHA, model)
+        b = blocks(plant, weights, sensors)
+        W = b.intensity
+        Q, R, N = b.C1.T @ b.C1, b.D12.T @ b.D12, b.C1.T @ b.D12
+        Vy = np.diag(b.noise) + W * b.D_yw @ b.D_yw.T
+        G = plant.B_w * np.sqrt(W)
+        print(f"\n(4) output feedback on the {model} model, 2 sensors")
+        times = best_times(
+            {
+                "emdamper lqg (from weights and noise)": lambda: lqg(plant, weights, sensors),
+                "python-control lqe + lqr (matrices given)": lambda: (
+                    control.lqe(b.A, G, b.C2, np.eye(1), Vy),
+                    control.lqr(b.A, b.B2, Q, R, N),
+                ),
+                "floor: two solve_continuous_are": lambda: (
+                    linalg.solve_continuous_are(b.A.T, b.C2.T, G @ G.T, Vy),
+                    linalg.solve_continuous_are(b.A, b.B2, Q, R, s=N),
+                ),
+            },
+            repeat=20,
+        )
+        reference = times["emdamper lqg (from weights and noise)"]
+        for name, seconds in times.items():
+            print(f"  {name:<44} {seconds * 1e3:8.3f} ms  {seconds / reference:6.2f}x emdamper")
+        S_u, S_y = _inverse_root(R), _inverse_root(b.D21 @ b.D21.T)
+        p, m = len(sensors), 1
+        A2 = (b.A, np.hstack([b.B1, b.B2 @ S_u]), np.vstack([b.C1, S_y @ b.C2]))
+        D2 = np.block(
+            [
+                [np.zeros((b.C1.shape[0], b.B1.shape[1])), b.D12 @ S_u],
+                [S_y @ b.D21, np.zeros((p, m))],
+            ]
+        )
+        P = control.ss(*A2, D2)
+        ours = hinf(plant, weights, sensors)
+        K, CL, gamma, _ = control.hinfsyn(P, p, m)
+        reached = hinf_norm((CL.A, CL.B, CL.C, CL.D))[0]
+        mine = hinf_norm(design_loop(b, ours.system))[0]
+        print(
+            f"  gamma: emdamper {ours.gamma:.4g} (its loop's norm {mine:.4g}); "
+            f"hinfsyn {gamma:.4g} (its loop's norm {reached:.4g})"
+        )
+        times = best_times(
+            {
+                "emdamper hinf (verified bisection)": lambda: hinf(plant, weights, sensors),
+                "python-control hinfsyn (one SB10AD)": lambda: control.hinfsyn(P, p, m),
+                "floor: one SB10FD at gamma": lambda: sb10fd(
+                    A2[0].shape[0], A2[1].shape[1], A2[2].shape[0], m, p, ours.gamma * 1.01,
+                    *A2, D2,
+                ),
+            },
+            repeat=3,
+        )
+        reference = times["emdamper hinf (verified bisection)"]
+        for name, seconds in times.items():
+            print(f"  {name:<44} {seconds * 1e3:8.1f} ms  {seconds / reference:6.2f}x emdamper")
 
 
 if __name__ == "__main__":

@@ -376,3 +376,29 @@ def test_an_lqr_on_the_comfort_weighted_acceleration_is_optimal_for_its_own_cost
     assert _cost(weights, ride_metrics(closed_loop(plain, CAR, element), "C", 20.0)) > J * 1.001
     with pytest.raises(InputError, match="build the plant with comfort=True"):
         lqr(generalized_plant(CAR, EHA, design_model), weights)
+
+
+def test_designs_compared_by_output_feedback_are_each_designs_own_loop():
+    from emdamper.control import compare_designs
+
+    result = compare_designs(CAR, EHA, ("ideal", "absorber"), synthesis="h2")
+    for model, element in (("ideal", "ideal"), ("absorber", EHA)):
+        controller = h2(generalized_plant(CAR, EHA, model), DEFAULT_WEIGHTS, SENSORS)
+        assert result.rows[model]["stable_on_design_model"] == controller.stable
+        loop = closed_loop(controller, CAR, EHA)
+        assert result.rows[model]["stable_on_device"] == bool(loop.stable())
+        if model == "ideal":  # its own car keeps the promise
+            promised = ride_metrics(closed_loop(controller, CAR, element), "C", 20.0)
+            assert result.rows[model]["promised_weighted_body_acceleration_rms"] == pytest.approx(
+                promised.weighted_body_acceleration_rms, rel=1e-12
+            )
+    assert [m["frequency_hz"] for m in result.unstable_modes["ideal"]] == pytest.approx(
+        [
+            m["frequency_hz"]
+            for m in closed_loop(
+                h2(generalized_plant(CAR, EHA, "ideal"), DEFAULT_WEIGHTS, SENSORS), CAR, EHA
+            ).unstable_modes()
+        ]
+    )
+    with pytest.raises(InputError, match="synthesis = 'mpc' is not allowed"):
+        compare_designs(CAR, EHA, synthesis="mpc")

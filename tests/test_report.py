@@ -188,6 +188,19 @@ def test_the_control_section_shows_each_devices_designs_as_computed(report_dir):
     )
     assert "W of mean machine power drawn from the supply" in section
     assert (report_dir / "control_designs.png").read_bytes()[:4] == b"\x89PNG"
+    # The LQG from two sensors: designed for an ideal force it destabilises
+    # both devices, with the mode the loop has; through each device it does not.
+    for device in (EHA, ROT):
+        sensed = compare_designs(
+            quarter_car("passenger"), device, ("ideal", "absorber"), synthesis="lqg"
+        )
+        assert sensed.to_markdown() in markdown
+        modes = ", ".join(f"{m['frequency_hz']:.3g} Hz" for m in sensed.unstable_modes["ideal"])
+        assert (
+            f"designed on the ideal model it destabilises the car through the device "
+            f"(unstable at {modes}); designed on the absorber model it gives "
+            f"{sensed.rows['absorber']['weighted_body_acceleration_rms']:.3g} m/s^2"
+        ) in section
 
 
 def test_the_page_keeps_its_content_within_a_narrow_window(report_dir):

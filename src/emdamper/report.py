@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from emdamper.comparison import Comparison, compare, format_number
-from emdamper.control.evaluation import COLUMNS, compare_designs
+from emdamper.control.evaluation import COLUMNS, DesignComparison, compare_designs
 from emdamper.device import Device
 from emdamper.features import FEATURE_UNITS, Features, features
 from emdamper.frequency import FrequencyResponse, PlotQuantity, frequency_grid, response
@@ -348,17 +348,6 @@ def _control(device: Device) -> tuple[str, str, tuple[str, list[FrequencyRespons
         )
         for loop in result.loops.values()
     ]
-    names = list(result.rows)
-    header = "".join(f"<th>{html.escape(h)}</th>" for h in ["quantity", "unit", *names])
-    body = "".join(
-        "<tr>"
-        + "".join(
-            f"<td>{html.escape(c)}</td>"
-            for c in [key, unit, *_cells([result.rows[n][key] for n in names])]
-        )
-        + "</tr>"
-        for key, unit in COLUMNS.items()
-    )
     rows = result.rows
     ideal, aware, passive = rows["ideal"], rows["absorber"], rows["uncommanded"]
     key = "weighted_body_acceleration_rms"
@@ -386,8 +375,60 @@ def _control(device: Device) -> tuple[str, str, tuple[str, list[FrequencyRespons
             )
             + ".</p>"
         )
-    block = f"<h3>{html.escape(device.name)}</h3>{text}<table><tr>{header}</tr>{body}</table>"
-    return block, result.to_markdown(), (device.name, curves, list(result.loops))
+    block = f"<h3>{html.escape(device.name)}</h3>{text}{_html_table(result)}"
+    sensed, sensed_html = _output_feedback(device)
+    markdown = result.to_markdown() + "\n### LQG from two sensors\n\n" + sensed.to_markdown()
+    return block + sensed_html, markdown, (device.name, curves, list(result.loops))
+
+
+def _html_table(result: DesignComparison) -> str:
+    """A comparison as an HTML table, one column per design."""
+    names = list(result.rows)
+    header = "".join(f"<th>{html.escape(h)}</th>" for h in ["quantity", "unit", *names])
+    body = "".join(
+        "<tr>"
+        + "".join(
+            f"<td>{html.escape(c)}</td>"
+            for c in [key, unit, *_cells([result.rows[n][key] for n in names])]
+        )
+        + "</tr>"
+        for key, unit in COLUMNS.items()
+    )
+    return f"<table><tr>{header}</tr>{body}</table>"
+
+
+def _output_feedback(device: Device) -> tuple[DesignComparison, str]:
+    """The LQG from the accelerometer and the ride-height sensor, on each model."""
+    result = compare_designs(
+        quarter_car("passenger"),
+        device,
+        ("ideal", "absorber"),
+        road="C",
+        speed=20.0,
+        method="dense",
+        synthesis="lqg",
+    )
+    key = "weighted_body_acceleration_rms"
+    parts = []
+    for name, row in result.rows.items():
+        if name == "uncommanded":
+            continue
+        if row["stable_on_device"]:
+            parts.append(f"designed on the {name} model it gives {float(row[key]):.3g} m/s^2")
+        else:
+            modes = ", ".join(
+                f"{m['frequency_hz']:.3g} Hz" for m in result.unstable_modes.get(name, [])
+            )
+            parts.append(
+                f"designed on the {name} model it destabilises the car through the device "
+                f"(unstable at {modes})"
+            )
+    text = (
+        "<p>Read from the body's accelerometer and the ride-height sensor instead of "
+        "the whole state (an LQG: a Kalman filter with the same weights, the sensors' "
+        "noise 1 mm/s^2 and 10 um per sqrt(Hz)), " + html.escape("; ".join(parts)) + ".</p>"
+    )
+    return result, text
 
 
 def _page(

@@ -3,8 +3,9 @@
 A controller designed for an ideal force actuator promises a ride; through
 the real absorber (its inertance, compliance and leakage between command and
 suspension) it delivers another, with other margins. :func:`compare_designs`
-designs one LQR per design model with the same weights, runs each on the
-device in the same car, and tabulates side by side: stability, the margins
+designs one controller per design model (an LQR, or an output feedback
+from the same sensors) with the same weights, runs each on the device in
+the same car, and tabulates side by side: stability, the margins
 at the actuator input, every ride metric and the machine's mean power. The
 uncommanded absorber (``F_a = 0``) is the first row, the baseline.
 """
@@ -18,11 +19,14 @@ from typing import Any
 
 from emdamper.comparison import format_number
 from emdamper.control.controller import Controller, closed_loop
+from emdamper.control.hinf import hinf
+from emdamper.control.lqg import h2, lqg, road_intensity
 from emdamper.control.lqr import DEFAULT_WEIGHTS, lqr
 from emdamper.control.margins import stability_margins
 from emdamper.control.plant import build_car, generalized_plant
 from emdamper.device import Device
 from emdamper.display import Displayed, Table
+from emdamper.errors import InputError
 from emdamper.parameters import Parameters
 from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.loop import RideModel
@@ -30,6 +34,9 @@ from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
 from emdamper.vehicle.quarter_car import QuarterCar
 
 __all__ = ["COLUMNS", "DesignComparison", "compare_designs"]
+
+#: The output-feedback designs by name (``lqr`` is the state feedback).
+_SYNTHESES: dict[str, Any] = {"lqr": lqr, "lqg": lqg, "h2": h2, "hinf": hinf}
 
 #: The table's columns after the design model, with their units.
 COLUMNS: dict[str, str] = {
@@ -151,8 +158,10 @@ def compare_designs(
     road: str = "C",
     speed: float = 20.0,
     method: str = "auto",
+    synthesis: str = "lqr",
+    sensors: tuple[str, ...] = ("body_acceleration", "suspension_deflection"),
 ) -> DesignComparison:
-    """Design an LQR on each model and run every design on the device.
+    """Design a controller on each model and run every design on the device.
 
     Parameters
     ----------
@@ -172,13 +181,26 @@ def compare_designs(
     method : str
         The route of the ride metrics
         (:func:`~emdamper.vehicle.metrics.ride_metrics`).
+    synthesis : {"lqr", "lqg", "h2", "hinf"}
+        The design: full-state feedback, or output feedback from
+        ``sensors`` with their default noise and the road's intensity
+        (:mod:`emdamper.control.lqg`, :mod:`emdamper.control.hinf`).
+    sensors : tuple of str
+        What an output feedback reads.
 
     Returns
     -------
     DesignComparison
         The table, the loops and any unstable modes.
 
+    Raises
+    ------
+    InputError
+        For an unknown synthesis, or bad input to it.
+
     """
+    if synthesis not in _SYNTHESES:
+        raise InputError(f"synthesis = {synthesis!r} is not allowed: use {', '.join(_SYNTHESES)}")
     name = device.name if isinstance(device, Device) else "the device"
     params = device.parameters if isinstance(device, Device) else device
     rows, loops, unstable = {}, {}, {}
@@ -188,7 +210,12 @@ def compare_designs(
         baseline, road, speed, method, True, (math.nan, math.nan), math.nan
     )
     for model in design_models:
-        controller = lqr(generalized_plant(vehicle, device, model), weights)
+        plant = generalized_plant(vehicle, device, model)
+        if synthesis == "lqr":
+            controller = lqr(plant, weights)
+        else:
+            design = _SYNTHESES[synthesis]
+            controller = design(plant, weights, sensors, None, road_intensity(road, speed))
         loop = closed_loop(controller, vehicle, params, label=model)
         margins = stability_margins(controller, vehicle, params)
         worst = (min(margins.gain_margin_db, key=abs), min(margins.phase_margin_deg, key=abs))

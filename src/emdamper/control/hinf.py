@@ -68,13 +68,22 @@ def hinf_norm(
 
     A, B, C, D = system
     n = A.shape[0]
+    poles, V = np.linalg.eig(A)
+    modal = np.linalg.cond(V) < 1e8
+    if modal:  # C (sI - A)^-1 B = sum_k c_k b_k / (s - lambda_k)
+        left, right = C @ V, np.linalg.solve(V, B)
+        residues = left.T[:, :, None] * right[:, None, :]
 
     def gain(f: float | Array) -> Array:
         s = 2j * np.pi * np.atleast_1d(np.asarray(f, dtype=float))
-        X = np.linalg.solve(
-            s[:, None, None] * np.eye(n) - A, np.broadcast_to(B, (s.size, *B.shape))
-        )
-        return np.asarray(np.linalg.svd(C @ X + D, compute_uv=False)[:, 0], dtype=np.float64)
+        if modal:
+            H = np.tensordot(1.0 / (s[:, None] - poles), residues, axes=1) + D
+        else:
+            X = np.linalg.solve(
+                s[:, None, None] * np.eye(n) - A, np.broadcast_to(B, (s.size, *B.shape))
+            )
+            H = C @ X + D
+        return np.asarray(np.linalg.svd(H, compute_uv=False)[:, 0], dtype=np.float64)
 
     grid = np.geomspace(f_min, f_max, 4000)
     values = gain(grid)
