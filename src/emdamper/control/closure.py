@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 
 from emdamper.errors import InputError
 from emdamper.simulation.forms import QuadraticForm
-from emdamper.vehicle.loop import Law, RideModel
+from emdamper.vehicle.loop import Law, OpenLoop, RideModel
 
 __all__ = ["close"]
 
@@ -88,8 +88,8 @@ def close(
     -------
     RideModel
         The closed loop over ``[x; x_k]``: every output, power form and
-        analysis of the car (its runs with limited machines excepted: the
-        model has no open loop for them).
+        analysis of the car, and (with absorbers that are not shunted) the
+        open loop of runs with limited machines.
 
     Raises
     ------
@@ -161,4 +161,42 @@ def close(
             key: form(by_name("electrical_forms", key)) for key in zero.electrical_forms
         },
         state_names=(*zero.state_names, *names),
+        open_loop=_open_loop(zero, (M, D_u, D_w), system, F),
+    )
+
+
+def _open_loop(
+    zero: RideModel,
+    reads: tuple[Array, Array, Array],
+    system: tuple[Array, Array, Array, Array],
+    F: Array,
+) -> OpenLoop | None:
+    """The joint loop with each machine's applied force as an input, for limited runs.
+
+    The controller reads what the machines apply, ``y = M x + D_u F + D_w w``,
+    and asks ``u = F z``: exact while the controller does not pass a reading
+    of the applied force straight on (``D_k D_u = 0``); otherwise None.
+    """
+    loop, commands = zero.open_loop, zero.commands
+    M, D_u, D_w = reads
+    A_k, B_k, _, D_k = system
+    if loop is None or commands is None or np.any(D_k @ D_u):
+        return None
+    q, k = A_k.shape[0], zero.B.shape[-1]
+    n, columns = loop.A.shape[0], loop.B.shape[1]
+    order = [commands.names.index("command" + suffix) for suffix in loop.suffixes]
+    inputs = np.zeros((q, columns))
+    inputs[:, :k] = B_k @ D_w
+    for a, i in enumerate(order):
+        inputs[:, k + 2 * a] = B_k @ D_u[:, i]
+    A = np.block([[loop.A, np.zeros((n, q))], [B_k @ M, A_k]])
+    return OpenLoop(
+        A=A,
+        B=np.vstack([loop.B, inputs]),
+        outputs={
+            name: (np.concatenate([C, np.zeros(q)]), D) for name, (C, D) in loop.outputs.items()
+        },
+        laws=F[order],
+        v_eq=loop.v_eq,
+        suffixes=loop.suffixes,
     )

@@ -93,14 +93,21 @@ def _regular_step(
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _limited(
-    request: float, v_eq: float, force_limit: float, power_limit: float
+    request: float, v_eq: float, force_limit: float, power_limit: float, semi: float
 ) -> float:  # pragma: no cover
     # The force limit, then the power limit |F v_eq| <= P, as a force limit
-    # P/|v_eq| that relaxes as the speed falls.
+    # P/|v_eq| that relaxes as the speed falls; then, for a semi-active
+    # machine (semi > 0, its largest shunt damping), the force between 0 and
+    # -semi v_eq: it can only take power from the motion.
     force = min(force_limit, max(-force_limit, request))
     if power_limit < np.inf and v_eq != 0.0:
         cap = power_limit / np.abs(v_eq)
         force = min(cap, max(-cap, force))
+    if semi > 0.0:
+        if v_eq == 0.0:
+            return 0.0
+        bound = -semi * v_eq
+        force = min(max(bound, 0.0), max(min(bound, 0.0), force))
     return force
 
 
@@ -139,6 +146,7 @@ def nonlinear_states(
     v_eq: NDArray[np.int64],
     force_limit: float,
     power_limit: float,
+    semi_active: float,
     coulomb: float,
     coulomb_speed: float,
     X: NDArray[np.float64],
@@ -153,7 +161,8 @@ def nonlinear_states(
     ``a``'s force is ``limited(law_state[a] . x + law_input[a] . U_k)`` (the
     law: ``F_cmd - c_a v`` for an absorber, any linear law of a vehicle's
     states), with the power limit on ``|F v_eq|``, ``v_eq`` being state
-    ``v_eq[a]``; its friction is ``-coulomb tanh(v_eq / coulomb_speed)``.
+    ``v_eq[a]``, and for a semi-active machine (``semi_active > 0``) clipped
+    to between 0 and ``-semi_active v_eq``; its friction is ``-coulomb tanh(v_eq / coulomb_speed)``.
     Over a step both are held linearly between their values at the start and
     at the end; the end value comes from a predictor step with them held
     constant, the state from the corrector step with them held linearly
@@ -183,7 +192,7 @@ def nonlinear_states(
             for a in range(m):
                 request = _request(laws, law_inputs, a, x, U, r, k)
                 speed = x[v_eq[a]]
-                u[e + 2 * a] = _limited(request, speed, force_limit, power_limit)
+                u[e + 2 * a] = _limited(request, speed, force_limit, power_limit, semi_active)
                 u[e + 2 * a + 1] = -coulomb * np.tanh(speed / coulomb_speed)
             for i in range(n):
                 X[b, k, i] = x[i]
@@ -208,7 +217,7 @@ def nonlinear_states(
                     for a in range(m):
                         request = _request(laws, law_inputs, a, guess, U, r, k + 1)
                         speed = guess[v_eq[a]]
-                        force = _limited(request, speed, force_limit, power_limit)
+                        force = _limited(request, speed, force_limit, power_limit, semi_active)
                         d[e + 2 * a] = force - u[e + 2 * a]
                         d[e + 2 * a + 1] = (
                             -coulomb * np.tanh(speed / coulomb_speed) - u[e + 2 * a + 1]

@@ -58,6 +58,13 @@ class Limits:
         Regularisation speed [m/s]: the friction force is
         ``-coulomb tanh(v_eq / coulomb_speed)``, smooth through zero speed,
         within 1 % of ``coulomb`` above 2.65 ``coulomb_speed``.
+    semi_active : float
+        0 for a machine driven by a supply (active). Above 0, a semi-active
+        machine, only shunted: it can only take power from the motion, at
+        most as a damping of this value [N s/m] on ``v_eq`` (its
+        short-circuit damping ``k_t^2 / R`` seen through the transmission;
+        ``inf`` for no bound). The force asked for is clipped, after the
+        force and power limits, to between 0 and ``-semi_active v_eq``.
 
     """
 
@@ -65,6 +72,7 @@ class Limits:
     power: float = math.inf
     coulomb: float = 0.0
     coulomb_speed: float = 1e-3
+    semi_active: float = 0.0
 
     def __post_init__(self) -> None:
         checks = {
@@ -72,6 +80,7 @@ class Limits:
             "power": ("W", "> 0, or inf for no limit", 0.0, False, True),
             "coulomb": ("N", "finite and >= 0", 0.0, True, False),
             "coulomb_speed": ("m/s", "finite and > 0", 0.0, False, False),
+            "semi_active": ("N s/m", ">= 0 (0: an active machine), or inf", 0.0, True, True),
         }
         for name, (unit, allowed, lower, inclusive, inf) in checks.items():
             value = validate_value(name, getattr(self, name), unit, allowed, lower, inclusive, inf)
@@ -80,7 +89,12 @@ class Limits:
     @property
     def active(self) -> bool:
         """Whether any limit is set (so that the nonlinear engine is needed)."""
-        return math.isfinite(self.force) or math.isfinite(self.power) or self.coulomb > 0
+        return (
+            math.isfinite(self.force)
+            or math.isfinite(self.power)
+            or self.coulomb > 0
+            or self.semi_active > 0
+        )
 
 
 def segments(
@@ -349,6 +363,7 @@ def run_nonlinear(
             machines,
             limits.force,
             limits.power,
+            limits.semi_active,
             limits.coulomb,
             limits.coulomb_speed,
             X[block, times],
