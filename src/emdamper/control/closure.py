@@ -173,22 +173,21 @@ def _open_loop(
 ) -> OpenLoop | None:
     """The joint loop with each machine's applied force as an input, for limited runs.
 
-    The controller reads what the machines apply, ``y = M x + D_u F + D_w w``,
-    and asks ``u = F z``: exact while the controller does not pass a reading
-    of the applied force straight on (``D_k D_u = 0``); otherwise None.
+    The controller reads ``y = M x + D_w w`` and asks ``u = F z``. On a car
+    with absorbers (the only one with limited machines) no sensor reads the
+    machine force directly (``D_u = 0``: it acts on the absorber's mass);
+    a reading that did would need the applied force, and gives None.
     """
     loop, commands = zero.open_loop, zero.commands
     M, D_u, D_w = reads
-    A_k, B_k, _, D_k = system
-    if loop is None or commands is None or np.any(D_k @ D_u):
+    A_k, B_k, _, _ = system
+    if loop is None or commands is None or np.any(D_u):
         return None
     q, k = A_k.shape[0], zero.B.shape[-1]
     n, columns = loop.A.shape[0], loop.B.shape[1]
     order = [commands.names.index("command" + suffix) for suffix in loop.suffixes]
     inputs = np.zeros((q, columns))
     inputs[:, :k] = B_k @ D_w
-    for a, i in enumerate(order):
-        inputs[:, k + 2 * a] = B_k @ D_u[:, i]
     A = np.block([[loop.A, np.zeros((n, q))], [B_k @ M, A_k]])
     return OpenLoop(
         A=A,
