@@ -389,3 +389,50 @@ def test_an_output_feedback_file_is_checked_as_it_is_read(edit, message):
 
 
 SENSORS2 = ("body_acceleration", "suspension_deflection")
+
+
+def test_a_machine_puts_the_current_loop_in_the_design_and_its_losses_in_the_metrics(
+    capsys, tmp_path
+):
+    from emdamper.control.plant import Driven
+    from emdamper.io.machines import read_machine
+
+    spec = tmp_path / "machine.toml"
+    spec.write_text('[machine]\nk_t = 0.5\nk_e = 0.5\nR = 0.8\nL = "2 mH"\ntau_m = 0.01\n')
+    path = tmp_path / "ctrl.toml"
+    code, out, err = run(
+        capsys,
+        "control",
+        "eha",
+        "--vehicle",
+        "passenger",
+        "--machine",
+        str(spec),
+        "--output",
+        str(path),
+        "--format",
+        "json",
+    )
+    assert code == 0, err
+    result = json.loads(out)
+    assert "absorber_F_a" in result["states"]
+    driven = Driven(EHA, read_machine(spec))
+    designed = lqr(generalized_plant(CAR, driven, "absorber"), DEFAULT_WEIGHTS)
+    direct = ride_metrics(closed_loop(designed, CAR, driven), "C", 20.0)
+    assert result["metrics"]["mean_power_copper"] == pytest.approx(
+        direct.mean_power_copper, rel=1e-12
+    )
+    assert direct.mean_power_copper > 0
+    base = ["ride", "eha", "--vehicle", "passenger", "--road-class", "C", "--speed", "20"]
+    code, out, err = run(
+        capsys, *base, "--controller", str(path), "--machine", str(spec), "--format", "json"
+    )
+    assert code == 0, err
+    assert json.loads(out)["mean_power_copper"] == pytest.approx(direct.mean_power_copper)
+    # Without the machine the design's current-loop state is missing.
+    code, out, err = run(capsys, *base, "--controller", str(path))
+    assert code == 2 and "feeds back state 'absorber_F_a'" in err
+    code, out, err = run(
+        capsys, *base, "--controller", str(path), "--machine", str(spec), "--r-ext", "1"
+    )
+    assert code == 2 and "--r-ext does not apply" in err

@@ -29,7 +29,8 @@ from emdamper.control import (
 )
 from emdamper.control.closure import close
 from emdamper.control.controller import readings
-from emdamper.control.plant import build_car
+from emdamper.control.plant import Driven, build_car
+from emdamper.machine import Machine
 from emdamper.control.sampled import sampled_loop
 from emdamper.vehicle import half_car, quarter_car, ride_metrics
 
@@ -402,3 +403,39 @@ def test_designs_compared_by_output_feedback_are_each_designs_own_loop():
     )
     with pytest.raises(InputError, match="synthesis = 'mpc' is not allowed"):
         compare_designs(CAR, EHA, synthesis="mpc")
+
+
+MACHINE = Machine(k_t=0.5, k_e=0.5, R=0.8, L=2e-3, tau_m=0.01, bandwidth_hz=50.0)
+
+
+def test_a_driven_absorber_is_commanded_through_its_current_loop_and_pays_copper():
+    # The current loop's state joins the plant; its command reaches the
+    # machine force through the loop's pole, 2 pi 50 rad/s; the copper loss
+    # is R i^2 with i = F_a / k_f, from the loop's own covariance.
+    driven = Driven(EHA, MACHINE)
+    plant = generalized_plant(CAR, driven, "absorber")
+    i = plant.states.index("absorber_F_a")
+    omega = 2 * math.pi * 50.0
+    assert plant.B_u[i, 0] == pytest.approx(omega, rel=1e-12)
+    assert plant.A[i, i] == pytest.approx(-omega, rel=1e-12)
+    assert not np.delete(plant.B_u[:, 0], i).any()
+    controller = lqg(plant, DEFAULT_WEIGHTS, ("body_acceleration", "machine_speed"))
+    loop = closed_loop(controller, CAR, driven)
+    metrics = ride_metrics(loop, "C", 20.0)
+    X = linalg.solve_continuous_lyapunov(loop.A, -W * loop.B @ loop.B.T)
+    k_f = MACHINE.force_constant
+    copper = MACHINE.R * X[i, i] / k_f**2
+    assert metrics.mean_power_copper == pytest.approx(copper, rel=1e-8)
+    # The supply gives the copper loss and what the machine puts into the
+    # motion: load = -(copper + mechanical) on the mean.
+    assert metrics.mean_power_load == pytest.approx(
+        -(metrics.mean_power_copper - metrics.mean_power_machine), rel=1e-8
+    )
+    # A design without the current loop feeds back no F_a: it runs on the
+    # driven absorber, and the one with the loop needs it.
+    plain = lqr(generalized_plant(CAR, EHA, "absorber"), DEFAULT_WEIGHTS)
+    assert closed_loop(plain, CAR, driven).stable()
+    with pytest.raises(InputError, match="feeds back state 'absorber_F_a'"):
+        closed_loop(lqr(plant, DEFAULT_WEIGHTS), CAR, EHA)
+    with pytest.raises(InputError, match="machine must be a Machine"):
+        Driven(EHA, "motor")

@@ -22,12 +22,13 @@ from emdamper.control.hinf import hinf
 from emdamper.control.lqg import DEFAULT_NOISE, SENSOR_UNITS, h2, lqg, road_intensity
 from emdamper.control.lqr import DEFAULT_WEIGHTS, WEIGHTS, lqr
 from emdamper.control.margins import stability_margins
-from emdamper.control.plant import GeneralizedPlant, generalized_plant
+from emdamper.control.plant import Driven, Element, GeneralizedPlant, generalized_plant
 from emdamper.control.sampled import sampled_loop
 from emdamper.device import Device
 from emdamper.errors import InputError
 from emdamper.io import load_device
 from emdamper.io.controllers import save_controller
+from emdamper.io.machines import read_machine
 from emdamper.io.vehicles import load_vehicle
 from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
@@ -150,15 +151,16 @@ def _summary(
     vehicle: QuarterCar | HalfCar,
     device: Device,
     args: argparse.Namespace,
+    element: Element,
 ) -> dict[str, Any]:
     # (the design plant and the device the command built, not read again)
-    loop = closed_loop(controller, vehicle, device.parameters, label=device.name)
+    loop = closed_loop(controller, vehicle, element, label=device.name)
     metrics = ride_metrics(loop, args.road_class, args.speed).as_dict()
-    margins = stability_margins(controller, vehicle, device.parameters).as_dict()
+    margins = stability_margins(controller, vehicle, element).as_dict()
     sampled = None
     if args.sample_rate is not None:
         loop_at = sampled_loop(
-            controller, vehicle, device.parameters, args.sample_rate, method=args.discretization
+            controller, vehicle, element, args.sample_rate, method=args.discretization
         )
         sampled = {
             "sample_rate_hz": loop_at.sample_rate_hz,
@@ -227,6 +229,7 @@ def _table(summary: dict[str, Any], args: argparse.Namespace) -> str:
         "dynamic_load_ratio",
         "actuator_force_rms",
         "mean_power_load",
+        *(("mean_power_copper",) if args.machine else ()),
     ):
         lines.append(f"  {key:<32} {format_number(metrics[key]):>12}  {METRIC_UNITS[key]}")
     return "\n".join(lines) + "\n"
@@ -243,10 +246,15 @@ def _control(args: argparse.Namespace) -> None:
         raise InputError(f"--speed {args.speed!r} m/s is not allowed: it must be > 0")
     vehicle = load_vehicle(args.vehicle)
     device = load_device(args.device)
+    # With a machine the command goes through its current loop, and the
+    # windings' losses join the powers.
+    element: Element = (
+        Driven(device.parameters, read_machine(args.machine)) if args.machine else device.parameters
+    )
     weights = args.weights if args.weights is not None else DEFAULT_WEIGHTS
     # Weighting the Wk-weighted acceleration puts the filter into the plant.
     comfort = weights.get("weighted_body_acceleration", 0.0) > 0.0
-    plant = generalized_plant(vehicle, device, args.design_model, comfort=comfort)
+    plant = generalized_plant(vehicle, element, args.design_model, comfort=comfort)
     if args.method == "lqr":
         for option in ("sensors", "sensor_noise"):
             if getattr(args, option) is not None:
@@ -265,7 +273,7 @@ def _control(args: argparse.Namespace) -> None:
             args.sensor_noise,
             road_intensity(args.road_class, args.speed),
         )
-    summary = _summary(controller, plant, vehicle, device, args)
+    summary = _summary(controller, plant, vehicle, device, args, element)
     if not summary["metrics"]["stable"]:
         modes = ", ".join(
             f"{m['frequency_hz']:.3g} Hz (growth {m['growth_rate']:.3g} 1/s)"
@@ -386,6 +394,14 @@ def arguments(command: str, p: Parser) -> None:
         choices=("zoh", "tustin"),
         default="zoh",
         help="how --sample-rate discretises an output feedback's states (default zoh)",
+    )
+    p.add_argument(
+        "--machine",
+        metavar="FILE",
+        help=(
+            "machine TOML file: the absorber is commanded through its current loop (the "
+            "command is the force asked of it, k_f i*), and the copper losses join the powers"
+        ),
     )
     p.add_argument("--output", metavar="CTRL.toml", help="write the controller to this file")
     p.add_argument("--force", action="store_true", help="overwrite the --output file")

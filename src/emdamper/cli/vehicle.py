@@ -25,6 +25,7 @@ from emdamper.cli.common import (
 )
 from emdamper.comparison import format_number, json_number, json_text
 from emdamper.control.controller import closed_loop
+from emdamper.control.plant import Driven, Element
 from emdamper.errors import InputError
 from emdamper.frequency import FrequencyResponse, frequency_grid
 from emdamper.io import load_device, write_bytes
@@ -101,17 +102,19 @@ def _controlled(spec: str, args: argparse.Namespace, vehicle: QuarterCar | HalfC
         {"law": "--law", "c_a": "--c-a", "closure": "--closure", "alpha": "--alpha"},
         reason,
     )
-    for value, flag in ((args.machine, "--machine"), (args.r_ext, "--r-ext")):
-        if value is not None:
-            raise InputError(
-                f"{flag} does not apply: a controller commands the machine force F_a "
-                "(its machine model is for a later version)"
-            )
+    if args.r_ext is not None:
+        raise InputError(
+            "--r-ext does not apply: a controller commands the machine (a shunted one "
+            "takes no command); give --machine for its current loop"
+        )
     controller = load_controller(args.controller)
     if spec.lower() == "ideal":
         return closed_loop(controller, vehicle, "ideal", label="ideal")
     device = load_device(spec)
-    return closed_loop(controller, vehicle, device.parameters, label=device.name)
+    element: Element = device.parameters
+    if args.machine:
+        element = Driven(device.parameters, read_machine(args.machine))
+    return closed_loop(controller, vehicle, element, label=device.name)
 
 
 def _metrics(model: RideModel, args: argparse.Namespace) -> dict[str, Any]:

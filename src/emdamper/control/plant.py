@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 from emdamper.device import Device
 from emdamper.errors import InputError
 from emdamper.interop import require_control
+from emdamper.machine import Machine
 from emdamper.parameters import Parameters
 from emdamper.vehicle.comfort import append_weightings, weighting
 from emdamper.vehicle.half_car import HalfCar, build_half_ride
@@ -42,6 +43,7 @@ from emdamper.vehicle.quarter_car import QuarterCar, build_ride
 __all__ = [
     "COMFORT_STATE",
     "DESIGN_MODELS",
+    "Driven",
     "GeneralizedPlant",
     "build_car",
     "generalized_plant",
@@ -52,7 +54,55 @@ Array = NDArray[np.float64]
 #: The design models, ``first-order`` with its bandwidth as ``first-order:HZ``.
 DESIGN_MODELS = ("absorber", "ideal", "first-order")
 
-Element = Parameters | Device | str | None
+
+@dataclass(frozen=True)
+class Driven:
+    """An absorber commanded through its machine's current loop.
+
+    The command is then the force the current loop is asked for,
+    ``k_f i*`` [N] (the current command ``i*`` [A] times the machine's force
+    constant ``k_f``, :attr:`~emdamper.machine.Machine.force_constant`); the
+    machine force follows it with the loop's bandwidth (a state,
+    ``absorber_F_a``), and the loop's electrical powers (the windings' copper
+    loss, what the supply gives) join the car's power forms.
+
+    Parameters
+    ----------
+    device : Parameters or Device
+        The absorber.
+    machine : Machine
+        Its machine.
+
+    """
+
+    device: Parameters | Device
+    machine: Machine
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.device, Parameters | Device):
+            raise InputError(
+                f"device must be Parameters or a Device, got {type(self.device).__name__}"
+            )
+        if not isinstance(self.machine, Machine):
+            raise InputError(f"machine must be a Machine, got {type(self.machine).__name__}")
+
+
+Element = Parameters | Device | Driven | str | None
+
+
+def _unpack(front: Element, rear: Element) -> tuple[Element, Element, Machine | None]:
+    """The elements without their machine, and the machine (one for the car)."""
+    machines = {e.machine for e in (front, rear) if isinstance(e, Driven)}
+    if len(machines) > 1:
+        raise InputError("a car's driven absorbers share one machine model")
+    machine = machines.pop() if machines else None
+    plain = [e.device if isinstance(e, Driven) else e for e in (front, rear)]
+    if machine is not None and any(
+        isinstance(e, Parameters | Device) and not isinstance(o, Driven)
+        for e, o in zip(plain, (front, rear), strict=True)
+    ):
+        raise InputError("either every absorber of the car is driven through the machine or none")
+    return plain[0], plain[1], machine
 
 
 @dataclass(frozen=True)
@@ -217,7 +267,7 @@ def build_car(
     ----------
     vehicle : QuarterCar or HalfCar
         The car (one design).
-    front, rear : Parameters, Device, "ideal" or None
+    front, rear : Parameters, Device, Driven, "ideal" or None
         The elements; a quarter car takes ``front`` only.
     laws : dict of str to Law, optional
         By command name (``command``, ``command_rear``); none by default.
@@ -232,10 +282,19 @@ def build_car(
     if isinstance(vehicle, QuarterCar):
         if vehicle.shape != ():
             raise InputError("controller design takes one vehicle, not a family")
-        return build_ride(vehicle, front, laws.get("command"))
+        front, _, machine = _unpack(front, None)
+        mode = "current" if machine is not None else "ideal"
+        return build_ride(vehicle, front, laws.get("command"), machine, mode)
     if isinstance(vehicle, HalfCar):
+        front, rear, machine = _unpack(front, rear)
         return build_half_ride(
-            vehicle, front, rear, laws.get("command", Law()), laws.get("command_rear", Law())
+            vehicle,
+            front,
+            rear,
+            laws.get("command", Law()),
+            laws.get("command_rear", Law()),
+            machine,
+            "current" if machine is not None else "ideal",
         )
     raise InputError(f"vehicle must be a QuarterCar or a HalfCar, got {type(vehicle).__name__}")
 
@@ -359,9 +418,9 @@ def _comfort_filter() -> tuple[Array, Array]:
 
 def generalized_plant(
     vehicle: QuarterCar | HalfCar,
-    device: Parameters | Device,
+    device: Parameters | Device | Driven,
     design_model: str = "absorber",
-    rear: Parameters | Device | None = None,
+    rear: Parameters | Device | Driven | None = None,
     comfort: bool = False,
 ) -> GeneralizedPlant:
     """The generalized plant of a car with an absorber at each commanded corner.
@@ -370,12 +429,13 @@ def generalized_plant(
     ----------
     vehicle : QuarterCar or HalfCar
         The car (one design).
-    device : Parameters or Device
-        The absorber (at both axles of a half car unless ``rear`` is given);
-        only the ``absorber`` design model uses it.
+    device : Parameters, Device or Driven
+        The absorber (at both axles of a half car unless ``rear`` is given),
+        or a :class:`Driven` one, commanded through its machine's current
+        loop; only the ``absorber`` design model uses it.
     design_model : str
         ``absorber``, ``ideal`` or ``first-order:HZ`` (module docstring).
-    rear : Parameters or Device, optional
+    rear : Parameters, Device or Driven, optional
         A half car's rear absorber, when it differs.
     comfort : bool
         Append the ISO 2631-1 ``Wk`` filter driven by the body's
@@ -396,8 +456,10 @@ def generalized_plant(
         a vehicle family.
 
     """
-    if not isinstance(device, Parameters | Device):
-        raise InputError(f"device must be Parameters or a Device, got {type(device).__name__}")
+    if not isinstance(device, Parameters | Device | Driven):
+        raise InputError(
+            f"device must be Parameters, a Device or Driven, got {type(device).__name__}"
+        )
     kind, bandwidth = _design_model(design_model)
     front: Element = device if kind == "absorber" else "ideal"
     back: Element = (rear if rear is not None else device) if kind == "absorber" else "ideal"
