@@ -30,6 +30,7 @@ from emdamper.io import load_device
 from emdamper.io.controllers import save_controller
 from emdamper.io.machines import read_machine
 from emdamper.io.vehicles import load_vehicle
+from emdamper.parameters import Parameters
 from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
 from emdamper.vehicle.quarter_car import QuarterCar
@@ -248,7 +249,7 @@ def _control(args: argparse.Namespace) -> None:
     device = load_device(args.device)
     # With a machine the command goes through its current loop, and the
     # windings' losses join the powers.
-    element: Element = (
+    element: Parameters | Driven = (
         Driven(device.parameters, read_machine(args.machine)) if args.machine else device.parameters
     )
     weights = args.weights if args.weights is not None else DEFAULT_WEIGHTS

@@ -90,13 +90,16 @@ class Driven:
 Element = Parameters | Device | Driven | str | None
 
 
-def _unpack(front: Element, rear: Element) -> tuple[Element, Element, Machine | None]:
+Plain = Parameters | Device | str | None
+
+
+def _unpack(front: Element, rear: Element) -> tuple[Plain, Plain, Machine | None]:
     """The elements without their machine, and the machine (one for the car)."""
     machines = {e.machine for e in (front, rear) if isinstance(e, Driven)}
     if len(machines) > 1:
         raise InputError("a car's driven absorbers share one machine model")
     machine = machines.pop() if machines else None
-    plain = [e.device if isinstance(e, Driven) else e for e in (front, rear)]
+    plain: list[Plain] = [e.device if isinstance(e, Driven) else e for e in (front, rear)]
     if machine is not None and any(
         isinstance(e, Parameters | Device) and not isinstance(o, Driven)
         for e, o in zip(plain, (front, rear), strict=True)
