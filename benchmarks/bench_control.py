@@ -1,6 +1,6 @@
 """Benchmarks of controller synthesis (issue 14, section 5), measured in one run.
 
-    python benchmarks/bench_control.py    # ~20 seconds
+    python benchmarks/bench_control.py    # about a minute
 
 (1) One LQR design on the quarter car through the EHA: emdamper's ``lqr``
 from the generalized plant, against python-control's ``lqr`` given the
@@ -19,7 +19,9 @@ and the regulator's matrices (floor: the two Riccati solves); one
 H-infinity design against python-control's ``hinfsyn`` on the same scaled
 plant (one SB10AD call with its own gamma search), with the norm each
 controller's loop reaches beside the gamma each reports (floor: one SB10FD
-call, the controller at a given gamma).
+call, the controller at a given gamma). (5) 20 H-infinity designs over the
+weights, both looped (each takes about half a second: 1000 would take ten
+minutes a side), with how many of hinfsyn's loops keep the gamma it reports.
 """
 
 from __future__ import annotations
@@ -130,13 +132,111 @@ def main() -> None:
     _output_feedback()
 
 
-def _output_feedback() -> None:
+def _scaled(b):
+    # The plant hinfsyn is given: the commands and sensors rescaled as hinf
+    # does (D12'D12 = I, D21 D21' = I), so both solve the same problem.
+    from emdamper.control.hinf import _inverse_root
+
+    S_u, S_y = _inverse_root(b.D12.T @ b.D12), _inverse_root(b.D21 @ b.D21.T)
+    p, m = b.C2.shape[0], b.B2.shape[1]
+    parts = (b.A, np.hstack([b.B1, b.B2 @ S_u]), np.vstack([b.C1, S_y @ b.C2]))
+    D = np.block(
+        [[np.zeros((b.C1.shape[0], b.B1.shape[1])), b.D12 @ S_u], [S_y @ b.D21, np.zeros((p, m))]]
+    )
+    return (*parts, D), p, m
+
+
+def _output_feedback_on(model: str, weights: dict, sensors: tuple) -> None:
     from slycot import sb10fd
 
     from emdamper.control import lqg
-    from emdamper.control.hinf import _inverse_root, hinf, hinf_norm
+    from emdamper.control.hinf import hinf, hinf_norm
     from emdamper.control.lqg import blocks, design_loop
 
+    plant = generalized_plant(CAR, EHA, model)
+    b = blocks(plant, weights, sensors)
+    W = b.intensity
+    Q, R, N = b.C1.T @ b.C1, b.D12.T @ b.D12, b.C1.T @ b.D12
+    Vy = np.diag(b.noise) + W * b.D_yw @ b.D_yw.T
+    G = plant.B_w * np.sqrt(W)
+    print(f"\n(4) output feedback on the {model} model, 2 sensors")
+    times = best_times(
+        {
+            "emdamper lqg (from weights and noise)": lambda: lqg(plant, weights, sensors),
+            "python-control lqe + lqr (matrices given)": lambda: (
+                control.lqe(b.A, G, b.C2, np.eye(1), Vy),
+                control.lqr(b.A, b.B2, Q, R, N),
+            ),
+            "floor: two solve_continuous_are": lambda: (
+                linalg.solve_continuous_are(b.A.T, b.C2.T, G @ G.T, Vy),
+                linalg.solve_continuous_are(b.A, b.B2, Q, R, s=N),
+            ),
+        },
+        repeat=20,
+    )
+    reference = times["emdamper lqg (from weights and noise)"]
+    for name, seconds in times.items():
+        print(f"  {name:<44} {seconds * 1e3:8.3f} ms  {seconds / reference:6.2f}x emdamper")
+    matrices, p, m = _scaled(b)
+    P = control.ss(*matrices)
+    ours = hinf(plant, weights, sensors)
+    _, CL, gamma, _ = control.hinfsyn(P, p, m)
+    reached = hinf_norm((CL.A, CL.B, CL.C, CL.D))[0]
+    mine = hinf_norm(design_loop(b, ours.system))[0]
+    print(
+        f"  gamma: emdamper {ours.gamma:.4g} (its loop's norm {mine:.4g}); "
+        f"hinfsyn {gamma:.4g} (its loop's norm {reached:.4g})"
+    )
+    n, inputs, outputs = b.A.shape[0], matrices[1].shape[1], matrices[2].shape[0]
+    times = best_times(
+        {
+            "emdamper hinf (verified bisection)": lambda: hinf(plant, weights, sensors),
+            "python-control hinfsyn (one SB10AD)": lambda: control.hinfsyn(P, p, m),
+            "floor: one SB10FD at gamma": lambda: sb10fd(
+                n, inputs, outputs, m, p, ours.gamma * 1.01, *matrices
+            ),
+        },
+        repeat=3,
+    )
+    reference = times["emdamper hinf (verified bisection)"]
+    for name, seconds in times.items():
+        print(f"  {name:<44} {seconds * 1e3:8.1f} ms  {seconds / reference:6.2f}x emdamper")
+
+
+def _hinf_sweep(weights: dict, sensors: tuple, count: int = 20) -> None:
+    # A sweep of H-infinity designs over the weights, looped on both sides
+    # (count sets: each design takes about half a second either way).
+    from emdamper.control.hinf import hinf, hinf_norm
+    from emdamper.control.lqg import blocks
+
+    plant = generalized_plant(CAR, EHA, "absorber")
+    rng = np.random.default_rng(1)
+    sets = [
+        {**weights, "suspension_deflection": 10 ** rng.uniform(3, 5), "actuator_force": 1e-6}
+        for _ in range(count)
+    ]
+    problems = [_scaled(blocks(plant, w, sensors)) for w in sets]
+    peers = []
+    times = best_times(
+        {
+            "emdamper hinf, looped": lambda: [hinf(plant, w, sensors) for w in sets],
+            "python-control hinfsyn, looped": lambda: peers.extend(
+                control.hinfsyn(control.ss(*mats), p, m) for mats, p, m in problems
+            ),
+        },
+        repeat=1,
+    )
+    honest = sum(
+        hinf_norm((cl.A, cl.B, cl.C, cl.D))[0] <= g * (1 + 1e-6) for _, cl, g, _ in peers[:count]
+    )
+    print(f"\n(5) {count} H-infinity designs over the weights (absorber model)")
+    reference = times["emdamper hinf, looped"]
+    for name, seconds in times.items():
+        print(f"  {name:<44} {seconds:8.2f} s   {seconds / reference:6.2f}x emdamper")
+    print(f"  hinfsyn's loops within the gamma it reports: {honest} of {count}")
+
+
+def _output_feedback() -> None:
     sensors = ("body_acceleration", "suspension_deflection")
     weights = {
         "body_acceleration": 1.0,
@@ -145,62 +245,8 @@ def _output_feedback() -> None:
         "actuator_force": 1e-6,
     }
     for model in ("absorber", "first-order:10"):
-        plant = generalized_plant(CAR, EHA, model)
-        b = blocks(plant, weights, sensors)
-        W = b.intensity
-        Q, R, N = b.C1.T @ b.C1, b.D12.T @ b.D12, b.C1.T @ b.D12
-        Vy = np.diag(b.noise) + W * b.D_yw @ b.D_yw.T
-        G = plant.B_w * np.sqrt(W)
-        print(f"\n(4) output feedback on the {model} model, 2 sensors")
-        times = best_times(
-            {
-                "emdamper lqg (from weights and noise)": lambda: lqg(plant, weights, sensors),
-                "python-control lqe + lqr (matrices given)": lambda: (
-                    control.lqe(b.A, G, b.C2, np.eye(1), Vy),
-                    control.lqr(b.A, b.B2, Q, R, N),
-                ),
-                "floor: two solve_continuous_are": lambda: (
-                    linalg.solve_continuous_are(b.A.T, b.C2.T, G @ G.T, Vy),
-                    linalg.solve_continuous_are(b.A, b.B2, Q, R, s=N),
-                ),
-            },
-            repeat=20,
-        )
-        reference = times["emdamper lqg (from weights and noise)"]
-        for name, seconds in times.items():
-            print(f"  {name:<44} {seconds * 1e3:8.3f} ms  {seconds / reference:6.2f}x emdamper")
-        S_u, S_y = _inverse_root(R), _inverse_root(b.D21 @ b.D21.T)
-        p, m = len(sensors), 1
-        A2 = (b.A, np.hstack([b.B1, b.B2 @ S_u]), np.vstack([b.C1, S_y @ b.C2]))
-        D2 = np.block(
-            [
-                [np.zeros((b.C1.shape[0], b.B1.shape[1])), b.D12 @ S_u],
-                [S_y @ b.D21, np.zeros((p, m))],
-            ]
-        )
-        P = control.ss(*A2, D2)
-        ours = hinf(plant, weights, sensors)
-        K, CL, gamma, _ = control.hinfsyn(P, p, m)
-        reached = hinf_norm((CL.A, CL.B, CL.C, CL.D))[0]
-        mine = hinf_norm(design_loop(b, ours.system))[0]
-        print(
-            f"  gamma: emdamper {ours.gamma:.4g} (its loop's norm {mine:.4g}); "
-            f"hinfsyn {gamma:.4g} (its loop's norm {reached:.4g})"
-        )
-        times = best_times(
-            {
-                "emdamper hinf (verified bisection)": lambda: hinf(plant, weights, sensors),
-                "python-control hinfsyn (one SB10AD)": lambda: control.hinfsyn(P, p, m),
-                "floor: one SB10FD at gamma": lambda: sb10fd(
-                    A2[0].shape[0], A2[1].shape[1], A2[2].shape[0], m, p, ours.gamma * 1.01,
-                    *A2, D2,
-                ),
-            },
-            repeat=3,
-        )
-        reference = times["emdamper hinf (verified bisection)"]
-        for name, seconds in times.items():
-            print(f"  {name:<44} {seconds * 1e3:8.1f} ms  {seconds / reference:6.2f}x emdamper")
+        _output_feedback_on(model, weights, sensors)
+    _hinf_sweep(weights, sensors)
 
 
 if __name__ == "__main__":

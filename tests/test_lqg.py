@@ -30,8 +30,8 @@ from emdamper.control import (
 from emdamper.control.closure import close
 from emdamper.control.controller import readings
 from emdamper.control.plant import Driven, build_car
-from emdamper.machine import Machine
 from emdamper.control.sampled import sampled_loop
+from emdamper.machine import Machine
 from emdamper.vehicle import half_car, quarter_car, ride_metrics
 
 CAR = quarter_car("passenger")
