@@ -439,3 +439,20 @@ def test_a_driven_absorber_is_commanded_through_its_current_loop_and_pays_copper
         closed_loop(lqr(plant, DEFAULT_WEIGHTS), CAR, EHA)
     with pytest.raises(InputError, match="machine must be a Machine"):
         Driven(EHA, "motor")
+
+
+def test_the_plant_with_sensors_converts_to_python_control_with_a_noise_input_each():
+    plant = generalized_plant(CAR, EHA, "ideal")
+    system = plant.to_control(SENSORS)
+    assert system.input_labels == ["road_speed", *(f"noise_{s}" for s in SENSORS), "command"]
+    assert system.output_labels == [*plant.outputs, *(f"measured_{s}" for s in SENSORS)]
+    C_y, D_yw, D_yu = plant.measured(SENSORS)
+    k = len(plant.outputs)
+    assert_allclose(system.C[k:], C_y, rtol=0, atol=0)
+    assert_allclose(system.D[k:, 0:1], D_yw, rtol=0, atol=0)
+    assert_allclose(system.D[k:, 1:3], np.eye(2), rtol=0, atol=0)  # the noise adds
+    assert_allclose(system.D[k:, 3:], D_yu, rtol=0, atol=0)
+    assert system.D[k, 3] == pytest.approx(1 / CAR.m_s)  # the ideal force on the body
+    assert not system.D[:k, 1:3].any()  # no performance output reads the noise
+    plain = plant.to_control()
+    assert plain.input_labels == ["road_speed", "command"]

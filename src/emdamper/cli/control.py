@@ -325,6 +325,22 @@ def _add_output_feedback(p: Parser) -> None:
     )
 
 
+def _add_sampling(p: Parser) -> None:
+    """The sample rate of an embedded controller, and how it is discretised."""
+    p.add_argument(
+        "--sample-rate",
+        type=number,
+        metavar="HZ",
+        help="also check the loop on the device run at this sample rate [Hz] (zero-order hold)",
+    )
+    p.add_argument(
+        "--discretization",
+        choices=("zoh", "tustin"),
+        default="zoh",
+        help="how --sample-rate discretises an output feedback's states (default zoh)",
+    )
+
+
 def arguments(command: str, p: Parser) -> None:
     """Add the arguments and the handler of ``control``.
 
@@ -384,18 +400,7 @@ def arguments(command: str, p: Parser) -> None:
     p.add_argument(
         "--speed", type=number, default=20.0, metavar="V", help="speed [m/s] (default 20)"
     )
-    p.add_argument(
-        "--sample-rate",
-        type=number,
-        metavar="HZ",
-        help="also check the loop on the device run at this sample rate [Hz] (zero-order hold)",
-    )
-    p.add_argument(
-        "--discretization",
-        choices=("zoh", "tustin"),
-        default="zoh",
-        help="how --sample-rate discretises an output feedback's states (default zoh)",
-    )
+    _add_sampling(p)
     p.add_argument(
         "--machine",
         metavar="FILE",

@@ -233,27 +233,49 @@ class GeneralizedPlant:
             np.array([r[2] for r in rows]),
         )
 
-    def to_control(self) -> Any:
+    def to_control(self, sensors: tuple[str, ...] = ()) -> Any:
         """The plant as a python-control ``StateSpace`` with named signals.
+
+        Parameters
+        ----------
+        sensors : tuple of str
+            Measured outputs to add (keys of :attr:`sensors`), each with a
+            noise input of its own that adds to its reading (``noise_NAME``
+            [the sensor's unit]), for an output-feedback design in
+            python-control.
 
         Returns
         -------
         control.StateSpace
-            Inputs ``disturbances + commands``, outputs every performance
-            output, states :attr:`states`.
+            Inputs ``disturbances``, then the sensors' noises, then
+            ``commands``; outputs every performance output, then the
+            sensors (``measured_NAME``, a sensor's name being an output's
+            too); states :attr:`states`.
 
         """
         control = require_control()
         names = list(self.outputs)
         C = np.array([self.outputs[k][0] for k in names])
-        D = np.array([np.concatenate(self.outputs[k][1:]) for k in names])
+        D_w = np.array([self.outputs[k][1] for k in names])
+        D_u = np.array([self.outputs[k][2] for k in names])
+        n, p = self.A.shape[0], len(sensors)
+        D_v = np.zeros((len(names), p))
+        B = np.hstack([self.B_w, np.zeros((n, p)), self.B_u])
+        if sensors:
+            C_y, D_yw, D_yu = self.measured(sensors)
+            C = np.vstack([C, C_y])
+            D_w, D_v, D_u = (
+                np.vstack([D_w, D_yw]),
+                np.vstack([D_v, np.eye(p)]),
+                np.vstack([D_u, D_yu]),
+            )
         return control.ss(
             self.A,
-            np.hstack([self.B_w, self.B_u]),
+            B,
             C,
-            D,
-            inputs=[*self.disturbances, *self.commands],
-            outputs=names,
+            np.hstack([D_w, D_v, D_u]),
+            inputs=[*self.disturbances, *(f"noise_{s}" for s in sensors), *self.commands],
+            outputs=[*names, *(f"measured_{s}" for s in sensors)],
             states=list(self.states),
         )
 
