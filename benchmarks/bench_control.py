@@ -19,9 +19,10 @@ and the regulator's matrices (floor: the two Riccati solves); one
 H-infinity design against python-control's ``hinfsyn`` on the same scaled
 plant (one SB10AD call with its own gamma search), with the norm each
 controller's loop reaches beside the gamma each reports (floor: one SB10FD
-call, the controller at a given gamma). (5) 20 H-infinity designs over the
-weights, both looped (each takes about half a second: 1000 would take ten
-minutes a side), with how many of hinfsyn's loops keep the gamma it reports.
+call, the controller at a given gamma). (5) H-infinity designs over the
+weights, both looped, with how many of hinfsyn's loops keep the gamma it
+reports: 20 by default (each design takes about half a second),
+``--hinf-sets 1000`` for the full sweep (about ten minutes a side).
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ def _matrices(plant, weights):
     return C.T @ W @ C, R, C.T @ W @ D
 
 
-def main() -> None:
+def main(hinf_sets: int = 20) -> None:
     print(
         f"emdamper {emdamper.__version__}, python-control {control.__version__}, "
         f"scipy {scipy.__version__}, Python {platform.python_version()}, {platform.machine()}"
@@ -129,7 +130,7 @@ def main() -> None:
     reference = times["emdamper stability_margins"]
     for name, seconds in times.items():
         print(f"  {name:<40} {seconds * 1e3:8.2f} ms  {seconds / reference:6.2f}x emdamper")
-    _output_feedback()
+    _output_feedback(hinf_sets)
 
 
 def _scaled(b):
@@ -236,7 +237,7 @@ def _hinf_sweep(weights: dict, sensors: tuple, count: int = 20) -> None:
     print(f"  hinfsyn's loops within the gamma it reports: {honest} of {count}")
 
 
-def _output_feedback() -> None:
+def _output_feedback(hinf_sets: int) -> None:
     sensors = ("body_acceleration", "suspension_deflection")
     weights = {
         "body_acceleration": 1.0,
@@ -246,8 +247,14 @@ def _output_feedback() -> None:
     }
     for model in ("absorber", "first-order:10"):
         _output_feedback_on(model, weights, sensors)
-    _hinf_sweep(weights, sensors)
+    _hinf_sweep(weights, sensors, hinf_sets)
 
 
 if __name__ == "__main__":
-    main()
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--hinf-sets", type=int, default=20, help="weight sets of the H-infinity sweep (20)"
+    )
+    main(parser.parse_args().hinf_sets)

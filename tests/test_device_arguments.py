@@ -57,5 +57,7 @@ def test_a_device_in_the_car_is_its_absorber_not_nothing():
     half = build_half_ride(half_car("passenger-half"), EHA, ROT, law)
     reference = build_half_ride(half_car("passenger-half"), EHA.parameters, ROT.parameters, law)
     assert_array_equal(half.A, reference.A)
-    with pytest.raises(InputError, match="element must be None, 'ideal', Parameters or a Device"):
+    with pytest.raises(
+        InputError, match="element must be None, 'ideal', Parameters or a Device, got float"
+    ):
         build_ride(car, 3.0, law)

@@ -168,6 +168,7 @@ def _interconnected(controller, plant):
         [system, controller.to_control()],
         inplist=list(plant.disturbances),
         outlist=[*names, *controller.commands],
+        check_unused=False,  # the plant's sensor outputs the controller does not read
     )
 
 

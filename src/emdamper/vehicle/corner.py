@@ -266,7 +266,10 @@ def _command_input(
     assert corner.open_actuator_inputs is not None
     column = np.zeros(direction.size)
     column[offset : offset + corner.open_inputs.shape[-2]] = corner.open_inputs[:, 0]
-    return column, float(corner.open_force_inputs[0]), float(corner.open_actuator_inputs[0])
+    # (the force on the suspension has no direct term in either force input:
+    # both act on the absorber's mass)
+    force = float(corner.open_force_inputs[0])  # pragma: no mutate
+    return column, force, float(corner.open_actuator_inputs[0])
 
 
 def build_commands(
@@ -304,7 +307,7 @@ def build_commands(
             )
     if not names:
         return None
-    B = np.stack(columns, axis=-1)
+    B = np.stack(columns, axis=-1)  # pragma: no mutate (1-D columns: axis 1 is axis -1)
     terms = {name: np.zeros(len(names)) for name in outputs}
     for name, state in accelerations.items():
         terms[name] = B[state].copy()
