@@ -64,11 +64,11 @@ for name, controller in designs.items():
 
 f = np.geomspace(0.3, 50.0, 600)
 fig, ax = plt.subplots(figsize=(6.5, 4.2), layout="constrained")
-for name, loop in loops.items():
-    ax.loglog(f, np.abs(transmissibility(loop, "body_acceleration", f)), label=name)
+for (name, loop), style in zip(loops.items(), ("-", "--", ":", "-."), strict=False):
+    ax.loglog(f, np.abs(transmissibility(loop, "body_acceleration", f)), style, label=name)
 ax.set(
     xlabel="frequency [Hz]",
-    ylabel="body acceleration / road speed [1/s]",
+    ylabel="body acceleration / road displacement [1/s^2]",
     title="The designs that stay stable on the EHA (passenger quarter car)",
 )
 ax.grid(True, which="both", alpha=0.4)
@@ -80,9 +80,10 @@ plt.show()
 # -----------------------------
 #
 # The return ratio at the actuator input, ``L(s) = -K(s) G(s)``, of the LQR
-# stays outside the unit circle around -1 (Kalman's guarantee); the LQG's
-# passes close to -1 at a fraction of a hertz, where its filter trusts the
-# model more than the accelerometer.
+# stays outside the unit circle around -1 (Kalman's guarantee). The LQG's
+# starts next to -1 at the lowest frequencies: there ``1 + L`` nearly
+# vanishes, the loop's slow mode (about -0.01 1/s), and a change of gain of
+# a fraction of a percent would make it unstable.
 
 from emdamper.control.margins import return_ratio
 
