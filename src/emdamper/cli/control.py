@@ -72,6 +72,27 @@ def parse_sensors(text: str) -> tuple[str, ...]:
     return names
 
 
+def _named_numbers(text: str, names: tuple[str, ...], form: str, what: str) -> dict[str, float]:
+    """``name=number,...`` with each name one of ``names``, once."""
+    values: dict[str, float] = {}
+    for item in text.split(","):
+        name, sep, value = item.strip().partition("=")
+        if not sep or name not in names:
+            key = form.split("=")[0]
+            raise argparse.ArgumentTypeError(
+                f"{item.strip()!r} is not {form} with {key} one of {', '.join(names)}"
+            )
+        if name in values:
+            raise argparse.ArgumentTypeError(f"{name} is given twice")
+        try:
+            values[name] = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{name}={value!r}: the {what} is not a number"
+            ) from None
+    return values
+
+
 def parse_noise(text: str) -> dict[str, float]:
     """Read ``sensor=density,...`` noise levels [unit/sqrt(Hz)].
 
@@ -91,22 +112,7 @@ def parse_noise(text: str) -> dict[str, float]:
         For an item that is not ``sensor=number`` or a sensor twice.
 
     """
-    noise: dict[str, float] = {}
-    for item in text.split(","):
-        name, sep, value = item.strip().partition("=")
-        if not sep or name not in _SENSORS:
-            raise argparse.ArgumentTypeError(
-                f"{item.strip()!r} is not SENSOR=DENSITY with SENSOR one of {', '.join(_SENSORS)}"
-            )
-        if name in noise:
-            raise argparse.ArgumentTypeError(f"{name} is given twice")
-        try:
-            noise[name] = float(value)
-        except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"{name}={value!r}: the density is not a number"
-            ) from None
-    return noise
+    return _named_numbers(text, _SENSORS, "SENSOR=DENSITY", "density")
 
 
 def parse_weights(text: str) -> dict[str, float]:
@@ -128,22 +134,7 @@ def parse_weights(text: str) -> dict[str, float]:
         For an item that is not ``name=number`` or a name twice.
 
     """
-    weights: dict[str, float] = {}
-    for item in text.split(","):
-        name, sep, value = item.strip().partition("=")
-        if not sep or name not in WEIGHTS:
-            raise argparse.ArgumentTypeError(
-                f"{item.strip()!r} is not NAME=VALUE with NAME one of {', '.join(WEIGHTS)}"
-            )
-        if name in weights:
-            raise argparse.ArgumentTypeError(f"{name} is given twice")
-        try:
-            weights[name] = float(value)
-        except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"{name}={value!r}: the weight is not a number"
-            ) from None
-    return weights
+    return _named_numbers(text, tuple(WEIGHTS), "NAME=VALUE", "weight")
 
 
 def _summary(
