@@ -315,6 +315,7 @@ def test_output_feedback_json_is_the_librarys_design_and_reads_back(capsys, tmp_
         plant, DEFAULT_WEIGHTS, tuple(sensors.split(",")), {"body_acceleration": 2e-3}
     )
     assert result["method"] == method and result["sensors"] == list(expected.sensors)
+    assert result["inputs"] == ["road_speed", *(f"noise_{s}" for s in expected.sensors), "command"]
     assert result["controller_states"] == list(expected.controller_states)
     assert result["noise"]["body_acceleration"] == pytest.approx(2e-3, rel=1e-15)
     assert (result["gamma"] is None) == (method != "hinf")

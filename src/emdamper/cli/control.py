@@ -164,7 +164,12 @@ def _summary(
         "method": controller.method,
         "design_model": controller.design_model,
         "states": list(controller.states),
-        "inputs": [*plant.disturbances, *plant.commands],
+        # (as plant.to_control(sensors) names them: a noise per sensor read)
+        "inputs": [
+            *plant.disturbances,
+            *(f"noise_{name}" for name in controller.sensors if name in plant.sensors),
+            *plant.commands,
+        ],
         "outputs": list(plant.outputs),
         "stable": controller.stable,
         "closed_loop_poles": [[p.real, p.imag] for p in controller.closed_loop_poles.tolist()],
