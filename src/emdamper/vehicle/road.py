@@ -20,6 +20,10 @@ PSD ``(2 pi f)^2 G_z(f)``, which for ``w = 2`` is the constant
 ``4 pi^2 G_d(n0) n0^2 V``: white, so stationary responses follow from a
 Lyapunov equation.
 
+Two parallel tracks (a full car's left and right wheels) share the road's
+PSD and are correlated by a coherence that falls with spatial frequency
+times their distance (:func:`track_coherence`, :func:`random_tracks`).
+
 Deterministic events: :func:`bump`, :func:`pothole`, :func:`road_step`; a sine
 sweep of the road is :func:`emdamper.simulation.signals.sweep` (a displacement sweep of
 constant amplitude, whose record serves as a road as it stands).
@@ -38,6 +42,7 @@ from emdamper.simulation.signals import Record, random_generator, times
 
 __all__ = [
     "CLASSES",
+    "COHERENCES",
     "N0",
     "OMEGA0",
     "bump",
@@ -46,8 +51,10 @@ __all__ = [
     "displacement_psd_angular",
     "pothole",
     "random_road",
+    "random_tracks",
     "road_step",
     "temporal_psd",
+    "track_coherence",
     "velocity_psd",
 ]
 
@@ -241,20 +248,160 @@ def random_road(
 
     """
     V = float(validate_positive("speed", speed, "m/s"))
+    t, f, amplitude = _amplitudes(road, V, duration, dt, w, n_band)
+    phase = random_generator(seed).uniform(0.0, 2 * math.pi, f.size)
+    return _synthesis(t, f, amplitude * np.exp(1j * phase), float(delay))
+
+
+def _amplitudes(
+    road: str | float, V: float, duration: float, dt: float, w: float, n_band: tuple[float, float]
+) -> tuple[Array, Array, Array]:
+    """The record's times, its DFT frequencies and each bin's amplitude inside the band."""
     t = times(duration, dt)
-    size = t.size
-    rng = random_generator(seed)
-    f = np.fft.rfftfreq(size, dt)
-    df = 1.0 / (size * dt)
+    f = np.fft.rfftfreq(t.size, dt)
+    df = 1.0 / (t.size * dt)
     inside = (f >= n_band[0] * V) & (f <= n_band[1] * V) & (f > 0)
     amplitude = np.zeros_like(f)
     amplitude[inside] = np.sqrt(2.0 * temporal_psd(f[inside], V, road, w) * df)
-    phase = rng.uniform(0.0, 2 * math.pi, f.size)
+    return t, f, amplitude
+
+
+def _synthesis(t: Array, f: Array, phasors: NDArray[np.complex128], delay: float) -> Record:
+    """The record ``sum a_k cos(2 pi f_k (t - delay) + phi_k)`` and its exact speed."""
+    size = t.size
     # z(t) = sum a_k cos(2 pi f_k t + phi_k), written as an inverse real FFT.
-    spectrum = 0.5 * size * amplitude * np.exp(1j * (phase - 2 * math.pi * f * float(delay)))
+    spectrum = 0.5 * size * phasors * np.exp(-2j * math.pi * f * delay)
     displacement = np.fft.irfft(spectrum, size)
     velocity = np.fft.irfft(spectrum * 2j * math.pi * f, size)
     return Record(t, velocity, displacement)
+
+
+#: The coherence models of two parallel tracks (:func:`track_coherence`).
+COHERENCES = ("identical", "independent", "isotropic")
+
+
+def track_coherence(
+    n: ArrayLike, track_width: float, model: str = "isotropic", w: float = 2.0
+) -> Array:
+    """The coherence of two parallel road tracks a track width apart.
+
+    ``identical`` tracks have coherence 1, ``independent`` ones 0. An
+    ``isotropic`` surface (Dodds and Robson, 1973; Kamash and Robson, 1978:
+    its statistics the same in every direction, so that one profile PSD
+    describes it) with the profile PSD ``G_d(n) ~ n^-w`` has the 2-D
+    spectrum ``S(k) ~ k^-(w + 1)``, and the cross-spectrum of tracks ``B``
+    apart is ``int S(sqrt(n^2 + m^2)) cos(2 pi m B) dm``. Basset's integral
+    gives it in closed form: the coherence (real, the cross-spectrum over
+    the profile PSD) is
+
+        gamma(n) = 2 / Gamma(w/2) (pi n B)^(w/2) K_(w/2)(2 pi n B),
+
+    with ``K`` the modified Bessel function of the second kind; 1 at
+    ``n B = 0``, falling with ``n B`` (for ``w = 2``, ``x K_1(x)`` with
+    ``x = 2 pi n B``: 0.5 at ``n B = 0.200``).
+
+    Parameters
+    ----------
+    n : array_like
+        Spatial frequency [cycles/m], >= 0.
+    track_width : float
+        The distance between the tracks [m], > 0.
+    model : {"identical", "independent", "isotropic"}
+        The coherence model.
+    w : float
+        The road's waviness [-], > 0 (ISO 8608: 2).
+
+    Returns
+    -------
+    numpy.ndarray
+        The coherence [-], in [0, 1], shaped as ``n``.
+
+    Raises
+    ------
+    InputError
+        For an unknown model, a track width that is not > 0 or a negative
+        frequency.
+
+    """
+    B = float(validate_positive("track_width", track_width, "m"))
+    waviness = float(validate_positive("w", w, ""))
+    n = np.asarray(n, dtype=float)
+    if np.any(n < 0) or not np.all(np.isfinite(n)):
+        raise InputError("n [cycles/m] must be finite and >= 0")
+    if model not in COHERENCES:
+        raise InputError(f"coherence model = {model!r} is not allowed: use {', '.join(COHERENCES)}")
+    if model != "isotropic":
+        return np.full(n.shape, 1.0 if model == "identical" else 0.0)
+    from scipy import special
+
+    nu = waviness / 2.0
+    x = 2 * math.pi * n * B
+    with np.errstate(invalid="ignore", over="ignore"):
+        gamma = 2.0 / special.gamma(nu) * (x / 2.0) ** nu * special.kv(nu, x)
+    # x^nu K_nu(x) -> 2^(nu - 1) Gamma(nu) as x -> 0; K_nu underflows far out.
+    return np.asarray(np.where(x == 0, 1.0, np.nan_to_num(gamma, nan=0.0)), dtype=np.float64)
+
+
+def random_tracks(
+    road: str | float,
+    speed: float,
+    duration: float,
+    dt: float,
+    track_width: float,
+    model: str = "isotropic",
+    seed: int | np.random.Generator | None = None,
+    w: float = 2.0,
+    n_band: tuple[float, float] = (0.011, 2.83),
+    delay: float = 0.0,
+) -> tuple[Record, Record]:
+    """Seeded realisations of a road's left and right tracks with a coherence between them.
+
+    Each bin of the record's transform (as :func:`random_road`) gets, with
+    ``a`` its amplitude and ``gamma`` the coherence at its spatial frequency,
+    ``Z_left = a (sqrt(gamma) e^(i phi_c) + sqrt(1 - gamma) e^(i phi_l))`` and
+    ``Z_right = a (sqrt(gamma) e^(i phi_c) + sqrt(1 - gamma) e^(i phi_r))``
+    for independent uniform phases: each track's expected PSD is the road's,
+    their expected cross-spectrum ``gamma`` times it. ``identical`` tracks
+    are one realisation twice, ``independent`` ones two of
+    :func:`random_road`'s kind.
+
+    Parameters
+    ----------
+    road : str or float
+        An ISO 8608 class letter or ``G_d(n0)`` [m^3].
+    speed : float
+        Vehicle speed [m/s], > 0.
+    duration, dt : float
+        Length and step of the records [s].
+    track_width : float
+        The distance between the tracks [m], > 0.
+    model : {"identical", "independent", "isotropic"}
+        The coherence model (:func:`track_coherence`).
+    seed : int, Generator or None
+        Seed of the phases.
+    w : float
+        Waviness [-], > 0.
+    n_band : tuple of float
+        The spatial band [cycles/m].
+    delay : float
+        Both tracks met that much later [s] (the rear wheels), exactly.
+
+    Returns
+    -------
+    left, right : Record
+        Each track's displacement [m] and exact speed [m/s].
+
+    """
+    V = float(validate_positive("speed", speed, "m/s"))
+    t, f, amplitude = _amplitudes(road, V, duration, dt, w, n_band)
+    gamma = track_coherence(f / V, track_width, model, w)
+    rng = random_generator(seed)
+    common, left, right = (np.exp(1j * rng.uniform(0.0, 2 * math.pi, f.size)) for _ in range(3))
+    shared, own = np.sqrt(gamma), np.sqrt(1.0 - gamma)
+    return (
+        _synthesis(t, f, amplitude * (shared * common + own * left), float(delay)),
+        _synthesis(t, f, amplitude * (shared * common + own * right), float(delay)),
+    )
 
 
 def _event(t: Array, profile: Array, rate: Array) -> Record:
