@@ -23,8 +23,12 @@ def _isotropic_by_quadrature(n, B, w):
     def S(m):
         return (n * n + m * m) ** (-(w + 1) / 2)
 
-    cross, _ = integrate.quad(S, 0.0, np.inf, weight="cos", wvar=2 * math.pi * B)
+    # The peak at m = 0 is integrated apart from the oscillating tail.
+    head = 10.0 * n
+    near, _ = integrate.quad(lambda m: S(m) * math.cos(2 * math.pi * B * m), 0.0, head, limit=200)
+    tail, _ = integrate.quad(S, head, np.inf, weight="cos", wvar=2 * math.pi * B)
     point, _ = integrate.quad(S, 0.0, np.inf)
+    cross = near + tail
     return cross / point
 
 
