@@ -143,6 +143,13 @@ def test_the_three_functions_at_once_are_the_three_calls(closure, c_a):
         assert one.denominator.shape == other.denominator.shape
         assert_allclose(one.numerator, other.numerator, rtol=1e-15, atol=0.0)
         assert_allclose(one.denominator, other.denominator, rtol=1e-15, atol=0.0)
+    # As documented: for a scalar c_a = 0, c_t is H_v itself (not rebuilt);
+    # an array of zeros is rebuilt, to take its shape.
+    _, h_v, c_t = transfer_functions(p, 0.0, closure)
+    assert c_t is h_v
+    one = Parameters(m_eq=3.0, c_eq=250.0, c_1=9e3, c_m=50.0, k_m=2e5)
+    _, h_v, c_t = transfer_functions(one, np.zeros(3), closure)
+    assert c_t is not h_v and c_t.numerator.shape[:-1] == (3,)
 
 
 def test_broadcasting_a_design_sweep():
