@@ -37,7 +37,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "dyno": ("simulation", "damper-dynamometer test: loops, peak force, energy per cycle"),
     "ride": ("vehicle", "stationary ride metrics on an ISO 8608 road (quarter or half car)"),
     "transmissibility": ("vehicle", "response per unit road displacement (quarter or half car)"),
-    "control": ("control", "design a controller through the absorber (LQR), ride with it"),
+    "control": (
+        "control",
+        "design a controller through the absorber (LQR, LQG, H2, H-infinity), ride with it",
+    ),
     "fit": ("identification", "identify the lumped parameters from measured data"),
     "fit-machine": (
         "identification",

@@ -327,7 +327,10 @@ def _add_sampling(p: Parser) -> None:
         "--sample-rate",
         type=number,
         metavar="HZ",
-        help="also check the loop on the device run at this sample rate [Hz] (zero-order hold)",
+        help=(
+            "also check the loop on the device run at this sample rate [Hz] (the car held "
+            "between samples, see --discretization)"
+        ),
     )
     p.add_argument(
         "--discretization",
@@ -389,8 +392,8 @@ def arguments(command: str, p: Parser) -> None:
         default="C",
         metavar="A..H",
         help=(
-            "ISO 8608 road class of the ride metrics on the device, and of the road an lqg "
-            "or h2 design expects (default C)"
+            "ISO 8608 road class of the ride metrics on the device, and of the road an "
+            "output feedback is designed for (default C)"
         ),
     )
     p.add_argument(
