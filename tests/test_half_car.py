@@ -281,7 +281,12 @@ def test_the_speed_is_given_once_to_the_analysis():
     for speed in (20.0, 30.0):
         values[speed] = ride_metrics(model, "C", speed).weighted_body_acceleration_rms
         assert_allclose(values[speed], _wk_reference(model, car, speed), rtol=1e-4)
-    assert abs(values[30.0] / values[20.0] - math.sqrt(1.5)) > 0.01  # the delay matters
+    # The delay matters: the same car with both wheels on the same road at
+    # once rides otherwise (at any speed; its RMS scales as sqrt(V) alone).
+    together = replace(model, lags=(0.0, 0.0))
+    for speed in (20.0, 30.0):
+        alike = ride_metrics(together, "C", speed).weighted_body_acceleration_rms
+        assert abs(values[speed] / alike - 1) > 0.05
     with pytest.raises(InputError, match=r"speed .*m/s.*the rear wheel"):
         transmissibility(model, "body_acceleration", [1.0])
     f_cancel = 20.0 / (2 * car.wheelbase)

@@ -247,9 +247,15 @@ def test_a_half_car_lqg_reads_both_axles_and_runs_on_the_devices():
     assert controller.system[2].shape == (2, len(plant.states))
     loop = closed_loop(controller, car, EHA)
     assert loop.stable()
+    # On its own design model the loop's poles are the design's.
+    assert_allclose(
+        np.sort_complex(loop.poles()), np.sort_complex(controller.closed_loop_poles), rtol=1e-7
+    )
     metrics = ride_metrics(loop, "C", 20.0)
     passive = ride_metrics(build_car(car, EHA, EHA), "C", 20.0)
-    assert metrics.weighted_body_acceleration_rms < passive.weighted_body_acceleration_rms
+    # The body's acceleration, which the cost weights, is lower than the
+    # uncommanded car's.
+    assert metrics.body_acceleration_rms < passive.body_acceleration_rms
 
 
 def test_margins_of_an_output_feedback_against_python_control():

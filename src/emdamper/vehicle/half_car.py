@@ -1,7 +1,9 @@
 """The half car: bounce and pitch, with an absorber at each axle.
 
 A rigid body of mass ``m_s`` and pitch inertia ``I_y`` rests on a front and a
-rear suspension, ``a`` ahead of and ``b`` behind its centre of mass; each
+rear suspension (one side of a car: half its body's mass and pitch inertia
+on one front and one rear corner, the corners' springs, tyres and wheels as
+they are; a car whose left and right differ needs the full car), ``a`` ahead of and ``b`` behind its centre of mass; each
 corner has its own wheel, spring, passive damper, tyre and (optionally)
 absorber, which may differ front and rear. Small pitch angles ``theta``
 (nose up): the body mounts move ``z + a theta`` (front) and ``z - b theta``
@@ -156,9 +158,11 @@ class HalfCar(Family):
         return front, rear
 
 
+# One side of the car: half the body's mass and pitch inertia on one front
+# and one rear corner, each corner's values as they are.
 _PASSENGER = HalfCar(
-    m_s=1200.0,
-    I_y=1800.0,
+    m_s=600.0,
+    I_y=900.0,
     a=1.2,
     b=1.5,
     m_uf=45.0,
@@ -170,8 +174,9 @@ _PASSENGER = HalfCar(
     c_sf=1800.0,
     c_sr=1600.0,
     name="passenger-half",
-    description="A mid-size passenger car, front and rear axles (a textbook set: "
-    "bounce about 1.2 Hz, pitch about 1.4 Hz, wheel hop about 11 Hz).",
+    description="One side of a mid-size passenger car of 1200 kg and 1800 kg m^2 in "
+    "pitch: half its body on one front and one rear corner (undamped body modes "
+    "1.38 and 1.54 Hz, wheel hop 11.3 and 11.9 Hz).",
 )
 
 #: Half-car presets by lower-case name.
