@@ -1,9 +1,10 @@
 """The half car: bounce and pitch, with an absorber at each axle.
 
 A rigid body of mass ``m_s`` and pitch inertia ``I_y`` rests on a front and a
-rear suspension (one side of a car: half its body's mass and pitch inertia
-on one front and one rear corner, the corners' springs, tyres and wheels as
-they are; a car whose left and right differ needs the full car), ``a`` ahead of and ``b`` behind its centre of mass; each
+rear suspension, ``a`` ahead of and ``b`` behind its centre of mass: one
+side of a car, half its body's mass and pitch inertia on one front and one
+rear corner, the corners' springs, tyres and wheels as they are (a car
+whose left and right differ needs the full car). Each
 corner has its own wheel, spring, passive damper, tyre and (optionally)
 absorber, which may differ front and rear. Small pitch angles ``theta``
 (nose up): the body mounts move ``z + a theta`` (front) and ``z - b theta``
