@@ -172,6 +172,22 @@ def test_initial_state_decays_freely():
     dissipated = sum(run.energy[k][-1] for k, s in run.balance.items() if s < 0)
     assert_allclose(dissipated, run.stored_energy[0] - run.stored_energy[-1], rtol=1e-10)
     assert_allclose(run.stored_energy[0], 0.5 * 5.6 * 1.0**2, rtol=1e-15)
+    # Every sample, not only the last, and the same on the nonlinear engine
+    # (a limit that never binds): both start from the given state.
+    from emdamper.simulation import Limits
+
+    A = state_space(p).A
+    for k in (0, 1, 7, t.size // 2):
+        expected = expm(A * t[k]) @ [0.0, 1.0]
+        assert_allclose(
+            [run.signals["delta"][k], run.signals["v_eq"][k]], expected, rtol=1e-8, atol=1e-15
+        )
+    assert run.signals["v_eq"].shape == t.shape
+    limited = simulate(
+        p, t, velocity=np.zeros_like(t), initial_state=[0.0, 1.0], limits=Limits(force=1e9)
+    )
+    for key in ("delta", "v_eq"):
+        assert_allclose(limited.signals[key], run.signals[key], rtol=1e-9, atol=1e-15)
 
 
 def test_batch_of_devices_and_records_matches_single_runs():

@@ -207,7 +207,7 @@ def run_outputs(
     device: Index,
     record: Index,
     names: Sequence[str],
-    time: Array | None = None,
+    time: Array,
 ) -> tuple[Array, int]:
     """Only the named outputs of a plant driven by its speed input alone, in one fused pass.
 
@@ -228,10 +228,10 @@ def run_outputs(
         Per batch row, the device and the record it pairs.
     names : sequence of str
         The outputs wanted (names of ``plant.outputs``).
-    time : numpy.ndarray, optional
-        The sample times [s], shape ``(K,)``, to check for uniform steps in
+    time : numpy.ndarray
+        The sample times [s], shape ``(K,)``, checked for uniform steps in
         the same pass (:func:`~emdamper.simulation.signals.check_time`'s
-        rule); not checked when omitted.
+        rule).
 
     Returns
     -------
@@ -254,12 +254,12 @@ def run_outputs(
     Y = np.empty((len(device), len(index), V.shape[1]))
     Phi, G_u, G_d = discrete.flat()
     g_u, g_d = np.ascontiguousarray(G_u[..., 0]), np.ascontiguousarray(G_d[..., 0])
-    t = np.empty(0) if time is None else np.ascontiguousarray(time, dtype=float)
+    t = np.ascontiguousarray(time, dtype=float)
     status = np.empty(len(device), dtype=np.int64)
     linear_outputs(
         Phi, g_u, g_d, C, d, V, hold == "foh", x0, device, record, t, UNIFORM_TOLERANCE, status, Y
     )
-    return Y, int(np.bitwise_or.reduce(status)) if status.size else 0
+    return Y, int(np.bitwise_or.reduce(status, initial=0))
 
 
 def run_nonlinear(
@@ -336,7 +336,7 @@ def run_nonlinear(
     state = np.zeros((rows, m, n))
     inputs_row = np.zeros((rows, m, q))
     if law_state is not None:
-        state[:] = np.reshape(law_state, (m, n))
+        state[:] = law_state  # (m, n): one row per machine, broadcast to every device
     else:
         # The absorber: its command F_cmd is sampled in column 1.
         inputs_row[:, 0, 1] = 1.0

@@ -258,7 +258,7 @@ def _amplitudes(
 ) -> tuple[Array, Array, Array]:
     """The record's times, its DFT frequencies and each bin's amplitude inside the band."""
     t = times(duration, dt)
-    f = np.fft.rfftfreq(t.size, dt)
+    f = np.asarray(np.fft.rfftfreq(t.size, dt), dtype=np.float64)
     df = 1.0 / (t.size * dt)
     inside = (f >= n_band[0] * V) & (f <= n_band[1] * V) & (f > 0)
     amplitude = np.zeros_like(f)
