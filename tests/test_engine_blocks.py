@@ -43,6 +43,21 @@ def test_the_default_block_is_two_million_samples():
     assert [b[1] for b in segments(2, 2_000_000)] == [slice(0, 2_000_000)] * 2
 
 
+def test_the_smallest_blocks_step_one_sample_at_a_time():
+    # Blocks of 2 samples (the fewest that hold a step), worked by hand: each
+    # step its own block; a 2-sample record one block; 1 sample no run.
+    assert [b[1] for b in segments(1, 5, size=2)] == [
+        slice(0, 2),
+        slice(1, 3),
+        slice(2, 4),
+        slice(3, 5),
+    ]
+    assert [b[1] for b in segments(1, 2, size=2)] == [slice(0, 2)]
+    assert [b[1] for b in segments(3, 2, size=100)] == [slice(0, 2)]
+    with pytest.raises(ValueError, match="at least two samples"):
+        list(segments(1, 1))
+
+
 @pytest.mark.parametrize(("batch", "samples", "size"), [(7, 11, 3), (4, 2, 100), (1, 2, 2)])
 def test_blocks_cover_every_sample_of_every_row_once_per_step(batch, samples, size):
     steps = np.zeros((batch, samples - 1), dtype=int)

@@ -123,9 +123,12 @@ def segments(
         The fraction of the work done after the block, 0 to 1.
 
     """
-    per_row = max(1, size // max(1, samples))
-    length = max(2, size) if samples > size else samples
-    total = batch * (samples - 1) or 1
+    if samples < 2:
+        raise ValueError(f"a run has at least two samples, not {samples}")
+    per_row = max(1, size // samples)
+    # (a block longer than the record is the record: the slices stop at its end)
+    length = max(2, size)
+    total = batch * (samples - 1)
     done = 0
     for first in range(0, batch, per_row):
         rows = slice(first, min(batch, first + per_row))
