@@ -123,9 +123,11 @@ def test_the_h2_cost_is_the_two_riccati_formula_and_python_controls_optimum():
 
 def test_lqg_tends_to_lqr_as_the_noise_of_a_full_measurement_vanishes():
     # A plant that measures every state: as the noise density falls by 10
-    # the LQG cost falls towards the LQR cost under the same road (measured:
-    # by a factor of 3.7 to 5 per decade, from 8 % of it at 0.1 to 0.03 % at
-    # 1e-5), with the LQR gain on the estimate throughout.
+    # the LQG cost falls towards the LQR cost under the same road, with the
+    # LQR gain on the estimate throughout. Measured: by a factor of 3.4 to 5
+    # per decade down to 1e-5, then tending to 10 (the gap linear in the
+    # noise density), from 8 % of the cost at 0.1. (Before the Riccati
+    # equations were scaled to unit noise, 1e-6 failed in SciPy.)
     plant = generalized_plant(CAR, EHA, "absorber")
     n, k, m = len(plant.states), plant.B_w.shape[1], plant.B_u.shape[1]
     full = dataclasses.replace(
@@ -137,14 +139,15 @@ def test_lqg_tends_to_lqr_as_the_noise_of_a_full_measurement_vanishes():
     regulator = lqr(plant, DEFAULT_WEIGHTS)
     target = W * regulator.cost
     gaps = []
-    for sigma in (1e-1, 1e-2, 1e-3, 1e-4, 1e-5):
+    for sigma in (1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7):
         controller = lqg(full, DEFAULT_WEIGHTS, plant.states, dict.fromkeys(plant.states, sigma), W)
         assert_allclose(controller.gain, regulator.gain, rtol=1e-9)
         gaps.append(controller.cost - target)
     assert all(g > 0 for g in gaps)
     ratios = [a / b for a, b in itertools.pairwise(gaps)]
-    assert all(3.0 < r < 6.0 for r in ratios), ratios
-    assert 1e-4 < gaps[-1] / target < 5e-4
+    assert all(3.0 < r < 10.5 for r in ratios), ratios
+    assert ratios[-1] > 9.0  # linear in the density at the end
+    assert gaps[-1] / target < 1e-5
 
 
 def _interconnected(controller, plant):

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from emdamper.control.controller import Controller
-from emdamper.control.lqr import check_weights, weighted_outputs
+from emdamper.control.lqr import check_weights, riccati, weighted_outputs
 from emdamper.control.plant import GeneralizedPlant
 from emdamper.errors import InputError
 from emdamper.vehicle.road import velocity_psd
@@ -335,19 +335,10 @@ def noise_record(b: Blocks) -> dict[str, float]:
     }
 
 
-def _riccati(A: Array, B: Array, Q: Array, R: Array, S: Array, what: str) -> Array:
-    from scipy import linalg  # (SciPy loads when a design is made)
-
-    try:
-        return np.asarray(linalg.solve_continuous_are(A, B, Q, R, s=S))
-    except (np.linalg.LinAlgError, ValueError) as error:
-        raise InputError(f"no stabilising {what} on this plant ({error})") from None
-
-
 def _design(plant: GeneralizedPlant, method: str, b: Blocks) -> Controller:
     A, B2, C2, D22 = b.A, b.B2, b.C2, b.D22
     R1 = b.D12.T @ b.D12
-    X = _riccati(A, B2, b.C1.T @ b.C1, R1, b.C1.T @ b.D12, "regulator for these weights")
+    X = riccati(A, B2, b.C1.T @ b.C1, R1, b.C1.T @ b.D12, "regulator for these weights")
     F = -np.linalg.solve(R1, B2.T @ X + b.D12.T @ b.C1)  # u = F x on the state
     if method == "lqg":
         # The Kalman filter: process noise B_w W B_w', measurement noise
@@ -355,7 +346,7 @@ def _design(plant: GeneralizedPlant, method: str, b: Blocks) -> Controller:
         W, B_w = b.intensity, plant.B_w
         Vy = np.diag(b.noise) + W * b.D_yw @ b.D_yw.T
         cross = W * B_w @ b.D_yw.T
-        Sigma = _riccati(A.T, C2.T, W * B_w @ B_w.T, Vy, cross, "Kalman filter")
+        Sigma = riccati(A.T, C2.T, W * B_w @ B_w.T, Vy, cross, "Kalman filter")
         L = np.linalg.solve(Vy, C2 @ Sigma + cross.T).T
         K = -F
         A_k = A - B2 @ K - L @ (C2 - D22 @ K)
@@ -363,7 +354,7 @@ def _design(plant: GeneralizedPlant, method: str, b: Blocks) -> Controller:
     else:
         # The H2 optimum from the four blocks (D11 = 0, D22 by a loop shift).
         R2 = b.D21 @ b.D21.T
-        Y = _riccati(A.T, C2.T, b.B1 @ b.B1.T, R2, b.B1 @ b.D21.T, "H2 filter")
+        Y = riccati(A.T, C2.T, b.B1 @ b.B1.T, R2, b.B1 @ b.D21.T, "H2 filter")
         L2 = -np.linalg.solve(R2, C2 @ Y + b.D21 @ b.B1.T).T
         A_k = A + B2 @ F + L2 @ C2 + L2 @ D22 @ F
         B_k, C_k = -L2, F

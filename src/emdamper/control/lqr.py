@@ -29,7 +29,7 @@ from emdamper.control.controller import Controller
 from emdamper.control.plant import COMFORT_STATE, GeneralizedPlant
 from emdamper.errors import InputError
 
-__all__ = ["DEFAULT_WEIGHTS", "WEIGHTS", "check_weights", "lqr", "weighted_outputs"]
+__all__ = ["DEFAULT_WEIGHTS", "WEIGHTS", "check_weights", "lqr", "riccati", "weighted_outputs"]
 
 Array = NDArray[np.float64]
 
@@ -89,6 +89,44 @@ def check_weights(weights: Mapping[str, float]) -> dict[str, float]:
             )
         checked[name] = w
     return checked
+
+
+def riccati(A: Array, B: Array, Q: Array, R: Array, S: Array, what: str) -> Array:
+    """The stabilising solution of ``A'X + XA - (XB + S) R^-1 (B'X + S') + Q = 0``.
+
+    The inputs are rescaled to ``R = I`` first (``B R^-1/2``, ``S R^-1/2``;
+    ``X`` does not change): a force weight of 1e-6, or sensor noise of
+    1e-6, leaves ``R`` so small beside ``Q`` that SciPy's solver finds the
+    problem too ill-conditioned to reorder.
+
+    Parameters
+    ----------
+    A, B, Q, R, S : numpy.ndarray
+        The equation's matrices [the units that make each term of ``Q``'s],
+        ``R`` symmetric positive definite.
+    what : str
+        What is being designed, for the message.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``X``, symmetric.
+
+    Raises
+    ------
+    InputError
+        When there is no stabilising solution.
+
+    """
+    from scipy import linalg  # (SciPy loads when a design is made)
+
+    values, vectors = np.linalg.eigh(R)
+    root = vectors @ np.diag(values**-0.5) @ vectors.T
+    try:
+        X = linalg.solve_continuous_are(A, B @ root, Q, np.eye(R.shape[0]), s=S @ root)
+    except (np.linalg.LinAlgError, ValueError) as error:
+        raise InputError(f"no stabilising {what} on this plant ({error})") from None
+    return np.asarray(X, dtype=np.float64)
 
 
 def weighted_outputs(plant: GeneralizedPlant, weights: Mapping[str, float]) -> tuple[Array, Array]:
@@ -175,14 +213,7 @@ def lqr(plant: GeneralizedPlant, weights: Mapping[str, float]) -> Controller:
     checked = check_weights(weights)
     Cz, Dz = weighted_outputs(plant, checked)
     Q, N, R = Cz.T @ Cz, Cz.T @ Dz, Dz.T @ Dz
-    from scipy import linalg  # (SciPy loads when a design is made)
-
-    try:
-        P = linalg.solve_continuous_are(plant.A, plant.B_u, Q, R, s=N)
-    except (np.linalg.LinAlgError, ValueError) as error:
-        raise InputError(
-            f"no stabilising LQR gain for these weights on this plant ({error})"
-        ) from None
+    P = riccati(plant.A, plant.B_u, Q, R, N, "LQR gain for these weights")
     K = np.linalg.solve(R, plant.B_u.T @ P + N.T)
     poles = np.linalg.eigvals(plant.A - plant.B_u @ K).astype(np.complex128)
     cost = float(np.trace(plant.B_w.T @ P @ plant.B_w))
