@@ -214,7 +214,7 @@ def lqr(plant: GeneralizedPlant, weights: Mapping[str, float]) -> Controller:
     Cz, Dz = weighted_outputs(plant, checked)
     Q, N, R = Cz.T @ Cz, Cz.T @ Dz, Dz.T @ Dz
     P = riccati(plant.A, plant.B_u, Q, R, N, "LQR gain for these weights")
-    K = np.linalg.solve(R, plant.B_u.T @ P + N.T)
+    K = np.asarray(np.linalg.solve(R, plant.B_u.T @ P + N.T), dtype=np.float64)
     poles = np.linalg.eigvals(plant.A - plant.B_u @ K).astype(np.complex128)
     cost = float(np.trace(plant.B_w.T @ P @ plant.B_w))
     return Controller(
