@@ -91,6 +91,21 @@ def _time(name: str, value: float) -> float:
     return float(validate_value(name, value, "s", "finite and >= 0", 0.0, True))
 
 
+def _lateral_ramp(
+    lateral: float,
+    duration: float,
+    dt: float,
+    start: float,
+    length: tuple[str, float],
+    name: str,
+) -> Manoeuvre:
+    """A lateral acceleration ramped from 0 to ``lateral`` and held."""
+    t = times(duration, dt)
+    ramp = _ramp(t, _time("start", start), _time(*length))
+    a_y = _level("lateral", lateral) * ramp
+    return Manoeuvre(t, a_y, np.zeros_like(t), f"{name} {lateral:g} m/s^2")
+
+
 def steady_cornering(
     lateral: float, duration: float, dt: float, ramp: float = 1.0, start: float = 0.5
 ) -> Manoeuvre:
@@ -113,9 +128,7 @@ def steady_cornering(
         The lateral history; no longitudinal acceleration.
 
     """
-    t = times(duration, dt)
-    a_y = _level("lateral", lateral) * _ramp(t, _time("start", start), _time("ramp", ramp))
-    return Manoeuvre(t, a_y, np.zeros_like(t), f"steady cornering {lateral:g} m/s^2")
+    return _lateral_ramp(lateral, duration, dt, start, ("ramp", ramp), "steady cornering")
 
 
 def step_steer(
@@ -141,9 +154,7 @@ def step_steer(
         The lateral history; no longitudinal acceleration.
 
     """
-    t = times(duration, dt)
-    a_y = _level("lateral", lateral) * _ramp(t, _time("start", start), _time("rise", rise))
-    return Manoeuvre(t, a_y, np.zeros_like(t), f"step steer {lateral:g} m/s^2")
+    return _lateral_ramp(lateral, duration, dt, start, ("rise", rise), "step steer")
 
 
 def sine_with_dwell(
