@@ -136,7 +136,8 @@ def band_integrals(
     low, high = math.log(f1), math.log(f2)
     f = np.exp(0.5 * (high - low) * t + 0.5 * (high + low))
     w = 0.5 * (high - low) * w * f  # df = f d(ln f)
-    s = np.asarray(poles, dtype=complex) / (2j * math.pi)
+    # (the division by 2j pi makes s complex whatever the poles' dtype)
+    s = np.asarray(poles, dtype=complex) / (2j * math.pi)  # pragma: no mutate
     s_beta = s**exponent
     smooth = _quotient_sums(s, s_beta, f, f**exponent, w)
     K = s_beta * (np.log(f2 - s) - np.log(f1 - s)) + smooth
@@ -152,10 +153,12 @@ def _flat(x: Any, shape: tuple[int, ...], tail: tuple[int, ...], dtype: Any = co
     Without a copy where ``x`` has that shape already: for one design the
     wrappers' NumPy calls cost more than the kernels they feed.
     """
-    x = np.asarray(x, dtype=dtype)
+    # (every caller passes the kernels' own dtype already: eig's complex
+    # residues and poles, float direct terms)
+    x = np.asarray(x, dtype=dtype)  # pragma: no mutate
     if x.shape != (*shape, *tail):
         x = np.broadcast_to(x, (*shape, *tail))
-    return np.ascontiguousarray(x).reshape(-1, *tail)
+    return np.ascontiguousarray(x).reshape(-1, *tail)  # pragma: no mutate (any size < 0 is -1)
 
 
 def _quotient_sums(s: Complex, s_beta: Complex, f: Array, f_beta: Array, w: Array) -> Complex:
@@ -343,7 +346,7 @@ def weighted_residues(
     product_residues(
         _flat(residues, shape, (n,)),
         _flat(poles, shape, (n,)),
-        _flat(d, shape, (), dtype=float),
+        _flat(d, shape, (), dtype=float),  # pragma: no mutate (d is float already)
         kappa,
         mu,
         D,
