@@ -319,6 +319,7 @@ def test_output_feedback_json_is_the_librarys_design_and_reads_back(capsys, tmp_
     assert result["controller_states"] == list(expected.controller_states)
     assert result["noise"]["body_acceleration"] == pytest.approx(2e-3, rel=1e-15)
     assert (result["gamma"] is None) == (method != "hinf")
+    assert (result["gain"] is None) == (method == "hinf")
     if method == "hinf":
         assert result["gamma"] == pytest.approx(expected.gamma, rel=1e-12)
     direct = ride_metrics(closed_loop(expected, CAR, EHA), "C", 20.0)

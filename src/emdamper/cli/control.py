@@ -173,7 +173,8 @@ def _summary(
         "outputs": list(plant.outputs),
         "stable": controller.stable,
         "closed_loop_poles": [[p.real, p.imag] for p in controller.closed_loop_poles.tolist()],
-        "gain": controller.gain.tolist(),
+        # (an H-infinity design has no state-feedback gain of its own)
+        "gain": None if controller.method == "hinf" else controller.gain.tolist(),
         "sensors": list(controller.sensors),
         "controller_states": list(controller.controller_states),
         "noise": controller.noise,

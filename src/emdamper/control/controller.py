@@ -60,7 +60,8 @@ class Controller(Displayed):
         The design model's states, and the commands ``u`` [N].
     gain : numpy.ndarray
         ``K``, ``(m, n)`` [N per unit state]: the state-feedback gain (for
-        an LQG design, the one applied to the state estimate).
+        an LQG design, the one applied to the state estimate; zeros for an
+        H-infinity design, which has none: its controller is :attr:`system`).
     weights : dict of str to float
         The cost's weights, in SI units (each multiplies the square of its
         output).
