@@ -625,11 +625,11 @@ def test_a_large_batch_on_a_wavy_road_goes_in_chunks_of_designs(monkeypatch, des
         monkeypatch.setattr(module, "_BUDGET", designs_per_chunk * rest * count * n * n)
         calls = []
 
-        def counted(m, *args, calls=calls, original=module.state_response):
+        def counted(m, *args, calls=calls, original=module.input_responses):
             calls.append(m.A.shape[:-2])
             return original(m, *args)
 
-        monkeypatch.setattr(module, "state_response", counted)
+        monkeypatch.setattr(module, "input_responses", counted)
         chunked = ride_metrics(model, "C", 20.0, w=2.5, method="spectral")
         monkeypatch.undo()
         assert chunked.body_acceleration_rms.shape == model.A.shape[:-2]

@@ -24,7 +24,7 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
-from emdamper.simulation.forms import bilinear
+from emdamper.simulation.forms import QuadraticForm, bilinear
 from emdamper.vehicle.comfort import weighting
 from emdamper.vehicle.loop import RideModel, stable_poles
 from emdamper.vehicle.moments import completed, mean_powers, plain
@@ -35,7 +35,7 @@ from emdamper.vehicle.power_law import (
     state_moments,
     weighted_residues,
 )
-from emdamper.vehicle.transmissibility import output_response, state_response
+from emdamper.vehicle.transmissibility import input_responses, output_response
 
 __all__ = ["modal_moments", "spectral_moments"]
 
@@ -111,13 +111,26 @@ def _modal_size(n: int, band: tuple[float, float]) -> int:
 
 
 def spectral_moments(
-    model: RideModel, psd: Callable[[Array], Array], band: tuple[float, float], speed: float
+    model: RideModel,
+    psd: Callable[[Array], Array],
+    band: tuple[float, float],
+    speed: float,
+    coherence: Callable[[Array], Array] | None = None,
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     """RMS values and mean powers by the trapezoidal rule over the band, for any loop.
 
     ``int g(f) df = int g(f) f d(ln f)`` on a logarithmic grid fine enough to
     resolve resonances with damping ratios down to about 1e-3 (200 points per
     decade).
+
+    A car on two tracks (``model.tracks``) whose left and right road speeds
+    have the PSD ``G`` each and the real cross-spectrum ``gamma G`` takes
+    them as three independent roads of PSD ``G``: one common to both tracks
+    with weight ``gamma``, one under each track alone with weight
+    ``1 - gamma`` (``L = sqrt(gamma) C + sqrt(1 - gamma) E_L``, and so for
+    ``R``). Every output's PSD, ``h S h^H`` with the 4 x 4 cross-spectral
+    matrix ``S`` of the wheels' inputs (delays included), is then
+    ``G (gamma |h_L + h_R|^2 + (1 - gamma)(|h_L|^2 + |h_R|^2))``.
 
     Parameters
     ----------
@@ -129,6 +142,9 @@ def spectral_moments(
         ``(f1, f2)`` [Hz].
     speed : float
         Vehicle speed [m/s], for the delays of a half car's rear wheel.
+    coherence : callable, optional
+        For a car on two tracks: their coherence ``gamma`` [-] at
+        frequencies [Hz]; identical tracks (1) by default.
 
     Returns
     -------
@@ -156,30 +172,66 @@ def spectral_moments(
             ),
         )
     G = psd(f)
+    parts = _roads(model, f, speed, coherence)
 
-    def integral(values: Array) -> Any:
-        return plain(np.trapezoid(values * G * f, np.log(f)))
+    def integral(values: Callable[[Any, Any], Array]) -> Any:
+        total = sum(weight * values(x, delay) for weight, x, delay in parts)
+        return plain(np.trapezoid(total * G * f, np.log(f)))
+
+    def rms_of(C: Array, D: Array, weight: Any = 1.0) -> Any:
+        return np.sqrt(
+            integral(lambda x, delay: np.abs(output_response(x, delay, C, D) * weight) ** 2)
+        )
 
     # One solve per design and frequency; every output is a combination.
-    x, delay = state_response(model, f, speed)
-    rms = {
-        name: np.sqrt(integral(np.abs(output_response(x, delay, C, D)) ** 2))
-        for name, (C, D) in model.outputs.items()
-    }
-    acc = output_response(x, delay, *model.outputs["body_acceleration"])
+    rms = {name: rms_of(C, D) for name, (C, D) in model.outputs.items()}
     for name in ("Wk", "Wd"):
-        rms[name] = np.sqrt(integral(np.abs(acc * weighting(name)(f)) ** 2))
+        rms[name] = rms_of(*model.outputs["body_acceleration"], weighting(name)(f))
     rms = {name: plain(value) for name, value in rms.items()}
     # Mean of a power: int Re(x^H Q x) G df.
     forms = model.power_forms
-    mean = completed({name: integral(form.hermitian(x)) for name, form in forms.items()})
+
+    def power(form: QuadraticForm) -> Callable[[Any, Any], Array]:
+        return lambda x, _: np.asarray(form.hermitian(x))
+
+    mean = completed({name: integral(power(form)) for name, form in forms.items()})
+
     # The road's power: each tyre's force against the road speed under it.
-    road = [
-        np.real(output_response(x, delay, *model.outputs[name]) * np.conj(delay[:, i]))
-        for i, name in enumerate(model.static_loads)
-    ]
-    mean["road"] = integral(np.sum(road, axis=0))
+    def road(x: Any, delay: Any) -> Array:
+        return np.asarray(
+            np.sum(
+                [
+                    np.real(output_response(x, delay, *model.outputs[name]) * np.conj(delay[:, i]))
+                    for i, name in enumerate(model.static_loads)
+                ],
+                axis=0,
+            )
+        )
+
+    mean["road"] = integral(road)
     return rms, mean
+
+
+def _roads(
+    model: RideModel, f: Array, speed: float, coherence: Callable[[Array], Array] | None
+) -> list[tuple[Any, Any, Any]]:
+    """The independent roads behind the inputs: ``(weight, state per unit road, delays)`` each.
+
+    One road for a car on one track; for two tracks (:func:`spectral_moments`)
+    the common road and each track's own, their delays zero on the columns
+    they do not reach.
+    """
+    per_input, delay = input_responses(model, f, speed)
+    if not model.tracks:
+        return [(1.0, np.einsum("...fnk,fk->...fn", per_input, delay), delay)]
+    gamma = np.ones_like(f) if coherence is None else np.asarray(coherence(f), dtype=float)
+    roads: list[tuple[Any, Any, Any]] = [
+        (gamma, np.einsum("...fnk,fk->...fn", per_input, delay), delay)
+    ]
+    for track in sorted(set(model.tracks)):
+        own = delay * (np.asarray(model.tracks) == track)
+        roads.append((1.0 - gamma, np.einsum("...fnk,fk->...fn", per_input, own), own))
+    return roads
 
 
 def _in_pieces(route: Callable[..., Any], model: RideModel, per_design: int, *args: Any) -> Any:

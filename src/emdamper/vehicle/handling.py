@@ -19,7 +19,8 @@ first-order hold (each is continuous, its slope bounded):
 
 :func:`combined` puts a lateral history and a longitudinal one together
 (braking in a turn). The ramps are half-cosines: their slope is zero at
-both ends.
+both ends. :class:`Handling` says how the accelerations enter a car's loop
+(built by :func:`emdamper.vehicle.full_ride.build_full_ride`).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from emdamper.parameters import validate_positive, validate_value
 from emdamper.simulation.signals import times
 
 __all__ = [
+    "Handling",
     "Manoeuvre",
     "braking",
     "combined",
@@ -44,6 +46,27 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Handling:
+    """How the body's lateral and longitudinal accelerations enter the loop (a full car).
+
+    ``x' = A x + B_road w + B a`` for ``a = (a_y, a_x)`` [m/s^2], the
+    lateral (to the left) and longitudinal (forward) accelerations of the
+    body's centre of gravity, and each output gains ``outputs[name] . a``.
+
+    Attributes
+    ----------
+    B : numpy.ndarray
+        ``(n, 2)`` [state derivative per m/s^2].
+    outputs : dict of str to numpy.ndarray
+        Output name -> its direct term in ``a``, ``(2,)``.
+
+    """
+
+    B: Array
+    outputs: dict[str, Array]
 
 
 @dataclass(frozen=True)

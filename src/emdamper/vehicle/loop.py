@@ -43,6 +43,7 @@ from emdamper.network import check_closure, check_gain
 from emdamper.parameters import Value, validate_positive
 from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.comfort import append_weightings
+from emdamper.vehicle.handling import Handling
 
 __all__ = [
     "LAWS",
@@ -241,6 +242,21 @@ class RideModel:
     commands : Commands or None
         How each element's command enters (one design with elements that
         take one), for controller design.
+    tracks : tuple of int
+        For a car on two road tracks (the full car), the track under each
+        input column: 0 left, 1 right; empty when every column is the one
+        road (a quarter or half car).
+    track_width : float
+        The distance between the two tracks [m] (a full car's front track:
+        its rear wheels follow the front ones), 0 on one track.
+    warp : numpy.ndarray or None
+        For a car on four wheels, the row ``l`` with ``l A = 0``: ``l x``
+        is the road's warp under the wheels, which no rigid body follows.
+        Its pole at 0 is the road's: :meth:`poles` leaves it out, and
+        identical tracks never excite it (:meth:`on_one_track`).
+    handling : Handling or None
+        For a full car, how the body's lateral and longitudinal
+        accelerations enter (a handling manoeuvre).
 
     A batch indexes like an array: ``model[i]`` is design ``i``.
 
@@ -260,6 +276,10 @@ class RideModel:
     electrical_forms: dict[str, QuadraticForm] = dataclasses.field(default_factory=dict)
     state_names: tuple[str, ...] = ()
     commands: Commands | None = None
+    tracks: tuple[int, ...] = ()
+    track_width: float = 0.0
+    warp: Array | None = None
+    handling: Handling | None = None
 
     def __getitem__(self, index: Any) -> RideModel:
         """One design (or a sub-batch) of a batch, by NumPy index on the designs' axes."""
@@ -462,7 +482,58 @@ class RideModel:
             The poles [rad/s], shape ``(..., n)`` (per design for a batch).
 
         """
-        return np.asarray(np.linalg.eigvals(self.A), dtype=np.complex128)
+        if self.warp is None:
+            return np.asarray(np.linalg.eigvals(self.A), dtype=np.complex128)
+        # The road's warp aside: A maps every state into l x = 0 (l A = 0),
+        # so A restricted there has the car's poles, all but the warp's 0.
+        N = self._car_space
+        return np.asarray(np.linalg.eigvals(N.T @ self.A @ N), dtype=np.complex128)
+
+    @functools.cached_property
+    def _car_space(self) -> Array:
+        """An orthonormal basis of the states with no road warp, ``(n, n - 1)``."""
+        from scipy.linalg import null_space  # slow to import: only a full car needs it
+
+        return np.asarray(null_space(np.atleast_2d(np.asarray(self.warp))))
+
+    def on_one_track(self) -> RideModel:
+        """The model for identical left and right tracks, the road's warp left out.
+
+        With both tracks the same road, the columns of each axle come in
+        pairs whose warps cancel: the state stays where ``l x = 0``, and
+        ``x = N y`` with ``N`` an orthonormal basis there is exact. The
+        model in ``y`` has the car's poles only, so the Lyapunov routes
+        apply; its outputs and powers are the same.
+
+        Returns
+        -------
+        RideModel
+            ``(n - 1)`` states, the same inputs, lags, outputs and powers;
+            no state names, open loop or commands (a model for stationary
+            analysis). Itself for a model on one track.
+
+        """
+        if not self.tracks:
+            return self
+        N = self._car_space
+        harvest = self.harvest_form
+        return dataclasses.replace(
+            self,
+            A=N.T @ self.A @ N,
+            B=N.T @ self.B,
+            outputs={name: (C @ N, D) for name, (C, D) in self.outputs.items()},
+            forms={name: form.substituted(N) for name, form in self.forms.items()},
+            harvest_form=None if harvest is None else harvest.substituted(N),
+            electrical_forms={k: f.substituted(N) for k, f in self.electrical_forms.items()},
+            energy_weights=None,
+            open_loop=None,
+            state_names=(),
+            commands=None,
+            tracks=(),
+            track_width=0.0,
+            warp=None,
+            handling=None,
+        )
 
     def stable(self) -> bool | NDArray[np.bool_]:
         """Whether every pole is in the open left half-plane.

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -41,7 +42,14 @@ from emdamper.vehicle.band import modal_moments, spectral_moments
 from emdamper.vehicle.comfort import comfort_band, weighting
 from emdamper.vehicle.loop import RideModel
 from emdamper.vehicle.moments import completed, mean_powers, plain
-from emdamper.vehicle.road import N0, _roughness, _waviness, velocity_psd
+from emdamper.vehicle.road import (
+    COHERENCES,
+    N0,
+    _roughness,
+    _waviness,
+    track_coherence,
+    velocity_psd,
+)
 
 __all__ = ["RideMetrics", "ride_metrics"]
 
@@ -201,6 +209,7 @@ def ride_metrics(
     w: float = 2.0,
     n_band: tuple[float, float] = (0.011, 2.83),
     method: str = "auto",
+    coherence: str = "identical",
 ) -> RideMetrics:
     """Stationary metrics of ``model`` on an ISO 8608 road at ``speed`` [m/s].
 
@@ -227,6 +236,13 @@ def ride_metrics(
         Lyapunov route by SciPy's dense solver for one design (a half car's
         route; a quarter car's compiled one loads numba, seconds in a new
         process, which a few designs need not wait for).
+    coherence : {"identical", "independent", "isotropic"}
+        For a car on two tracks (a full car), how its left and right tracks
+        relate (:func:`~emdamper.vehicle.road.track_coherence`, at the
+        front track's width). Identical tracks take every route (the road's
+        warp then never moves); the others only the spectral one, as a
+        white road speed on each of two tracks that differ has no finite
+        warp.
 
     Returns
     -------
@@ -238,11 +254,13 @@ def ride_metrics(
     ------
     InputError
         For a bad road, speed or method, the Lyapunov route with ``w != 2``,
-        the modal route or a batch with a half car.
+        the modal route or a batch with a half car, a coherence that the
+        model or the route cannot take.
 
     """
     G0, w = _roughness(road), _waviness(w)
     speed = float(validate_positive("speed", speed, "m/s"))
+    model, method, gamma = _tracks(model, coherence, method, speed, w)
     one_input = model.B.shape[-1] == 1
     batch = model.A.ndim > 2
     method = _route(method, w, one_input, batch)
@@ -278,7 +296,9 @@ def ride_metrics(
         rms, mean, modal_stable = modal_moments(model, gain, 2.0 - w, band)
         stable = modal_stable if batch else stable  # pragma: no mutate (both True for one design)
     if method == "spectral":
-        rms, mean = spectral_moments(model, lambda f: velocity_psd(f, speed, G0, w), band, speed)
+        rms, mean = spectral_moments(
+            model, lambda f: velocity_psd(f, speed, G0, w), band, speed, gamma
+        )
         if batch:
             stable = model.stable()
     if batch:
@@ -316,6 +336,30 @@ def ride_metrics(
             **ratios,
         },
     )
+
+
+def _tracks(
+    model: RideModel, coherence: str, method: str, speed: float, w: float
+) -> tuple[RideModel, str, Callable[[Array], Array] | None]:
+    """The model, route and coherence [-] at frequencies [Hz] for ``coherence``."""
+    if coherence not in COHERENCES:
+        raise InputError(f"coherence = {coherence!r} is not allowed: {', '.join(COHERENCES)}")
+    if not model.tracks:
+        if coherence != "identical":
+            raise InputError(
+                f"coherence = {coherence!r} needs a car on two tracks (a full car): "
+                "this one has one road under every wheel"
+            )
+        return model, method, None
+    if coherence == "identical":
+        return model.on_one_track(), method, None
+    if method not in ("auto", "spectral"):
+        raise InputError(
+            f"method = {method!r} cannot take coherence = {coherence!r}: "
+            "two tracks that differ take the spectral route"
+        )
+    width = model.track_width
+    return model, "spectral", lambda f: track_coherence(f / speed, width, coherence, w)
 
 
 def _covariance(A: Array, B: Array, intensity: float, delays: tuple[float, ...] = (0.0,)) -> Array:

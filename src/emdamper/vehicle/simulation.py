@@ -24,6 +24,7 @@ from emdamper.simulation.engine import Limits, run_linear, run_nonlinear
 from emdamper.simulation.forms import along
 from emdamper.simulation.plant import Plant
 from emdamper.simulation.signals import Record
+from emdamper.vehicle.handling import Manoeuvre
 from emdamper.vehicle.loop import RideModel
 
 __all__ = ["RideRun", "simulate_ride"]
@@ -123,6 +124,8 @@ def simulate_ride(
     rear: Record | None = None,
     limits: Limits | None = None,
     speed: float | None = None,
+    right: Record | None = None,
+    manoeuvre: Manoeuvre | None = None,
 ) -> RideRun:
     """Drive ``model`` over a road record (:mod:`emdamper.vehicle.road` builds them).
 
@@ -148,7 +151,16 @@ def simulate_ride(
         Vehicle speed [m/s], for a half car without ``rear``: the front
         record is shifted by the delay ``(a + b) / speed`` with linear
         interpolation (exact when the delay is a whole number of steps),
-        and is zero before the record starts.
+        and is zero before the record starts. A full car needs it: its
+        rear wheels follow the front ones' tracks.
+    right : Record, optional
+        For a full car, the road speed on the right track (``road`` is the
+        left one); the same as ``road`` by default (identical tracks). An
+        event under one side's wheels: the event on one track, a flat road
+        (zero speed) on the other.
+    manoeuvre : Manoeuvre, optional
+        For a full car, the body's lateral and longitudinal accelerations
+        (:mod:`emdamper.vehicle.handling`), sampled as the road is.
 
     Returns
     -------
@@ -160,7 +172,9 @@ def simulate_ride(
     InputError
         For an unstable loop (with its modes), a road without speed, a rear
         record for a quarter car, a half car given both ``rear`` and
-        ``speed`` or neither, and bad limits.
+        ``speed`` or neither, and bad limits; a right track or a manoeuvre
+        for a car that is not a full car, or a manoeuvre that is not
+        sampled as the road.
 
     """
     if hold not in HOLDS:
@@ -174,7 +188,9 @@ def simulate_ride(
     if road.velocity is None:
         raise InputError("the road record needs its speed (velocity [m/s])")
     dt = road.step
-    roads = _road_inputs(model, road, rear, speed)
+    roads = _road_inputs(model, road, rear, speed, right)
+    if manoeuvre is not None:
+        model, roads = _with_handling(model, roads, road, manoeuvre)
     if limits is not None and limits.active:
         return _limited_run(model, road, roads, dt, hold, limits)
     plant, names = _plant(model)
@@ -192,11 +208,62 @@ def simulate_ride(
     return RideRun(time=np.asarray(road.time, dtype=float), signals=signals, power=power)
 
 
-def _road_inputs(model: RideModel, road: Record, rear: Record | None, speed: float | None) -> Array:
+def _with_handling(
+    model: RideModel, roads: Array, road: Record, manoeuvre: Manoeuvre
+) -> tuple[RideModel, Array]:
+    """The model with the manoeuvre's two accelerations as inputs after the roads."""
+    handling = model.handling
+    if handling is None:
+        raise InputError("a manoeuvre needs a full car (its body's roll and pitch)")
+    if manoeuvre.time.shape != road.time.shape or not np.allclose(manoeuvre.time, road.time):
+        raise InputError(
+            f"the manoeuvre has {manoeuvre.time.size} samples from {manoeuvre.time[0]:g} s "
+            f"and the road {road.time.size} from {road.time[0]:g} s: sample them alike"
+        )
+    k = roads.shape[1]
+
+    def widened(
+        outputs: dict[str, tuple[Array, Array]], width: int
+    ) -> dict[str, tuple[Array, Array]]:
+        # The handling's direct terms go in right after the roads' columns.
+        result = {}
+        for name, (C, D) in outputs.items():
+            D_new = np.zeros(width + 2)
+            D_new[:k], D_new[k + 2 :] = D[:k], D[k:]
+            D_new[k : k + 2] = handling.outputs.get(name, 0.0)
+            result[name] = (C, D_new)
+        return result
+
+    loop = model.open_loop
+    if loop is not None:
+        B_open = np.hstack([loop.B[:, :k], handling.B, loop.B[:, k:]])
+        loop = replace(loop, B=B_open, outputs=widened(loop.outputs, loop.B.shape[1]))
+    model = replace(
+        model,
+        B=np.hstack([model.B, handling.B]),
+        outputs=widened(model.outputs, k),
+        lags=(*model.lags, 0.0, 0.0),
+        open_loop=loop,
+    )
+    accelerations = np.column_stack([manoeuvre.lateral, manoeuvre.longitudinal])
+    return model, np.hstack([roads, accelerations])
+
+
+def _road_inputs(
+    model: RideModel,
+    road: Record,
+    rear: Record | None,
+    speed: float | None,
+    right: Record | None = None,
+) -> Array:
     """The road speed under each wheel, shape ``(samples, k)`` (:func:`simulate_ride`)."""
     front = np.asarray(road.velocity)
     roads = np.zeros((front.size, model.B.shape[1]))
     roads[:, 0] = front
+    if model.tracks:
+        return _tracks(model, road, rear, speed, right)
+    if right is not None:
+        raise InputError("right is a full car's right track; this model has one track")
     if roads.shape[1] == 1:
         if rear is not None:
             raise InputError("rear is a half car's rear road; this model has one road input")
@@ -212,6 +279,28 @@ def _road_inputs(model: RideModel, road: Record, rear: Record | None, speed: flo
         return roads
     t = road.time
     roads[:, 1] = np.interp(t - model.delays(speed)[1], t, front, left=0.0)
+    return roads
+
+
+def _tracks(
+    model: RideModel, road: Record, rear: Record | None, speed: float | None, right: Record | None
+) -> Array:
+    """A full car's four wheels: each on its track, the rear ones delayed."""
+    if rear is not None:
+        raise InputError("a full car's rear wheels follow its tracks: give the speed, not rear")
+    if speed is None:
+        raise InputError("a full car's rear wheels meet its tracks later: give the speed")
+    left = np.asarray(road.velocity)
+    other = left
+    if right is not None:
+        if right.velocity is None or right.velocity.shape != left.shape:
+            raise InputError("the right track's record must have the left one's samples")
+        other = np.asarray(right.velocity)
+    t = road.time
+    roads = np.zeros((left.size, len(model.tracks)))
+    for i, (track, delay) in enumerate(zip(model.tracks, model.delays(speed), strict=True)):
+        v = left if track == 0 else other
+        roads[:, i] = v if delay == 0.0 else np.interp(t - delay, t, v, left=0.0)
     return roads
 
 

@@ -16,7 +16,14 @@ from numpy.typing import ArrayLike, NDArray
 from emdamper.errors import InputError
 from emdamper.vehicle.loop import RideModel
 
-__all__ = ["QUANTITIES", "output_response", "response", "state_response", "transmissibility"]
+__all__ = [
+    "QUANTITIES",
+    "input_responses",
+    "output_response",
+    "response",
+    "state_response",
+    "transmissibility",
+]
 
 Array = NDArray[np.float64]
 
@@ -90,6 +97,33 @@ def state_response(
         ``e^{-s tau_i}``, shape ``(f, k)``.
 
     """
+    per_input, delay = input_responses(model, frequency_hz, speed)
+    return np.einsum("...fnk,fk->...fn", per_input, delay), delay
+
+
+def input_responses(
+    model: RideModel, frequency_hz: ArrayLike, speed: float | None = None
+) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+    """The state per unit speed of each input column, and the inputs' delay factors.
+
+    Parameters
+    ----------
+    model : RideModel
+        The closed loop (one design or a batch).
+    frequency_hz : array_like
+        Frequencies [Hz].
+    speed : float, optional
+        Vehicle speed [m/s], for a model whose wheels meet the road apart.
+
+    Returns
+    -------
+    per_input : numpy.ndarray of complex
+        ``(sI - A)^-1 B`` [state unit per m/s], shape ``(..., f, n, k)``,
+        without the delays.
+    delay : numpy.ndarray of complex
+        ``e^{-s tau_i}``, shape ``(f, k)``.
+
+    """
     s = 2j * np.pi * np.atleast_1d(np.asarray(frequency_hz, dtype=float))
     n, k = model.B.shape[-2:]
     # One (n, n) system per design and frequency: designs lead, frequencies next.
@@ -97,7 +131,7 @@ def state_response(
     B = model.B[..., None, :, :] if model.B.ndim > 2 else model.B
     per_input = np.linalg.solve(M, np.broadcast_to(B, (*M.shape[:-1], k)))
     delay = np.exp(-s[:, None] * np.asarray(model.delays(speed))[None, :])
-    return np.einsum("...fnk,fk->...fn", per_input, delay), delay
+    return per_input, delay
 
 
 def response(
