@@ -11,6 +11,7 @@ from emdamper.cli.common import (
     DEVICE_HELP,
     Parser,
     check_new_file,
+    controlled_vehicle,
     examples,
     note,
     number,
@@ -29,7 +30,6 @@ from emdamper.errors import InputError
 from emdamper.io import load_device
 from emdamper.io.controllers import save_controller
 from emdamper.io.machines import read_machine
-from emdamper.io.vehicles import load_vehicle
 from emdamper.parameters import Parameters
 from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
@@ -242,7 +242,7 @@ def _control(args: argparse.Namespace) -> None:
         raise InputError(f"--sample-rate {args.sample_rate!r} Hz is not allowed: it must be > 0")
     if not (math.isfinite(args.speed) and args.speed > 0):
         raise InputError(f"--speed {args.speed!r} m/s is not allowed: it must be > 0")
-    vehicle = load_vehicle(args.vehicle)
+    vehicle = controlled_vehicle(args.vehicle)
     device = load_device(args.device)
     # With a machine the command goes through its current loop, and the
     # windings' losses join the powers.

@@ -16,6 +16,7 @@ from emdamper.cli.common import (
     add_frequencies,
     check_format_output,
     check_new_file,
+    controlled_vehicle,
     emit,
     examples,
     frequencies,
@@ -36,11 +37,13 @@ from emdamper.io.vehicles import load_vehicle
 from emdamper.network import CLOSURES
 from emdamper.parameters import Parameters
 from emdamper.plotting import bode, figure_bytes
+from emdamper.vehicle.full_car import FULL_CARS, FullCar
+from emdamper.vehicle.full_ride import CORNER_METRICS, build_full_ride, corner_metrics
 from emdamper.vehicle.half_car import HALF_CARS, HalfCar, build_half_ride
 from emdamper.vehicle.loop import LAWS, Law, RideModel
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
 from emdamper.vehicle.quarter_car import QUARTER_CARS, QuarterCar, build_ride
-from emdamper.vehicle.road import CLASSES
+from emdamper.vehicle.road import CLASSES, COHERENCES
 from emdamper.vehicle.transmissibility import QUANTITIES, transmissibility
 
 __all__ = ["add_vehicle", "arguments", "road_class"]
@@ -60,7 +63,7 @@ def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideM
     vehicle = load_vehicle(args.vehicle)
     if getattr(args, "controller", None):
         if spec.lower() != "none":
-            return _controlled(spec, args, vehicle)
+            return _controlled(spec, args, controlled_vehicle(args.vehicle))
         if not compared:
             raise InputError(
                 "--controller needs a force element to command: give 'ideal' or a device"
@@ -86,6 +89,9 @@ def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideM
     else:
         device = load_device(spec)
         element, label = device.parameters, device.name
+    if isinstance(vehicle, FullCar):
+        # The same device and law at every corner.
+        return build_full_ride(vehicle, element, law, machine, mode, args.r_ext, label)
     if isinstance(vehicle, HalfCar):
         # The same device at both axles; the rear meets the road later.
         return build_half_ride(
@@ -118,8 +124,17 @@ def _controlled(spec: str, args: argparse.Namespace, vehicle: QuarterCar | HalfC
 
 
 def _metrics(model: RideModel, args: argparse.Namespace) -> dict[str, Any]:
-    metrics = ride_metrics(model, args.road_class, args.speed).as_dict()
-    return metrics
+    if args.coherence != "identical" and not model.tracks:
+        raise InputError(
+            f"--coherence {args.coherence} is for a full car (two tracks); "
+            f"--vehicle {args.vehicle} has one road under every wheel"
+        )
+    metrics = ride_metrics(model, args.road_class, args.speed, coherence=args.coherence)
+    result = metrics.as_dict()
+    if model.tracks:
+        result["corners"] = corner_metrics(metrics)
+    result.pop("other_means")
+    return result
 
 
 def _ride(args: argparse.Namespace) -> None:
@@ -171,6 +186,16 @@ def _ride_table(results: dict[str, dict[str, Any]]) -> str:
     # uncomfortable"): too long for a column, so one line per device.
     lines.append("comfort (ISO 2631-1), from weighted_body_acceleration_rms:")
     lines += [f"  {n:<{width}}  {results[n]['comfort'] or '-'}" for n in names]
+    for n in names:
+        corners = results[n].get("corners")
+        if corners:
+            # A full car's table rows are its front left corner's: each
+            # corner's own follow.
+            lines.append(f"per corner, {n} (the rows above give the front left's):")
+            lines.append(row("metric", "unit", list(corners)))
+            for key in CORNER_METRICS:
+                unit = METRIC_UNITS.get(key, "-")
+                lines.append(row(key, unit, [format_number(c[key]) for c in corners.values()]))
     return "\n".join(lines) + "\n"
 
 
@@ -226,7 +251,7 @@ def add_vehicle(parser: argparse.ArgumentParser) -> None:
         metavar="PRESET|FILE",
         help=(
             f"quarter-car preset ({', '.join(QUARTER_CARS)}), half-car preset "
-            f"({', '.join(HALF_CARS)}) or TOML file"
+            f"({', '.join(HALF_CARS)}), full-car preset ({', '.join(FULL_CARS)}) or TOML file"
         ),
     )
 
@@ -303,6 +328,13 @@ def _ride_arguments(p: Parser) -> None:
     )
     p.add_argument("--speed", type=number, required=True, metavar="V", help="vehicle speed [m/s]")
     p.add_argument(
+        "--coherence",
+        choices=COHERENCES,
+        default="identical",
+        help="a full car's left and right tracks: identical (default), independent, or "
+        "isotropic (Dodds and Robson's coherence, falling with wavenumber times track)",
+    )
+    p.add_argument(
         "--compare",
         metavar="D1,D2,...",
         help="compare several devices (none, ideal, presets, files)",
@@ -326,6 +358,8 @@ def _ride_arguments(p: Parser) -> None:
         "--c-a 2000",
         "emdamper ride none --vehicle matlab --road-class C --speed 20 "
         "--compare none,ideal,eha,rot --c-a 1000",
+        "emdamper ride eha --vehicle passenger-full --road-class C --speed 20 --law skyhook "
+        "--c-a 1500 --coherence isotropic --format json",
     )
 
 

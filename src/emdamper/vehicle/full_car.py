@@ -257,7 +257,7 @@ _PASSENGER = FullCar(
     description="A mid-size passenger car of 1200 kg (450 and 1800 kg m^2 in roll and "
     "pitch), tracks 1.55 and 1.50 m, anti-roll bars 20 and 8 kN m/rad, centre of gravity "
     "0.55 m high: representative values of our choosing, the car whose one side is "
-    "passenger-half (steady roll gradient 3.9 deg/g).",
+    "passenger-half (steady roll gradient 4.3 deg/g on its tyres).",
 )
 
 #: Full-car presets by lower-case name.

@@ -43,6 +43,7 @@ those of the half car that carries half its body on one side
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -64,8 +65,9 @@ from emdamper.vehicle.corner import (
 from emdamper.vehicle.full_car import CORNERS, SUFFIXES, FullCar
 from emdamper.vehicle.handling import Handling
 from emdamper.vehicle.loop import Law, OpenLoop, RideModel
+from emdamper.vehicle.metrics import RideMetrics
 
-__all__ = ["STATES", "build_full_ride"]
+__all__ = ["CORNER_METRICS", "SHORT", "STATES", "build_full_ride", "corner_metrics"]
 
 Array = NDArray[np.float64]
 
@@ -97,6 +99,20 @@ def _per_corner(value: object, what: str) -> list[object]:
         return list(value)
     return [value] * 4
 
+
+#: Each corner's short name in reports (``fl``, ``fr``, ``rl``, ``rr``).
+SHORT = dict(zip(CORNERS, ("fl", "fr", "rl", "rr"), strict=True))
+#: The metrics reported per corner, in order.
+CORNER_METRICS = (
+    "suspension_deflection_rms",
+    "tyre_deflection_rms",
+    "dynamic_tyre_load_rms",
+    "dynamic_load_ratio",
+    "absorber_force_rms",
+    "actuator_force_rms",
+    "mean_power_dissipated",
+    "mean_power_harvestable",
+)
 
 #: The load transfers [N]: half the difference of the tyres' loads (corner
 #: indices added, then taken away), onto the right side of each axle and
@@ -171,6 +187,7 @@ def build_full_ride(
         forms["passive_damper" + suffix] = QuadraticForm.product(v, v, c_s[i])
     for corner, name in zip(corners, CORNERS, strict=True):
         forms.update({f"{k}_{name}": v for k, v in corner.forms.items()})
+    corner_powers = _corner_powers(corners, forms, n)
     harvests = [c.harvest for c in corners if c.harvest is not None]
     electrical: dict[str, QuadraticForm] = {}
     for corner in corners:
@@ -221,7 +238,29 @@ def build_full_ride(
         track_width=car.track_f,
         warp=_warp(car, n),
         handling=_handling(car, outputs, n),
+        corner_powers=corner_powers,
     )
+
+
+def _corner_powers(
+    corners: list[Corner], forms: dict[str, QuadraticForm], n: int
+) -> dict[str, QuadraticForm]:
+    """Each corner's dissipated power (its damper's and absorber's) and harvestable one.
+
+    Harvestable: what the machine puts into its load (or takes from its
+    supply: negative), or, without a machine model, what it takes from the
+    mechanics.
+    """
+    nothing = QuadraticForm.product(np.zeros(n), np.zeros(n), 0.0)
+    powers = {}
+    for corner, place, suffix in zip(corners, CORNERS, SUFFIXES, strict=True):
+        dissipated = forms["passive_damper" + suffix]
+        for form in corner.forms.values():
+            dissipated = dissipated + form
+        load = corner.electrical.get("load", corner.harvest)
+        powers["mean_power_dissipated_" + place] = dissipated
+        powers["mean_power_harvestable_" + place] = nothing if load is None else load
+    return powers
 
 
 def _handling(car: FullCar, outputs: dict[str, tuple[Array, Array]], n: int) -> Handling:
@@ -388,3 +427,40 @@ def _open_full_car(
         return widened
 
     return build_open_loop(A, B, limited, open_outputs)
+
+
+def corner_metrics(metrics: RideMetrics) -> dict[str, dict[str, Any]]:
+    """A full car's ride metrics per corner, by its short name.
+
+    Parameters
+    ----------
+    metrics : RideMetrics
+        The full car's (:func:`~emdamper.vehicle.metrics.ride_metrics`).
+
+    Returns
+    -------
+    dict
+        ``fl``, ``fr``, ``rl``, ``rr`` -> :data:`CORNER_METRICS` -> value
+        [m, N, - or W].
+
+    Raises
+    ------
+    InputError
+        For the metrics of a car that is not a full car.
+
+    """
+    if "mean_power_dissipated_front_left" not in metrics.other_means:
+        raise InputError("corner_metrics takes a full car's metrics")
+    table = {}
+    for place, suffix in zip(CORNERS, SUFFIXES, strict=True):
+        row: dict[str, Any] = {}
+        for name in CORNER_METRICS:
+            if name.startswith("mean_power"):
+                row[name] = metrics.other_means[f"{name}_{place}"]
+            elif not suffix:
+                row[name] = getattr(metrics, name)
+            else:
+                key = name.removesuffix("_rms") + suffix
+                row[name] = metrics.other_rms[key]
+        table[SHORT[place]] = row
+    return table

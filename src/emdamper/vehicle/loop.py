@@ -257,6 +257,9 @@ class RideModel:
     handling : Handling or None
         For a full car, how the body's lateral and longitudinal
         accelerations enter (a handling manoeuvre).
+    corner_powers : dict of str to QuadraticForm
+        Powers reported per corner (a full car's dissipated and
+        harvestable power at each), besides the balance's.
 
     A batch indexes like an array: ``model[i]`` is design ``i``.
 
@@ -280,6 +283,7 @@ class RideModel:
     track_width: float = 0.0
     warp: Array | None = None
     handling: Handling | None = None
+    corner_powers: dict[str, QuadraticForm] = dataclasses.field(default_factory=dict)
 
     def __getitem__(self, index: Any) -> RideModel:
         """One design (or a sub-batch) of a batch, by NumPy index on the designs' axes."""
@@ -309,6 +313,7 @@ class RideModel:
             forms={name: form.select(take) for name, form in self.forms.items()},
             harvest_form=None if self.harvest_form is None else self.harvest_form.select(take),
             electrical_forms={k: f.select(take) for k, f in self.electrical_forms.items()},
+            corner_powers={k: f.select(take) for k, f in self.corner_powers.items()},
             vehicle=vehicle,
             static_loads={k: take(v, 0) for k, v in self.static_loads.items()},
             energy_weights=None if self.energy_weights is None else take(self.energy_weights, 1),
@@ -364,7 +369,7 @@ class RideModel:
         forms = dict(self.forms)
         if self.harvest_form is not None:
             forms["harvest"] = self.harvest_form
-        return {**forms, **self.electrical_forms}
+        return {**forms, **self.electrical_forms, **self.corner_powers}
 
     @functools.cached_property
     def stationary_inputs(self) -> tuple[Array, Array, Array]:
@@ -525,6 +530,7 @@ class RideModel:
             forms={name: form.substituted(N) for name, form in self.forms.items()},
             harvest_form=None if harvest is None else harvest.substituted(N),
             electrical_forms={k: f.substituted(N) for k, f in self.electrical_forms.items()},
+            corner_powers={k: f.substituted(N) for k, f in self.corner_powers.items()},
             energy_weights=None,
             open_loop=None,
             state_names=(),

@@ -144,6 +144,10 @@ class RideMetrics(Displayed):
         RMS of the model's other outputs (a half car's pitch acceleration
         [rad/s^2] and rear-axle values), and the other tyres' dynamic load
         ratios (``dynamic_load_ratio_rear`` [-]).
+    other_means : dict of str to float
+        The model's other mean powers [W]: a full car's per corner,
+        ``mean_power_dissipated_front_left`` ... and
+        ``mean_power_harvestable_front_left`` ....
 
     """
 
@@ -167,6 +171,7 @@ class RideMetrics(Displayed):
     mean_power_machine: Value = math.nan
     mean_power_copper: Value = math.nan
     mean_power_load: Value = math.nan
+    other_means: dict[str, Value] = field(default_factory=dict)
 
     def _table(self) -> Table:
         rows: list[tuple[str, object, str]] = [
@@ -335,6 +340,7 @@ def ride_metrics(
             **{k: v for k, v in rms.items() if k not in _NAMED},
             **ratios,
         },
+        other_means={name: mean[name] for name in model.corner_powers},
     )
 
 

@@ -1,0 +1,162 @@
+"""The command line on a full car: the JSON contract, the files, the refusals.
+
+The reference for every number is the library itself
+(:func:`emdamper.vehicle.metrics.ride_metrics` on the same model): the
+command must print what the library computes, under the documented keys.
+"""
+
+import json
+
+import pytest
+
+from emdamper import EHA, InputError
+from emdamper.cli import main
+from emdamper.io.vehicles import load_vehicle, vehicle_from_toml
+from emdamper.vehicle import Law
+from emdamper.vehicle.full_car import full_car
+from emdamper.vehicle.full_ride import CORNER_METRICS, build_full_ride, corner_metrics
+from emdamper.vehicle.metrics import ride_metrics
+
+RIDE = ["ride", "eha", "--vehicle", "passenger-full", "--road-class", "C", "--speed", "20"]
+LAW = ["--law", "skyhook", "--c-a", "1500"]
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("coherence", ["identical", "isotropic"])
+def test_ride_json_on_a_full_car_has_the_body_and_every_corner(capsys, coherence):
+    code, out, err = run(capsys, *RIDE, *LAW, "--coherence", coherence, "--format", "json")
+    assert (code, err) == (0, "")
+    data = json.loads(out)
+    model = build_full_ride(full_car("passenger-full"), EHA.parameters, Law("skyhook", 1500.0))
+    expected = ride_metrics(model, "C", 20.0, coherence=coherence)
+    # The body's heave acceleration at the centre of gravity, as the quarter car's key.
+    assert data["body_acceleration_rms"] == pytest.approx(expected.body_acceleration_rms, rel=1e-12)
+    assert data["other_rms"]["roll_acceleration"] == pytest.approx(
+        expected.other_rms["roll_acceleration"], rel=1e-9, abs=1e-12
+    )
+    assert {"pitch_acceleration", "roll_acceleration"} <= set(data["other_rms"])
+    assert list(data["corners"]) == ["fl", "fr", "rl", "rr"]
+    reference = corner_metrics(expected)
+    for corner, values in data["corners"].items():
+        assert list(values) == list(CORNER_METRICS)
+        for key, value in values.items():
+            assert value == pytest.approx(reference[corner][key], rel=1e-12), (corner, key)
+    # The corners' powers add up to the car's.
+    total = sum(values["mean_power_dissipated"] for values in data["corners"].values())
+    assert total == pytest.approx(data["mean_power_dissipated"], rel=1e-12)
+    harvest = sum(values["mean_power_harvestable"] for values in data["corners"].values())
+    assert harvest == pytest.approx(data["mean_power_harvestable"], rel=1e-12)
+    assert "other_means" not in data
+
+
+def test_the_table_of_a_full_car_gives_each_corner(capsys):
+    code, out, _ = run(capsys, *RIDE, *LAW, "--coherence", "independent")
+    assert code == 0
+    assert "per corner, EHA (the rows above give the front left's):" in out
+    header = next(line for line in out.splitlines() if line.startswith("metric") and "fl" in line)
+    assert header.split()[-4:] == ["fl", "fr", "rl", "rr"]
+
+
+def test_a_full_car_file_with_a_corner_of_its_own(tmp_path, capsys):
+    path = tmp_path / "car.toml"
+    path.write_text(
+        'name = "test car"\n'
+        'm_s = "1200 kg"\nI_x = "450 kg m^2"\nI_y = "1800 kg m^2"\na = 1.2\nb = "1.5 m"\n'
+        'track_f = "1550 mm"\ntrack_r = 1.5\nm_uf = 45\nm_ur = 40\n'
+        'k_sf = "28 kN/m"\nk_sr = "24 kN/m"\nk_tf = "200 kN/m"\nk_tr = "200 kN/m"\n'
+        'c_sf = "1.8 kN s/m"\nc_sr = 1600\nk_arb_f = "20 kN m/rad"\nh_cg = "550 mm"\n'
+        '[corners.rear_right]\nk_s = "20 kN/m"\n'
+    )
+    car = load_vehicle(path)
+    assert car.name == "test car"
+    assert (car.track_f, car.k_arb_f, car.k_arb_r, car.h_cg) == (1.55, 20e3, 0.0, 0.55)
+    assert car.axle("k_s") == (28e3, 28e3, 24e3, 20e3)
+    code, out, _ = run(
+        capsys,
+        "ride",
+        "none",
+        "--vehicle",
+        str(path),
+        "--road-class",
+        "B",
+        "--speed",
+        "15",
+        "--format",
+        "json",
+    )
+    assert code == 0
+    data = json.loads(out)
+    # The soft corner deflects more than its mirror image.
+    assert (
+        data["corners"]["rr"]["suspension_deflection_rms"]
+        > data["corners"]["rl"]["suspension_deflection_rms"]
+    )
+
+
+FULL = "m_s = 1200\nI_x = 450\nI_y = 1800\na = 1.2\nb = 1.5\ntrack_f = 1.55\ntrack_r = 1.5\n"
+AXLES = "m_uf = 45\nm_ur = 40\nk_sf = 28e3\nk_sr = 24e3\nk_tf = 2e5\nk_tr = 2e5\n"
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        (FULL + "m_uf = 45\n", "missing key m_ur"),
+        (FULL + AXLES + "wheels = 4\n", "unknown key wheels; a full car's keys"),
+        (FULL + AXLES + 'k_arb_f = "3 N"\n', "k_arb_f = '3 N' has the wrong unit"),
+        (FULL + AXLES + "[corners.middle]\nk_s = 1\n", "unknown corner 'middle'"),
+        (
+            FULL + AXLES + "[corners.front_left]\nspring = 1\n",
+            "corners.front_left: unknown key spring",
+        ),
+        (FULL + AXLES + "[corners.front_left]\nk_s = -1\n", "overrides.front_left.k_s"),
+        (FULL + AXLES + "corners = 3\n", "corners must be tables"),
+    ],
+)
+def test_bad_full_car_files_name_the_key(text, match):
+    with pytest.raises(InputError, match=match):
+        vehicle_from_toml(text, "x", "car.toml")
+
+
+@pytest.mark.parametrize(
+    ("argv", "fragment"),
+    [
+        (
+            [
+                "ride",
+                "eha",
+                "--vehicle",
+                "passenger",
+                "--road-class",
+                "C",
+                "--speed",
+                "20",
+                "--coherence",
+                "isotropic",
+            ],
+            "--coherence isotropic is for a full car",
+        ),
+        (
+            [*RIDE, "--controller", "ctrl.toml"],
+            "controllers are designed and run on a quarter or a half car",
+        ),
+        (
+            ["control", "eha", "--vehicle", "passenger-full", "--road-class", "C", "--speed", "20"],
+            "controllers are designed and run on a quarter or a half car",
+        ),
+        ([*RIDE, "--coherence", "sideways"], "invalid choice"),
+    ],
+)
+def test_what_a_full_car_cannot_take_exits_2_with_one_line(
+    capsys, tmp_path, monkeypatch, argv, fragment
+):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, *argv)
+    assert (code, out) == (2, "")
+    assert err.count("\n") == 1
+    assert fragment in err
+    assert list(tmp_path.iterdir()) == []
