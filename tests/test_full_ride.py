@@ -235,7 +235,10 @@ def test_a_steady_turn_rolls_the_body_and_moves_the_load_as_the_closed_forms_say
     model = build_full_ride(CAR, device, SKY if element else None)
     run = simulate_ride(model, road, speed=20.0, manoeuvre=manoeuvre)
     K_f, K_r = _roll_stiffness(CAR)
-    phi = CAR.m_s * a_y * (CAR.h_cg - CAR.roll_axis_height) / (K_f + K_r)
+    # The roll axis under the centre of gravity: a / L of the way from the
+    # front roll centre to the rear one.
+    h_ra = CAR.h_rf + (CAR.h_rr - CAR.h_rf) * CAR.a / CAR.wheelbase
+    phi = CAR.m_s * a_y * (CAR.h_cg - h_ra) / (K_f + K_r)
     assert run.signals["roll_angle"][-1] == pytest.approx(phi, rel=1e-5)
     front = K_f * phi / CAR.track_f + CAR.m_s * CAR.b / CAR.wheelbase * a_y * CAR.h_rf / CAR.track_f
     rear = K_r * phi / CAR.track_r + CAR.m_s * CAR.a / CAR.wheelbase * a_y * CAR.h_rr / CAR.track_r
