@@ -7,6 +7,7 @@ command must print what the library computes, under the documented keys.
 
 import json
 
+import numpy as np
 import pytest
 
 from emdamper import EHA, InputError
@@ -51,7 +52,11 @@ def test_ride_json_on_a_full_car_has_the_body_and_every_corner(capsys, coherence
     assert total == pytest.approx(data["mean_power_dissipated"], rel=1e-12)
     harvest = sum(values["mean_power_harvestable"] for values in data["corners"].values())
     assert harvest == pytest.approx(data["mean_power_harvestable"], rel=1e-12)
-    assert "other_means" not in data
+    assert set(data["other_means"]) == {
+        f"mean_power_{kind}_{place}"
+        for kind in ("dissipated", "harvestable")
+        for place in ("front_left", "front_right", "rear_left", "rear_right")
+    }
 
 
 def test_the_table_of_a_full_car_gives_each_corner(capsys):
@@ -160,3 +165,130 @@ def test_what_a_full_car_cannot_take_exits_2_with_one_line(
     assert err.count("\n") == 1
     assert fragment in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_manoeuvre_writes_histories_summary_and_plots_as_the_library_runs(capsys, tmp_path):
+    out_dir = tmp_path / "turn"
+    code, out, err = run(
+        capsys,
+        "manoeuvre",
+        "eha",
+        "--vehicle",
+        "passenger-full",
+        "--lateral",
+        "steady:0.5g",
+        "--longitudinal",
+        "braking:4,start=2",
+        "--duration",
+        "4",
+        "--output",
+        str(out_dir),
+        "--format",
+        "json",
+    )
+    assert code == 0
+    assert "written to" in err
+    assert sorted(p.name for p in out_dir.iterdir()) == [
+        "manoeuvre.csv",
+        "manoeuvre.json",
+        "manoeuvre.png",
+        "manoeuvre.svg",
+    ]
+    summary = json.loads(out)
+    assert summary == json.loads((out_dir / "manoeuvre.json").read_text())
+    # The library's own run of the same manoeuvre.
+    from emdamper.simulation.signals import Record
+    from emdamper.vehicle.handling import braking, combined, steady_cornering
+    from emdamper.vehicle.simulation import simulate_ride
+
+    manoeuvre = combined(
+        steady_cornering(0.5 * 9.80665, 4.0, 1e-3), braking(4.0, 4.0, 1e-3, start=2.0)
+    )
+    flat = Record(time=manoeuvre.time, velocity=np.zeros_like(manoeuvre.time))
+    model = build_full_ride(full_car("passenger-full"), EHA.parameters, Law("skyhook", 1500.0))
+    expected = simulate_ride(model, flat, speed=20.0, manoeuvre=manoeuvre)
+    for name in ("roll_angle", "longitudinal_load_transfer", "actuator_force_rear_right"):
+        peak = np.max(np.abs(expected.signals[name]))
+        assert summary["peaks"][name]["peak"] == pytest.approx(peak, rel=1e-12), name
+    rows = (out_dir / "manoeuvre.csv").read_text().splitlines()
+    assert rows[0].split(",")[:4] == [
+        "time",
+        "lateral_acceleration",
+        "longitudinal_acceleration",
+        "roll_angle",
+    ]
+    assert len(rows) == 1 + manoeuvre.time.size
+    # Run again: the directory is not written over without --force.
+    code, _, err = run(
+        capsys,
+        "manoeuvre",
+        "eha",
+        "--vehicle",
+        "passenger-full",
+        "--lateral",
+        "steady:3",
+        "--output",
+        str(out_dir),
+    )
+    assert code == 2 and "not empty; use --force" in err
+
+
+@pytest.mark.parametrize(
+    ("extra", "fragment"),
+    [
+        (["--lateral", "spin:3"], "the profile must be one of steady, step, sine-with-dwell, none"),
+        (["--lateral", "steady:fast"], "level 'fast' is not a number"),
+        (
+            ["--lateral", "steady:3,dwell=1"],
+            "'dwell=1' is not an option of steady (ramp=..., start=...)",
+        ),
+        (["--longitudinal", "braking"], "give the level"),
+        (["--road", "pothole:0.03"], "pothole:SIZE,LENGTH[,side=left|right|both]"),
+        (["--road", "gravel"], "--road 'gravel': give flat, a class letter"),
+        (["--vehicle", "passenger-half"], "which takes a full car"),
+        (["--lateral", "sine-with-dwell:5", "--duration", "1"], "shorter than the sine with dwell"),
+    ],
+)
+def test_bad_manoeuvres_exit_2_and_write_nothing(capsys, tmp_path, extra, fragment):
+    argv = [
+        "manoeuvre",
+        "eha",
+        "--vehicle",
+        "passenger-full",
+        "--lateral",
+        "steady:3",
+        "--output",
+        str(tmp_path / "out"),
+    ]
+    for i in range(0, len(extra), 2):
+        if extra[i] in argv:
+            argv[argv.index(extra[i]) + 1] = extra[i + 1]
+        else:
+            argv += extra[i : i + 2]
+    code, out, err = run(capsys, *argv)
+    assert (code, out) == (2, "")
+    assert err.count("\n") == 1
+    assert fragment in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_pothole_under_the_left_wheels_rolls_the_car(capsys, tmp_path):
+    code, out, _ = run(
+        capsys,
+        "manoeuvre",
+        "eha",
+        "--vehicle",
+        "passenger-full",
+        "--road",
+        "pothole:0.04,0.6,side=left",
+        "--duration",
+        "2",
+        "--output",
+        str(tmp_path / "hole"),
+        "--format",
+        "json",
+    )
+    assert code == 0
+    peaks = json.loads(out)["peaks"]
+    assert peaks["roll_angle"]["peak"] > 1e-3
+    assert peaks["dynamic_tyre_load"]["peak"] > 2 * peaks["dynamic_tyre_load_front_right"]["peak"]

@@ -406,7 +406,7 @@ def dyno_loops(result: DynoResult, title: str | None = None) -> Figure:
 
 def time_histories(
     time: ArrayLike,
-    signals: Mapping[str, ArrayLike],
+    signals: Mapping[str, ArrayLike | Mapping[str, ArrayLike]],
     units: Mapping[str, str],
     title: str | None = None,
 ) -> Figure:
@@ -416,8 +416,9 @@ def time_histories(
     ----------
     time : array_like
         Sample times [s].
-    signals : dict of str to array_like
-        Name -> samples, plotted in order [each in its unit].
+    signals : dict of str to array_like or dict
+        Name -> samples, plotted in order [each in its unit]; or name ->
+        curves (label -> samples) that share a panel, with a legend.
     units : dict of str to str
         Name -> unit, for the axis labels.
     title : str, optional
@@ -434,7 +435,12 @@ def time_histories(
     figure = Figure(figsize=(8.0, 1.8 * len(signals) + 0.8), layout="constrained")
     axes = figure.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0]
     for ax, (name, values) in zip(axes, signals.items(), strict=True):
-        ax.plot(time, values, linewidth=0.8)
+        if isinstance(values, Mapping):
+            for (label, curve), style in zip(values.items(), _STYLES * len(values), strict=False):
+                ax.plot(time, curve, style, linewidth=0.8, label=label)
+            ax.legend(fontsize="x-small", loc="best")
+        else:
+            ax.plot(time, values, linewidth=0.8)
         ax.set_ylabel(
             f"{name.replace('_', ' ')}\n[{_unit(units.get(name, '-'))}]", fontsize="small"
         )

@@ -35,8 +35,15 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "bode": ("core", "a Bode plot of devices and c_a values to an image file"),
     "simulate": ("simulation", "time histories of the absorber for a motion of its free end"),
     "dyno": ("simulation", "damper-dynamometer test: loops, peak force, energy per cycle"),
-    "ride": ("vehicle", "stationary ride metrics on an ISO 8608 road (quarter or half car)"),
-    "transmissibility": ("vehicle", "response per unit road displacement (quarter or half car)"),
+    "ride": ("vehicle", "stationary ride metrics on an ISO 8608 road (quarter, half or full car)"),
+    "transmissibility": (
+        "vehicle",
+        "response per unit road displacement (quarter, half or full car)",
+    ),
+    "manoeuvre": (
+        "manoeuvre",
+        "a full car through a turn or a stop, with a road: histories, plots",
+    ),
     "control": (
         "control",
         "design a controller through the absorber (LQR, LQG, H2, H-infinity), ride with it",

@@ -14,9 +14,6 @@ from emdamper.frequency import frequency_grid
 from emdamper.io import files, write_text
 from emdamper.network import CLOSURES
 from emdamper.presets import PRESETS
-from emdamper.vehicle.full_car import FullCar
-from emdamper.vehicle.half_car import HalfCar
-from emdamper.vehicle.quarter_car import QuarterCar
 
 __all__ = [
     "DEVICE_HELP",
@@ -487,33 +484,3 @@ class Progress:
         if self.terminal and not self.quiet:
             sys.stderr.write("\r\033[K")
             sys.stderr.flush()
-
-
-def controlled_vehicle(spec: str) -> QuarterCar | HalfCar:
-    """The ``--vehicle`` of a controller's command: a quarter or a half car.
-
-    Parameters
-    ----------
-    spec : str
-        A vehicle preset or file.
-
-    Returns
-    -------
-    QuarterCar or HalfCar
-        The vehicle.
-
-    Raises
-    ------
-    InputError
-        For a full car, whose controllers are not designed yet.
-
-    """
-    from emdamper.io.vehicles import load_vehicle
-
-    vehicle = load_vehicle(spec)
-    if isinstance(vehicle, FullCar):
-        raise InputError(
-            f"--vehicle {spec}: controllers are designed and run on a quarter or a half car; "
-            "the full car takes the laws (--law) for now"
-        )
-    return vehicle

@@ -11,12 +11,11 @@ from emdamper.cli.common import (
     DEVICE_HELP,
     Parser,
     check_new_file,
-    controlled_vehicle,
     examples,
     note,
     number,
 )
-from emdamper.cli.vehicle import add_vehicle, road_class
+from emdamper.cli.vehicle import add_vehicle, controlled_vehicle, road_class
 from emdamper.comparison import format_number, json_number, json_text
 from emdamper.control.controller import Controller, closed_loop
 from emdamper.control.hinf import hinf

@@ -16,7 +16,6 @@ from emdamper.cli.common import (
     add_frequencies,
     check_format_output,
     check_new_file,
-    controlled_vehicle,
     emit,
     examples,
     frequencies,
@@ -46,7 +45,7 @@ from emdamper.vehicle.quarter_car import QUARTER_CARS, QuarterCar, build_ride
 from emdamper.vehicle.road import CLASSES, COHERENCES
 from emdamper.vehicle.transmissibility import QUANTITIES, transmissibility
 
-__all__ = ["add_vehicle", "arguments", "road_class"]
+__all__ = ["add_vehicle", "arguments", "controlled_vehicle", "road_class"]
 
 #: The metrics of the table, in order (units from the library's METRIC_UNITS).
 _TABLE_METRICS = tuple(k for k in METRIC_UNITS if k != "mean_power_harvestable")
@@ -133,7 +132,6 @@ def _metrics(model: RideModel, args: argparse.Namespace) -> dict[str, Any]:
     result = metrics.as_dict()
     if model.tracks:
         result["corners"] = corner_metrics(metrics)
-    result.pop("other_means")
     return result
 
 
@@ -405,3 +403,31 @@ def arguments(command: str, parser: Parser) -> None:
 
     """
     _ARGUMENTS[command](parser)
+
+
+def controlled_vehicle(spec: str) -> QuarterCar | HalfCar:
+    """The ``--vehicle`` of a controller's command: a quarter or a half car.
+
+    Parameters
+    ----------
+    spec : str
+        A vehicle preset or file.
+
+    Returns
+    -------
+    QuarterCar or HalfCar
+        The vehicle.
+
+    Raises
+    ------
+    InputError
+        For a full car, whose controllers are not designed yet.
+
+    """
+    vehicle = load_vehicle(spec)
+    if isinstance(vehicle, FullCar):
+        raise InputError(
+            f"--vehicle {spec}: controllers are designed and run on a quarter or a half car; "
+            "the full car takes the laws (--law) for now"
+        )
+    return vehicle

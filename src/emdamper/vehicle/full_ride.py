@@ -258,8 +258,8 @@ def _corner_powers(
         for form in corner.forms.values():
             dissipated = dissipated + form
         load = corner.electrical.get("load", corner.harvest)
-        powers["mean_power_dissipated_" + place] = dissipated
-        powers["mean_power_harvestable_" + place] = nothing if load is None else load
+        powers["dissipated_" + place] = dissipated
+        powers["harvestable_" + place] = nothing if load is None else load
     return powers
 
 

@@ -243,23 +243,20 @@ class RideModel:
         How each element's command enters (one design with elements that
         take one), for controller design.
     tracks : tuple of int
-        For a car on two road tracks (the full car), the track under each
-        input column: 0 left, 1 right; empty when every column is the one
-        road (a quarter or half car).
+        A full car's track under each input column (0 left, 1 right);
+        empty when every column is the one road.
     track_width : float
-        The distance between the two tracks [m] (a full car's front track:
-        its rear wheels follow the front ones), 0 on one track.
+        The tracks' distance [m] (the front track's), 0 on one track.
     warp : numpy.ndarray or None
         For a car on four wheels, the row ``l`` with ``l A = 0``: ``l x``
         is the road's warp under the wheels, which no rigid body follows.
         Its pole at 0 is the road's: :meth:`poles` leaves it out, and
         identical tracks never excite it (:meth:`on_one_track`).
     handling : Handling or None
-        For a full car, how the body's lateral and longitudinal
-        accelerations enter (a handling manoeuvre).
+        How a full car's lateral and longitudinal accelerations enter.
     corner_powers : dict of str to QuadraticForm
-        Powers reported per corner (a full car's dissipated and
-        harvestable power at each), besides the balance's.
+        Powers reported per corner (a full car's ``dissipated_front_left``,
+        ``harvestable_front_left`` ...), besides the balance's.
 
     A batch indexes like an array: ``model[i]`` is design ``i``.
 
@@ -504,18 +501,15 @@ class RideModel:
     def on_one_track(self) -> RideModel:
         """The model for identical left and right tracks, the road's warp left out.
 
-        With both tracks the same road, the columns of each axle come in
-        pairs whose warps cancel: the state stays where ``l x = 0``, and
-        ``x = N y`` with ``N`` an orthonormal basis there is exact. The
-        model in ``y`` has the car's poles only, so the Lyapunov routes
-        apply; its outputs and powers are the same.
+        Each axle's two columns, one road, have warps that cancel: the state
+        stays where ``l x = 0``, and ``x = N y`` (``N`` orthonormal there)
+        is exact, with the car's poles only: the Lyapunov routes apply.
 
         Returns
         -------
         RideModel
-            ``(n - 1)`` states, the same inputs, lags, outputs and powers;
-            no state names, open loop or commands (a model for stationary
-            analysis). Itself for a model on one track.
+            ``(n - 1)`` states, the same inputs, outputs and powers; no state
+            names, open loop or commands. Itself for a model on one track.
 
         """
         if not self.tracks:

@@ -340,7 +340,7 @@ def ride_metrics(
             **{k: v for k, v in rms.items() if k not in _NAMED},
             **ratios,
         },
-        other_means={name: mean[name] for name in model.corner_powers},
+        other_means={"mean_power_" + name: mean[name] for name in model.corner_powers},
     )
 
 

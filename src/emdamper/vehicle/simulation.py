@@ -331,7 +331,10 @@ def _limited_run(
     signals = {"road_velocity": roads[:, 0], **{name: Y[:, i] for i, name in enumerate(names)}}
     n_model = model.A.shape[0]
     x = states[:, :n_model]
-    power = along(model.forms, x)
+    # The corners' dissipations are the states' (the harvest is the applied
+    # force's, below).
+    dissipated = {k: v for k, v in model.corner_powers.items() if k.startswith("dissipated_")}
+    power = along({**model.forms, **dissipated}, x)
     # What each machine takes from the mechanics, -F_a v_eq, with the applied
     # force; the corners' shares add up.
     power["harvest"] = np.zeros(roads.shape[0])
