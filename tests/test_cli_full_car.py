@@ -15,7 +15,12 @@ from emdamper.cli import main
 from emdamper.io.vehicles import load_vehicle, vehicle_from_toml
 from emdamper.vehicle import Law
 from emdamper.vehicle.full_car import full_car
-from emdamper.vehicle.full_ride import CORNER_METRICS, build_full_ride, corner_metrics
+from emdamper.vehicle.full_ride import (
+    CORNER_METRICS,
+    build_full_ride,
+    corner_metrics,
+    modal_skyhook,
+)
 from emdamper.vehicle.metrics import ride_metrics
 
 RIDE = ["ride", "eha", "--vehicle", "passenger-full", "--road-class", "C", "--speed", "20"]
@@ -292,3 +297,48 @@ def test_a_pothole_under_the_left_wheels_rolls_the_car(capsys, tmp_path):
     peaks = json.loads(out)["peaks"]
     assert peaks["roll_angle"]["peak"] > 1e-3
     assert peaks["dynamic_tyre_load"]["peak"] > 2 * peaks["dynamic_tyre_load_front_right"]["peak"]
+
+
+def test_ride_with_a_modal_skyhook_is_the_librarys(capsys):
+    code, out, _ = run(capsys, *RIDE, "--modal-skyhook", "2500,1800,900", "--format", "json")
+    assert code == 0
+    car = full_car("passenger-full")
+    laws = modal_skyhook(car, EHA.parameters, 2500.0, 1800.0, 900.0)
+    expected = ride_metrics(build_full_ride(car, EHA.parameters, laws), "C", 20.0)
+    data = json.loads(out)
+    assert data["body_acceleration_rms"] == pytest.approx(expected.body_acceleration_rms, rel=1e-12)
+    assert data["corners"]["rr"]["actuator_force_rms"] == pytest.approx(
+        expected.other_rms["actuator_force_rear_right"], rel=1e-12
+    )
+
+
+@pytest.mark.parametrize(
+    ("argv", "fragment"),
+    [
+        ([*RIDE, "--modal-skyhook", "1,2"], "must be 3 numbers"),
+        ([*RIDE, "--modal-skyhook", "1,2,3", "--c-a", "5"], "--c-a does not apply"),
+        (
+            ["ride", "none", *RIDE[2:], "--modal-skyhook", "1,2,3"],
+            "a force element at every corner",
+        ),
+        (
+            [
+                "ride",
+                "eha",
+                "--vehicle",
+                "passenger",
+                "--road-class",
+                "C",
+                "--speed",
+                "20",
+                "--modal-skyhook",
+                "1,2,3",
+            ],
+            "--modal-skyhook is for a full car",
+        ),
+    ],
+)
+def test_a_modal_skyhook_it_cannot_apply_is_refused(capsys, argv, fragment):
+    code, out, err = run(capsys, *argv)
+    assert (code, out) == (2, "")
+    assert fragment in err and err.count("\n") == 1

@@ -21,7 +21,7 @@ from emdamper import EHA, InputError
 from emdamper.simulation.signals import Record
 from emdamper.vehicle import Law
 from emdamper.vehicle.full_car import FullCar, full_car
-from emdamper.vehicle.full_ride import build_full_ride
+from emdamper.vehicle.full_ride import build_full_ride, modal_skyhook
 from emdamper.vehicle.half_car import build_half_ride, half_car
 from emdamper.vehicle.handling import braking, steady_cornering
 from emdamper.vehicle.metrics import ride_metrics
@@ -316,3 +316,36 @@ def test_a_corner_override_changes_that_corner_alone():
     # An asymmetric car rolls on identical tracks.
     metrics = ride_metrics(build_full_ride(soft, None), "C", 20.0)
     assert metrics.other_rms["roll_acceleration"] > 1e-3
+
+
+def test_a_modal_skyhook_damps_heave_pitch_and_roll_each_with_its_own_gain():
+    # Ideal actuators: the body's own rows gain exactly -c_h / m_s,
+    # -c_p / I_y and -c_r / I_x, and nothing couples the three.
+    gains = (2500.0, 1800.0, 900.0)
+    plain = build_full_ride(CAR, "ideal")
+    modal = build_full_ride(CAR, "ideal", modal_skyhook(CAR, "ideal", *gains))
+    body = (4, 5, 6)  # heave speed, pitch rate, roll rate
+    change = (modal.A - plain.A)[np.ix_(body, body)]
+    assert_allclose(change, -np.diag(np.array(gains) / [CAR.m_s, CAR.I_y, CAR.I_x]), atol=1e-12)
+    # The wheels take the reaction: each the negative of its corner's force.
+    wheels = (11, 12, 13, 14)
+    forces = (
+        np.array(modal.outputs["actuator_force"][0]),
+        np.array(modal.outputs["actuator_force_rear_right"][0]),
+    )
+    m_u = CAR.axle("m_u")
+    assert_allclose((modal.A - plain.A)[wheels[0]], -forces[0] / m_u[0], atol=1e-12)
+    assert_allclose((modal.A - plain.A)[wheels[3]], -forces[1] / m_u[3], atol=1e-12)
+    # Pure roll damping leaves heave and pitch alone on identical tracks.
+    rolled = ride_metrics(
+        build_full_ride(CAR, "ideal", modal_skyhook(CAR, "ideal", roll=5e3)), "C", 20.0
+    )
+    free = ride_metrics(plain, "C", 20.0)
+    assert rolled.body_acceleration_rms == pytest.approx(free.body_acceleration_rms, rel=1e-9)
+    # ... and with absorbers (their states in the rows), the loop is stable.
+    absorbed = build_full_ride(CAR, EHA.parameters, modal_skyhook(CAR, EHA.parameters, *gains))
+    assert absorbed.stable()
+    with pytest.raises(InputError, match=r"roll = -1\.0 N m s/rad"):
+        modal_skyhook(CAR, "ideal", roll=-1.0)
+    with pytest.raises(InputError, match="a force element at every corner"):
+        modal_skyhook(CAR, [EHA, EHA, None, EHA], heave=1.0)

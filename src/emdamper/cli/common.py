@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -484,3 +484,19 @@ class Progress:
         if self.terminal and not self.quiet:
             sys.stderr.write("\r\033[K")
             sys.stderr.flush()
+
+
+def numbers(count: int, names: str) -> Callable[[str], tuple[float, ...]]:
+    """An argument of ``count`` comma-separated numbers (``names`` for the message)."""
+
+    def parse(text: str) -> tuple[float, ...]:
+        parts = text.split(",")
+        try:
+            values = tuple(float(p) for p in parts)
+        except ValueError:
+            values = ()
+        if len(values) != count:
+            raise argparse.ArgumentTypeError(f"{text!r} must be {count} numbers: {names}")
+        return values
+
+    return parse

@@ -7,7 +7,6 @@ import csv
 import io
 import math
 import sys
-from collections.abc import Callable
 from typing import Any
 
 from emdamper.cli.common import (
@@ -19,6 +18,7 @@ from emdamper.cli.common import (
     examples,
     note,
     number,
+    numbers,
     seed,
 )
 from emdamper.comparison import json_text
@@ -35,22 +35,6 @@ from emdamper.simulation.engine import Limits
 from emdamper.simulation.signals import Record, band_limited_noise, sine, step, sweep
 
 __all__ = ["arguments"]
-
-
-def numbers(count: int, names: str) -> Callable[[str], tuple[float, ...]]:
-    """An argument of ``count`` comma-separated numbers (``names`` for the message)."""
-
-    def parse(text: str) -> tuple[float, ...]:
-        parts = text.split(",")
-        try:
-            values = tuple(float(p) for p in parts)
-        except ValueError:
-            values = ()
-        if len(values) != count:
-            raise argparse.ArgumentTypeError(f"{text!r} must be {count} numbers: {names}")
-        return values
-
-    return parse
 
 
 def _add_machine(parser: argparse.ArgumentParser) -> None:

@@ -21,6 +21,7 @@ from emdamper.cli.common import (
     frequencies,
     note,
     number,
+    numbers,
     refuse_given,
 )
 from emdamper.comparison import format_number, json_number, json_text
@@ -37,7 +38,12 @@ from emdamper.network import CLOSURES
 from emdamper.parameters import Parameters
 from emdamper.plotting import bode, figure_bytes
 from emdamper.vehicle.full_car import FULL_CARS, FullCar
-from emdamper.vehicle.full_ride import CORNER_METRICS, build_full_ride, corner_metrics
+from emdamper.vehicle.full_ride import (
+    CORNER_METRICS,
+    build_full_ride,
+    corner_metrics,
+    modal_skyhook,
+)
 from emdamper.vehicle.half_car import HALF_CARS, HalfCar, build_half_ride
 from emdamper.vehicle.loop import LAWS, Law, RideModel
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
@@ -67,6 +73,9 @@ def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideM
             raise InputError(
                 "--controller needs a force element to command: give 'ideal' or a device"
             )
+    if getattr(args, "modal_skyhook", None) is not None:
+        reason = "--modal-skyhook sets every corner's law"
+        refuse_given(args, {"law": "--law", "c_a": "--c-a", "closure": "--closure"}, reason)
     law = Law(args.law, args.c_a, args.closure, args.alpha)
     if spec.lower() == "none":
         # The passive car has no element to apply a law to: in a comparison
@@ -88,9 +97,19 @@ def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideM
     else:
         device = load_device(spec)
         element, label = device.parameters, device.name
+    modal = getattr(args, "modal_skyhook", None)
     if isinstance(vehicle, FullCar):
-        # The same device and law at every corner.
-        return build_full_ride(vehicle, element, law, machine, mode, args.r_ext, label)
+        # The same device and law at every corner, or the modal skyhook.
+        laws: Law | list[Law] = law
+        if modal is not None and (element is not None or not compared):
+            heave, pitch, roll = modal
+            laws = modal_skyhook(vehicle, element, heave, pitch, roll, machine, mode)
+        return build_full_ride(vehicle, element, laws, machine, mode, args.r_ext, label)
+    if modal is not None:
+        raise InputError(
+            f"--modal-skyhook is for a full car (its body's heave, pitch and roll); "
+            f"--vehicle {args.vehicle} is not one"
+        )
     if isinstance(vehicle, HalfCar):
         # The same device at both axles; the rear meets the road later.
         return build_half_ride(
@@ -331,6 +350,13 @@ def _ride_arguments(p: Parser) -> None:
         default="identical",
         help="a full car's left and right tracks: identical (default), independent, or "
         "isotropic (Dodds and Robson's coherence, falling with wavenumber times track)",
+    )
+    p.add_argument(
+        "--modal-skyhook",
+        type=numbers(3, "C_HEAVE,C_PITCH,C_ROLL"),
+        metavar="CH,CP,CR",
+        help="a full car's modal skyhook: heave [N s/m], pitch and roll [N m s/rad] gains, "
+        "shared by the four corners",
     )
     p.add_argument(
         "--compare",

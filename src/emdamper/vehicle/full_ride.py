@@ -51,7 +51,7 @@ from numpy.typing import NDArray
 from emdamper.device import Device
 from emdamper.errors import InputError
 from emdamper.machine import Machine
-from emdamper.parameters import Parameters
+from emdamper.parameters import Parameters, validate_non_negative
 from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.corner import (
     Corner,
@@ -67,7 +67,14 @@ from emdamper.vehicle.handling import Handling
 from emdamper.vehicle.loop import Law, OpenLoop, RideModel
 from emdamper.vehicle.metrics import RideMetrics
 
-__all__ = ["CORNER_METRICS", "SHORT", "STATES", "build_full_ride", "corner_metrics"]
+__all__ = [
+    "CORNER_METRICS",
+    "SHORT",
+    "STATES",
+    "build_full_ride",
+    "corner_metrics",
+    "modal_skyhook",
+]
 
 Array = NDArray[np.float64]
 
@@ -464,3 +471,69 @@ def corner_metrics(metrics: RideMetrics) -> dict[str, dict[str, Any]]:
                 row[name] = metrics.other_rms[key]
         table[SHORT[place]] = row
     return table
+
+
+def modal_skyhook(
+    car: FullCar,
+    elements: Element | Sequence[Element],
+    heave: float = 0.0,
+    pitch: float = 0.0,
+    roll: float = 0.0,
+    machine: Machine | None = None,
+    mode: str = "ideal",
+) -> list[Law]:
+    """The four corners' laws of a modal skyhook: the body's heave, pitch and roll damped apart.
+
+    The body's modal forces ``w = -(c_h v_z, c_p omega_y, c_r omega_x)``
+    are shared by the corners at least cost, ``f = R (R^T R)^-1 w`` with
+    ``R``'s rows ``(1, x_i, y_i)``: the corners' forces then add up to
+    exactly ``w`` (``R^T f = w``). Each corner's law is a state feedback
+    (``Law("feedback")``) of the model :func:`build_full_ride` builds with
+    the same ``elements``, ``machine`` and ``mode``.
+
+    Parameters
+    ----------
+    car : FullCar
+        The vehicle.
+    elements : Parameters, Device, "ideal", or four of them
+        The elements, as for :func:`build_full_ride` (each corner needs one).
+    heave : float
+        ``c_h`` [N s/m], >= 0.
+    pitch, roll : float
+        ``c_p`` and ``c_r`` [N m s/rad], >= 0.
+    machine : Machine, optional
+        As for :func:`build_full_ride`.
+    mode : {"ideal", "current", "shunt"}
+        As for :func:`build_full_ride`.
+
+    Returns
+    -------
+    list of Law
+        One per corner, in the order of :data:`~emdamper.vehicle.full_car.CORNERS`.
+
+    Raises
+    ------
+    InputError
+        For a negative gain or a corner without an element.
+
+    """
+    gains = [
+        float(validate_non_negative(name, value, unit))
+        for name, value, unit in (
+            ("heave", heave, "N s/m"),
+            ("pitch", pitch, "N m s/rad"),
+            ("roll", roll, "N m s/rad"),
+        )
+    ]
+    if any(e is None for e in _per_corner(elements, "elements")):
+        raise InputError("a modal skyhook needs a force element at every corner")
+    n = build_full_ride(car, elements, machine=machine, mode=mode).A.shape[0]
+    R = np.array([[1.0, x, y] for x, y in car.positions])
+    share = R @ np.linalg.inv(R.T @ R)
+    laws = []
+    for i in range(4):
+        row = np.zeros(n)
+        for state, gain, weight in zip((_VZ, _WY, _WX), gains, share[i], strict=True):
+            row[state] = -gain * weight
+        laws.append(Law("feedback", row=tuple(row)))
+    return laws
