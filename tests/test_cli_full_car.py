@@ -342,3 +342,29 @@ def test_a_modal_skyhook_it_cannot_apply_is_refused(capsys, argv, fragment):
     code, out, err = run(capsys, *argv)
     assert (code, out) == (2, "")
     assert fragment in err and err.count("\n") == 1
+
+
+def test_ride_with_a_seat_reports_its_weighted_accelerations(capsys):
+    code, out, _ = run(capsys, *RIDE, *LAW, "--seat", "0.3,0.4,0.9", "--format", "json")
+    assert code == 0
+    model = build_full_ride(
+        full_car("passenger-full"), EHA.parameters, Law("skyhook", 1500.0), seat=(0.3, 0.4, 0.9)
+    )
+    expected = ride_metrics(model, "C", 20.0)
+    other = json.loads(out)["other_rms"]
+    for name in ("weighted_seat_vertical_acceleration", "weighted_seat_lateral_acceleration"):
+        assert other[name] == pytest.approx(expected.other_rms[name], rel=1e-12, abs=1e-15)
+    code, _, err = run(
+        capsys,
+        "ride",
+        "eha",
+        "--vehicle",
+        "passenger",
+        "--road-class",
+        "C",
+        "--speed",
+        "20",
+        "--seat",
+        "0,0,1",
+    )
+    assert code == 2 and "--seat is for a full car" in err

@@ -349,3 +349,61 @@ def test_a_modal_skyhook_damps_heave_pitch_and_roll_each_with_its_own_gain():
         modal_skyhook(CAR, "ideal", roll=-1.0)
     with pytest.raises(InputError, match="a force element at every corner"):
         modal_skyhook(CAR, [EHA, EHA, None, EHA], heave=1.0)
+
+
+def test_a_seat_feels_the_body_at_its_place_weighted_as_iso_2631_says():
+    # Its vertical acceleration is the body's three combined (the same
+    # transfer function); its weighted RMS on either route is the Lyapunov
+    # route's of that output through Wk (and Wd for the lateral one), so
+    # the spectral grid agrees with it on a road of the whole band.
+    seat = (0.3, 0.4, 0.9)
+    model = build_full_ride(CAR, EHA.parameters, SKY, seat=seat)
+    plain = build_full_ride(CAR, EHA.parameters, SKY)
+    f = np.array([0.7, 1.5, 4.0, 9.0])
+    from emdamper.vehicle.transmissibility import response
+
+    vertical = response(model, "seat_vertical_acceleration", f, 20.0)
+    expected = sum(
+        w * response(plain, name, f, 20.0)
+        for name, w in (
+            ("body_acceleration", 1.0),
+            ("pitch_acceleration", 0.3),
+            ("roll_acceleration", 0.4),
+        )
+    )
+    assert_allclose(vertical, expected, rtol=1e-12)
+    h_ra = CAR.h_rf + (CAR.h_rr - CAR.h_rf) * CAR.a / CAR.wheelbase
+    # (on identical tracks the car does not roll: the rows themselves)
+    seat_rows, roll_rows = (
+        model.outputs["seat_lateral_acceleration"],
+        plain.outputs["roll_acceleration"],
+    )
+    pairs = zip(seat_rows, roll_rows, strict=True)
+    for got, roll in pairs:
+        assert_allclose(got, -(0.9 - h_ra) * roll, rtol=1e-12, atol=1e-12)
+    # Weighted: the Lyapunov route on independent tracks is not available,
+    # so identical tracks (heave and pitch) for Wk, an asymmetric car for Wd.
+    metrics = ride_metrics(model, "C", 20.0)
+    on_grid = ride_metrics(model, "C", 20.0, method="spectral", n_band=(1e-4, 50.0))
+    for name in ("weighted_seat_vertical_acceleration", "seat_vertical_acceleration"):
+        assert on_grid.other_rms[name] == pytest.approx(metrics.other_rms[name], rel=2e-3), name
+    assert (
+        metrics.other_rms["weighted_seat_vertical_acceleration"]
+        < metrics.other_rms["seat_vertical_acceleration"]
+    )
+    rolled = ride_metrics(model, "C", 20.0, coherence="isotropic")
+    # Wd passes little above 2 Hz, Wk much: the lateral's weighting cuts more.
+    ratio_lateral = (
+        rolled.other_rms["weighted_seat_lateral_acceleration"]
+        / rolled.other_rms["seat_lateral_acceleration"]
+    )
+    ratio_vertical = (
+        rolled.other_rms["weighted_seat_vertical_acceleration"]
+        / rolled.other_rms["seat_vertical_acceleration"]
+    )
+    assert ratio_lateral < ratio_vertical
+    # In a steady turn the seat feels the turn less its roll's share (none, once steady).
+    manoeuvre = steady_cornering(3.0, 6.0, 1e-3)
+    road = Record(time=manoeuvre.time, velocity=np.zeros_like(manoeuvre.time))
+    run = simulate_ride(model, road, speed=20.0, manoeuvre=manoeuvre)
+    assert run.signals["seat_lateral_acceleration"][-1] == pytest.approx(3.0, rel=1e-6)

@@ -104,12 +104,14 @@ def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideM
         if modal is not None and (element is not None or not compared):
             heave, pitch, roll = modal
             laws = modal_skyhook(vehicle, element, heave, pitch, roll, machine, mode)
-        return build_full_ride(vehicle, element, laws, machine, mode, args.r_ext, label)
-    if modal is not None:
-        raise InputError(
-            f"--modal-skyhook is for a full car (its body's heave, pitch and roll); "
-            f"--vehicle {args.vehicle} is not one"
-        )
+        seat = getattr(args, "seat", None)
+        return build_full_ride(vehicle, element, laws, machine, mode, args.r_ext, label, seat)
+    for option, value in (("--modal-skyhook", modal), ("--seat", getattr(args, "seat", None))):
+        if value is not None:
+            raise InputError(
+                f"{option} is for a full car (its body's heave, pitch and roll); "
+                f"--vehicle {args.vehicle} is not one"
+            )
     if isinstance(vehicle, HalfCar):
         # The same device at both axles; the rear meets the road later.
         return build_half_ride(
@@ -357,6 +359,14 @@ def _ride_arguments(p: Parser) -> None:
         metavar="CH,CP,CR",
         help="a full car's modal skyhook: heave [N s/m], pitch and roll [N m s/rad] gains, "
         "shared by the four corners",
+    )
+    p.add_argument(
+        "--seat",
+        type=numbers(3, "X,Y,Z"),
+        metavar="X,Y,Z",
+        help="a full car's seat [m]: forward and left of the centre of gravity, height above "
+        "the ground; its ISO 2631-1 weighted vertical (Wk) and lateral (Wd) accelerations "
+        "join other_rms",
     )
     p.add_argument(
         "--compare",

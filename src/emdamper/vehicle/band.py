@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from emdamper.simulation.forms import QuadraticForm, bilinear
-from emdamper.vehicle.comfort import weighting
+from emdamper.vehicle.comfort import SEAT_WEIGHTINGS, weighting
 from emdamper.vehicle.loop import RideModel, stable_poles
 from emdamper.vehicle.moments import completed, mean_powers, plain
 from emdamper.vehicle.power_law import (
@@ -187,6 +187,9 @@ def spectral_moments(
     rms = {name: rms_of(C, D) for name, (C, D) in model.outputs.items()}
     for name in ("Wk", "Wd"):
         rms[name] = rms_of(*model.outputs["body_acceleration"], weighting(name)(f))
+    for output, (metric, filter_name) in SEAT_WEIGHTINGS.items():
+        if output in model.outputs:
+            rms[metric] = rms_of(*model.outputs[output], weighting(filter_name)(f))
     rms = {name: plain(value) for name, value in rms.items()}
     # Mean of a power: int Re(x^H Q x) G df.
     forms = model.power_forms

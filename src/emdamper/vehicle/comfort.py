@@ -33,6 +33,7 @@ from emdamper.errors import InputError
 
 __all__ = [
     "COMFORT_BANDS",
+    "SEAT_WEIGHTINGS",
     "WEIGHTINGS",
     "Weighting",
     "append_weightings",
@@ -41,6 +42,13 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+
+#: A seat's accelerations (a full car's, ``build_full_ride(seat=...)``) and
+#: the ISO 2631-1 weighting of each axis, with the name of its weighted RMS.
+SEAT_WEIGHTINGS = {
+    "seat_vertical_acceleration": ("weighted_seat_vertical_acceleration", "Wk"),
+    "seat_lateral_acceleration": ("weighted_seat_lateral_acceleration", "Wd"),
+}
 
 #: Reactions to vibration against the weighted RMS acceleration [m/s^2]
 #: (ISO 2631-1:1997, Annex C.2.3, public transport); the bands overlap.

@@ -139,6 +139,7 @@ def build_full_ride(
     mode: str = "ideal",
     R_ext: float | None = None,
     label: str = "",
+    seat: tuple[float, float, float] | None = None,
 ) -> RideModel:
     """Assemble the full car with a force element at each corner.
 
@@ -161,6 +162,14 @@ def build_full_ride(
         Shunt resistance [ohm].
     label : str
         For tables.
+    seat : tuple of float, optional
+        A seat at ``(x, y, z)`` [m]: forward of and to the left of the
+        centre of gravity, and above the ground. The model then has the
+        seat's ``seat_vertical_acceleration`` (``a_z + x theta'' + y
+        phi''``) and ``seat_lateral_acceleration`` (``a_y - (z - h_ra)
+        phi''``, the roll about the roll axis; the tilt's share of gravity
+        is left out, as the body's angle to the vertical is no state), which
+        the ride metrics weight by ISO 2631-1's ``Wk`` and ``Wd``.
 
     Returns
     -------
@@ -187,7 +196,7 @@ def build_full_ride(
     ]
     A, B = _equations(car, corners, bodies, offsets, sizes)
     outputs = _outputs(car, corners, A, B)
-    k_s, c_s = car.axle("k_s"), car.axle("c_s")
+    c_s = car.axle("c_s")
     forms: dict[str, QuadraticForm] = {}
     for i, suffix in enumerate(SUFFIXES):
         v = bodies[i] - pick(n, _U[i])
@@ -200,11 +209,7 @@ def build_full_ride(
     for corner in corners:
         for name, form in corner.electrical.items():
             electrical[name] = electrical[name] + form if name in electrical else form
-    weights = np.zeros(n)
-    m_u, k_t = car.axle("m_u"), car.axle("k_t")
-    for i in range(4):
-        weights[_D[i]], weights[_T[i]], weights[_U[i]] = 0.5 * k_s[i], 0.5 * k_t[i], 0.5 * m_u[i]
-    weights[_VZ], weights[_WY], weights[_WX] = 0.5 * car.m_s, 0.5 * car.I_y, 0.5 * car.I_x
+    m_u = car.axle("m_u")
     directions = [
         pick(n, _VZ) / car.m_s
         + x * pick(n, _WY) / car.I_y
@@ -214,12 +219,18 @@ def build_full_ride(
     ]
     open_loop = commands = None
     if mode != "shunt":
-        open_loop = _open_full_car(corners, offsets, directions, A, B, outputs)
+        open_loop = _open_full_car(corners, offsets, directions, A, B, outputs, car, seat)
         commands = build_commands(
             list(zip(corners, offsets, directions, SUFFIXES, strict=True)),
             outputs,
             {"body_acceleration": _VZ, "pitch_acceleration": _WY, "roll_acceleration": _WX},
         )
+    handling = _handling(car, outputs, n)
+    if seat is not None:
+        # (after the commands: a controller's outputs do not take the seat's)
+        outputs.update(_seat(car, seat, outputs, True))
+        handling.outputs.update(_seat(car, seat, handling.outputs, False))
+        handling.outputs["seat_lateral_acceleration"][0] += 1.0  # the turn's own a_y
     names = [*STATES]
     for plant, place in zip(plants, CORNERS, strict=True):
         names += [f"absorber_{state}_{place}" for state in (plant.states if plant else ())]
@@ -237,16 +248,51 @@ def build_full_ride(
             f"dynamic_tyre_load{s}": load
             for s, load in zip(SUFFIXES, car.static_loads, strict=True)
         },
-        energy_weights=weights,
+        energy_weights=_energy_weights(car, n),
         open_loop=open_loop,
         state_names=tuple(names),
         commands=commands,
         tracks=(0, 1, 0, 1),
         track_width=car.track_f,
         warp=_warp(car, n),
-        handling=_handling(car, outputs, n),
+        handling=handling,
         corner_powers=corner_powers,
     )
+
+
+def _energy_weights(car: FullCar, n: int) -> Array:
+    """Per state, the weight of its square in the stored energy."""
+    weights = np.zeros(n)
+    k_s, k_t, m_u = car.axle("k_s"), car.axle("k_t"), car.axle("m_u")
+    for i in range(4):
+        weights[_D[i]], weights[_T[i]], weights[_U[i]] = 0.5 * k_s[i], 0.5 * k_t[i], 0.5 * m_u[i]
+    weights[_VZ], weights[_WY], weights[_WX] = 0.5 * car.m_s, 0.5 * car.I_y, 0.5 * car.I_x
+    return weights
+
+
+def _seat(
+    car: FullCar, seat: tuple[float, float, float], rows: dict[str, Any], pairs: bool
+) -> dict[str, Any]:
+    """The seat's accelerations as the body's three combined (``build_full_ride``'s ``seat``).
+
+    ``rows`` maps the body's accelerations to ``(C, D)`` pairs (``pairs``)
+    or to plain arrays (the handling's direct terms).
+    """
+    x, y, z = (float(v) for v in seat)
+
+    def combined(weights: dict[str, float]) -> Any:
+        if not pairs:
+            return sum(w * np.asarray(rows[k], dtype=float) for k, w in weights.items())
+        return tuple(
+            sum(w * np.asarray(rows[k][j], dtype=float) for k, w in weights.items()) for j in (0, 1)
+        )
+
+    return {
+        "seat_vertical_acceleration": combined(
+            {"body_acceleration": 1.0, "pitch_acceleration": x, "roll_acceleration": y}
+        ),
+        "seat_lateral_acceleration": combined({"roll_acceleration": car.roll_axis_height - z}),
+    }
 
 
 def _corner_powers(
@@ -406,6 +452,8 @@ def _open_full_car(
     A: Array,
     B: Array,
     outputs: dict[str, tuple[Array, Array]],
+    car: FullCar,
+    seat: tuple[float, float, float] | None,
 ) -> OpenLoop | None:
     """The loop with each absorber's machine force left open, for limited runs."""
     limited = [
@@ -431,6 +479,8 @@ def _open_full_car(
             ("roll_acceleration", _WX),
         ):
             widened[name] = (A_open[row].copy(), B_open[row].copy())
+        if seat is not None:
+            widened.update(_seat(car, seat, widened, True))
         return widened
 
     return build_open_loop(A, B, limited, open_outputs)

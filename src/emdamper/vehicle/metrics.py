@@ -39,7 +39,7 @@ from emdamper.errors import InputError
 from emdamper.parameters import Value, validate_positive
 from emdamper.simulation.forms import bilinear
 from emdamper.vehicle.band import modal_moments, spectral_moments
-from emdamper.vehicle.comfort import comfort_band, weighting
+from emdamper.vehicle.comfort import SEAT_WEIGHTINGS, append_weightings, comfort_band, weighting
 from emdamper.vehicle.loop import RideModel
 from emdamper.vehicle.moments import completed, mean_powers, plain
 from emdamper.vehicle.road import (
@@ -588,6 +588,12 @@ def _lyapunov(
     P = P_full[:n, :n]
     rms = {name: _rms(bilinear(C, P, C), D) for name, (C, D) in model.outputs.items()}
     rms.update({name: _rms(bilinear(C, P_full, C), D) for name, (C, D) in weighted.items()})
+    for output, (metric, filter_name) in SEAT_WEIGHTINGS.items():
+        if output in model.outputs:
+            C_seat, D_seat = model.outputs[output]
+            A_s, B_s, rows = append_weightings(model.A, model.B, C_seat, D_seat, (filter_name,))
+            C_w, D_w = rows[filter_name]
+            rms[metric] = _rms(bilinear(C_w, _covariance(A_s, B_s, intensity, delays), C_w), D_w)
     mean = mean_powers(model, P)
     mean["road"] = _road_power(model, intensity, delays)
     return rms, mean
