@@ -3,7 +3,7 @@
 The pipeline of the wing, one module each::
 
     road (ISO 8608) | comfort (ISO 2631-1)
-    loop (Law, RideModel) -> corner -> quarter_car | half_car
+    loop (Law, RideModel) -> corner -> quarter_car | half_car | full_ride
         -> metrics (exact stationary values) | simulation (time runs)
 
 * :mod:`~emdamper.vehicle.road` — ISO 8608 spectra in both conventions,
@@ -16,6 +16,10 @@ The pipeline of the wing, one module each::
   and a wheel, coupled into the car's state;
 * :mod:`~emdamper.vehicle.quarter_car`, :mod:`~emdamper.vehicle.half_car` —
   the car models, their presets and their assembly;
+* :mod:`~emdamper.vehicle.full_car`, :mod:`~emdamper.vehicle.full_ride` —
+  the full car and its presets, and its closed loop on two tracks;
+* :mod:`~emdamper.vehicle.handling` — the manoeuvres that roll and pitch a
+  full car;
 * :mod:`~emdamper.vehicle.metrics` — stationary metrics on a random road,
   by Lyapunov equations or spectral integrals, for one design or a sweep;
 * :mod:`~emdamper.vehicle.simulation` — time runs over road records, with
@@ -23,7 +27,17 @@ The pipeline of the wing, one module each::
 """
 
 from emdamper.vehicle.comfort import COMFORT_BANDS, WEIGHTINGS, Weighting, comfort_band, weighting
+from emdamper.vehicle.full_car import FULL_CARS, FullCar, full_car
+from emdamper.vehicle.full_ride import build_full_ride, corner_metrics, modal_skyhook
 from emdamper.vehicle.half_car import HALF_CARS, HalfCar, build_half_ride, half_car
+from emdamper.vehicle.handling import (
+    Manoeuvre,
+    braking,
+    combined,
+    sine_with_dwell,
+    steady_cornering,
+    step_steer,
+)
 from emdamper.vehicle.loop import LAWS, Law, OpenLoop, RideModel
 from emdamper.vehicle.metrics import RideMetrics, ride_metrics
 from emdamper.vehicle.quarter_car import GRAVITY, QUARTER_CARS, QuarterCar, build_ride, quarter_car
@@ -37,6 +51,7 @@ from emdamper.vehicle.road import (
     displacement_psd_angular,
     pothole,
     random_road,
+    random_tracks,
     road_step,
     temporal_psd,
     velocity_psd,
@@ -47,6 +62,7 @@ from emdamper.vehicle.transmissibility import QUANTITIES, transmissibility
 __all__ = [
     "CLASSES",
     "COMFORT_BANDS",
+    "FULL_CARS",
     "GRAVITY",
     "HALF_CARS",
     "LAWS",
@@ -55,28 +71,40 @@ __all__ = [
     "QUANTITIES",
     "QUARTER_CARS",
     "WEIGHTINGS",
+    "FullCar",
     "HalfCar",
     "Law",
+    "Manoeuvre",
     "OpenLoop",
     "QuarterCar",
     "RideMetrics",
     "RideModel",
     "RideRun",
     "Weighting",
+    "braking",
+    "build_full_ride",
     "build_half_ride",
     "build_ride",
     "bump",
     "class_roughness",
+    "combined",
     "comfort_band",
+    "corner_metrics",
     "displacement_psd",
     "displacement_psd_angular",
+    "full_car",
     "half_car",
+    "modal_skyhook",
     "pothole",
     "quarter_car",
     "random_road",
+    "random_tracks",
     "ride_metrics",
     "road_step",
     "simulate_ride",
+    "sine_with_dwell",
+    "steady_cornering",
+    "step_steer",
     "temporal_psd",
     "transmissibility",
     "velocity_psd",
