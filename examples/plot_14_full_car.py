@@ -1,6 +1,6 @@
 """
 The full car: two tracks, a turn, and a pothole under one side
-=============================================================
+==============================================================
 
 A passenger car with an EHA at each corner under skyhook. First its
 stationary ride on a class C road at 20 m/s when the left and right tracks

@@ -149,7 +149,7 @@ def build_full_ride(
         The vehicle.
     elements : Parameters, Device, "ideal" or None, or four of them
         The element at every corner, or one per corner in the order of
-        :data:`CORNERS`.
+        :data:`~emdamper.vehicle.full_car.CORNERS`.
     laws : Law or four Laws, optional
         The control law of every corner, or one per corner; viscous with
         ``c_a = 0`` by default. Skyhook feeds back the body's speed at that
