@@ -19,9 +19,9 @@ from emdamper.vehicle.full_ride import (
     CORNER_METRICS,
     build_full_ride,
     corner_metrics,
-    modal_skyhook,
 )
 from emdamper.vehicle.metrics import ride_metrics
+from emdamper.vehicle.modal import modal_skyhook
 
 RIDE = ["ride", "eha", "--vehicle", "passenger-full", "--road-class", "C", "--speed", "20"]
 LAW = ["--law", "skyhook", "--c-a", "1500"]

@@ -21,10 +21,11 @@ from emdamper import EHA, InputError
 from emdamper.simulation.signals import Record
 from emdamper.vehicle import Law
 from emdamper.vehicle.full_car import FullCar, full_car
-from emdamper.vehicle.full_ride import build_full_ride, modal_skyhook
+from emdamper.vehicle.full_ride import build_full_ride
 from emdamper.vehicle.half_car import build_half_ride, half_car
-from emdamper.vehicle.handling import braking, steady_cornering
+from emdamper.vehicle.handling import braking, combined, steady_cornering
 from emdamper.vehicle.metrics import ride_metrics
+from emdamper.vehicle.modal import modal_skyhook
 from emdamper.vehicle.quarter_car import QuarterCar, build_ride
 from emdamper.vehicle.road import _roughness, random_tracks, track_coherence, velocity_psd
 from emdamper.vehicle.simulation import simulate_ride
@@ -407,3 +408,63 @@ def test_a_seat_feels_the_body_at_its_place_weighted_as_iso_2631_says():
     road = Record(time=manoeuvre.time, velocity=np.zeros_like(manoeuvre.time))
     run = simulate_ride(model, road, speed=20.0, manoeuvre=manoeuvre)
     assert run.signals["seat_lateral_acceleration"][-1] == pytest.approx(3.0, rel=1e-6)
+
+
+def test_a_limited_run_keeps_every_corners_machine_within_its_force_limit():
+    # The same braked turn on a rough road with and without a 250 N limit:
+    # unlimited, the machines exceed it; limited, none does, and the
+    # corners' powers and the load transfer are still reported.
+    from emdamper.simulation.engine import Limits
+
+    turn = combined(steady_cornering(4.0, 3.0, 1e-3), braking(3.0, 3.0, 1e-3, start=1.5))
+    left, right = random_tracks("D", 20.0, 3.0, 1e-3, CAR.track_f, "isotropic", seed=2)
+    model = build_full_ride(CAR, EHA.parameters, SKY)
+    free = simulate_ride(model, left, speed=20.0, right=right, manoeuvre=turn)
+    limited = simulate_ride(
+        model, left, speed=20.0, right=right, manoeuvre=turn, limits=Limits(force=250.0)
+    )
+    for suffix in ("", "_front_right", "_rear_left", "_rear_right"):
+        name = "actuator_force" + suffix
+        assert np.max(np.abs(free.signals[name])) > 300.0, name
+        assert np.max(np.abs(limited.signals[name])) <= 250.0 * (1 + 1e-9), name
+    assert {"dissipated_front_left", "harvest"} <= set(limited.power)
+    # Steady at the end: the limit changes the transient, not the statics.
+    steady = free.signals["longitudinal_load_transfer"][-300:].mean()
+    assert limited.signals["longitudinal_load_transfer"][-300:].mean() == pytest.approx(
+        steady, rel=0.15
+    )
+
+
+@pytest.mark.parametrize("coherence", ["identical", "isotropic"])
+def test_a_family_of_devices_is_a_batch_with_each_designs_metrics(coherence):
+    # Three EHA variants (m_eq) at every corner: the batch's metrics are,
+    # design by design, those of the full car built with that device alone.
+    from emdamper import Parameters
+
+    family = Parameters(
+        m_eq=np.array([5.0, 20.0, 60.0]),
+        c_eq=EHA.parameters.c_eq,
+        c_1=EHA.parameters.c_1,
+        c_m=EHA.parameters.c_m,
+        k_m=EHA.parameters.k_m,
+    )
+    batch = build_full_ride(CAR, family, SKY)
+    assert batch.A.shape[:-2] == (3,)
+    metrics = ride_metrics(batch, "C", 20.0, coherence=coherence)
+    assert metrics.stable.shape == (3,) and metrics.stable.all()
+    for i in range(3):
+        alone = ride_metrics(build_full_ride(CAR, family[i], SKY), "C", 20.0, coherence=coherence)
+        assert metrics.body_acceleration_rms[i] == pytest.approx(
+            alone.body_acceleration_rms, rel=1e-12
+        )
+        # (no roll on identical tracks but the projection's round-off)
+        assert metrics.other_rms["roll_acceleration"][i] == pytest.approx(
+            alone.other_rms["roll_acceleration"], rel=1e-9, abs=1e-6
+        )
+        assert metrics.other_means["mean_power_harvestable_rear_left"][i] == pytest.approx(
+            alone.other_means["mean_power_harvestable_rear_left"], rel=1e-12
+        )
+    # The inertance changes the ride: the designs differ.
+    assert np.ptp(metrics.absorber_force_rms) > 0.01 * metrics.absorber_force_rms.mean()
+    with pytest.raises(InputError, match="give one shape"):
+        build_full_ride(CAR, [family, family[:2], family, family])

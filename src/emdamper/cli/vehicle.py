@@ -42,11 +42,11 @@ from emdamper.vehicle.full_ride import (
     CORNER_METRICS,
     build_full_ride,
     corner_metrics,
-    modal_skyhook,
 )
 from emdamper.vehicle.half_car import HALF_CARS, HalfCar, build_half_ride
 from emdamper.vehicle.loop import LAWS, Law, RideModel
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
+from emdamper.vehicle.modal import modal_skyhook
 from emdamper.vehicle.quarter_car import QUARTER_CARS, QuarterCar, build_ride
 from emdamper.vehicle.road import CLASSES, COHERENCES
 from emdamper.vehicle.transmissibility import QUANTITIES, transmissibility

@@ -28,7 +28,7 @@ The pipeline of the wing, one module each::
 
 from emdamper.vehicle.comfort import COMFORT_BANDS, WEIGHTINGS, Weighting, comfort_band, weighting
 from emdamper.vehicle.full_car import FULL_CARS, FullCar, full_car
-from emdamper.vehicle.full_ride import build_full_ride, corner_metrics, modal_skyhook
+from emdamper.vehicle.full_ride import build_full_ride, corner_metrics
 from emdamper.vehicle.half_car import HALF_CARS, HalfCar, build_half_ride, half_car
 from emdamper.vehicle.handling import (
     Manoeuvre,
@@ -40,6 +40,7 @@ from emdamper.vehicle.handling import (
 )
 from emdamper.vehicle.loop import LAWS, Law, OpenLoop, RideModel
 from emdamper.vehicle.metrics import RideMetrics, ride_metrics
+from emdamper.vehicle.modal import modal_skyhook
 from emdamper.vehicle.quarter_car import GRAVITY, QUARTER_CARS, QuarterCar, build_ride, quarter_car
 from emdamper.vehicle.road import (
     CLASSES,

@@ -42,8 +42,8 @@ those of the half car that carries half its body on one side
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Callable, Sequence
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,7 +51,7 @@ from numpy.typing import NDArray
 from emdamper.device import Device
 from emdamper.errors import InputError
 from emdamper.machine import Machine
-from emdamper.parameters import Parameters, validate_non_negative
+from emdamper.parameters import Parameters
 from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.corner import (
     Corner,
@@ -66,6 +66,7 @@ from emdamper.vehicle.full_car import CORNERS, SUFFIXES, FullCar
 from emdamper.vehicle.handling import Handling
 from emdamper.vehicle.loop import Law, OpenLoop, RideModel
 from emdamper.vehicle.metrics import RideMetrics
+from emdamper.vehicle.stack import stack
 
 __all__ = [
     "CORNER_METRICS",
@@ -73,7 +74,6 @@ __all__ = [
     "STATES",
     "build_full_ride",
     "corner_metrics",
-    "modal_skyhook",
 ]
 
 Array = NDArray[np.float64]
@@ -107,6 +107,7 @@ def _per_corner(value: object, what: str) -> list[object]:
     return [value] * 4
 
 
+_LOADS = tuple(f"dynamic_tyre_load{s}" for s in SUFFIXES)
 #: Each corner's short name in reports (``fl``, ``fr``, ``rl``, ``rr``).
 SHORT = dict(zip(CORNERS, ("fl", "fr", "rl", "rr"), strict=True))
 #: The metrics reported per corner, in order.
@@ -149,7 +150,9 @@ def build_full_ride(
         The vehicle.
     elements : Parameters, Device, "ideal" or None, or four of them
         The element at every corner, or one per corner in the order of
-        :data:`~emdamper.vehicle.full_car.CORNERS`.
+        :data:`~emdamper.vehicle.full_car.CORNERS`. A family of devices
+        (array fields, one shape for all corners that have one) gives a
+        batch of designs, built one by one (:mod:`emdamper.vehicle.stack`).
     laws : Law or four Laws, optional
         The control law of every corner, or one per corner; viscous with
         ``c_a = 0`` by default. Skyhook feeds back the body's speed at that
@@ -182,9 +185,23 @@ def build_full_ride(
         e.parameters if isinstance(e, Device) else e for e in _per_corner(elements, "elements")
     ]
     rules = [Law() if law is None else law for law in _per_corner(laws, "laws")]
-    for element in chosen:
-        if isinstance(element, Parameters) and element.shape != ():
-            raise InputError("the full car takes one device per corner")
+    shapes = {e.shape for e in chosen if isinstance(e, Parameters) and e.shape != ()}
+    if shapes:
+        # A family of devices: one loop per design, joined into a batch.
+        def one(index: tuple[int, ...]) -> RideModel:
+            picked = [e[index] if isinstance(e, Parameters) and e.shape else e for e in chosen]
+            return build_full_ride(
+                car,
+                cast("list[Element]", picked),
+                cast("list[Law]", rules),
+                machine,
+                mode,
+                R_ext,
+                label,
+                seat,
+            )
+
+        return _batch(shapes, one)
     plants = [element_plant(e, machine, mode, R_ext) for e in chosen]  # type: ignore[arg-type]
     sizes = [p.n_states if p is not None else 0 for p in plants]
     n = _SIZE + sum(sizes)
@@ -196,27 +213,8 @@ def build_full_ride(
     ]
     A, B = _equations(car, corners, bodies, offsets, sizes)
     outputs = _outputs(car, corners, A, B)
-    c_s = car.axle("c_s")
-    forms: dict[str, QuadraticForm] = {}
-    for i, suffix in enumerate(SUFFIXES):
-        v = bodies[i] - pick(n, _U[i])
-        forms["passive_damper" + suffix] = QuadraticForm.product(v, v, c_s[i])
-    for corner, name in zip(corners, CORNERS, strict=True):
-        forms.update({f"{k}_{name}": v for k, v in corner.forms.items()})
-    corner_powers = _corner_powers(corners, forms, n)
-    harvests = [c.harvest for c in corners if c.harvest is not None]
-    electrical: dict[str, QuadraticForm] = {}
-    for corner in corners:
-        for name, form in corner.electrical.items():
-            electrical[name] = electrical[name] + form if name in electrical else form
-    m_u = car.axle("m_u")
-    directions = [
-        pick(n, _VZ) / car.m_s
-        + x * pick(n, _WY) / car.I_y
-        + y * pick(n, _WX) / car.I_x
-        - pick(n, _U[i]) / m_u[i]
-        for i, (x, y) in enumerate(car.positions)
-    ]
+    forms, harvest_form, electrical = _powers(car, corners, bodies, n)
+    directions = _directions(car, n)
     open_loop = commands = None
     if mode != "shunt":
         open_loop = _open_full_car(corners, offsets, directions, A, B, outputs, car, seat)
@@ -231,23 +229,22 @@ def build_full_ride(
         outputs.update(_seat(car, seat, outputs, True))
         handling.outputs.update(_seat(car, seat, handling.outputs, False))
         handling.outputs["seat_lateral_acceleration"][0] += 1.0  # the turn's own a_y
-    names = [*STATES]
-    for plant, place in zip(plants, CORNERS, strict=True):
-        names += [f"absorber_{state}_{place}" for state in (plant.states if plant else ())]
+    names = [*STATES] + [
+        f"absorber_{state}_{place}"
+        for plant, place in zip(plants, CORNERS, strict=True)
+        for state in (plant.states if plant else ())
+    ]
     return RideModel(
         A=A,
         B=B,
         outputs=outputs,
         forms=forms,
-        harvest_form=sum(harvests[1:], harvests[0]) if harvests else None,
+        harvest_form=harvest_form,
         electrical_forms=electrical,
         vehicle=car,
         label=label,
         lags=(0.0, 0.0, car.wheelbase, car.wheelbase),
-        static_loads={
-            f"dynamic_tyre_load{s}": load
-            for s, load in zip(SUFFIXES, car.static_loads, strict=True)
-        },
+        static_loads=dict(zip(_LOADS, car.static_loads, strict=True)),
         energy_weights=_energy_weights(car, n),
         open_loop=open_loop,
         state_names=tuple(names),
@@ -256,8 +253,51 @@ def build_full_ride(
         track_width=car.track_f,
         warp=_warp(car, n),
         handling=handling,
-        corner_powers=corner_powers,
+        corner_powers=_corner_powers(corners, forms, n),
     )
+
+
+def _batch(shapes: set[tuple[int, ...]], one: Callable[[tuple[int, ...]], RideModel]) -> RideModel:
+    """The batch of a device family's designs, each built by ``one(index)``."""
+    if len(shapes) > 1:
+        raise InputError(
+            f"the corners' device families have the shapes {sorted(shapes)}: give one "
+            "shape (or single devices) for a batch"
+        )
+    (shape,) = shapes
+    return stack([one(index) for index in np.ndindex(shape)], shape)
+
+
+def _powers(
+    car: FullCar, corners: list[Corner], bodies: list[Array], n: int
+) -> tuple[dict[str, QuadraticForm], QuadraticForm | None, dict[str, QuadraticForm]]:
+    """The dissipations by element, what the machines take, and where it goes (summed)."""
+    c_s = car.axle("c_s")
+    forms: dict[str, QuadraticForm] = {}
+    for i, suffix in enumerate(SUFFIXES):
+        v = bodies[i] - pick(n, _U[i])
+        forms["passive_damper" + suffix] = QuadraticForm.product(v, v, c_s[i])
+    for corner, name in zip(corners, CORNERS, strict=True):
+        forms.update({f"{k}_{name}": v for k, v in corner.forms.items()})
+    harvests = [c.harvest for c in corners if c.harvest is not None]
+    electrical: dict[str, QuadraticForm] = {}
+    for corner in corners:
+        for name, form in corner.electrical.items():
+            electrical[name] = electrical[name] + form if name in electrical else form
+    harvest = sum(harvests[1:], harvests[0]) if harvests else None
+    return forms, harvest, electrical
+
+
+def _directions(car: FullCar, n: int) -> list[Array]:
+    """Per corner, how a unit force between its mount and wheel enters ``x'``."""
+    m_u = car.axle("m_u")
+    return [
+        pick(n, _VZ) / car.m_s
+        + x * pick(n, _WY) / car.I_y
+        + y * pick(n, _WX) / car.I_x
+        - pick(n, _U[i]) / m_u[i]
+        for i, (x, y) in enumerate(car.positions)
+    ]
 
 
 def _energy_weights(car: FullCar, n: int) -> Array:
@@ -521,69 +561,3 @@ def corner_metrics(metrics: RideMetrics) -> dict[str, dict[str, Any]]:
                 row[name] = metrics.other_rms[key]
         table[SHORT[place]] = row
     return table
-
-
-def modal_skyhook(
-    car: FullCar,
-    elements: Element | Sequence[Element],
-    heave: float = 0.0,
-    pitch: float = 0.0,
-    roll: float = 0.0,
-    machine: Machine | None = None,
-    mode: str = "ideal",
-) -> list[Law]:
-    """The four corners' laws of a modal skyhook: the body's heave, pitch and roll damped apart.
-
-    The body's modal forces ``w = -(c_h v_z, c_p omega_y, c_r omega_x)``
-    are shared by the corners at least cost, ``f = R (R^T R)^-1 w`` with
-    ``R``'s rows ``(1, x_i, y_i)``: the corners' forces then add up to
-    exactly ``w`` (``R^T f = w``). Each corner's law is a state feedback
-    (``Law("feedback")``) of the model :func:`build_full_ride` builds with
-    the same ``elements``, ``machine`` and ``mode``.
-
-    Parameters
-    ----------
-    car : FullCar
-        The vehicle.
-    elements : Parameters, Device, "ideal", or four of them
-        The elements, as for :func:`build_full_ride` (each corner needs one).
-    heave : float
-        ``c_h`` [N s/m], >= 0.
-    pitch, roll : float
-        ``c_p`` and ``c_r`` [N m s/rad], >= 0.
-    machine : Machine, optional
-        As for :func:`build_full_ride`.
-    mode : {"ideal", "current", "shunt"}
-        As for :func:`build_full_ride`.
-
-    Returns
-    -------
-    list of Law
-        One per corner, in the order of :data:`~emdamper.vehicle.full_car.CORNERS`.
-
-    Raises
-    ------
-    InputError
-        For a negative gain or a corner without an element.
-
-    """
-    gains = [
-        float(validate_non_negative(name, value, unit))
-        for name, value, unit in (
-            ("heave", heave, "N s/m"),
-            ("pitch", pitch, "N m s/rad"),
-            ("roll", roll, "N m s/rad"),
-        )
-    ]
-    if any(e is None for e in _per_corner(elements, "elements")):
-        raise InputError("a modal skyhook needs a force element at every corner")
-    n = build_full_ride(car, elements, machine=machine, mode=mode).A.shape[0]
-    R = np.array([[1.0, x, y] for x, y in car.positions])
-    share = R @ np.linalg.inv(R.T @ R)
-    laws = []
-    for i in range(4):
-        row = np.zeros(n)
-        for state, gain, weight in zip((_VZ, _WY, _WX), gains, share[i], strict=True):
-            row[state] = -gain * weight
-        laws.append(Law("feedback", row=tuple(row)))
-    return laws

@@ -25,6 +25,7 @@ parallel on numba's threads.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Callable
@@ -42,14 +43,8 @@ from emdamper.vehicle.band import modal_moments, spectral_moments
 from emdamper.vehicle.comfort import SEAT_WEIGHTINGS, append_weightings, comfort_band, weighting
 from emdamper.vehicle.loop import RideModel
 from emdamper.vehicle.moments import completed, mean_powers, plain
-from emdamper.vehicle.road import (
-    COHERENCES,
-    N0,
-    _roughness,
-    _waviness,
-    track_coherence,
-    velocity_psd,
-)
+from emdamper.vehicle.road import N0, _roughness, _waviness, velocity_psd
+from emdamper.vehicle.tracks import on_tracks
 
 __all__ = ["RideMetrics", "ride_metrics"]
 
@@ -204,6 +199,8 @@ def _route(method: str, w: float, one_input: bool, batch: bool) -> str:
         raise InputError("the Lyapunov route needs w = 2 (a white road speed)")
     if batch and method == "dense":
         raise InputError("method = 'dense' takes one design: a batch takes lyapunov")
+    if method == "modal" and not one_input:
+        raise InputError("the modal route takes a quarter car (one road input), not a half car")
     return method
 
 
@@ -265,15 +262,12 @@ def ride_metrics(
     """
     G0, w = _roughness(road), _waviness(w)
     speed = float(validate_positive("speed", speed, "m/s"))
-    model, method, gamma = _tracks(model, coherence, method, speed, w)
+    model, method, gamma = on_tracks(model, coherence, method, speed, w)
     one_input = model.B.shape[-1] == 1
     batch = model.A.ndim > 2
     method = _route(method, w, one_input, batch)
-    if (batch or method == "modal") and not one_input:
-        # (build_half_ride takes one device per axle: a half-car batch is only
-        # a RideModel assembled by hand, which the tests do not build)
-        what = "a batch of designs" if batch else "the modal route"  # pragma: no mutate
-        raise InputError(f"{what} takes a quarter car (one road input), not a half car")
+    if batch and not one_input:  # a full car's batch: design by design
+        return _each(model, lambda m: ride_metrics(m, road, speed, w, n_band, method, coherence))
     white = 4 * math.pi**2 * G0 * N0**2 * float(speed)  # one-sided road-speed PSD [m^2/s^2/Hz]
     intensity, delays = white / 2.0, model.delays(speed)
     stable: Any = True  # pragma: no mutate (every route below sets it)
@@ -344,28 +338,28 @@ def ride_metrics(
     )
 
 
-def _tracks(
-    model: RideModel, coherence: str, method: str, speed: float, w: float
-) -> tuple[RideModel, str, Callable[[Array], Array] | None]:
-    """The model, route and coherence [-] at frequencies [Hz] for ``coherence``."""
-    if coherence not in COHERENCES:
-        raise InputError(f"coherence = {coherence!r} is not allowed: {', '.join(COHERENCES)}")
-    if not model.tracks:
-        if coherence != "identical":
-            raise InputError(
-                f"coherence = {coherence!r} needs a car on two tracks (a full car): "
-                "this one has one road under every wheel"
-            )
-        return model, method, None
-    if coherence == "identical":
-        return model.on_one_track(), method, None
-    if method not in ("auto", "spectral"):
-        raise InputError(
-            f"method = {method!r} cannot take coherence = {coherence!r}: "
-            "two tracks that differ take the spectral route"
-        )
-    width = model.track_width
-    return model, "spectral", lambda f: track_coherence(f / speed, width, coherence, w)
+def _each(model: RideModel, metrics_of: Callable[[RideModel], RideMetrics]) -> RideMetrics:
+    """The metrics of each design of a batch, joined into arrays of the batch's shape."""
+    shape = model.A.shape[:-2]
+    results = [metrics_of(model[index]) for index in np.ndindex(shape)]
+
+    def joined(values: list[Any], dtype: Any = float) -> Any:
+        return np.array(values, dtype=dtype).reshape(shape)
+
+    fields: dict[str, Any] = {}
+    for item in dataclasses.fields(RideMetrics):
+        values = [getattr(r, item.name) for r in results]
+        if isinstance(values[0], dict):
+            fields[item.name] = {k: joined([v[k] for v in values]) for k in values[0]}
+        elif item.name in ("comfort", "stable"):
+            fields[item.name] = joined(values, object if item.name == "comfort" else bool)
+        elif item.name == "unstable_modes":
+            fields[item.name] = []  # a batch reports stability per design
+        elif item.name == "method":
+            fields[item.name] = values[0]
+        else:
+            fields[item.name] = joined(values)
+    return RideMetrics(**fields)
 
 
 def _covariance(A: Array, B: Array, intensity: float, delays: tuple[float, ...] = (0.0,)) -> Array:

@@ -1,0 +1,98 @@
+"""A batch of designs from one design's models: a car with several road inputs, swept.
+
+The quarter car's builder takes a family of devices at once; a car whose
+loop has several inputs (the full car) is built design by design, and
+:func:`stack` joins the models, which share their structure, into one
+:class:`~emdamper.vehicle.loop.RideModel` whose leading axes index the
+designs, as a quarter car's batch does.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from emdamper.errors import InputError
+from emdamper.simulation.forms import QuadraticForm
+from emdamper.vehicle.loop import RideModel
+
+__all__ = ["stack"]
+
+
+def stack(models: Sequence[RideModel], shape: tuple[int, ...]) -> RideModel:
+    """Join one design's models, in C order over ``shape``, into a batch.
+
+    Parameters
+    ----------
+    models : sequence of RideModel
+        One per design, the same states, outputs and power forms each
+        (the same car with one element design after another).
+    shape : tuple of int
+        The batch's shape; ``prod(shape) == len(models)``.
+
+    Returns
+    -------
+    RideModel
+        Every matrix, row and weight with the batch's leading axes; the
+        vehicle, inputs, static loads and two tracks' geometry of the
+        first model; no open loop, commands or handling (a batch is for
+        stationary analysis).
+
+    Raises
+    ------
+    InputError
+        When the models differ in their structure or their count is not
+        the shape's.
+
+    """
+    first = models[0]
+    if len(models) != int(np.prod(shape)):
+        raise InputError(f"{len(models)} models do not fill a batch of shape {shape}")
+    if any(m.A.shape != first.A.shape or m.outputs.keys() != first.outputs.keys() for m in models):
+        raise InputError("the models of a batch must share their states and outputs")
+
+    def joined(pick: Callable[[RideModel], Any]) -> Any:
+        values = [np.asarray(pick(m), dtype=float) for m in models]
+        return np.stack(values).reshape(*shape, *values[0].shape)
+
+    def forms(pick: Callable[[RideModel], Any]) -> Any:
+        form = pick(first)
+        if form is None:
+            return None
+        terms = []
+        for t, (_, a_first, b_first) in enumerate(form.terms):
+
+            def part(j: int, t: int = t) -> Any:
+                return joined(lambda m: pick(m).terms[t][j])
+
+            a = part(1)
+            terms.append((part(0), a, a if b_first is a_first else part(2)))
+        return QuadraticForm(tuple(terms))
+
+    def entry(name: str, key: str) -> Callable[[RideModel], Any]:
+        return lambda m: getattr(m, name)[key]
+
+    def table(name: str) -> dict[str, QuadraticForm]:
+        return {k: forms(entry(name, k)) for k in getattr(first, name)}
+
+    def output(key: str, j: int) -> Any:
+        return joined(lambda m: m.outputs[key][j])
+
+    return dataclasses.replace(
+        first,
+        A=joined(lambda m: m.A),
+        B=joined(lambda m: m.B),
+        outputs={k: (output(k, 0), output(k, 1)) for k in first.outputs},
+        forms=table("forms"),
+        harvest_form=forms(lambda m: m.harvest_form),
+        electrical_forms=table("electrical_forms"),
+        corner_powers=table("corner_powers"),
+        energy_weights=None,
+        open_loop=None,
+        commands=None,
+        handling=None,
+        label=first.label,
+    )
