@@ -245,3 +245,41 @@ def test_the_modal_route_itself_marks_unstable_designs_nan_and_one_design_with_a
     one = int(np.flatnonzero(stable)[0])
     _, _, single = modal_moments(model[one], gain, -0.5, BAND)
     assert single is True
+
+
+@pytest.mark.parametrize("shared", [True, False])
+def test_the_designs_the_compiled_eigensolver_leaves_go_to_lapack_with_the_same_numbers(
+    monkeypatch, shared
+):
+    # The compiled kernel reports each design it solved; one it did not (a
+    # QR that does not converge) is taken by LAPACK. Pretending it solved
+    # none sends every design there: the metrics must not change, with the
+    # road's column shared by the designs or one per design.
+    import emdamper.vehicle._kernels as kernels
+
+    devices = Parameters(
+        m_eq=np.array([2.0, 8.0, 20.0]), c_eq=300.0, c_1=math.inf, c_m=50.0, k_m=2e5
+    )
+    vehicles = (
+        CAR
+        if shared
+        else QuarterCar(m_s=300.0, m_u=[40.0, 50.0, 60.0], k_s=16e3, k_t=190e3, c_tyre=30.0)
+    )
+    model = build_ride(vehicles, devices, Law("skyhook", 1500.0))
+    if not shared:
+        assert model.B.ndim > 2  # the tyre damper over each wheel's mass: a column per design
+    expected = ride_metrics(model, "C", SPEED, w=2.5)
+    original = kernels.modes
+
+    def unsolved(A, b, chunks, poles, V, coefficients, found):
+        original(A, b, chunks, poles, V, coefficients, found)
+        found[:] = False
+
+    monkeypatch.setattr(kernels, "modes", unsolved)
+    got = ride_metrics(model, "C", SPEED, w=2.5)
+    for name in (
+        "body_acceleration_rms",
+        "weighted_body_acceleration_rms",
+        "dynamic_tyre_load_rms",
+    ):
+        assert_allclose(getattr(got, name), getattr(expected, name), rtol=1e-9, err_msg=name)

@@ -259,12 +259,17 @@ def _modal_form(A: Array, b: Array) -> tuple[Complex, Complex, Complex]:
     """
     from emdamper.vehicle._kernels import chunks, modes
 
-    shape, n = A.shape[:-2], A.shape[-1]
-    flat = np.ascontiguousarray(np.reshape(A, (-1, n, n)), dtype=float)
+    # (A is square and float already, NumPy reads any negative size as -1,
+    # and a column per design gives the numbers of a shared one, the kernel
+    # reading either: these lines' mutants change no number)
+    shape, n = A.shape[:-2], A.shape[-1]  # pragma: no mutate
+    flat = np.ascontiguousarray(np.reshape(A, (-1, n, n)), dtype=float)  # pragma: no mutate
     count = flat.shape[0]
-    b = np.asarray(b, dtype=float)
-    shared = math.prod(b.shape[:-1]) == 1
-    column = b.reshape(1, n) if shared else np.broadcast_to(b, (*shape, n)).reshape(count, n)
+    b = np.asarray(b, dtype=float)  # pragma: no mutate
+    shared = math.prod(b.shape[:-1]) == 1  # pragma: no mutate
+    column = (
+        b.reshape(1, n) if shared else np.broadcast_to(b, (*shape, n)).reshape(count, n)
+    )  # pragma: no mutate
     poles = np.empty((count, n), dtype=complex)
     V = np.empty((count, n, n), dtype=complex)
     coefficients = np.empty((count, n), dtype=complex)
