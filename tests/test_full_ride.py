@@ -466,5 +466,50 @@ def test_a_family_of_devices_is_a_batch_with_each_designs_metrics(coherence):
         )
     # The inertance changes the ride: the designs differ.
     assert np.ptp(metrics.absorber_force_rms) > 0.01 * metrics.absorber_force_rms.mean()
-    with pytest.raises(InputError, match="give one shape"):
+    with pytest.raises(InputError, match="do not broadcast together"):
         build_full_ride(CAR, [family, family[:2], family, family])
+
+
+@pytest.mark.parametrize("coherence", ["identical", "isotropic"])
+def test_a_family_of_cars_and_devices_broadcasts_into_a_batch_of_each_design(coherence):
+    # Front springs, wheels and tracks (3, 1) against inertances (2,): six
+    # designs, each the car and the device of its place (its static loads
+    # and its tracks' coherence its own).
+    from emdamper import Parameters
+
+    cars = FullCar(
+        **{
+            **CAR.__dict__,
+            "k_sf": np.array([[22e3], [28e3], [34e3]]),
+            "track_f": np.array([[1.5], [1.55], [1.6]]),
+            "m_uf": np.array([[35.0], [45.0], [55.0]]),
+            # (not symmetric: it rolls on identical tracks too)
+            "overrides": {"rear_right": {"k_s": 20e3}},
+        }
+    )
+    devices = Parameters(
+        m_eq=np.array([5.0, 40.0]),
+        c_eq=EHA.parameters.c_eq,
+        c_1=EHA.parameters.c_1,
+        c_m=EHA.parameters.c_m,
+        k_m=EHA.parameters.k_m,
+    )
+    batch = build_full_ride(cars, devices, SKY)
+    assert batch.A.shape[:-2] == (3, 2)
+    metrics = ride_metrics(batch, "C", 20.0, coherence=coherence)
+    for i in range(3):
+        for j in range(2):
+            alone = ride_metrics(
+                build_full_ride(cars[i, 0], devices[j], SKY), "C", 20.0, coherence=coherence
+            )
+            assert metrics.dynamic_load_ratio[i, j] == pytest.approx(
+                alone.dynamic_load_ratio, rel=1e-12
+            )
+            assert metrics.other_rms["pitch_acceleration"][i, j] == pytest.approx(
+                alone.other_rms["pitch_acceleration"], rel=1e-12
+            )
+            assert metrics.other_rms["roll_acceleration"][i, j] == pytest.approx(
+                alone.other_rms["roll_acceleration"], rel=1e-9, abs=1e-6
+            )
+    # The softer front spring lets the front deflect more, whatever the device.
+    assert np.all(np.diff(metrics.suspension_deflection_rms, axis=0) < 0)

@@ -114,6 +114,10 @@ class FullCar(Family):
         not symmetric.
     name, description : str
 
+    Fields given as arrays that broadcast together make a family of cars
+    (a sweep); ``car[i]`` is one of them, and the assembly builds each
+    design's loop.
+
     """
 
     m_s: float
@@ -150,13 +154,10 @@ class FullCar(Family):
 
     def __post_init__(self) -> None:
         self._validate_fields(UNITS, positive=tuple(k for k in UNITS if k not in OPTIONAL))
+        self._check_family()
         for name in UNITS:
             value = getattr(self, name)
-            if np.ndim(value) != 0:
-                raise InputError(
-                    f"{name} has shape {np.shape(value)}: a full car takes one value per field"
-                )
-            object.__setattr__(self, name, float(value))
+            object.__setattr__(self, name, float(value) if np.ndim(value) == 0 else value)
         checked: dict[str, Mapping[str, float]] = {}
         for corner, values in dict(self.overrides).items():
             if corner not in CORNERS:

@@ -42,7 +42,7 @@ those of the half car that carries half its body on one side
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any, cast
 
 import numpy as np
@@ -66,7 +66,7 @@ from emdamper.vehicle.full_car import CORNERS, SUFFIXES, FullCar
 from emdamper.vehicle.handling import Handling
 from emdamper.vehicle.loop import Law, OpenLoop, RideModel
 from emdamper.vehicle.metrics import RideMetrics
-from emdamper.vehicle.stack import stack
+from emdamper.vehicle.stack import design, stack
 
 __all__ = [
     "CORNER_METRICS",
@@ -150,8 +150,8 @@ def build_full_ride(
         The vehicle.
     elements : Parameters, Device, "ideal" or None, or four of them
         The element at every corner, or one per corner in the order of
-        :data:`~emdamper.vehicle.full_car.CORNERS`. A family of devices
-        (array fields, one shape for all corners that have one) gives a
+        :data:`~emdamper.vehicle.full_car.CORNERS`. Families of devices
+        (array fields), like a family of cars, broadcast together into a
         batch of designs, built one by one (:mod:`emdamper.vehicle.stack`).
     laws : Law or four Laws, optional
         The control law of every corner, or one per corner; viscous with
@@ -185,13 +185,15 @@ def build_full_ride(
         e.parameters if isinstance(e, Device) else e for e in _per_corner(elements, "elements")
     ]
     rules = [Law() if law is None else law for law in _per_corner(laws, "laws")]
-    shapes = {e.shape for e in chosen if isinstance(e, Parameters) and e.shape != ()}
-    if shapes:
-        # A family of devices: one loop per design, joined into a batch.
+    families = [e for e in (car, *chosen) if isinstance(e, Parameters | FullCar) and e.shape]
+    if families:
+        # Families of devices or cars: one loop per design, joined into a batch.
+        shape = _shape(families)
+
         def one(index: tuple[int, ...]) -> RideModel:
-            picked = [e[index] if isinstance(e, Parameters) and e.shape else e for e in chosen]
+            picked = [design(e, index, shape) for e in chosen]
             return build_full_ride(
-                car,
+                design(car, index, shape),
                 cast("list[Element]", picked),
                 cast("list[Law]", rules),
                 machine,
@@ -201,7 +203,7 @@ def build_full_ride(
                 seat,
             )
 
-        return _batch(shapes, one)
+        return stack([one(index) for index in np.ndindex(shape)], shape, car)
     plants = [element_plant(e, machine, mode, R_ext) for e in chosen]  # type: ignore[arg-type]
     sizes = [p.n_states if p is not None else 0 for p in plants]
     n = _SIZE + sum(sizes)
@@ -257,15 +259,16 @@ def build_full_ride(
     )
 
 
-def _batch(shapes: set[tuple[int, ...]], one: Callable[[tuple[int, ...]], RideModel]) -> RideModel:
-    """The batch of a device family's designs, each built by ``one(index)``."""
-    if len(shapes) > 1:
+def _shape(families: list[Any]) -> tuple[int, ...]:
+    """The batch's shape: the families' shapes broadcast together."""
+    try:
+        return tuple(np.broadcast_shapes(*(f.shape for f in families)))
+    except ValueError:
+        shapes = ", ".join(str(f.shape) for f in families)
         raise InputError(
-            f"the corners' device families have the shapes {sorted(shapes)}: give one "
-            "shape (or single devices) for a batch"
-        )
-    (shape,) = shapes
-    return stack([one(index) for index in np.ndindex(shape)], shape)
+            f"the car's and the devices' families have the shapes {shapes}, which do not "
+            "broadcast together into one batch"
+        ) from None
 
 
 def _powers(

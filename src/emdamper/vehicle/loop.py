@@ -246,7 +246,7 @@ class RideModel:
         A full car's track under each input column (0 left, 1 right);
         empty when every column is the one road.
     track_width : float
-        The tracks' distance [m] (the front track's), 0 on one track.
+        The tracks' distance [m] (the front track's; per design in a batch).
     warp : numpy.ndarray or None
         For a car on four wheels, the row ``l`` with ``l A = 0``: ``l x``
         is the road's warp under the wheels, which no rigid body follows.
@@ -255,8 +255,7 @@ class RideModel:
     handling : Handling or None
         How a full car's lateral and longitudinal accelerations enter.
     corner_powers : dict of str to QuadraticForm
-        Powers reported per corner (a full car's ``dissipated_front_left``,
-        ``harvestable_front_left`` ...), besides the balance's.
+        A full car's powers per corner (``dissipated_front_left`` ...).
 
     A batch indexes like an array: ``model[i]`` is design ``i``.
 
@@ -314,6 +313,8 @@ class RideModel:
             vehicle=vehicle,
             static_loads={k: take(v, 0) for k, v in self.static_loads.items()},
             energy_weights=None if self.energy_weights is None else take(self.energy_weights, 1),
+            warp=None if self.warp is None else take(self.warp, 1),
+            track_width=float(take(self.track_width, 0)),
         )
 
     def delays(self, speed: float | None) -> tuple[float, ...]:
@@ -494,7 +495,7 @@ class RideModel:
     @functools.cached_property
     def _car_space(self) -> Array:
         """An orthonormal basis of the states with no road warp, ``(n, n - 1)``."""
-        from scipy.linalg import null_space  # slow to import: only a full car needs it
+        from scipy.linalg import null_space  # slow to import: a full car's only
 
         return np.asarray(null_space(np.atleast_2d(np.asarray(self.warp))))
 

@@ -262,12 +262,12 @@ def ride_metrics(
     """
     G0, w = _roughness(road), _waviness(w)
     speed = float(validate_positive("speed", speed, "m/s"))
+    if model.A.ndim > 2 and model.B.shape[-1] > 1:  # a full car's batch: design by design
+        return _each(model, lambda m: ride_metrics(m, road, speed, w, n_band, method, coherence))
     model, method, gamma = on_tracks(model, coherence, method, speed, w)
     one_input = model.B.shape[-1] == 1
     batch = model.A.ndim > 2
     method = _route(method, w, one_input, batch)
-    if batch and not one_input:  # a full car's batch: design by design
-        return _each(model, lambda m: ride_metrics(m, road, speed, w, n_band, method, coherence))
     white = 4 * math.pi**2 * G0 * N0**2 * float(speed)  # one-sided road-speed PSD [m^2/s^2/Hz]
     intensity, delays = white / 2.0, model.delays(speed)
     stable: Any = True  # pragma: no mutate (every route below sets it)

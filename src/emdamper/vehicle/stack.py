@@ -10,6 +10,7 @@ designs, as a quarter car's batch does.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -19,10 +20,36 @@ from emdamper.errors import InputError
 from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.loop import RideModel
 
-__all__ = ["stack"]
+__all__ = ["design", "stack"]
 
 
-def stack(models: Sequence[RideModel], shape: tuple[int, ...]) -> RideModel:
+def design(item: Any, index: tuple[int, ...], shape: tuple[int, ...]) -> Any:
+    """Design ``index`` of a batch of ``shape`` from a family that broadcasts to it.
+
+    Parameters
+    ----------
+    item : object
+        A family with ``shape`` and NumPy indexing (devices, cars), or
+        anything else, which every design shares.
+    index : tuple of int
+        The design's place in the batch.
+    shape : tuple of int
+        The batch's shape.
+
+    Returns
+    -------
+    object
+        The family's member at that place, or ``item`` itself.
+
+    """
+    own = getattr(item, "shape", ())
+    if not own or isinstance(item, np.ndarray):
+        return item
+    position = np.broadcast_to(np.arange(math.prod(own)).reshape(own), shape)[index]
+    return item[np.unravel_index(int(position), own)]
+
+
+def stack(models: Sequence[RideModel], shape: tuple[int, ...], vehicle: Any = None) -> RideModel:
     """Join one design's models, in C order over ``shape``, into a batch.
 
     Parameters
@@ -32,13 +59,16 @@ def stack(models: Sequence[RideModel], shape: tuple[int, ...]) -> RideModel:
         (the same car with one element design after another).
     shape : tuple of int
         The batch's shape; ``prod(shape) == len(models)``.
+    vehicle : Vehicle, optional
+        The family of cars the designs come from; the first model's car by
+        default.
 
     Returns
     -------
     RideModel
         Every matrix, row and weight with the batch's leading axes; the
-        vehicle, inputs, static loads and two tracks' geometry of the
-        first model; no open loop, commands or handling (a batch is for
+        static loads per design; the inputs and the two tracks' geometry of
+        the first model; no open loop, commands or handling (a batch is for
         stationary analysis).
 
     Raises
@@ -95,4 +125,8 @@ def stack(models: Sequence[RideModel], shape: tuple[int, ...]) -> RideModel:
         commands=None,
         handling=None,
         label=first.label,
+        vehicle=first.vehicle if vehicle is None else vehicle,
+        static_loads={k: joined(entry("static_loads", k)) for k in first.static_loads},
+        warp=None if first.warp is None else joined(lambda m: m.warp),
+        track_width=joined(lambda m: m.track_width),
     )
