@@ -20,7 +20,7 @@ tracks ``a + b`` later (``lags``).
 Eight deflections for seven degrees of freedom: their combination
 ``c . (d + t)`` is the road's warp (``RideModel.warp``), which no rigid
 body follows; identical tracks never excite it, and the stationary routes
-leave it out (:meth:`~emdamper.vehicle.loop.RideModel.on_one_track`).
+leave it out (:func:`~emdamper.vehicle.tracks.on_one_track`).
 
 Handling (``RideModel.handling``): the body's lateral acceleration ``a_y``
 [m/s^2] (to the left) rolls it with the moment ``m_s a_y (h_cg - h_ra)``

@@ -251,7 +251,7 @@ class RideModel:
         For a car on four wheels, the row ``l`` with ``l A = 0``: ``l x``
         is the road's warp under the wheels, which no rigid body follows.
         Its pole at 0 is the road's: :meth:`poles` leaves it out, and
-        identical tracks never excite it (:meth:`on_one_track`).
+        identical tracks never excite it (:func:`~emdamper.vehicle.tracks.on_one_track`).
     handling : Handling or None
         How a full car's lateral and longitudinal accelerations enter.
     corner_powers : dict of str to QuadraticForm
@@ -477,7 +477,7 @@ class RideModel:
         return append_weightings(self.A, self.B, C_acc, D_acc, names)
 
     def poles(self) -> NDArray[np.complex128]:
-        """The closed loop's eigenvalues.
+        """The closed loop's eigenvalues (a full car's: the road's warp aside).
 
         Returns
         -------
@@ -487,54 +487,20 @@ class RideModel:
         """
         if self.warp is None:
             return np.asarray(np.linalg.eigvals(self.A), dtype=np.complex128)
-        # The road's warp aside: A maps every state into l x = 0 (l A = 0),
-        # so A restricted there has the car's poles, all but the warp's 0.
-        N = self._car_space
+        if self.A.ndim > 2:  # each design has its own warp
+            return np.array([self[i].poles() for i in np.ndindex(self.A.shape[:-2])]).reshape(
+                *self.A.shape[:-2], -1
+            )
+        # l A = 0 maps every state into l x = 0: A there has the car's poles.
+        N = self.car_space
         return np.asarray(np.linalg.eigvals(N.T @ self.A @ N), dtype=np.complex128)
 
     @functools.cached_property
-    def _car_space(self) -> Array:
+    def car_space(self) -> Array:
         """An orthonormal basis of the states with no road warp, ``(n, n - 1)``."""
         from scipy.linalg import null_space  # slow to import: a full car's only
 
         return np.asarray(null_space(np.atleast_2d(np.asarray(self.warp))))
-
-    def on_one_track(self) -> RideModel:
-        """The model for identical left and right tracks, the road's warp left out.
-
-        Each axle's two columns, one road, have warps that cancel: the state
-        stays where ``l x = 0``, and ``x = N y`` (``N`` orthonormal there)
-        is exact, with the car's poles only: the Lyapunov routes apply.
-
-        Returns
-        -------
-        RideModel
-            ``(n - 1)`` states, the same inputs, outputs and powers; no state
-            names, open loop or commands. Itself for a model on one track.
-
-        """
-        if not self.tracks:
-            return self
-        N = self._car_space
-        harvest = self.harvest_form
-        return dataclasses.replace(
-            self,
-            A=N.T @ self.A @ N,
-            B=N.T @ self.B,
-            outputs={name: (C @ N, D) for name, (C, D) in self.outputs.items()},
-            forms={name: form.substituted(N) for name, form in self.forms.items()},
-            harvest_form=None if harvest is None else harvest.substituted(N),
-            electrical_forms={k: f.substituted(N) for k, f in self.electrical_forms.items()},
-            corner_powers={k: f.substituted(N) for k, f in self.corner_powers.items()},
-            energy_weights=None,
-            open_loop=None,
-            state_names=(),
-            commands=None,
-            tracks=(),
-            track_width=0.0,
-            warp=None,
-            handling=None,
-        )
 
     def stable(self) -> bool | NDArray[np.bool_]:
         """Whether every pole is in the open left half-plane.
