@@ -368,3 +368,28 @@ def test_ride_with_a_seat_reports_its_weighted_accelerations(capsys):
         "0,0,1",
     )
     assert code == 2 and "--seat is for a full car" in err
+
+
+def test_the_transmissibility_of_a_full_car_is_on_identical_tracks_at_the_speed(capsys):
+    from emdamper.vehicle.transmissibility import transmissibility
+
+    argv = [
+        "transmissibility",
+        "eha",
+        "--vehicle",
+        "passenger-full",
+        "--quantity",
+        "dynamic_tyre_load",
+        "--frequencies",
+        "1",
+        "11",
+        "--format",
+        "json",
+    ]
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and "depends on the speed: give --speed V [m/s]" in err
+    code, out, _ = run(capsys, *argv, "--speed", "20")
+    assert code == 0
+    model = build_full_ride(full_car("passenger-full"), EHA.parameters)
+    expected = transmissibility(model, "dynamic_tyre_load", [1.0, 11.0], 20.0)
+    assert json.loads(out)["magnitude"] == pytest.approx(np.abs(expected), rel=1e-12)

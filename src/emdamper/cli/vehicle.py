@@ -239,7 +239,10 @@ def _transmissibility(args: argparse.Namespace) -> None:
     check_format_output(args)
     model = _model(args.device, args)
     if any(model.lags) and args.speed is None:
-        raise InputError("a half car's transmissibility depends on the speed: give --speed V [m/s]")
+        raise InputError(
+            f"--vehicle {args.vehicle}: its rear wheels meet the road later, so its "
+            "transmissibility depends on the speed: give --speed V [m/s]"
+        )
     f = frequencies(args)
     values = transmissibility(model, args.quantity, f, args.speed)
     # Phase on the branch of the lowest frequency's principal value, unwrapped.
