@@ -15,6 +15,7 @@ as inputs.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,6 +41,7 @@ __all__ = [
     "couple",
     "element_plant",
     "law_row",
+    "open_car",
     "pick",
 ]
 
@@ -466,6 +468,56 @@ def build_open_loop(
         v_eq=tuple(item.offset + 1 for item in limited),
         suffixes=tuple(item.suffix for item in limited),
     )
+
+
+def open_car(
+    corners: Sequence[tuple[Corner, int, Array, str]],
+    closed: tuple[Array, Array],
+    outputs: dict[str, tuple[Array, Array]],
+    accelerations: dict[str, int],
+    more: Callable[[dict[str, tuple[Array, Array]]], dict[str, tuple[Array, Array]]] | None = None,
+) -> OpenLoop | None:
+    """A car's loop with each commanded machine's force left open, for limited runs.
+
+    Parameters
+    ----------
+    corners : sequence of (Corner, int, numpy.ndarray, str)
+        Each corner with its element's first state, the direction in which
+        its force enters ``x'`` and its signals' suffix.
+    closed : tuple of numpy.ndarray
+        The closed loop's ``A`` and road columns ``B``.
+    outputs : dict
+        The closed loop's outputs: widened to the open inputs.
+    accelerations : dict of str to int
+        The outputs that are rows of the equations, by their state: taken
+        from the open equations instead.
+    more : callable, optional
+        Outputs made from the others (a seat's), recomputed on the open loop.
+
+    Returns
+    -------
+    OpenLoop or None
+        None when no corner's law commands a machine.
+
+    """
+    limited = [LimitedCorner(*item) for item in corners if item[0].law is not None]
+    if not limited:
+        return None
+
+    def open_outputs(A_open: Array, B_open: Array) -> dict[str, tuple[Array, Array]]:
+        width = B_open.shape[1]
+        widened = {}
+        for name, (C, D) in outputs.items():
+            padded = np.zeros(width)
+            padded[: D.size] = D
+            widened[name] = (C, padded)
+        for name, row in accelerations.items():
+            widened[name] = (A_open[row].copy(), B_open[row].copy())
+        if more is not None:
+            widened.update(more(widened))
+        return widened
+
+    return build_open_loop(*closed, limited, open_outputs)
 
 
 def pick(n: int, index: int) -> Array:

@@ -55,16 +55,15 @@ from emdamper.parameters import Parameters
 from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.corner import (
     Corner,
-    LimitedCorner,
     build_commands,
-    build_open_loop,
     couple,
     element_plant,
+    open_car,
     pick,
 )
 from emdamper.vehicle.full_car import CORNERS, SUFFIXES, FullCar
 from emdamper.vehicle.handling import Handling
-from emdamper.vehicle.loop import Law, OpenLoop, RideModel
+from emdamper.vehicle.loop import Law, RideModel
 from emdamper.vehicle.metrics import RideMetrics
 from emdamper.vehicle.stack import design, stack
 
@@ -108,6 +107,8 @@ def _per_corner(value: object, what: str) -> list[object]:
 
 
 _LOADS = tuple(f"dynamic_tyre_load{s}" for s in SUFFIXES)
+# The outputs that are rows of the equations, by their state.
+_ACCELERATIONS = {"body_acceleration": _VZ, "pitch_acceleration": _WY, "roll_acceleration": _WX}
 #: Each corner's short name in reports (``fl``, ``fr``, ``rl``, ``rr``).
 SHORT = dict(zip(CORNERS, ("fl", "fr", "rl", "rr"), strict=True))
 #: The metrics reported per corner, in order.
@@ -219,12 +220,10 @@ def build_full_ride(
     directions = _directions(car, n)
     open_loop = commands = None
     if mode != "shunt":
-        open_loop = _open_full_car(corners, offsets, directions, A, B, outputs, car, seat)
-        commands = build_commands(
-            list(zip(corners, offsets, directions, SUFFIXES, strict=True)),
-            outputs,
-            {"body_acceleration": _VZ, "pitch_acceleration": _WY, "roll_acceleration": _WX},
-        )
+        placed = list(zip(corners, offsets, directions, SUFFIXES, strict=True))
+        more = None if seat is None else lambda rows: _seat(car, seat, rows, True)
+        open_loop = open_car(placed, (A, B), outputs, _ACCELERATIONS, more)
+        commands = build_commands(placed, outputs, _ACCELERATIONS)
     handling = _handling(car, outputs, n)
     if seat is not None:
         # (after the commands: a controller's outputs do not take the seat's)
@@ -486,47 +485,6 @@ def _outputs(
             0.5 * (sum(load[i][k] for i in plus) - sum(load[i][k] for i in minus)) for k in (0, 1)
         )
     return outputs
-
-
-def _open_full_car(
-    corners: list[Corner],
-    offsets: tuple[int, ...],
-    directions: list[Array],
-    A: Array,
-    B: Array,
-    outputs: dict[str, tuple[Array, Array]],
-    car: FullCar,
-    seat: tuple[float, float, float] | None,
-) -> OpenLoop | None:
-    """The loop with each absorber's machine force left open, for limited runs."""
-    limited = [
-        LimitedCorner(corner, offset, direction, suffix)
-        for corner, offset, direction, suffix in zip(
-            corners, offsets, directions, SUFFIXES, strict=True
-        )
-        if corner.law is not None
-    ]
-    if not limited:
-        return None
-
-    def open_outputs(A_open: Array, B_open: Array) -> dict[str, tuple[Array, Array]]:
-        width = B_open.shape[1]
-        widened = {}
-        for name, (C, D) in outputs.items():
-            padded = np.zeros(width)
-            padded[: D.size] = D
-            widened[name] = (C, padded)
-        for name, row in (
-            ("body_acceleration", _VZ),
-            ("pitch_acceleration", _WY),
-            ("roll_acceleration", _WX),
-        ):
-            widened[name] = (A_open[row].copy(), B_open[row].copy())
-        if seat is not None:
-            widened.update(_seat(car, seat, widened, True))
-        return widened
-
-    return build_open_loop(A, B, limited, open_outputs)
 
 
 def corner_metrics(metrics: RideMetrics) -> dict[str, dict[str, Any]]:

@@ -41,14 +41,13 @@ from emdamper.parameters import Family, Parameters
 from emdamper.simulation.forms import QuadraticForm
 from emdamper.vehicle.corner import (
     Corner,
-    LimitedCorner,
     build_commands,
-    build_open_loop,
     couple,
     element_plant,
+    open_car,
     pick,
 )
-from emdamper.vehicle.loop import Law, OpenLoop, RideModel
+from emdamper.vehicle.loop import Law, RideModel
 from emdamper.vehicle.quarter_car import GRAVITY
 
 __all__ = ["HALF_CARS", "STATES", "HalfCar", "build_half_ride", "half_car"]
@@ -291,12 +290,10 @@ def build_half_ride(
     )
     open_loop = commands = None
     if mode != "shunt":
-        open_loop = _open_half_car(corners, offsets, directions, A, B, outputs)
-        commands = build_commands(
-            list(zip(corners, offsets, directions, ("", "_rear"), strict=True)),
-            outputs,
-            {"body_acceleration": _VZ, "pitch_acceleration": _W},
-        )
+        placed = list(zip(corners, offsets, directions, ("", "_rear"), strict=True))
+        accelerations = {"body_acceleration": _VZ, "pitch_acceleration": _W}
+        open_loop = open_car(placed, (A, B), outputs, accelerations)
+        commands = build_commands(placed, outputs, accelerations)
     names = [*STATES]
     for plant, suffix in zip(plants, ("front", "rear"), strict=True):
         names += [f"absorber_{state}_{suffix}" for state in (plant.states if plant else ())]
@@ -372,39 +369,3 @@ def _outputs(
         "actuator_force": (corners[0].actuator, none),
         "actuator_force_rear": (corners[1].actuator, none),
     }
-
-
-def _open_half_car(
-    corners: list[Corner],
-    offsets: tuple[int, int],
-    directions: tuple[Array, Array],
-    A: Array,
-    B: Array,
-    outputs: dict[str, tuple[Array, Array]],
-) -> OpenLoop | None:
-    """The loop with each absorber's machine force left open, for limited runs."""
-    limited = [
-        LimitedCorner(corner, offset, direction, suffix)
-        for corner, offset, direction, suffix in zip(
-            corners, offsets, directions, ("", "_rear"), strict=True
-        )
-        if corner.law is not None
-    ]
-    if not limited:
-        return None
-
-    def open_outputs(A_open: Array, B_open: Array) -> dict[str, tuple[Array, Array]]:
-        # The closed outputs, widened to the open inputs; the accelerations
-        # are rows of the open equations (the limited forces are added by
-        # build_open_loop).
-        width = B_open.shape[1]
-        widened = {}
-        for name, (C, D) in outputs.items():
-            padded = np.zeros(width)
-            padded[: D.size] = D
-            widened[name] = (C, padded)
-        widened["body_acceleration"] = (A_open[_VZ].copy(), B_open[_VZ].copy())
-        widened["pitch_acceleration"] = (A_open[_W].copy(), B_open[_W].copy())
-        return widened
-
-    return build_open_loop(A, B, limited, open_outputs)
