@@ -673,7 +673,9 @@ def test_the_dense_route_is_the_compiled_one_for_one_quarter_car():
             else:
                 assert value == dense[key], key
     family = build_ride(car, Parameters(m_eq=[2.0, 5.0], c_eq=300.0, c_1=np.inf, c_m=50.0, k_m=2e5))
-    with pytest.raises(InputError, match="method = 'dense' takes one design"):
+    with pytest.raises(
+        InputError, match=r"^method = 'dense' takes one design: a batch takes lyapunov$"
+    ):
         ride_metrics(family, "C", 20.0, method="dense")
     with pytest.raises(InputError, match="needs w = 2"):
         ride_metrics(build_ride(car, "ideal"), "C", 20.0, w=2.5, method="dense")
