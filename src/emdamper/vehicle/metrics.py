@@ -14,13 +14,14 @@ on a dense logarithmic grid for a half car. A closed loop
 with an eigenvalue in the right half-plane is reported as unstable, with its
 modes, and no stationary metric is computed for it.
 
-A batch of designs (a sweep) takes one compiled pass over the designs
+A batch of quarter-car designs (a sweep) takes one compiled pass over the designs
 (``emdamper.vehicle._kernels.stationary_moments``): each design's Lyapunov
 equation, a second one with ``B W B^T = I`` whose positive definite solution
 certifies stability (Lyapunov's theorem; unstable designs get NaN), and the
 weighted accelerations through the weighting filters' modes rather than
 their appended states (``_filter_constants``). The designs run in
-parallel on numba's threads.
+parallel on numba's threads. A batch of a car with several road inputs (a
+full car's sweep, :mod:`emdamper.vehicle.stack`) is taken design by design.
 """
 
 from __future__ import annotations
@@ -256,7 +257,7 @@ def ride_metrics(
     ------
     InputError
         For a bad road, speed or method, the Lyapunov route with ``w != 2``,
-        the modal route or a batch with a half car, a coherence that the
+        the modal route with a half or a full car, a coherence that the
         model or the route cannot take.
 
     """
