@@ -150,14 +150,6 @@ def test_bad_full_car_files_name_the_key(text, match):
             ],
             "--coherence isotropic is for a full car",
         ),
-        (
-            [*RIDE, "--controller", "ctrl.toml"],
-            "controllers are designed and run on a quarter or a half car",
-        ),
-        (
-            ["control", "eha", "--vehicle", "passenger-full", "--road-class", "C", "--speed", "20"],
-            "controllers are designed and run on a quarter or a half car",
-        ),
         ([*RIDE, "--coherence", "sideways"], "invalid choice"),
     ],
 )
@@ -393,3 +385,40 @@ def test_the_transmissibility_of_a_full_car_is_on_identical_tracks_at_the_speed(
     model = build_full_ride(full_car("passenger-full"), EHA.parameters)
     expected = transmissibility(model, "dynamic_tyre_load", [1.0, 11.0], 20.0)
     assert json.loads(out)["magnitude"] == pytest.approx(np.abs(expected), rel=1e-12)
+
+
+def test_a_controller_designed_on_the_full_car_rides_it(capsys, tmp_path):
+    from emdamper.control.controller import closed_loop
+    from emdamper.control.lqr import DEFAULT_WEIGHTS, lqr
+    from emdamper.control.plant import generalized_plant
+
+    path = tmp_path / "ctrl.toml"
+    design = ["control", "eha", "--vehicle", "passenger-full", "--road-class", "C", "--speed", "20"]
+    code, out, _ = run(capsys, *design, "--output", str(path), "--format", "json")
+    assert code == 0
+    summary = json.loads(out)
+    assert "tyre_deflection_rear_right" not in summary["states"]  # the warp's, left out
+    assert summary["inputs"][4:] == [
+        "command",
+        "command_front_right",
+        "command_rear_left",
+        "command_rear_right",
+    ]
+    car = full_car("passenger-full")
+    controller = lqr(generalized_plant(car, EHA.parameters), DEFAULT_WEIGHTS)
+    expected = ride_metrics(closed_loop(controller, car, EHA.parameters), "C", 20.0)
+    assert summary["metrics"]["body_acceleration_rms"] == pytest.approx(
+        expected.body_acceleration_rms, rel=1e-10
+    )
+    code, out, _ = run(
+        capsys, *RIDE, "--controller", str(path), "--coherence", "isotropic", "--format", "json"
+    )
+    assert code == 0
+    ride = json.loads(out)
+    on_tracks = ride_metrics(
+        closed_loop(controller, car, EHA.parameters), "C", 20.0, coherence="isotropic"
+    )
+    assert ride["other_rms"]["roll_acceleration"] == pytest.approx(
+        on_tracks.other_rms["roll_acceleration"], rel=1e-8
+    )
+    assert list(ride["corners"]) == ["fl", "fr", "rl", "rr"]

@@ -15,7 +15,7 @@ from emdamper.cli.common import (
     note,
     number,
 )
-from emdamper.cli.vehicle import add_vehicle, controlled_vehicle, road_class
+from emdamper.cli.vehicle import add_vehicle, road_class
 from emdamper.comparison import format_number, json_number, json_text
 from emdamper.control.controller import Controller, closed_loop
 from emdamper.control.hinf import hinf
@@ -29,7 +29,9 @@ from emdamper.errors import InputError
 from emdamper.io import load_device
 from emdamper.io.controllers import save_controller
 from emdamper.io.machines import read_machine
+from emdamper.io.vehicles import load_vehicle
 from emdamper.parameters import Parameters
+from emdamper.vehicle.full_car import FullCar
 from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
 from emdamper.vehicle.quarter_car import QuarterCar
@@ -139,7 +141,7 @@ def parse_weights(text: str) -> dict[str, float]:
 def _summary(
     controller: Controller,
     plant: GeneralizedPlant,
-    vehicle: QuarterCar | HalfCar,
+    vehicle: QuarterCar | HalfCar | FullCar,
     device: Device,
     args: argparse.Namespace,
     element: Element,
@@ -241,7 +243,7 @@ def _control(args: argparse.Namespace) -> None:
         raise InputError(f"--sample-rate {args.sample_rate!r} Hz is not allowed: it must be > 0")
     if not (math.isfinite(args.speed) and args.speed > 0):
         raise InputError(f"--speed {args.speed!r} m/s is not allowed: it must be > 0")
-    vehicle = controlled_vehicle(args.vehicle)
+    vehicle = load_vehicle(args.vehicle)
     device = load_device(args.device)
     # With a machine the command goes through its current loop, and the
     # windings' losses join the powers.

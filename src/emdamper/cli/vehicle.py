@@ -51,7 +51,7 @@ from emdamper.vehicle.quarter_car import QUARTER_CARS, QuarterCar, build_ride
 from emdamper.vehicle.road import CLASSES, COHERENCES
 from emdamper.vehicle.transmissibility import QUANTITIES, transmissibility
 
-__all__ = ["add_vehicle", "arguments", "controlled_vehicle", "road_class"]
+__all__ = ["add_vehicle", "arguments", "road_class"]
 
 #: The metrics of the table, in order (units from the library's METRIC_UNITS).
 _TABLE_METRICS = tuple(k for k in METRIC_UNITS if k != "mean_power_harvestable")
@@ -68,7 +68,7 @@ def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideM
     vehicle = load_vehicle(args.vehicle)
     if getattr(args, "controller", None):
         if spec.lower() != "none":
-            return _controlled(spec, args, controlled_vehicle(args.vehicle))
+            return _controlled(spec, args, vehicle)
         if not compared:
             raise InputError(
                 "--controller needs a force element to command: give 'ideal' or a device"
@@ -120,7 +120,9 @@ def _model(spec: str, args: argparse.Namespace, compared: bool = False) -> RideM
     return build_ride(vehicle, element, law, machine, mode, args.r_ext, label=label)
 
 
-def _controlled(spec: str, args: argparse.Namespace, vehicle: QuarterCar | HalfCar) -> RideModel:
+def _controlled(
+    spec: str, args: argparse.Namespace, vehicle: QuarterCar | HalfCar | FullCar
+) -> RideModel:
     """The car with a saved controller commanding the element ``spec``."""
     reason = "--controller sets the law (its gain feeds back the states)"
     refuse_given(
@@ -442,31 +444,3 @@ def arguments(command: str, parser: Parser) -> None:
 
     """
     _ARGUMENTS[command](parser)
-
-
-def controlled_vehicle(spec: str) -> QuarterCar | HalfCar:
-    """The ``--vehicle`` of a controller's command: a quarter or a half car.
-
-    Parameters
-    ----------
-    spec : str
-        A vehicle preset or file.
-
-    Returns
-    -------
-    QuarterCar or HalfCar
-        The vehicle.
-
-    Raises
-    ------
-    InputError
-        For a full car, whose controllers are not designed yet.
-
-    """
-    vehicle = load_vehicle(spec)
-    if isinstance(vehicle, FullCar):
-        raise InputError(
-            f"--vehicle {spec}: controllers are designed and run on a quarter or a half car; "
-            "the full car takes the laws (--law) for now"
-        )
-    return vehicle

@@ -162,6 +162,12 @@ def close(
         },
         state_names=(*zero.state_names, *names),
         open_loop=_open_loop(zero, (M, D_u, D_w), system, F),
+        # A full car's: its warp is still the road's alone (the controller's
+        # states take no part in it), its corners' powers lifted as the others.
+        tracks=zero.tracks,
+        track_width=zero.track_width,
+        warp=None if zero.warp is None else np.concatenate([zero.warp, np.zeros(q)]),
+        corner_powers={key: form(by_name("corner_powers", key)) for key in zero.corner_powers},
     )
 
 

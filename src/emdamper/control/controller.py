@@ -35,6 +35,7 @@ from emdamper.control.plant import Element, build_car, measurements
 from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.interop import require_control
+from emdamper.vehicle.full_car import FullCar
 from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.loop import Law, RideModel
 from emdamper.vehicle.quarter_car import QuarterCar
@@ -265,7 +266,7 @@ def _reads(controller: Controller, model: RideModel) -> tuple[Array, Array, Arra
 
 def closed_loop(
     controller: Controller,
-    vehicle: QuarterCar | HalfCar,
+    vehicle: QuarterCar | HalfCar | FullCar,
     element: Element,
     rear: Element = None,
     label: str = "",
@@ -276,7 +277,7 @@ def closed_loop(
     ----------
     controller : Controller
         The controller.
-    vehicle : QuarterCar or HalfCar
+    vehicle : QuarterCar, HalfCar or FullCar
         The car to run it on (one design).
     element : Parameters, Device or "ideal"
         The element it commands (a half car's front one, and the rear one
@@ -326,7 +327,7 @@ def _rear(element: Element, rear: Element) -> Element:
 
 
 def _open(
-    controller: Controller, vehicle: QuarterCar | HalfCar, element: Element, rear: Element
+    controller: Controller, vehicle: QuarterCar | HalfCar | FullCar, element: Element, rear: Element
 ) -> tuple[RideModel, Array, Array, Array]:
     """The car with no law, and what the controller reads on it."""
     model = build_car(vehicle, element, _rear(element, rear))
@@ -340,7 +341,10 @@ def _open(
 
 
 def readings(
-    controller: Controller, vehicle: QuarterCar | HalfCar, element: Element, rear: Element = None
+    controller: Controller,
+    vehicle: QuarterCar | HalfCar | FullCar,
+    element: Element,
+    rear: Element = None,
 ) -> tuple[RideModel, Array, Array]:
     """The car with no law, and how it gives what the controller reads.
 
@@ -348,7 +352,7 @@ def readings(
     ----------
     controller : Controller
         The controller.
-    vehicle : QuarterCar or HalfCar
+    vehicle : QuarterCar, HalfCar or FullCar
         The car (one design).
     element, rear : Parameters, Device or "ideal"
         The elements, as for :func:`closed_loop`.
@@ -374,7 +378,10 @@ def readings(
 
 
 def feedback(
-    controller: Controller, vehicle: QuarterCar | HalfCar, element: Element, rear: Element = None
+    controller: Controller,
+    vehicle: QuarterCar | HalfCar | FullCar,
+    element: Element,
+    rear: Element = None,
 ) -> tuple[RideModel, Array]:
     """The car with no law and the commands' rows ``u = F x`` the controller gives on it.
 
@@ -382,7 +389,7 @@ def feedback(
     ----------
     controller : Controller
         The controller.
-    vehicle : QuarterCar or HalfCar
+    vehicle : QuarterCar, HalfCar or FullCar
         The car (one design).
     element, rear : Parameters, Device or "ideal"
         The elements, as for :func:`closed_loop`.

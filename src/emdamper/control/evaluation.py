@@ -28,6 +28,7 @@ from emdamper.device import Device
 from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
 from emdamper.parameters import Parameters
+from emdamper.vehicle.full_car import FullCar
 from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.loop import RideModel
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
@@ -134,7 +135,7 @@ def _row(
 
 def _promised(
     controller: Controller,
-    vehicle: QuarterCar | HalfCar,
+    vehicle: QuarterCar | HalfCar | FullCar,
     device: Parameters,
     model: str,
     road: str,
@@ -151,7 +152,7 @@ def _promised(
 
 
 def compare_designs(
-    vehicle: QuarterCar | HalfCar,
+    vehicle: QuarterCar | HalfCar | FullCar,
     device: Parameters | Device,
     design_models: Sequence[str] = ("ideal", "first-order:10", "absorber"),
     weights: Mapping[str, float] = DEFAULT_WEIGHTS,
@@ -165,7 +166,7 @@ def compare_designs(
 
     Parameters
     ----------
-    vehicle : QuarterCar or HalfCar
+    vehicle : QuarterCar, HalfCar or FullCar
         The car (one design).
     device : Parameters or Device
         The real absorber, at every corner.

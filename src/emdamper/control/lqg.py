@@ -57,7 +57,8 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-#: Each sensor's unit (a half car's rear sensors, ``_rear``, alike).
+#: Each sensor's unit (a half car's rear sensors, ``_rear``, and a full
+#: car's other corners', ``_front_right`` ..., alike).
 SENSOR_UNITS: dict[str, str] = {
     "body_acceleration": "m/s^2",
     "suspension_deflection": "m",
@@ -99,6 +100,14 @@ def road_intensity(road_class: str | float = "C", speed: float = 20.0) -> float:
     return float(velocity_psd(1.0, speed, road_class)) / 2.0
 
 
+def _kind(sensor: str) -> str:
+    """A sensor's kind, its corner's suffix taken off (``_rear``, ``_front_right`` ...)."""
+    for suffix in ("_front_right", "_rear_left", "_rear_right", "_rear"):
+        if sensor.endswith(suffix):
+            return sensor.removesuffix(suffix)
+    return sensor
+
+
 def _noise(
     plant: GeneralizedPlant, sensors: tuple[str, ...], noise: Mapping[str, float] | None
 ) -> Array:
@@ -112,7 +121,7 @@ def _noise(
         )
     values = []
     for name in sensors:
-        kind = name.removesuffix("_rear")
+        kind = _kind(name)
         sigma = float(noise.get(name, DEFAULT_NOISE.get(kind, math.nan)))
         if not (math.isfinite(sigma) and sigma > 0.0):
             raise InputError(

@@ -33,12 +33,16 @@ __all__ = ["DEFAULT_WEIGHTS", "WEIGHTS", "check_weights", "lqr", "riccati", "wei
 
 Array = NDArray[np.float64]
 
-#: The weights of the cost, and the outputs each one weights.
+# Every corner's suffix: a quarter car's, a half car's rear, a full car's others.
+_CORNERS = ("", "_rear", "_front_right", "_rear_left", "_rear_right")
+#: The weights of the cost, and the outputs each one weights (a deflection's
+#: weight on every corner's).
 WEIGHTS: dict[str, tuple[str, ...]] = {
     "body_acceleration": ("body_acceleration",),
     "pitch_acceleration": ("pitch_acceleration",),
-    "suspension_deflection": ("suspension_deflection", "suspension_deflection_rear"),
-    "tyre_deflection": ("tyre_deflection", "tyre_deflection_rear"),
+    "roll_acceleration": ("roll_acceleration",),
+    "suspension_deflection": tuple("suspension_deflection" + s for s in _CORNERS),
+    "tyre_deflection": tuple("tyre_deflection" + s for s in _CORNERS),
     "actuator_force": (),  # the commands themselves: r u'u
     # ISO 2631-1 Wk-weighted, on a plant built with comfort=True.
     "weighted_body_acceleration": ("weighted_body_acceleration",),
@@ -196,7 +200,9 @@ def lqr(plant: GeneralizedPlant, weights: Mapping[str, float]) -> Controller:
         ``suspension_deflection`` (``q_susp`` [1/m^2]), ``tyre_deflection``
         (``q_tyre`` [1/m^2]), ``actuator_force`` (``r`` [1/N^2], on each
         command) and, for a
-        half car, ``pitch_acceleration`` [1/(rad/s^2)^2]; missing ones are 0.
+        half or full car, ``pitch_acceleration`` [1/(rad/s^2)^2] (and a full
+        car's ``roll_acceleration``); missing ones are 0. A deflection's
+        weight applies to every corner's.
 
     Returns
     -------

@@ -31,6 +31,7 @@ from emdamper.control.controller import Controller, readings
 from emdamper.control.plant import Element
 from emdamper.display import Displayed, Table
 from emdamper.errors import InputError
+from emdamper.vehicle.full_car import FullCar
 from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.loop import RideModel
 from emdamper.vehicle.quarter_car import QuarterCar
@@ -192,7 +193,7 @@ def _ratio(
 
 def return_ratio(
     controller: Controller,
-    vehicle: QuarterCar | HalfCar,
+    vehicle: QuarterCar | HalfCar | FullCar,
     element: Element,
     s: ArrayLike,
     rear: Element = None,
@@ -207,7 +208,7 @@ def return_ratio(
     ----------
     controller : Controller
         The controller.
-    vehicle : QuarterCar or HalfCar
+    vehicle : QuarterCar, HalfCar or FullCar
         The car it runs on (one design).
     element : Parameters, Device or "ideal"
         The element(s) it commands.
@@ -297,7 +298,7 @@ def _disk_margin(
 
 def stability_margins(
     controller: Controller,
-    vehicle: QuarterCar | HalfCar,
+    vehicle: QuarterCar | HalfCar | FullCar,
     element: Element,
     rear: Element = None,
     f_min: float = 1e-3,
@@ -310,7 +311,7 @@ def stability_margins(
     ----------
     controller : Controller
         The controller.
-    vehicle : QuarterCar or HalfCar
+    vehicle : QuarterCar, HalfCar or FullCar
         The car it runs on (one design).
     element, rear : Parameters, Device or "ideal"
         The element(s) it commands, as for

@@ -36,6 +36,8 @@ from emdamper.interop import require_control
 from emdamper.machine import Machine
 from emdamper.parameters import Parameters
 from emdamper.vehicle.comfort import append_weightings, weighting
+from emdamper.vehicle.full_car import CORNERS, SUFFIXES, FullCar
+from emdamper.vehicle.full_ride import build_full_ride
 from emdamper.vehicle.half_car import HalfCar, build_half_ride
 from emdamper.vehicle.loop import Law, RideModel
 from emdamper.vehicle.quarter_car import QuarterCar, build_ride
@@ -281,7 +283,7 @@ class GeneralizedPlant:
 
 
 def build_car(
-    vehicle: QuarterCar | HalfCar,
+    vehicle: QuarterCar | HalfCar | FullCar,
     front: Element,
     rear: Element,
     laws: dict[str, Law] | None = None,
@@ -290,12 +292,15 @@ def build_car(
 
     Parameters
     ----------
-    vehicle : QuarterCar or HalfCar
+    vehicle : QuarterCar, HalfCar or FullCar
         The car (one design).
     front, rear : Parameters, Device, Driven, "ideal" or None
-        The elements; a quarter car takes ``front`` only.
+        The elements; a quarter car takes ``front`` only, a full car each
+        on both corners of its axle.
     laws : dict of str to Law, optional
-        By command name (``command``, ``command_rear``); none by default.
+        By command name (``command``, ``command_rear``; a full car's
+        ``command``, ``command_front_right``, ``command_rear_left``,
+        ``command_rear_right``); none by default.
 
     Returns
     -------
@@ -321,7 +326,44 @@ def build_car(
             machine,
             "current" if machine is not None else "ideal",
         )
-    raise InputError(f"vehicle must be a QuarterCar or a HalfCar, got {type(vehicle).__name__}")
+    if isinstance(vehicle, FullCar):
+        front, rear, machine = _unpack(front, rear)
+        return build_full_ride(
+            vehicle,
+            [front, front, rear, rear],
+            [laws.get("command" + suffix, Law()) for suffix in SUFFIXES],
+            machine,
+            "current" if machine is not None else "ideal",
+        )
+    raise InputError(
+        f"vehicle must be a QuarterCar, a HalfCar or a FullCar, got {type(vehicle).__name__}"
+    )
+
+
+def _without_warp(
+    model: RideModel,
+    A: Array,
+    B_w: Array,
+    B_u: Array,
+    outputs: dict[str, tuple[Array, Array, Array]],
+) -> tuple[Array, Array, Array, dict[str, tuple[Array, Array, Array]], tuple[str, ...]]:
+    """A full car's design model without the road's warp: its last deflection eliminated.
+
+    The road's warp ``l x`` is no state a controller moves (a pole at 0 no
+    command reaches, which no Riccati equation takes). On identical tracks
+    ``l x = 0``: the last state with a share in it, the rear right tyre's
+    deflection, follows from the others, ``x = T y``, and ``y' = S A T y +
+    ...`` (``S`` keeping the other rows) is the design model, exact there,
+    its states named as the car's.
+    """
+    warp = np.asarray(model.warp)
+    last = int(np.flatnonzero(warp)[-1])
+    keep = [i for i in range(A.shape[0]) if i != last]
+    T = np.eye(A.shape[0])[:, keep]
+    T[last] = -warp[keep] / warp[last]
+    reduced = {name: (C @ T, D_w, D_u) for name, (C, D_w, D_u) in outputs.items()}
+    states = tuple(model.state_names[i] for i in keep)
+    return A[keep] @ T, B_w[keep], B_u[keep], reduced, states
 
 
 def _design_model(design_model: str) -> tuple[str, float | None]:
@@ -342,6 +384,10 @@ def _design_model(design_model: str) -> tuple[str, float | None]:
             f"first-order bandwidth = {hz!r} Hz is not allowed: it must be a finite number > 0"
         )
     return kind, bandwidth
+
+
+# A full car's corner by its signals' suffix.
+_PLACES = dict(zip(SUFFIXES, CORNERS, strict=True))
 
 
 def _sensors(
@@ -370,9 +416,11 @@ def _sensors(
         sensors["relative_speed" + suffix] = rate(deflection[0])
         sensors["wheel_acceleration" + suffix] = rate(state("wheel_speed" + suffix))
         # The absorber's own speed: a quarter car names it absorber_v_eq, a
-        # half car absorber_v_eq_front and absorber_v_eq_rear.
+        # half car absorber_v_eq_front and absorber_v_eq_rear, a full car by
+        # its corner (absorber_v_eq_front_left ...).
         half = "_front" if suffix == "" else "_rear"
-        for name in ("absorber_v_eq" + suffix, "absorber_v_eq" + half):
+        place = _PLACES.get(suffix, "")
+        for name in ("absorber_v_eq" + suffix, "absorber_v_eq" + half, "absorber_v_eq_" + place):
             if name in states:
                 row = state(name)
                 sensors["machine_speed" + suffix] = (
@@ -442,7 +490,7 @@ def _comfort_filter() -> tuple[Array, Array]:
 
 
 def generalized_plant(
-    vehicle: QuarterCar | HalfCar,
+    vehicle: QuarterCar | HalfCar | FullCar,
     device: Parameters | Device | Driven,
     design_model: str = "absorber",
     rear: Parameters | Device | Driven | None = None,
@@ -452,7 +500,7 @@ def generalized_plant(
 
     Parameters
     ----------
-    vehicle : QuarterCar or HalfCar
+    vehicle : QuarterCar, HalfCar or FullCar
         The car (one design).
     device : Parameters, Device or Driven
         The absorber (at both axles of a half car unless ``rear`` is given),
@@ -494,6 +542,8 @@ def generalized_plant(
     suffixes = [name.removeprefix("command") for name in commands.names]
     outputs = {name: (C, D, commands.outputs[name]) for name, (C, D) in model.outputs.items()}
     A, B_w, B_u, states = model.A, model.B, commands.B, model.state_names
+    if model.warp is not None:
+        A, B_w, B_u, outputs, states = _without_warp(model, A, B_w, B_u, outputs)
     if bandwidth is not None:
         # The lag's force is a state: F' = omega_c (u - F); every direct term
         # of the ideal force moves onto it.
@@ -516,7 +566,9 @@ def generalized_plant(
         outputs=outputs,
         sensors=_sensors(A, B_w, B_u, outputs, states, suffixes),
         states=states,
-        disturbances=tuple("road_speed" + s for s in ("", "_rear")[: B_w.shape[1]]),
+        disturbances=tuple(
+            name.replace("dynamic_tyre_load", "road_speed") for name in model.static_loads
+        ),
         commands=commands.names,
         design_model=design_model,
         model=model,

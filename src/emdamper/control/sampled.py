@@ -32,6 +32,7 @@ from emdamper.control.controller import Controller, readings
 from emdamper.control.plant import Element
 from emdamper.display import Table
 from emdamper.errors import InputError
+from emdamper.vehicle.full_car import FullCar
 from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.quarter_car import QuarterCar
 
@@ -86,7 +87,7 @@ class SampledLoop:
 
 def sampled_loop(
     controller: Controller,
-    vehicle: QuarterCar | HalfCar,
+    vehicle: QuarterCar | HalfCar | FullCar,
     element: Element,
     sample_rate_hz: float,
     rear: Element = None,
@@ -98,7 +99,7 @@ def sampled_loop(
     ----------
     controller : Controller
         The controller.
-    vehicle : QuarterCar or HalfCar
+    vehicle : QuarterCar, HalfCar or FullCar
         The car (one design).
     element : Parameters, Device or "ideal"
         The element(s) it commands.

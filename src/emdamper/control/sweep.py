@@ -21,6 +21,7 @@ from emdamper.device import Device
 from emdamper.display import Table
 from emdamper.errors import InputError
 from emdamper.parameters import Parameters
+from emdamper.vehicle.full_car import FullCar
 from emdamper.vehicle.half_car import HalfCar
 from emdamper.vehicle.metrics import METRIC_UNITS, ride_metrics
 from emdamper.vehicle.quarter_car import QuarterCar
@@ -70,7 +71,7 @@ class WeightSweep:
 
 
 def weight_sweep(
-    vehicle: QuarterCar | HalfCar,
+    vehicle: QuarterCar | HalfCar | FullCar,
     device: Parameters | Device,
     weights: Mapping[str, ArrayLike],
     design_model: str = "absorber",
@@ -82,7 +83,7 @@ def weight_sweep(
 
     Parameters
     ----------
-    vehicle : QuarterCar or HalfCar
+    vehicle : QuarterCar, HalfCar or FullCar
         The car (one design).
     device : Parameters or Device
         The absorber at every corner, designed on and run on.
