@@ -513,3 +513,51 @@ def test_a_family_of_cars_and_devices_broadcasts_into_a_batch_of_each_design(coh
             )
     # The softer front spring lets the front deflect more, whatever the device.
     assert np.all(np.diff(metrics.suspension_deflection_rms, axis=0) < 0)
+
+
+def test_rear_records_take_the_place_of_the_speeds_delay():
+    # At 20 m/s the wheelbase's 0.135 s is 135 steps of 1 ms: the speed's
+    # delay is then each track shifted by 135 samples (zero before the
+    # record), and rear records shifted so give the same run. (Records built
+    # by random_tracks with its exact delay serve where a delay falls
+    # between samples.)
+    model = build_full_ride(CAR, EHA.parameters, SKY)
+    left, right = random_tracks("C", 20.0, 3.0, 1e-3, CAR.track_f, "isotropic", seed=5)
+
+    def shifted(record):
+        v = np.concatenate([np.zeros(135), record.velocity[:-135]])
+        return Record(time=record.time, velocity=v)
+
+    by_speed = simulate_ride(model, left, speed=20.0, right=right)
+    by_records = simulate_ride(model, left, right=right, rear=(shifted(left), shifted(right)))
+    for signal in ("suspension_deflection_rear_right", "roll_acceleration", "body_acceleration"):
+        assert_allclose(by_records.signals[signal], by_speed.signals[signal], rtol=1e-9, atol=1e-12)
+    # Swapping the rear pair is seen: the records are used as given.
+    swapped = simulate_ride(model, left, right=right, rear=(shifted(right), shifted(left)))
+    assert not np.allclose(
+        swapped.signals["roll_acceleration"], by_speed.signals["roll_acceleration"]
+    )
+    with pytest.raises(InputError, match="not both"):
+        simulate_ride(model, left, speed=20.0, rear=(left, right))
+
+
+def test_a_limited_run_gives_each_corners_take_and_they_add_up():
+    from emdamper.simulation.engine import Limits
+
+    left, right = random_tracks("C", 20.0, 2.0, 1e-3, CAR.track_f, "isotropic", seed=4)
+    model = build_full_ride(CAR, EHA.parameters, SKY)
+    run = simulate_ride(model, left, speed=20.0, right=right, limits=Limits(force=200.0))
+    corners = [
+        run.power[f"harvest_{place}"]
+        for place in ("front_left", "front_right", "rear_left", "rear_right")
+    ]
+    assert_allclose(sum(corners), run.power["harvest"], rtol=1e-12, atol=1e-12)
+    # With a limit never reached, each corner's take is the model's own
+    # power form of an unlimited run (the nonlinear engine holds each step's
+    # force, the linear one its exact update: 2e-4 of the peak apart).
+    loose = simulate_ride(model, left, speed=20.0, right=right, limits=Limits(force=1e9))
+    free = simulate_ride(model, left, speed=20.0, right=right)
+    scale = np.max(np.abs(free.power["harvestable_rear_left"]))
+    assert_allclose(
+        loose.power["harvest_rear_left"], free.power["harvestable_rear_left"], atol=1e-3 * scale
+    )

@@ -36,7 +36,7 @@ from emdamper.interop import require_control
 from emdamper.machine import Machine
 from emdamper.parameters import Parameters
 from emdamper.vehicle.comfort import append_weightings, weighting
-from emdamper.vehicle.full_car import CORNERS, SUFFIXES, FullCar
+from emdamper.vehicle.full_car import CORNER_BY_SUFFIX, SUFFIXES, FullCar
 from emdamper.vehicle.full_ride import build_full_ride
 from emdamper.vehicle.half_car import HalfCar, build_half_ride
 from emdamper.vehicle.loop import Law, RideModel
@@ -386,10 +386,6 @@ def _design_model(design_model: str) -> tuple[str, float | None]:
     return kind, bandwidth
 
 
-# A full car's corner by its signals' suffix.
-_PLACES = dict(zip(SUFFIXES, CORNERS, strict=True))
-
-
 def _sensors(
     A: Array,
     B_w: Array,
@@ -419,7 +415,7 @@ def _sensors(
         # half car absorber_v_eq_front and absorber_v_eq_rear, a full car by
         # its corner (absorber_v_eq_front_left ...).
         half = "_front" if suffix == "" else "_rear"
-        place = _PLACES.get(suffix, "")
+        place = CORNER_BY_SUFFIX.get(suffix, "")
         for name in ("absorber_v_eq" + suffix, "absorber_v_eq" + half, "absorber_v_eq_" + place):
             if name in states:
                 row = state(name)

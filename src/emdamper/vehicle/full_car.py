@@ -34,7 +34,15 @@ from emdamper.errors import InputError
 from emdamper.parameters import Family, validate_non_negative, validate_positive
 from emdamper.vehicle.quarter_car import GRAVITY
 
-__all__ = ["CORNERS", "CORNER_KEYS", "FULL_CARS", "SUFFIXES", "FullCar", "full_car"]
+__all__ = [
+    "CORNERS",
+    "CORNER_BY_SUFFIX",
+    "CORNER_KEYS",
+    "FULL_CARS",
+    "SUFFIXES",
+    "FullCar",
+    "full_car",
+]
 
 #: The physical fields and their units.
 UNITS = {
@@ -69,6 +77,8 @@ OPTIONAL = ("c_sf", "c_sr", "c_tf", "c_tr", "k_arb_f", "k_arb_r", "h_cg", "h_rf"
 CORNERS = ("front_left", "front_right", "rear_left", "rear_right")
 #: Each corner's signal suffix (the front left's signals carry none).
 SUFFIXES = ("", "_front_right", "_rear_left", "_rear_right")
+#: The corner a signal's suffix names.
+CORNER_BY_SUFFIX = dict(zip(SUFFIXES, CORNERS, strict=True))
 #: The quantities a corner may override, with their units.
 CORNER_KEYS = {"m_u": "kg", "k_s": "N/m", "k_t": "N/m", "c_s": "N s/m", "c_t": "N s/m"}
 # A corner's own quantities that must be positive.

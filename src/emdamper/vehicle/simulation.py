@@ -24,6 +24,7 @@ from emdamper.simulation.engine import Limits, run_linear, run_nonlinear
 from emdamper.simulation.forms import along
 from emdamper.simulation.plant import Plant
 from emdamper.simulation.signals import Record
+from emdamper.vehicle.full_car import CORNER_BY_SUFFIX
 from emdamper.vehicle.handling import Manoeuvre
 from emdamper.vehicle.loop import RideModel
 
@@ -121,7 +122,7 @@ def simulate_ride(
     model: RideModel,
     road: Record,
     hold: str = "foh",
-    rear: Record | None = None,
+    rear: Record | tuple[Record, Record] | None = None,
     limits: Limits | None = None,
     speed: float | None = None,
     right: Record | None = None,
@@ -138,9 +139,11 @@ def simulate_ride(
         (front) wheel.
     hold : {"foh", "zoh"}
         How the road speed is held between samples.
-    rear : Record, optional
+    rear : Record or tuple of Record, optional
         For a half car, the road under the rear wheel (the builders of
-        :mod:`emdamper.vehicle.road` give it exactly with their ``delay``).
+        :mod:`emdamper.vehicle.road` give it exactly with their ``delay``);
+        for a full car, the left and the right rear wheels' pair, in place
+        of ``speed``.
     limits : Limits, optional
         The machine's force and power limits and a Coulomb friction, for a
         vehicle with absorbers (each machine of a half car has them): the
@@ -252,7 +255,7 @@ def _with_handling(
 def _road_inputs(
     model: RideModel,
     road: Record,
-    rear: Record | None,
+    rear: Record | tuple[Record, Record] | None,
     speed: float | None,
     right: Record | None = None,
 ) -> Array:
@@ -264,6 +267,8 @@ def _road_inputs(
         return _tracks(model, road, rear, speed, right)
     if right is not None:
         raise InputError("right is a full car's right track; this model has one track")
+    if isinstance(rear, tuple):
+        raise InputError("a pair of rear records is a full car's; this car has one rear wheel")
     if roads.shape[1] == 1:
         if rear is not None:
             raise InputError("rear is a half car's rear road; this model has one road input")
@@ -283,25 +288,48 @@ def _road_inputs(
 
 
 def _tracks(
-    model: RideModel, road: Record, rear: Record | None, speed: float | None, right: Record | None
+    model: RideModel,
+    road: Record,
+    rear: Record | tuple[Record, Record] | None,
+    speed: float | None,
+    right: Record | None,
 ) -> Array:
-    """A full car's four wheels: each on its track, the rear ones delayed."""
+    """A full car's four wheels: each on its track, the rear ones delayed (or given)."""
+    left = np.asarray(road.velocity)
+
+    def samples(record: Record | None, what: str) -> Array:
+        if record is None:
+            return left
+        if record.velocity is None or record.velocity.shape != left.shape:
+            raise InputError(f"the {what} record must have the front left one's samples")
+        return np.asarray(record.velocity)
+
+    front = (left, samples(right, "right track's"))
     if rear is not None:
-        raise InputError("a full car's rear wheels follow its tracks: give the speed, not rear")
+        if speed is not None or not isinstance(rear, tuple) or len(rear) != 2:
+            raise InputError(
+                "a full car's rear wheels take the speed (their tracks delayed) or a pair of "
+                "rear records (left, right), not both"
+            )
+        behind = (samples(rear[0], "rear left"), samples(rear[1], "rear right"))
+        return np.column_stack([*front, *behind])
     if speed is None:
         raise InputError("a full car's rear wheels meet its tracks later: give the speed")
-    left = np.asarray(road.velocity)
-    other = left
-    if right is not None:
-        if right.velocity is None or right.velocity.shape != left.shape:
-            raise InputError("the right track's record must have the left one's samples")
-        other = np.asarray(right.velocity)
     t = road.time
     roads = np.zeros((left.size, len(model.tracks)))
     for i, (track, delay) in enumerate(zip(model.tracks, model.delays(speed), strict=True)):
-        v = left if track == 0 else other
+        v = front[track]
         roads[:, i] = v if delay == 0.0 else np.interp(t - delay, t, v, left=0.0)
     return roads
+
+
+# A full car's corner by its signals' suffix.
+_CORNER_OF = {
+    "": "front_left",
+    "_front_right": "front_right",
+    "_rear_left": "rear_left",
+    "_rear_right": "rear_right",
+}
 
 
 def _limited_run(
@@ -342,6 +370,9 @@ def _limited_run(
     for a, (v_eq, suffix) in enumerate(zip(loop.v_eq, loop.suffixes, strict=True)):
         friction = applied[:, k + 2 * a + 1]
         signals["friction_force" + suffix] = friction
-        power["harvest"] -= signals["actuator_force" + suffix] * x[:, v_eq]
+        take = -signals["actuator_force" + suffix] * x[:, v_eq]
+        power["harvest"] += take
         power["friction"] -= friction * x[:, v_eq]
+        if model.tracks:  # a full car: each corner's take too (the front left's suffix is "")
+            power["harvest_" + CORNER_BY_SUFFIX[suffix]] = take
     return RideRun(time=np.asarray(road.time, dtype=float), signals=signals, power=power)
