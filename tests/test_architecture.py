@@ -20,7 +20,19 @@ MODULES = sorted(SOURCE.rglob("*.py"))
 #: the compiled kernels (numba's start-up), threadpoolctl (tens of
 #: milliseconds, for runs that last far longer). Anything else belongs at the
 #: top of its module, where an import that delays nothing says so plainly.
-LAZY = ("matplotlib", "pint", "sympy", "control", "slycot", "numba", "scipy", "threadpoolctl")
+LAZY = (
+    "matplotlib",
+    "pint",
+    "sympy",
+    "control",
+    "slycot",
+    "numba",
+    "scipy",
+    "threadpoolctl",
+    "xarray",
+    "dask",
+    "zarr",
+)
 
 
 def _name(path):

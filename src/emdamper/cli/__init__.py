@@ -48,6 +48,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "control",
         "design a controller through the absorber (LQR, LQG, H2, H-infinity), ride with it",
     ),
+    "study": ("study", "a design study: a study file's designs run into a Zarr store"),
     "fit": ("identification", "identify the lumped parameters from measured data"),
     "fit-machine": (
         "identification",
