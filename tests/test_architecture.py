@@ -31,6 +31,7 @@ LAZY = (
     "threadpoolctl",
     "xarray",
     "dask",
+    "distributed",
     "zarr",
 )
 

@@ -145,3 +145,18 @@ def test_a_killed_study_resumes_and_ends_as_an_uninterrupted_one(tmp_path):
 def test_bad_study_files_name_the_key(change, match):
     with pytest.raises(InputError, match=match):
         study_from_toml(GRID.replace(*change), "bad.toml")
+
+
+def test_a_local_dask_cluster_gives_the_same_numbers_bit_for_bit(tmp_path):
+    # A real LocalCluster of two worker processes, started and stopped here.
+    study = study_from_toml(GRID, "grid.toml")
+    here = run_study(study, tmp_path / "here.zarr", chunk=10)
+    there = run_study(study, tmp_path / "there.zarr", chunk=10, scheduler="local:2")
+    for name in study.metrics:
+        assert np.array_equal(there[name].values, here[name].values, equal_nan=True), name
+    assert bool(there["done"].all())
+    with pytest.raises(InputError, match="local:N takes N >= 1"):
+        run_study(study, tmp_path / "bad.zarr", scheduler="local:0")
+    with pytest.raises(InputError, match="give local:N or tcp://HOST:PORT"):
+        run_study(study, tmp_path / "bad2.zarr", scheduler="cluster")
+    assert not (tmp_path / "bad.zarr").exists() and not (tmp_path / "bad2.zarr").exists()

@@ -45,6 +45,7 @@ def _study(args: argparse.Namespace) -> None:
         chunk=args.chunk,
         resume=args.resume,
         progress=lambda done, total: progress.fraction(done / total),
+        scheduler=args.scheduler,
     )
     progress.close()
     note(args, f"results of {study.space.size} designs written to {output}")
@@ -86,6 +87,12 @@ def arguments(command: str, parser: Parser) -> None:
     )
     p.add_argument("--resume", action="store_true", help="continue a stopped study in --output")
     p.add_argument(
+        "--scheduler",
+        metavar="local:N|tcp://HOST:PORT",
+        help="run the chunks on a Dask cluster: a LocalCluster of N workers started here, or "
+        "an existing one (in process by default)",
+    )
+    p.add_argument(
         "--chunk",
         type=int,
         default=4096,
@@ -102,4 +109,5 @@ def arguments(command: str, parser: Parser) -> None:
     p.epilog = examples(
         "emdamper study damping.toml --output damping.zarr",
         "emdamper study damping.toml --output damping.zarr --resume",
+        "emdamper study damping.toml --output damping.zarr --scheduler local:2",
     )

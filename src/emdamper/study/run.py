@@ -9,6 +9,11 @@ the study file, the emdamper version and the time the study began.
 The designs go in chunks along the first dimension (a whole number of its
 rows, about ``chunk`` designs), each on the quarter car's compiled batch
 route, grouped by the law's gain and the speed (one value each per batch).
+In process by default; with a ``scheduler`` (``local:N`` starts a
+``dask.distributed`` LocalCluster of N single-threaded worker processes,
+``tcp://HOST:PORT`` joins an existing cluster) each chunk is a task, and
+this process writes each result as it arrives: the same numbers, bit for
+bit, on every engine.
 A chunk's metrics are written first and its ``done`` flag last: a study
 stopped at any point (Ctrl-C, a killed process) resumes from the chunks
 not flagged, and a chunk is never taken as finished half-written.
@@ -122,6 +127,60 @@ def _skeleton(study: Study, rows: int) -> Any:
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
+def _workers(scheduler: str) -> int:
+    """A local cluster's worker count, 0 for a cluster's address; refused otherwise."""
+    if scheduler.startswith("local:"):
+        workers = scheduler.removeprefix("local:")
+        if not workers.isdigit() or int(workers) < 1:
+            raise InputError(
+                f"scheduler = {scheduler!r} is not allowed: local:N takes N >= 1 workers"
+            )
+        return int(workers)
+    if not scheduler.startswith("tcp://"):
+        raise InputError(
+            f"scheduler = {scheduler!r} is not allowed: give local:N or tcp://HOST:PORT"
+        )
+    return 0
+
+
+def _distributed(
+    study: Study,
+    scheduler: str,
+    todo: list[tuple[int, int]],
+    part: Callable[[int, int], dict[str, Array]],
+    write: Callable[[int, int, dict[str, Array]], None],
+) -> None:
+    """Each chunk a task on a Dask cluster; each result written as it arrives."""
+    try:
+        import distributed
+    except ImportError:
+        raise InputError(
+            'a scheduler needs dask.distributed: pip install "emdamper[study]"'
+        ) from None
+    dask: Any = distributed  # (untyped)
+    cluster = None
+    workers = _workers(scheduler)
+    if workers:
+        cluster = dask.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        )
+        address: Any = cluster
+    else:
+        address = scheduler
+    try:
+        with dask.Client(address) as client:
+            remote = client.scatter(study, broadcast=True)
+            futures = {
+                client.submit(evaluate, remote, part(start, stop), pure=False): (start, stop)
+                for start, stop in todo
+            }
+            for future in dask.as_completed(futures):
+                write(*futures[future], future.result())
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
 def _require() -> Any:
     """xarray, with zarr and dask behind it, or a clear message of what to install."""
     try:
@@ -142,6 +201,7 @@ def run_study(
     chunk: int = 4096,
     resume: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    scheduler: str | None = None,
 ) -> Any:
     """Run a study into a Zarr store, chunk by chunk, or resume one.
 
@@ -158,6 +218,9 @@ def run_study(
         has not finished.
     progress : callable, optional
         ``progress(done, total)`` designs, after each chunk.
+    scheduler : str, optional
+        ``local:N`` or ``tcp://HOST:PORT`` (module docstring); in process
+        by default.
 
     Returns
     -------
@@ -174,6 +237,8 @@ def run_study(
     xr = _require()
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise InputError(f"chunk = {chunk!r} is not allowed: give a number of designs >= 1")
+    if scheduler is not None:
+        _workers(scheduler)  # refused before anything is written
     path = Path(store)
     shape = study.space.shape
     rows = max(1, min(shape[0], chunk // max(1, math.prod(shape[1:]))))
@@ -196,12 +261,13 @@ def run_study(
     total = study.space.size
     per_row = total // shape[0]
     designs = study.space.designs()
-    for start in range(0, shape[0], rows):
-        stop = min(start + rows, shape[0])
-        if done[start:stop].all():
-            continue
-        part = {k: v[start:stop] for k, v in designs.items()}
-        values = evaluate(study, part)
+    todo = [
+        (start, min(start + rows, shape[0]))
+        for start in range(0, shape[0], rows)
+        if not done[start : min(start + rows, shape[0])].all()
+    ]
+
+    def write(start: int, stop: int, values: dict[str, Array]) -> None:
         region = {dims[0]: slice(start, stop)}
         metrics = xr.Dataset({k: (dims, v) for k, v in values.items()})
         metrics.to_zarr(path, region=region, consolidated=False)
@@ -211,4 +277,13 @@ def run_study(
         done[start:stop] = True
         if progress is not None:
             progress(int(done.sum()) * per_row, total)
+
+    def part(start: int, stop: int) -> dict[str, Array]:
+        return {k: v[start:stop] for k, v in designs.items()}
+
+    if scheduler is None:
+        for start, stop in todo:
+            write(start, stop, evaluate(study, part(start, stop)))
+    else:
+        _distributed(study, scheduler, todo, part, write)
     return xr.open_zarr(path, consolidated=False)
