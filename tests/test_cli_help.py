@@ -15,7 +15,7 @@ import pytest
 from emdamper.cli import COMMANDS, _parser, main
 
 #: Examples that need files of the user's own (the others make what they read).
-NEEDS_USER_FILES = {"fit-machine", "study"}
+NEEDS_USER_FILES = {"fit-machine", "study", "study-report"}
 #: Examples that take tens of seconds; the report runs in test_report.
 SLOW = {"report"}
 

@@ -67,3 +67,71 @@ def test_a_bad_study_exits_2_with_one_line_and_writes_nothing(capsys, tmp_path, 
     code, out, err = run(capsys, "study", str(path), "--output", str(store))
     assert (code, out) == (2, "") and err.count("\n") == 1 and fragment in err
     assert not store.exists()
+
+
+def test_the_study_report_gives_the_feasible_front_and_best_designs_that_ride_alike(
+    capsys, tmp_path
+):
+    from emdamper.io import load_device
+    from emdamper.io.vehicles import load_vehicle
+    from emdamper.vehicle import Law, build_ride, ride_metrics
+
+    text = STUDY.replace("metrics = [", 'metrics = ["dynamic_tyre_load_rms", ') + (
+        '[constraints]\nsuspension_deflection_rms = { max = "5 mm" }\nstable = true\n'
+        '[objectives]\nminimize = ["weighted_body_acceleration_rms", "dynamic_tyre_load_rms"]\n'
+    )
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    store, out_dir = tmp_path / "s.zarr", tmp_path / "report"
+    assert run(capsys, "study", str(path), "--output", str(store), "-q")[0] == 0
+    code, out, _ = run(capsys, "study-report", str(store), "--output", str(out_dir))
+    assert code == 0 and "on the front over weighted_body_acceleration_rms" in out
+    summary = json.loads((out_dir / "front.json").read_text())
+    # Brute force over the store: feasible, then not beaten by a feasible one.
+    results = xr.open_zarr(store, consolidated=False)
+    comfort = results["weighted_body_acceleration_rms"].values.ravel()
+    tyre = results["dynamic_tyre_load_rms"].values.ravel()
+    ok = (results["suspension_deflection_rms"].values.ravel() <= 0.005) & (
+        results["stable"].values.ravel() == 1.0
+    )
+    expected = {
+        i
+        for i in np.flatnonzero(ok)
+        if not any(
+            ok[j]
+            and comfort[j] <= comfort[i]
+            and tyre[j] <= tyre[i]
+            and (comfort[j] < comfort[i] or tyre[j] < tyre[i])
+            for j in range(ok.size)
+        )
+    }
+    got = {float(r["weighted_body_acceleration_rms"]) for r in summary["front"]}
+    assert got == {float(comfort[i]) for i in expected} and summary["feasible"] == int(ok.sum())
+    assert {"front.csv", "front.png", "map.svg", "best_1_device.toml", "best_1_vehicle.toml"} <= {
+        p.name for p in out_dir.iterdir()
+    }
+    # The best design's files ride as its row says.
+    best = summary["front"][0]
+    device = load_device(out_dir / "best_1_device.toml")
+    car = load_vehicle(out_dir / "best_1_vehicle.toml")
+    assert device.parameters.c_eq == pytest.approx(best["device.c_eq"], rel=1e-15)
+    metrics = ride_metrics(build_ride(car, device.parameters, Law("viscous", 800.0)), "B", 25.0)
+    assert metrics.weighted_body_acceleration_rms == pytest.approx(
+        best["weighted_body_acceleration_rms"], rel=1e-12
+    )
+    # An objective that is not kept, and an unfinished study, are refused.
+    code, _, err = run(
+        capsys,
+        "study-report",
+        str(store),
+        "--pareto",
+        "absorber_force_rms",
+        "--output",
+        str(tmp_path / "r2"),
+    )
+    assert code == 2 and "the study keeps" in err
+    xr.Dataset({"done": (("vehicle.c_s",), np.zeros(3, dtype=bool))}).to_zarr(
+        store, region={"vehicle.c_s": slice(0, 3)}, consolidated=False
+    )
+    code, _, err = run(capsys, "study-report", str(store), "--output", str(tmp_path / "r3"))
+    assert code == 2 and "not finished" in err

@@ -49,6 +49,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "design a controller through the absorber (LQR, LQG, H2, H-infinity), ride with it",
     ),
     "study": ("study", "a design study: a study file's designs run into a Zarr store"),
+    "study-report": ("study", "a study's Pareto front, map and best designs as files"),
     "fit": ("identification", "identify the lumped parameters from measured data"),
     "fit-machine": (
         "identification",

@@ -10,8 +10,10 @@ from pathlib import Path
 from emdamper.cli.common import Parser, Progress, examples, note
 from emdamper.comparison import json_text
 from emdamper.errors import InputError
+from emdamper.io.files import check_output_directory, write_files
+from emdamper.study.report import front, report_files
 from emdamper.study.run import run_study
-from emdamper.study.spec import read_study
+from emdamper.study.spec import read_study, study_from_toml
 
 __all__ = ["arguments"]
 
@@ -65,17 +67,61 @@ def _study(args: argparse.Namespace) -> None:
     )
 
 
+def _report(args: argparse.Namespace) -> None:
+    import xarray as xr
+
+    store = Path(args.results)
+    check_output_directory(args.output, args.force)
+    if not store.is_dir():
+        raise InputError(f"{str(store)!r} is no study's results (a Zarr store directory)")
+    results = xr.open_zarr(store, consolidated=False)
+    if "study" not in results.attrs:
+        raise InputError(f"{str(store)!r} holds no study file in its attributes")
+    base = results.attrs.get("base") or None
+    source = f"{results.attrs.get('name', store.stem)}.toml"  # its name, as when it ran
+    study = study_from_toml(results.attrs["study"], source, Path(base) if base else None)
+    objectives = tuple(args.pareto.split(",")) if args.pareto else None
+    found = front(study, results, objectives)
+    files = report_files(study, results, found)
+    write_files(args.output, files, args.force)
+    note(args, f"front, map and best designs written to {args.output}/ ({', '.join(files)})")
+    sys.stdout.write(
+        f"{found.feasible} of {found.total} designs feasible, {len(found.rows)} on the front "
+        f"over {', '.join(found.objectives)}\n"
+    )
+
+
+def _report_arguments(p: Parser) -> None:
+    p.add_argument("results", metavar="RESULTS.zarr", help="a finished study's store")
+    p.add_argument(
+        "--pareto",
+        metavar="OBJ1,OBJ2",
+        help="the objectives (metrics, -NAME to maximise); the study's own by default",
+    )
+    p.add_argument("--output", required=True, metavar="DIR", help="the report's directory")
+    p.add_argument("--force", action="store_true", help="write into a DIR that is not empty")
+    p.set_defaults(handler=_report)
+    p.epilog = examples(
+        "emdamper study-report damping.zarr --output damping-report",
+        "emdamper study-report damping.zarr --pareto weighted_body_acceleration_rms,"
+        "-mean_power_harvestable --output harvest",
+    )
+
+
 def arguments(command: str, parser: Parser) -> None:
-    """Add the arguments and the handler of ``study``.
+    """Add the arguments and the handler of ``study`` or ``study-report``.
 
     Parameters
     ----------
     command : str
-        ``study``.
+        ``study`` or ``study-report``.
     parser : Parser
         The command's parser.
 
     """
+    if command == "study-report":
+        _report_arguments(parser)
+        return
     p = parser
     p.add_argument(
         "study",

@@ -123,6 +123,7 @@ def _skeleton(study: Study, rows: int) -> Any:
         "emdamper_version": __version__,
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "designs_per_chunk": rows * math.prod(shape[1:]),
+        "base": str(Path(study.base).resolve()) if study.base else "",
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)
 

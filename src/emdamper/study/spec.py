@@ -90,6 +90,8 @@ class Study:
         Metric -> ``(min, max)`` [its unit]; ``stable`` -> ``(1, 1)``.
     minimize, maximize : tuple of str
         The objectives.
+    base : str
+        The directory its device and vehicle files are relative to.
 
     """
 
@@ -105,6 +107,7 @@ class Study:
     constraints: dict[str, tuple[float, float]]
     minimize: tuple[str, ...]
     maximize: tuple[str, ...]
+    base: str = ""
 
 
 def _table(data: dict[str, Any], key: str) -> dict[str, Any]:
@@ -248,6 +251,7 @@ def study_from_toml(text: str, source: str = "<string>", base: Path | None = Non
             constraints=constraints,
             minimize=minimize,
             maximize=maximize,
+            base="" if base is None else str(base),
         )
     except InputError as error:
         raise InputError(f"{source}: {error}") from None
