@@ -39,7 +39,7 @@ def dominated(p: ArrayLike, others: ArrayLike) -> bool:
     p : array_like
         One design's objectives, ``(k,)`` [each in its unit].
     others : array_like
-        Designs' objectives, ``(n, k)``.
+        Designs' objectives, ``(n, k)`` [each in its unit].
 
     Returns
     -------
