@@ -16,7 +16,7 @@
     [objectives]
     minimize = ["weighted_body_acceleration_rms", "dynamic_tyre_load_rms"]
 
-``metrics`` (every metric of :data:`~emdamper.vehicle.metrics.METRIC_UNITS`
+``metrics`` (every metric of ``emdamper.vehicle.metrics.METRIC_UNITS``
 by default, and ``stable``) are the results kept; a constraint bounds a
 metric (``max``, ``min``, a number in SI or a quantity), or asks
 ``stable = true``; the objectives are minimised or maximised. Variables and
